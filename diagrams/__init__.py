@@ -1,0 +1,1 @@
+"""Diagrams of the contour-tracking model: wiring, scenarios, running and plotting."""

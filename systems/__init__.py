@@ -1,0 +1,1 @@
+"""Drake systems of the contour-tracking model: arm, wall, friction, controller, tuners."""

@@ -1,0 +1,58 @@
+"""Closed-form kinematics of the planar two-link arm (thesis eq. 3.2.18-3.2.19).
+
+q1 is the base angle from the world +x axis, q2 the elbow angle relative to link 1.
+Scalar `math` only: these run every integrator step.
+"""
+
+import math
+
+
+def tool_tip_position(q1: float, q2: float, l1: float, l2: float) -> tuple[float, float]:
+    """Tool-tip position (x, y) [m] in the world frame."""
+    q12 = q1 + q2
+    return (l1 * math.cos(q1) + l2 * math.cos(q12), l1 * math.sin(q1) + l2 * math.sin(q12))
+
+
+def tool_tip_jacobian(
+    q1: float, q2: float, l1: float, l2: float
+) -> tuple[tuple[float, float], tuple[float, float]]:
+    """J_M(q): rows (d x/d q, d y/d q), so that (V_ex, V_ey) = J_M q̇ (eq. 3.2.19)."""
+    q12 = q1 + q2
+    s1, c1 = math.sin(q1), math.cos(q1)
+    s12, c12 = math.sin(q12), math.cos(q12)
+    return ((-l1 * s1 - l2 * s12, -l2 * s12), (l1 * c1 + l2 * c12, l2 * c12))
+
+
+def tool_tip_velocity(
+    J: tuple[tuple[float, float], tuple[float, float]], v1: float, v2: float
+) -> tuple[float, float]:
+    """(V_ex, V_ey) = J_M q̇ [m/s]."""
+    return (J[0][0] * v1 + J[0][1] * v2, J[1][0] * v1 + J[1][1] * v2)
+
+
+def jacobian_transpose_times(
+    J: tuple[tuple[float, float], tuple[float, float]], fx: float, fy: float
+) -> tuple[float, float]:
+    """J_Mᵀ F: the joint torques [N·m] that balance a Cartesian tip force F [N]."""
+    return (J[0][0] * fx + J[1][0] * fy, J[0][1] * fx + J[1][1] * fy)
+
+
+def inverse_kinematics(
+    x: float, y: float, l1: float, l2: float, elbow_sign: int = 1
+) -> tuple[float, float]:
+    """Joint angles (q1, q2) [rad] that put the tool tip at (x, y).
+
+    elbow_sign = +1 gives q2 > 0 (elbow turned counter-clockwise), -1 gives q2 < 0.
+    Raises ValueError when (x, y) lies outside the annulus the arm can reach.
+    """
+    r2 = x * x + y * y
+    c2 = (r2 - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)
+    if not -1.0 <= c2 <= 1.0:
+        r = math.sqrt(r2)
+        raise ValueError(
+            f"tool tip ({x}, {y}) is {r:.4f} m from the base; the arm reaches only "
+            f"{abs(l1 - l2):.4f} m to {l1 + l2:.4f} m"
+        )
+    q2 = math.copysign(math.acos(c2), elbow_sign)
+    q1 = math.atan2(y, x) - math.atan2(l2 * math.sin(q2), l1 + l2 * math.cos(q2))
+    return (q1, q2)

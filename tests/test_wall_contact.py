@@ -1,0 +1,109 @@
+"""The spring-damper wall of thesis eq. 3.2.14-3.2.17 on hand-computed cases."""
+
+import math
+
+import numpy as np
+import pytest
+
+from systems.kinematics import inverse_kinematics
+from systems.wall_contact import WallContact, WallLine, WallParameters, wall_normal_force
+
+L1, L2 = 0.4, 0.28  # m, Table 3.1.1
+THESIS_WALL = WallLine.from_thesis(0.0, -2.0, 0.5, 0.5)  # Table 3.2.3: x = 0.5 m
+K, KB = 1e5, 200.0  # N/m, N·s/m
+
+
+def test_thesis_line_is_x_half_with_solid_beyond():
+    assert THESIS_WALL.point == (0.5, 0.5)
+    assert THESIS_WALL.outward_normal == pytest.approx((-1.0, 0.0))
+    assert THESIS_WALL.tangent == pytest.approx((0.0, 1.0))
+    assert THESIS_WALL.penetration(0.51, 3.0) == pytest.approx(0.01)
+    assert THESIS_WALL.penetration(0.47, -1.0) == pytest.approx(-0.03)
+    # The dataclass default is the same line.
+    assert WallLine() == THESIS_WALL
+
+
+def test_opposite_solid_side_flips_the_normal():
+    flipped = WallLine.from_thesis(0.0, -2.0, 0.5, 0.5, solid_side=-1)
+    assert flipped.outward_normal == pytest.approx((1.0, 0.0))
+    assert flipped.penetration(0.49, 0.0) == pytest.approx(0.01)
+
+
+@pytest.mark.parametrize(
+    ("x", "vx", "expected"),
+    [
+        (0.47, 0.5, 0.0),  # 3 cm off the wall, moving in: no force
+        (0.50, 0.1, 0.0),  # exactly on the surface: no penetration, no force
+        (0.501, 0.0, 100.0),  # 1 mm in at rest: k·δ = 1e5·1e-3
+        (0.501, 0.02, 104.0),  # moving in at 2 cm/s: + k_b·δ̇ = 200·0.02
+        (0.501, -0.02, 100.0),  # moving out: the damper is off, the wall never pulls
+        (0.5002, -5.0, 20.0),  # fast outward: still only the spring 1e5·2e-4
+    ],
+)
+def test_normal_force_on_the_thesis_wall(x, vx, expected):
+    F_N = wall_normal_force(THESIS_WALL, WallParameters(), x, 0.2, vx, 0.3)
+    assert F_N == pytest.approx(expected, rel=1e-9, abs=1e-12)
+
+
+def test_tangential_velocity_adds_no_damping():
+    assert wall_normal_force(THESIS_WALL, WallParameters(), 0.501, 0.0, 0.0, 5.0) == pytest.approx(
+        100.0
+    )
+
+
+def test_inclined_wall():
+    # Line through (0.5, 0) at 30° from the y axis; outward normal n = (−cos30°, sin30°).
+    n = (-math.cos(math.radians(30)), math.sin(math.radians(30)))
+    line = WallLine.from_point_normal((0.5, 0.0), (2 * n[0], 2 * n[1]))  # any length
+    assert line.outward_normal == pytest.approx(n)
+    depth = 0.002  # m
+    x, y = 0.5 - depth * n[0], 0.0 - depth * n[1]
+    v_in = 0.01  # m/s along −n
+    F_N = wall_normal_force(line, WallParameters(), x, y, -v_in * n[0], -v_in * n[1])
+    assert F_N == pytest.approx(K * depth + KB * v_in)
+    # The thesis (a, b, c, d) form of the same line: as for Table 3.2.3, whose direction
+    # (a, b) = (0, −2) is against the tangent (0, 1), direction (a, b) = −t and side +1.
+    t = line.tangent
+    same = WallLine.from_thesis(-t[0], -t[1], 0.5, 0.0, solid_side=1)
+    assert same.outward_normal == pytest.approx(n)
+
+
+def test_degenerate_lines_are_refused():
+    with pytest.raises(ValueError, match="a and b must not both be zero"):
+        WallLine.from_thesis(0.0, 0.0, 0.5, 0.5)
+    with pytest.raises(ValueError, match="non-zero"):
+        WallLine.from_point_normal((0.5, 0.5), (0.0, 0.0))
+
+
+def wall_outputs(q, v, line=THESIS_WALL):
+    wall = WallContact(l1=L1, l2=L2, line=line)
+    context = wall.CreateDefaultContext()
+    wall.GetInputPort("arm_state").FixValue(context, [*q, *v])
+    return (
+        wall.GetOutputPort("normal_force_measured").Eval(context)[0],
+        wall.GetOutputPort("tool_tip_force").Eval(context),
+        wall.GetOutputPort("contact_joint_torque").Eval(context),
+    )
+
+
+def test_system_outputs_in_contact():
+    q = inverse_kinematics(0.501, 0.2, L1, L2)  # 1 mm into the wall, at rest
+    F_N, tip_force, torque = wall_outputs(q, (0.0, 0.0))
+    assert F_N == pytest.approx(100.0)
+    np.testing.assert_allclose(tip_force, [-100.0, 0.0], atol=1e-9)  # pushes the tool back, −x
+    # J_Mᵀ F by hand: τ = (−y·Fx, −(y − l1·sin q1)·Fx) for F = (Fx, 0).
+    y_elbow = L1 * math.sin(q[0])
+    np.testing.assert_allclose(torque, [0.2 * 100.0, (0.2 - y_elbow) * 100.0], rtol=1e-9)
+
+
+def test_system_outputs_out_of_contact_are_zero():
+    q = inverse_kinematics(0.47, 0.2, L1, L2)
+    F_N, tip_force, torque = wall_outputs(q, (1.0, -1.0))
+    assert F_N == 0.0
+    np.testing.assert_array_equal(tip_force, [0.0, 0.0])
+    np.testing.assert_array_equal(torque, [0.0, 0.0])
+
+
+def test_outputs_depend_on_the_arm_state_input():
+    wall = WallContact(l1=L1, l2=L2)
+    assert all(wall.HasDirectFeedthrough(0, k) for k in range(wall.num_output_ports()))

@@ -1,0 +1,5 @@
+"""The arm's model files, installed with the package so they are found from anywhere."""
+
+from pathlib import Path
+
+SCARA_ARM_URDF = Path(__file__).with_name("scara_arm.urdf")
