@@ -6,7 +6,7 @@ and the wall's normal force settles at the push (static balance of eq. 3.1.1).
 """
 
 import argparse
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.common.value import AbstractValue
@@ -24,30 +24,27 @@ from pydrake.systems.primitives import (
 from systems.joint_friction import CoulombFrictionParameters, CoulombJointFriction
 from systems.kinematics import inverse_kinematics, tool_tip_position
 from systems.scara_arm import AddScaraArm, ArmParameters
-from systems.wall_contact import WallContact, WallLine, WallParameters
+from systems.wall_contact import WallContact, WallParameters
 
 LOG_PERIOD = 0.002  # s, the thesis's sampling period
 
 
-@dataclass(frozen=True)
+@dataclass
 class PushScenario:
     push_force: float = 35.0  # N, along the wall's inward normal
     start_tip: tuple[float, float] = (0.47, 0.2)  # m, 3 cm off the thesis wall x = 0.5
     elbow_sign: int = 1  # +1: q2 > 0
     duration: float = 10.0  # s
-    arm: ArmParameters = ArmParameters()
-    wall_line: WallLine = WallLine()
-    wall: WallParameters = WallParameters()
-    friction: CoulombFrictionParameters = CoulombFrictionParameters()
+    arm: ArmParameters = field(default_factory=ArmParameters)
+    wall: WallParameters = field(default_factory=WallParameters)
+    friction: CoulombFrictionParameters = field(default_factory=CoulombFrictionParameters)
 
 
-def simulate_push(s: PushScenario = PushScenario()) -> dict[str, np.ndarray]:
+def simulate_push(s: PushScenario) -> dict[str, np.ndarray]:
     """Runs the push; returns t [s], q [rad], x, y [m], F_N [N] sampled every 2 ms."""
     builder = DiagramBuilder()
     plant = AddScaraArm(builder, params=s.arm)
-    wall = builder.AddNamedSystem(
-        "wall", WallContact(l1=s.arm.l1, l2=s.arm.l2, line=s.wall_line, params=s.wall)
-    )
+    wall = builder.AddNamedSystem("wall", WallContact(l1=s.arm.l1, l2=s.arm.l2, params=s.wall))
     friction = builder.AddNamedSystem("friction", CoulombJointFriction(params=s.friction))
     adder = builder.AddNamedSystem("external_torque", Adder(2, 2))
     builder.Connect(plant.get_state_output_port(), wall.GetInputPort("arm_state"))
@@ -57,7 +54,7 @@ def simulate_push(s: PushScenario = PushScenario()) -> dict[str, np.ndarray]:
     builder.Connect(adder.get_output_port(), plant.get_applied_generalized_force_input_port())
 
     # The push: a constant world-frame force at the tool-tip point of link 2.
-    nx, ny = s.wall_line.outward_normal
+    nx, ny = s.wall.line.geometry().outward_normal
     push = ExternallyAppliedSpatialForce()
     push.body_index = plant.GetBodyByName("link2").index()
     push.p_BoBq_B = [s.arm.l2, 0.0, 0.0]

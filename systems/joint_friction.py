@@ -6,7 +6,7 @@ from dataclasses import dataclass
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 
-@dataclass(frozen=True)
+@dataclass
 class CoulombFrictionParameters:
     """The thesis names F_c1, F_c2 but gives no values; zero until calibrated."""
 
@@ -37,24 +37,23 @@ class CoulombJointFriction(LeafSystem):
     −F_c(q̇) term of eq. 3.1.1 moved to the right-hand side.
     """
 
-    def __init__(self, *, params: CoulombFrictionParameters = CoulombFrictionParameters()):
+    def __init__(self, *, params: CoulombFrictionParameters | None = None):
         super().__init__()
+        params = params or CoulombFrictionParameters()
         if params.Fc1 < 0 or params.Fc2 < 0:
             raise ValueError(f"friction Fc1, Fc2 must be >= 0 N·m, got {params.Fc1}, {params.Fc2}")
         if not params.velocity_scale > 0:
             raise ValueError(
                 f"friction velocity_scale must be > 0 rad/s, got {params.velocity_scale}"
             )
-        self._params = params
+        self._Fc = (params.Fc1, params.Fc2)
+        self._velocity_scale = params.velocity_scale
         self._arm_state = self.DeclareVectorInputPort("arm_state", 4)
         self.DeclareVectorOutputPort("friction_torque", 2, self._calc_friction_torque)
 
     def _calc_friction_torque(self, context, output: BasicVector):
         _, _, v1, v2 = self._arm_state.Eval(context)
-        p = self._params
+        (Fc1, Fc2), scale = self._Fc, self._velocity_scale
         output.SetFromVector(
-            (
-                coulomb_friction_torque(p.Fc1, v1, p.velocity_scale),
-                coulomb_friction_torque(p.Fc2, v2, p.velocity_scale),
-            )
+            (coulomb_friction_torque(Fc1, v1, scale), coulomb_friction_torque(Fc2, v2, scale))
         )

@@ -14,7 +14,7 @@ from pydrake.systems.framework import DiagramBuilder
 from urdf import SCARA_ARM_URDF
 
 
-@dataclass(frozen=True)
+@dataclass
 class ArmParameters:
     """Table 3.1.1 and the motor capacities of section 3.1."""
 
@@ -104,7 +104,7 @@ def arm_urdf(p: ArmParameters) -> str:
 
 
 def AddScaraArm(
-    builder: DiagramBuilder, *, params: ArmParameters = ArmParameters(), time_step: float = 0.0
+    builder: DiagramBuilder, *, params: ArmParameters | None = None, time_step: float = 0.0
 ) -> MultibodyPlant:
     """Adds the arm (named "arm") and a SceneGraph to `builder`, finalized.
 
@@ -115,7 +115,7 @@ def AddScaraArm(
     plant.set_name("arm")
     plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])  # horizontal arm
     parser = Parser(plant)
-    if params == ArmParameters():
+    if params is None or params == ArmParameters():
         parser.AddModels(str(SCARA_ARM_URDF))
     else:
         parser.AddModelsFromString(arm_urdf(params), "urdf")

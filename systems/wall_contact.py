@@ -1,7 +1,7 @@
 """Spring-damper wall in the plane of the arm (thesis eq. 3.2.14-3.2.17)."""
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from pydrake.systems.framework import BasicVector, LeafSystem
 
@@ -62,16 +62,45 @@ class WallLine:
         return (self.point[0] - x) * nx + (self.point[1] - y) * ny
 
 
-@dataclass(frozen=True)
-class WallParameters:
-    """Table 3.2.3."""
+@dataclass
+class ThesisLine:
+    """The wall line in the thesis's form a·(y − d) = b·(x − c) (eq. 3.2.14, Table 3.2.3).
 
+    solid_side = +1 puts the solid where a·(y − d) − b·(x − c) > 0 (the thesis: x > 0.5).
+    """
+
+    a: float = 0.0
+    b: float = -2.0
+    c: float = 0.5  # m
+    d: float = 0.5  # m
+    solid_side: int = 1
+
+    def geometry(self) -> WallLine:
+        return WallLine.from_thesis(self.a, self.b, self.c, self.d, self.solid_side)
+
+
+@dataclass
+class PointNormalLine:
+    """The wall line through `point` with `normal` pointing out of the solid."""
+
+    point: list[float] = field(default_factory=lambda: [0.5, 0.5])  # m
+    normal: list[float] = field(default_factory=lambda: [-1.0, 0.0])  # any non-zero length
+
+    def geometry(self) -> WallLine:
+        return WallLine.from_point_normal(self.point, self.normal)
+
+
+@dataclass
+class WallParameters:
+    """Table 3.2.3: where the wall is and how stiff."""
+
+    line: ThesisLine | PointNormalLine = field(default_factory=ThesisLine)
     k_wall: float = 1e5  # N/m, spring on penetration depth
     k_b_wall: float = 200.0  # N·s/m, damper on penetration velocity
 
 
 def wall_normal_force(
-    line: WallLine, params: WallParameters, x: float, y: float, vx: float, vy: float
+    line: WallLine, k_wall: float, k_b_wall: float, x: float, y: float, vx: float, vy: float
 ) -> float:
     """F_N = F_k + F_b [N] (eq. 3.2.15-3.2.17); zero out of contact.
 
@@ -82,9 +111,9 @@ def wall_normal_force(
         return 0.0
     nx, ny = line.outward_normal
     depth_rate = -(vx * nx + vy * ny)
-    force = params.k_wall * depth  # eq. 3.2.16
+    force = k_wall * depth  # eq. 3.2.16
     if depth_rate > 0.0:
-        force += params.k_b_wall * depth_rate  # eq. 3.2.17
+        force += k_b_wall * depth_rate  # eq. 3.2.17
     return force
 
 
@@ -107,17 +136,16 @@ class WallContact(LeafSystem):
     F_N [N], what the force sensor reads.
     """
 
-    def __init__(
-        self,
-        *,
-        l1: float,
-        l2: float,
-        line: WallLine = WallLine(),
-        params: WallParameters = WallParameters(),
-    ):
+    def __init__(self, *, l1: float, l2: float, params: WallParameters | None = None):
         super().__init__()
+        params = params or WallParameters()
+        if params.k_wall < 0 or params.k_b_wall < 0:
+            raise ValueError(
+                f"wall k_wall, k_b_wall must be >= 0, got {params.k_wall}, {params.k_b_wall}"
+            )
         self._l1, self._l2 = l1, l2
-        self._line, self._params = line, params
+        self._line = params.line.geometry()
+        self._k_wall, self._k_b_wall = params.k_wall, params.k_b_wall
         self._arm_state = self.DeclareVectorInputPort("arm_state", 4)
         self.DeclareVectorOutputPort("contact_joint_torque", 2, self._calc_joint_torque)
         self.DeclareVectorOutputPort("tool_tip_force", 2, self._calc_tip_force)
@@ -128,7 +156,8 @@ class WallContact(LeafSystem):
         J = tool_tip_jacobian(q1, q2, self._l1, self._l2)
         x, y = tool_tip_position(q1, q2, self._l1, self._l2)
         vx, vy = tool_tip_velocity(J, v1, v2)
-        return wall_normal_force(self._line, self._params, x, y, vx, vy), J
+        F_N = wall_normal_force(self._line, self._k_wall, self._k_b_wall, x, y, vx, vy)
+        return F_N, J
 
     def _calc_joint_torque(self, context, output: BasicVector):
         F_N, J = self._normal_force_and_jacobian(context)

@@ -6,7 +6,13 @@ import numpy as np
 import pytest
 
 from systems.kinematics import inverse_kinematics
-from systems.wall_contact import WallContact, WallLine, WallParameters, wall_normal_force
+from systems.wall_contact import (
+    PointNormalLine,
+    WallContact,
+    WallLine,
+    WallParameters,
+    wall_normal_force,
+)
 
 L1, L2 = 0.4, 0.28  # m, Table 3.1.1
 THESIS_WALL = WallLine.from_thesis(0.0, -2.0, 0.5, 0.5)  # Table 3.2.3: x = 0.5 m
@@ -19,8 +25,10 @@ def test_thesis_line_is_x_half_with_solid_beyond():
     assert THESIS_WALL.tangent == pytest.approx((0.0, 1.0))
     assert THESIS_WALL.penetration(0.51, 3.0) == pytest.approx(0.01)
     assert THESIS_WALL.penetration(0.47, -1.0) == pytest.approx(-0.03)
-    # The dataclass default is the same line.
+    # The defaults are the same line.
     assert WallLine() == THESIS_WALL
+    assert WallParameters().line.geometry() == THESIS_WALL
+    assert PointNormalLine().geometry() == THESIS_WALL
 
 
 def test_opposite_solid_side_flips_the_normal():
@@ -41,14 +49,12 @@ def test_opposite_solid_side_flips_the_normal():
     ],
 )
 def test_normal_force_on_the_thesis_wall(x, vx, expected):
-    F_N = wall_normal_force(THESIS_WALL, WallParameters(), x, 0.2, vx, 0.3)
+    F_N = wall_normal_force(THESIS_WALL, K, KB, x, 0.2, vx, 0.3)
     assert F_N == pytest.approx(expected, rel=1e-9, abs=1e-12)
 
 
 def test_tangential_velocity_adds_no_damping():
-    assert wall_normal_force(THESIS_WALL, WallParameters(), 0.501, 0.0, 0.0, 5.0) == pytest.approx(
-        100.0
-    )
+    assert wall_normal_force(THESIS_WALL, K, KB, 0.501, 0.0, 0.0, 5.0) == pytest.approx(100.0)
 
 
 def test_inclined_wall():
@@ -59,7 +65,7 @@ def test_inclined_wall():
     depth = 0.002  # m
     x, y = 0.5 - depth * n[0], 0.0 - depth * n[1]
     v_in = 0.01  # m/s along −n
-    F_N = wall_normal_force(line, WallParameters(), x, y, -v_in * n[0], -v_in * n[1])
+    F_N = wall_normal_force(line, K, KB, x, y, -v_in * n[0], -v_in * n[1])
     assert F_N == pytest.approx(K * depth + KB * v_in)
     # The thesis (a, b, c, d) form of the same line: as for Table 3.2.3, whose direction
     # (a, b) = (0, −2) is against the tangent (0, 1), direction (a, b) = −t and side +1.
@@ -75,8 +81,8 @@ def test_degenerate_lines_are_refused():
         WallLine.from_point_normal((0.5, 0.5), (0.0, 0.0))
 
 
-def wall_outputs(q, v, line=THESIS_WALL):
-    wall = WallContact(l1=L1, l2=L2, line=line)
+def wall_outputs(q, v):
+    wall = WallContact(l1=L1, l2=L2)  # the default WallParameters: Table 3.2.3
     context = wall.CreateDefaultContext()
     wall.GetInputPort("arm_state").FixValue(context, [*q, *v])
     return (
@@ -107,3 +113,8 @@ def test_system_outputs_out_of_contact_are_zero():
 def test_outputs_depend_on_the_arm_state_input():
     wall = WallContact(l1=L1, l2=L2)
     assert all(wall.HasDirectFeedthrough(0, k) for k in range(wall.num_output_ports()))
+
+
+def test_negative_stiffness_is_refused_with_the_field_named():
+    with pytest.raises(ValueError, match="k_wall, k_b_wall must be >= 0"):
+        WallContact(l1=L1, l2=L2, params=WallParameters(k_wall=-1.0))
