@@ -1,0 +1,202 @@
+"""Fuzzy online tuning of the feedforward gains k_V, k_F (thesis chapter 4, eq. 4.1-4.3)."""
+
+import copy
+import math
+from dataclasses import dataclass, field
+
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from systems.chattering import accumulate_chattering, check_forgetting, check_period
+
+
+@dataclass
+class MembershipCorners:
+    """Corners of the trapezoids of figures 4.1-4.2, in the units of their input.
+
+    μ_Small(x) = 1 for x ≤ small, falls linearly to 0 at x = big; μ_Big = 1 − μ_Small.
+    """
+
+    small: float
+    big: float
+
+    def validate(self, name: str = "corners") -> None:
+        if not (math.isfinite(self.small) and math.isfinite(self.big)):
+            raise ValueError(
+                f"{name}: small and big must be finite, got ({self.small}, {self.big})"
+            )
+        if not self.small < self.big:
+            raise ValueError(f"{name}: small ({self.small}) must be < big ({self.big})")
+
+
+@dataclass
+class FuzzyRules:
+    """Rule strengths ΔK of Tables 4.1-4.2: magnitudes of the gain change per sample."""
+
+    dK_SS: float = 1.0  # rule A: small E, small Γ
+    dK_SB: float = 0.0  # rule B: small E, big Γ (dead zone)
+    dK_BS: float = 10.0  # rule C: big E, small Γ
+    dK_BB: float = 3.0  # rule D: big E, big Γ
+
+    def validate(self) -> None:
+        for name in ("dK_SS", "dK_SB", "dK_BS", "dK_BB"):
+            value = getattr(self, name)
+            if not (value >= 0.0 and math.isfinite(value)):
+                raise ValueError(
+                    f"rules.{name} must be finite and >= 0 (a magnitude), got {value}"
+                )
+
+
+@dataclass
+class FuzzyTunerParameters:
+    """Section 4, Tables 4.1-4.3 and figure 4.8."""
+
+    learning_rate: float = 1e-4  # λ of eq. 4.2, gain units per unit ΔK
+    gamma_corners: MembershipCorners = field(
+        default_factory=lambda: MembershipCorners(3.0, 200.0)
+    )  # N (Γ of U_PID)
+    force_error_corners: MembershipCorners = field(
+        default_factory=lambda: MembershipCorners(0.1, 1.0)
+    )  # N, |e_F|
+    position_error_corners: MembershipCorners = field(
+        default_factory=lambda: MembershipCorners(0.1, 1.0)
+    )  # m, |e_s|
+    rules: FuzzyRules = field(default_factory=FuzzyRules)
+    initial_gains: list[float] = field(default_factory=lambda: [1.0, 1.0])  # (k_V, k_F)
+    period: float = 0.002  # s, sampling period
+    forgetting: float = 1.0  # factor on Γ_{k−1} in eq. 4.1; 1 = thesis (cumulative)
+
+    def validate(self) -> None:
+        """Raise ValueError naming the first field outside its allowed range."""
+        self.gamma_corners.validate("gamma_corners")
+        self.force_error_corners.validate("force_error_corners")
+        self.position_error_corners.validate("position_error_corners")
+        self.rules.validate()
+        if not (self.learning_rate >= 0.0 and math.isfinite(self.learning_rate)):
+            raise ValueError(f"learning_rate must be finite and >= 0, got {self.learning_rate}")
+        check_period(self.period, "period")
+        check_forgetting(self.forgetting, "forgetting")
+        if len(self.initial_gains) != 2 or not all(map(math.isfinite, self.initial_gains)):
+            raise ValueError(
+                f"initial_gains must be two finite numbers (k_V, k_F), got {self.initial_gains}"
+            )
+
+
+def mu_small(x: float, corners: MembershipCorners) -> float:
+    """μ_Small: 1 up to corners.small, linear down to 0 at corners.big (figures 4.1-4.2)."""
+    if x <= corners.small:
+        return 1.0
+    if x >= corners.big:
+        return 0.0
+    return (corners.big - x) / (corners.big - corners.small)
+
+
+def mu_big(x: float, corners: MembershipCorners) -> float:
+    """μ_Big = 1 − μ_Small."""
+    return 1.0 - mu_small(x, corners)
+
+
+def fuzzy_gain_change(
+    abs_error: float,
+    gamma: float,
+    error_corners: MembershipCorners,
+    gamma_corners: MembershipCorners,
+    rules: FuzzyRules,
+) -> float:
+    """ΔK of eq. 4.3: the rule strengths averaged with weights μ_E·μ_Γ.
+
+    Rule B is kept in the numerator (the thesis leaves it out; no difference while it is 0).
+    The denominator is (μ_SmallE + μ_BigE)·(μ_SmallΓ + μ_BigΓ) = 1, kept as written.
+    """
+    e_small = mu_small(abs_error, error_corners)
+    e_big = 1.0 - e_small
+    g_small = mu_small(gamma, gamma_corners)
+    g_big = 1.0 - g_small
+    w_A, w_B = e_small * g_small, e_small * g_big
+    w_C, w_D = e_big * g_small, e_big * g_big
+    numerator = w_A * rules.dK_SS + w_B * rules.dK_SB + w_C * rules.dK_BS + w_D * rules.dK_BB
+    return numerator / (w_A + w_B + w_C + w_D)
+
+
+def _sgn(x: float) -> float:
+    """Sign function of eq. 4.2, sgn(0) = 0."""
+    return float((x > 0.0) - (x < 0.0))
+
+
+class FuzzyFeedforwardTuner(LeafSystem):
+    """Online fuzzy tuning of the feedforward gains k_V, k_F (thesis eq. 4.1-4.3).
+
+    .. pydrake_system::
+        name: FuzzyFeedforwardTuner
+        input_ports:
+        - u_pid
+        - tracking_errors
+        output_ports:
+        - feedforward_gains
+        - chattering
+
+    u_pid is [U_PID_V, U_PID_F] [N]; tracking_errors is [e_V (m/s), e_F (N), e_s (m)], of
+    which the tuner uses the normal force error e_F and the tangential position error e_s.
+    feedforward_gains is [k_V, k_F]; chattering is [Γ1, Γ2] [N], Γ1 from U_PID_F and Γ2
+    from U_PID_V. Both outputs come from the discrete state only (no direct feedthrough),
+    so the tuner can close the loop with the hybrid controller.
+
+    Discrete state, three groups: [Γ1, Γ2], [k_V, k_F], and the previous sample
+    [U_PID_V, U_PID_F] (0 before the first update). Periodic update at params.period,
+    offset 0.
+    """
+
+    def __init__(self, *, params: FuzzyTunerParameters | None = None):
+        super().__init__()
+        params = copy.deepcopy(params or FuzzyTunerParameters())  # immune to later edits
+        params.validate()
+        self._params = params
+        self._u_pid = self.DeclareVectorInputPort("u_pid", 2)
+        self._tracking_errors = self.DeclareVectorInputPort("tracking_errors", 3)
+        self._gamma_index = self.DeclareDiscreteState(2)
+        self._gains_index = self.DeclareDiscreteState(BasicVector(list(params.initial_gains)))
+        self._u_pid_previous_index = self.DeclareDiscreteState(2)
+        self.DeclarePeriodicDiscreteUpdateEvent(params.period, 0.0, self._update)
+        self.DeclareStateOutputPort("feedforward_gains", self._gains_index)
+        self.DeclareStateOutputPort("chattering", self._gamma_index)
+
+    def _update(self, context, discrete_state):
+        p = self._params
+        u_pid = self._u_pid.EvalBasicVector(context)
+        errors = self._tracking_errors.EvalBasicVector(context)
+        U_PID_V, U_PID_F = u_pid.GetAtIndex(0), u_pid.GetAtIndex(1)
+        e_F, e_s = errors.GetAtIndex(1), errors.GetAtIndex(2)
+        gamma = context.get_discrete_state(self._gamma_index)
+        gains = context.get_discrete_state(self._gains_index)
+        previous = context.get_discrete_state(self._u_pid_previous_index)
+
+        # eq. 4.1: Γ1 from U_PID_F, Γ2 from U_PID_V.
+        gamma_1 = accumulate_chattering(
+            gamma.GetAtIndex(0), previous.GetAtIndex(1), U_PID_F, p.forgetting
+        )
+        gamma_2 = accumulate_chattering(
+            gamma.GetAtIndex(1), previous.GetAtIndex(0), U_PID_V, p.forgetting
+        )
+
+        # eq. 4.2, K(k) = K(k−1) + λ·ΔK(k−1)·sgn(e). The inputs seen at sample k are the
+        # controller's state outputs, computed at its sample k−1: U_PID and e are both
+        # index k−1 here. ΔK(k−1) therefore takes Γ *after* this sample's accumulation,
+        # Γ_{k−1} = Γ_{k−2} + |U_PID,k−1 − U_PID,k−2|, the same index as e; the Γ before
+        # it would lag e by one more sample.
+        dK_F = fuzzy_gain_change(
+            abs(e_F), gamma_1, p.force_error_corners, p.gamma_corners, p.rules
+        )
+        dK_V = fuzzy_gain_change(
+            abs(e_s), gamma_2, p.position_error_corners, p.gamma_corners, p.rules
+        )
+        k_V = gains.GetAtIndex(0) + p.learning_rate * dK_V * _sgn(e_s)
+        k_F = gains.GetAtIndex(1) + p.learning_rate * dK_F * _sgn(e_F)
+
+        gamma_next = discrete_state.get_mutable_vector(self._gamma_index)
+        gamma_next.SetAtIndex(0, gamma_1)
+        gamma_next.SetAtIndex(1, gamma_2)
+        gains_next = discrete_state.get_mutable_vector(self._gains_index)
+        gains_next.SetAtIndex(0, k_V)
+        gains_next.SetAtIndex(1, k_F)
+        previous_next = discrete_state.get_mutable_vector(self._u_pid_previous_index)
+        previous_next.SetAtIndex(0, U_PID_V)
+        previous_next.SetAtIndex(1, U_PID_F)

@@ -1,0 +1,188 @@
+"""Discrete hybrid force/velocity controller (thesis eq. 3.2.3-3.2.13).
+
+τ = J_Mᵀ (U_PID + K_R·R): a PID on the tangential velocity error and one on the normal
+force error, plus feedforward K_R = diag(k_V, k_F) of the references R = (ref_t, ref_n),
+mapped to a Cartesian tip force along the wall's tangent and into the wall, then to joint
+torque. Sampled every `period` with the torque held in between (zero-order hold).
+"""
+
+import copy
+import math
+from dataclasses import dataclass
+
+from pydrake.systems.framework import LeafSystem
+
+from systems.kinematics import (
+    jacobian_transpose_times,
+    tool_tip_jacobian,
+    tool_tip_position,
+    tool_tip_velocity,
+)
+from systems.wall_contact import WallLine
+
+
+@dataclass
+class HybridControllerParameters:
+    """Table 3.2.2 gains, matched to their signal by name (SPEC section 3)."""
+
+    k_Pf: float = 2.0  # force P gain, N/N (dimensionless)
+    k_If: float = 0.0  # force I gain, N/(N·s) = 1/s
+    k_Df: float = 0.1  # force D gain, N/(N/s) = s
+    k_Pv: float = 1000.0  # velocity P gain, N·s/m
+    k_Iv: float = 100.0  # velocity I gain, N/m
+    k_Dv: float = 3.0  # velocity D gain, N·s²/m
+    period: float = 0.002  # s, sampling period T (the thesis's DSP rate)
+    # Hz, cut-off of the first-order low-pass on the error differences; None selects the
+    # raw one-step difference. The default is set by the derivative stability study in
+    # docs/ (SPEC section 3: the raw difference diverges at first contact).
+    derivative_cutoff: float | None = 20.0
+    # N·m, (base, elbow) saturation, e.g. (200.0, 40.0) for the motor capacities;
+    # None applies no saturation.
+    torque_limits: list[float] | None = None
+
+
+def _check_parameters(params: HybridControllerParameters) -> None:
+    if not (params.period > 0.0 and math.isfinite(params.period)):
+        raise ValueError(
+            f"HybridControllerParameters.period must be finite and > 0 s, got {params.period}"
+        )
+    cutoff = params.derivative_cutoff
+    if cutoff is not None and not (cutoff > 0.0 and math.isfinite(cutoff)):
+        raise ValueError(
+            "HybridControllerParameters.derivative_cutoff must be None (raw difference) "
+            f"or finite and > 0 Hz, got {cutoff}"
+        )
+    limits = params.torque_limits
+    if limits is not None and (
+        len(limits) != 2 or not all(lim > 0.0 and math.isfinite(lim) for lim in limits)
+    ):
+        raise ValueError(
+            "HybridControllerParameters.torque_limits must be None (no saturation) or two "
+            f"finite values > 0 N·m (base, elbow), got {limits}"
+        )
+
+
+# Layout of the memory group (index 3) of the discrete state.
+_I_V, _I_F = 0, 1  # ∫e_V [m], ∫e_F [N·s], backward rectangle
+_D_V, _D_F = 2, 3  # derivative estimates of e_V [m/s²] and e_F [N/s]
+_HAS_PREVIOUS = 4  # 1.0 once a sample has been taken, so e_{k-1} (group 2) is valid
+_MEMORY_SIZE = 5
+
+
+class HybridController(LeafSystem):
+    """Hybrid force/velocity control law with feedforward (thesis eq. 3.2.3-3.2.13).
+
+    .. pydrake_system::
+        name: HybridController
+        input_ports:
+        - arm_state
+        - normal_force_measured
+        - force_reference
+        - tangential_velocity_reference
+        - tangential_position_reference
+        - feedforward_gains
+        output_ports:
+        - joint_torque_command
+        - u_pid
+        - tracking_errors
+
+    arm_state is (q1, q2, q̇1, q̇2) [rad, rad/s]; normal_force_measured is F_N [N];
+    force_reference ref_n [N]; tangential_velocity_reference ref_t [m/s];
+    tangential_position_reference [m] along the wall tangent t; feedforward_gains
+    (k_V, k_F). joint_torque_command is τ [N·m] (saturated when torque_limits is set),
+    u_pid is (U_PID_V, U_PID_F) [N], tracking_errors is (e_V [m/s], e_F [N], e_s [m])
+    with e_s = tangential_position_reference − t·p at the tool tip p.
+
+    Every output is a discrete state group updated each period, so none has direct
+    feedthrough. Discrete state groups: 0 τ (2), 1 U_PID (2), 2 errors (3; e_V, e_F also
+    serve as e_{k-1} at the next sample), 3 memory (∫e_V, ∫e_F, d_V, d_F, has_previous).
+    """
+
+    def __init__(
+        self, *, l1: float, l2: float, wall: WallLine, params: HybridControllerParameters
+    ):
+        super().__init__()
+        _check_parameters(params)
+        self._l1, self._l2 = l1, l2
+        self._params = copy.deepcopy(params)  # immune to later edits of the caller's
+        self._tangent = wall.tangent
+        nx, ny = wall.outward_normal
+        self._into_wall = (-nx, -ny)  # −n: the normal command pushes into the solid
+        cutoff = params.derivative_cutoff
+        # α = exp(−2π f_c T): pole of the first-order low-pass; None keeps the raw difference.
+        self._alpha = 0.0 if cutoff is None else math.exp(-2.0 * math.pi * cutoff * params.period)
+
+        self._arm_state = self.DeclareVectorInputPort("arm_state", 4)
+        self._normal_force = self.DeclareVectorInputPort("normal_force_measured", 1)
+        self._force_ref = self.DeclareVectorInputPort("force_reference", 1)
+        self._velocity_ref = self.DeclareVectorInputPort("tangential_velocity_reference", 1)
+        self._position_ref = self.DeclareVectorInputPort("tangential_position_reference", 1)
+        self._feedforward = self.DeclareVectorInputPort("feedforward_gains", 2)
+
+        self._torque_index = self.DeclareDiscreteState(2)
+        self._u_pid_index = self.DeclareDiscreteState(2)
+        self._errors_index = self.DeclareDiscreteState(3)
+        self._memory_index = self.DeclareDiscreteState(_MEMORY_SIZE)
+        self.DeclareStateOutputPort("joint_torque_command", self._torque_index)
+        self.DeclareStateOutputPort("u_pid", self._u_pid_index)
+        self.DeclareStateOutputPort("tracking_errors", self._errors_index)
+        # Offset 0: the first sample is at t = 0; τ is held until the next (ZOH).
+        self.DeclarePeriodicDiscreteUpdateEvent(params.period, 0.0, self._update)
+
+    def _derivative(self, e: float, e_prev: float, d_prev: float, has_previous: bool) -> float:
+        """d_k = α·d_{k-1} + (1 − α)·(e_k − e_{k-1})/T; α = 0 is the raw difference.
+
+        There is no e_{k-1} at the first sample, so its derivative is 0. A has_previous
+        flag in the state (rather than an initialization event) keeps this true for any
+        Context, including ones stepped by hand with EvalUniquePeriodicDiscreteUpdate.
+        """
+        if not has_previous:
+            return 0.0
+        return self._alpha * d_prev + (1.0 - self._alpha) * (e - e_prev) / self._params.period
+
+    def _update(self, context, discrete_state):
+        p = self._params
+        T = p.period
+        q1, q2, v1, v2 = self._arm_state.Eval(context)
+        F_N = self._normal_force.Eval(context)[0]
+        ref_n = self._force_ref.Eval(context)[0]
+        ref_t = self._velocity_ref.Eval(context)[0]
+        ref_s = self._position_ref.Eval(context)[0]
+        k_V, k_F = self._feedforward.Eval(context)
+        tx, ty = self._tangent
+
+        J = tool_tip_jacobian(q1, q2, self._l1, self._l2)
+        vx, vy = tool_tip_velocity(J, v1, v2)
+        x, y = tool_tip_position(q1, q2, self._l1, self._l2)
+        e_V = ref_t - (tx * vx + ty * vy)  # eq. 3.2.7, tangential component of J_M q̇
+        e_F = ref_n - F_N  # eq. 3.2.8
+        e_s = ref_s - (tx * x + ty * y)
+
+        errors = context.get_discrete_state(self._errors_index).value()
+        memory = context.get_discrete_state(self._memory_index).value()
+        has_previous = memory[_HAS_PREVIOUS] > 0.5
+        I_V = memory[_I_V] + T * e_V
+        I_F = memory[_I_F] + T * e_F
+        d_V = self._derivative(e_V, errors[0], memory[_D_V], has_previous)
+        d_F = self._derivative(e_F, errors[1], memory[_D_F], has_previous)
+
+        # eq. 3.2.10, each gain with its own signal.
+        u_V = p.k_Pv * e_V + p.k_Iv * I_V + p.k_Dv * d_V
+        u_F = p.k_Pf * e_F + p.k_If * I_F + p.k_Df * d_F
+
+        # eq. 3.2.3: U_PID + K_R·R along (t, −n), then τ = J_Mᵀ F.
+        f_t = u_V + k_V * ref_t
+        f_n = u_F + k_F * ref_n
+        nx, ny = self._into_wall
+        tau1, tau2 = jacobian_transpose_times(J, f_t * tx + f_n * nx, f_t * ty + f_n * ny)
+        if p.torque_limits is not None:
+            lim1, lim2 = p.torque_limits
+            tau1 = min(max(tau1, -lim1), lim1)
+            tau2 = min(max(tau2, -lim2), lim2)
+
+        discrete_state.get_mutable_vector(self._torque_index).SetFromVector([tau1, tau2])
+        discrete_state.get_mutable_vector(self._u_pid_index).SetFromVector([u_V, u_F])
+        discrete_state.get_mutable_vector(self._errors_index).SetFromVector([e_V, e_F, e_s])
+        discrete_state.get_mutable_vector(self._memory_index).SetFromVector(
+            [I_V, I_F, d_V, d_F, 1.0]
+        )
