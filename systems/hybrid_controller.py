@@ -33,9 +33,10 @@ class HybridControllerParameters:
     k_Dv: float = 3.0  # velocity D gain, N·s²/m
     period: float = 0.002  # s, sampling period T (the thesis's DSP rate)
     # Hz, cut-off of the first-order low-pass on the error differences; None selects the
-    # raw one-step difference. The default is set by the derivative stability study in
-    # docs/ (SPEC section 3: the raw difference diverges at first contact).
-    derivative_cutoff: float | None = 20.0
+    # raw one-step difference. 2 Hz is the derivative study's choice (docs/
+    # derivative_study.md): both thesis scenarios settle up to 5 Hz and oscillate from
+    # 6-8 Hz up, and with the raw difference (SPEC section 3).
+    derivative_cutoff: float | None = 2.0
     # N·m, (base, elbow) saturation, e.g. (200.0, 40.0) for the motor capacities;
     # None applies no saturation.
     torque_limits: list[float] | None = None

@@ -1,0 +1,235 @@
+"""Scenario → Drake diagram → simulation → logs as arrays.
+
+`build_diagram` assembles the thesis's closed loop from a `Scenario`; `simulate` runs it
+and returns the logs (pure: no files). Subsystems are named, so the logs, the plots and
+the diagram picture use the same names:
+
+    arm (MultibodyPlant) ─state─► wall ─contact_joint_torque─┐
+        ▲   │                     └─normal_force_measured─┐   ├► external_torque ─► arm
+        │   └────state──► friction ─friction_torque───────┼───┘
+        │                                                 ▼
+        └──joint_torque_command── controller ◄── references, feedforward
+                                        └─u_pid, tracking_errors─► feedforward (fuzzy)
+"""
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
+from pydrake.systems.framework import Diagram, DiagramBuilder, EventStatus
+from pydrake.systems.primitives import Adder, ConstantVectorSource, LogVectorOutput
+
+from diagrams.scenario import ConstantGains, Scenario
+from systems.chattering import ChatteringMonitor
+from systems.fuzzy_tuner import FuzzyFeedforwardTuner, FuzzyTunerParameters
+from systems.hybrid_controller import HybridController
+from systems.joint_friction import CoulombJointFriction
+from systems.kinematics import inverse_kinematics, tool_tip_position
+from systems.references import ContactReferences
+from systems.scara_arm import AddScaraArm
+from systems.wall_contact import WallContact
+
+LOG_PERIOD = 0.002  # s, the thesis's sampling period; logging slower than the controller
+# adds no integrator steps (periodic events cap the step).
+
+# Divergence bounds: far outside anything the thesis arm does, well inside overflow.
+MAX_JOINT_SPEED = 50.0  # rad/s
+MAX_PENETRATION = 0.01  # m, 1 cm into a 1e5 N/m wall is 1 kN
+
+
+class DivergenceError(RuntimeError):
+    """The simulation left the physical range; `time` is when, the message says how."""
+
+    def __init__(self, message: str, time: float):
+        super().__init__(message)
+        self.time = time
+
+
+@dataclass
+class BuiltDiagram:
+    diagram: Diagram
+    loggers: dict = field(default_factory=dict)  # log name → VectorLogSink
+
+
+def _add_feedforward(builder: DiagramBuilder, scenario: Scenario, controller):
+    """The feedforward-gains source on the controller's `feedforward_gains` port."""
+    choice = scenario.feedforward
+    if isinstance(choice, ConstantGains):
+        source = builder.AddNamedSystem(
+            "feedforward", ConstantVectorSource([choice.k_V, choice.k_F])
+        )
+    elif isinstance(choice, FuzzyTunerParameters):
+        source = builder.AddNamedSystem("feedforward", FuzzyFeedforwardTuner(params=choice))
+        builder.Connect(controller.GetOutputPort("u_pid"), source.GetInputPort("u_pid"))
+        builder.Connect(
+            controller.GetOutputPort("tracking_errors"), source.GetInputPort("tracking_errors")
+        )
+    else:
+        raise TypeError(f"feedforward: unsupported choice {type(choice).__name__}")
+    builder.Connect(source.get_output_port(0), controller.GetInputPort("feedforward_gains"))
+    return source
+
+
+def start_positions(scenario: Scenario) -> tuple[float, float]:
+    """Joint angles [rad] of the start pose."""
+    arm, start = scenario.arm, scenario.start
+    return inverse_kinematics(start.tip[0], start.tip[1], arm.l1, arm.l2, start.elbow_sign)
+
+
+def build_diagram(scenario: Scenario) -> BuiltDiagram:
+    builder = DiagramBuilder()
+    arm = scenario.arm
+    plant = AddScaraArm(builder, params=arm, time_step=scenario.plant_time_step)
+    line = scenario.wall.line.geometry()
+    wall = builder.AddNamedSystem("wall", WallContact(l1=arm.l1, l2=arm.l2, params=scenario.wall))
+    friction = builder.AddNamedSystem("friction", CoulombJointFriction(params=scenario.friction))
+    external = builder.AddNamedSystem("external_torque", Adder(2, 2))
+    state = plant.get_state_output_port()
+    builder.Connect(state, wall.GetInputPort("arm_state"))
+    builder.Connect(state, friction.GetInputPort("arm_state"))
+    builder.Connect(wall.GetOutputPort("contact_joint_torque"), external.get_input_port(0))
+    builder.Connect(friction.GetOutputPort("friction_torque"), external.get_input_port(1))
+    builder.Connect(external.get_output_port(), plant.get_applied_generalized_force_input_port())
+
+    x0, y0 = tool_tip_position(*start_positions(scenario), arm.l1, arm.l2)
+    tx, ty = line.tangent
+    references = builder.AddNamedSystem(
+        "references",
+        ContactReferences(params=scenario.references, start_tangential_position=tx * x0 + ty * y0),
+    )
+    controller = builder.AddNamedSystem(
+        "controller",
+        HybridController(l1=arm.l1, l2=arm.l2, wall=line, params=scenario.controller),
+    )
+    builder.Connect(state, controller.GetInputPort("arm_state"))
+    builder.Connect(
+        wall.GetOutputPort("normal_force_measured"),
+        controller.GetInputPort("normal_force_measured"),
+    )
+    for name in ("force_reference", "tangential_velocity_reference"):
+        builder.Connect(references.GetOutputPort(name), controller.GetInputPort(name))
+    builder.Connect(
+        references.GetOutputPort("tangential_position_reference"),
+        controller.GetInputPort("tangential_position_reference"),
+    )
+    torque = controller.GetOutputPort("joint_torque_command")
+    builder.Connect(torque, plant.get_actuation_input_port())
+    feedforward = _add_feedforward(builder, scenario, controller)
+    torque_chattering = builder.AddNamedSystem(
+        "torque_chattering", ChatteringMonitor(size=2, period=scenario.controller.period)
+    )
+    builder.Connect(torque, torque_chattering.GetInputPort("signal"))
+
+    logged = {
+        "arm_state": state,
+        "F_N": wall.GetOutputPort("normal_force_measured"),
+        "F_ref": references.GetOutputPort("force_reference"),
+        "s_ref": references.GetOutputPort("tangential_position_reference"),
+        "tau": torque,
+        "u_pid": controller.GetOutputPort("u_pid"),
+        "gains": feedforward.get_output_port(0),  # [k_V, k_F] from either source
+        "gamma_tau": torque_chattering.GetOutputPort("chattering"),
+    }
+    if feedforward.HasOutputPort("chattering"):
+        logged["gamma"] = feedforward.GetOutputPort("chattering")
+    loggers = {}
+    for name, port in logged.items():
+        loggers[name] = LogVectorOutput(port, builder, LOG_PERIOD)
+        loggers[name].set_name(f"log_{name}")
+    diagram = builder.Build()
+    diagram.set_name("contour_tracking")
+    return BuiltDiagram(diagram=diagram, loggers=loggers)
+
+
+def _divergence_monitor(plant, line, arm, causes: list[str]):
+    """Simulator monitor: fail the step when the state leaves the physical range, and
+    append the cause to `causes`."""
+
+    def monitor(root_context):
+        q1, q2, v1, v2 = plant.get_state_output_port().Eval(
+            plant.GetMyContextFromRoot(root_context)
+        )
+        cause = None
+        if not all(map(math.isfinite, (q1, q2, v1, v2))):
+            cause = "non-finite arm state"
+        elif max(abs(v1), abs(v2)) > MAX_JOINT_SPEED:
+            cause = f"joint speed {max(abs(v1), abs(v2)):.3g} rad/s > {MAX_JOINT_SPEED}"
+        else:
+            depth = line.penetration(*tool_tip_position(q1, q2, arm.l1, arm.l2))
+            if depth > MAX_PENETRATION:
+                cause = f"wall penetration {depth:.3g} m > {MAX_PENETRATION} m"
+        if cause is None:
+            return EventStatus.Succeeded()
+        causes.append(cause)
+        return EventStatus.Failed(None, cause)
+
+    return monitor
+
+
+def _logs_as_arrays(built: BuiltDiagram, context, scenario: Scenario) -> dict[str, np.ndarray]:
+    data = {name: sink.FindLog(context) for name, sink in built.loggers.items()}
+    t = data["arm_state"].sample_times()
+    n = len(t)
+    column = {name: log.data()[:, :n] for name, log in data.items()}
+    q = column["arm_state"][:2].T
+    arm = scenario.arm
+    tip = np.array([tool_tip_position(a, b, arm.l1, arm.l2) for a, b in q]).reshape(-1, 2)
+    tx, ty = scenario.wall.line.geometry().tangent
+    logs = {
+        "t": t,
+        "q": q,
+        "x": tip[:, 0],
+        "y": tip[:, 1],
+        "y_ref": column["s_ref"][0],
+        "F_N": column["F_N"][0],
+        "F_ref": column["F_ref"][0],
+        "tau": column["tau"].T,
+        "u_pid": column["u_pid"].T,
+        # Tangential position error, reference minus actual, along the wall (y for the thesis).
+        "e_s": column["s_ref"][0] - (tx * tip[:, 0] + ty * tip[:, 1]),
+        "k_V": column["gains"][0],
+        "k_F": column["gains"][1],
+        "gamma_tau": column["gamma_tau"].T,
+    }
+    if "gamma" in column:
+        logs["gamma"] = column["gamma"].T
+    return logs
+
+
+@dataclass
+class SimulationResult:
+    logs: dict[str, np.ndarray]
+    wall_time: float  # s, simulation only (after the diagram is built)
+    diverged: DivergenceError | None = None  # set when the run stopped early
+
+
+def simulate(scenario: Scenario, built: BuiltDiagram | None = None) -> SimulationResult:
+    """Runs the scenario (on `built`, its diagram, when given); returns the 2 ms logs.
+
+    A diverging run stops at the first step outside the physical range (non-finite
+    state, joint speed or penetration beyond the bounds above); its logs up to then are
+    returned with `diverged` set.
+    """
+    built = built or build_diagram(scenario)
+    simulator = Simulator(built.diagram)
+    ApplySimulatorConfig(scenario.simulator, simulator)
+    context = simulator.get_mutable_context()
+    plant = built.diagram.GetSubsystemByName("arm")
+    plant.SetPositions(plant.GetMyMutableContextFromRoot(context), start_positions(scenario))
+    line = scenario.wall.line.geometry()
+    causes: list[str] = []
+    simulator.set_monitor(_divergence_monitor(plant, line, scenario.arm, causes))
+    diverged = None
+    start = time.perf_counter()
+    try:
+        simulator.AdvanceTo(scenario.duration)
+    except RuntimeError as error:  # the monitor's verdict, or the integrator giving up
+        t = context.get_time()
+        cause = causes[-1] if causes else str(error)
+        diverged = DivergenceError(f"simulation diverged at t = {t:.4f} s: {cause}", t)
+    wall_time = time.perf_counter() - start
+    return SimulationResult(
+        logs=_logs_as_arrays(built, context, scenario), wall_time=wall_time, diverged=diverged
+    )

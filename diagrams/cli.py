@@ -1,0 +1,96 @@
+"""Command line: `contour run SCENARIO`, `contour study-derivative`, ...
+
+Errors in the input are printed as one line naming the field, without a traceback, and
+exit with a code of their own (2); a diverged simulation keeps its logs and exits 3.
+"""
+
+import argparse
+import sys
+from pathlib import Path
+
+from diagrams.build import build_diagram, simulate
+from diagrams.outputs import write_diagram_picture, write_run
+from diagrams.scenario import ScenarioError, load_scenario
+
+EXIT_BAD_INPUT = 2
+EXIT_DIVERGED = 3
+
+
+def run_scenario(name: str, overrides: list[str], out_dir: Path, figures: bool = True) -> dict:
+    """Simulates one scenario and writes its folder; returns its metrics."""
+    from diagrams.figures import write_chapter3_figures  # matplotlib only when plotting
+
+    scenario = load_scenario(name, overrides)
+    built = build_diagram(scenario)
+    result = simulate(scenario, built)
+    metrics = write_run(result, scenario, out_dir)
+    write_diagram_picture(built.diagram.GetGraphvizString(), out_dir)
+    if figures:
+        write_chapter3_figures(result.logs, scenario.wall.line.geometry(), out_dir)
+    return metrics
+
+
+def _summary(name: str, metrics: dict) -> str:
+    force, position = metrics["normal_force"], metrics["tangential_position_error"]
+    lines = [f"{name}: first contact at t = {metrics['first_contact_time']} s"]
+    if force["min"] is not None:
+        lines.append(
+            f"  after t = {metrics['window'][0]:.3f} s: F_N in [{force['min']:.2f}, "
+            f"{force['max']:.2f}] N, force error RMS {metrics['normal_force_error']['rms']:.3f} N"
+            f"; tangential error in [{position['min']:.4f}, {position['max']:.4f}] m, "
+            f"RMS {position['rms']:.4f} m"
+        )
+    lines.append(
+        f"  {metrics['simulated_time']:.1f} s simulated in {metrics['wall_clock_time']:.2f} s "
+        f"({metrics['real_time_factor']:.1f}x real time)"
+    )
+    return "\n".join(lines)
+
+
+def _cmd_run(args) -> int:
+    out_dir = Path(args.out or Path("out") / Path(args.scenario).stem)
+    metrics = run_scenario(args.scenario, args.set, out_dir, figures=not args.no_figures)
+    print(_summary(args.scenario, metrics))
+    print(f"  wrote {out_dir}/")
+    if not metrics["complete"]:
+        print(f"error: {metrics['diverged']}; logs up to then are in {out_dir}", file=sys.stderr)
+        return EXIT_DIVERGED
+    return 0
+
+
+def _cmd_study_derivative(args) -> int:
+    from diagrams.derivative_study import main as study_main
+
+    return study_main(args.out)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="contour", description=__doc__.splitlines()[0])
+    commands = parser.add_subparsers(dest="command", required=True)
+    run = commands.add_parser("run", help="simulate a scenario and write its folder")
+    run.add_argument("scenario", help="a scenario name (e.g. thesis_ch3) or a YAML file")
+    run.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override one field, e.g. --set wall.k_wall=2e5 (repeatable)",
+    )
+    run.add_argument("--out", help="output folder (default: out/<scenario>)")
+    run.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    run.set_defaults(handler=_cmd_run)
+    study = commands.add_parser(
+        "study-derivative", help="the derivative-filter stability study (docs/)"
+    )
+    study.add_argument("--out", default="docs", help="folder for the table and figure")
+    study.set_defaults(handler=_cmd_study_derivative)
+    args = parser.parse_args(argv)
+    try:
+        return args.handler(args)
+    except ScenarioError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,353 @@
+"""Logs → the thesis's figures (chapter 3: 3.2.1-3.2.5; chapter 4: 4.1-4.10).
+
+Each `*_figure` function takes logs as returned by `diagrams.build.simulate` (a dict of
+numpy arrays sampled every 2 ms, see `_logs_as_arrays` there) and returns a matplotlib
+`Figure` titled "Figure N: <thesis caption>". The `write_chapter*_figures` functions save
+them as PNGs named by thesis figure number and return the paths.
+
+Figures are made with `matplotlib.figure.Figure` on an Agg canvas, not through pyplot:
+nothing needs a screen, importing this module does not change the caller's backend, and
+no figure is kept in pyplot's global registry (a figure is freed as soon as it is no
+longer referenced, so writing many of them does not grow memory).
+"""
+
+import textwrap
+from collections.abc import Callable, Sequence
+from pathlib import Path
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+
+from systems.fuzzy_tuner import (
+    FuzzyTunerParameters,
+    MembershipCorners,
+    fuzzy_gain_change,
+    mu_big,
+    mu_small,
+)
+from systems.wall_contact import WallLine
+
+DPI = 110
+SINGLE = (7.0, 4.2)  # in, one panel
+DOUBLE = (7.0, 6.4)  # in, two stacked panels
+TITLE_WIDTH = 75  # characters per title line
+
+# The thesis's captions, by figure number (chapter 3 section 3.2, chapter 4).
+CAPTIONS = {
+    "3.2.1": "Wall and end effector positions",
+    "3.2.2": "Actual and reference normal force: actual concrete, reference dashed line",
+    "3.2.3": "Actual and reference y-axis position; actual concrete and reference dashed line",
+    "3.2.4": "Time dependent shoulder and elbow positions",
+    "3.2.5": "Time dependent shoulder and elbow torques",
+    "4.1": "Trapezoid functions for Γ",
+    "4.2": "Trapezoid functions for E",
+    "4.3": "Wall and end effector positions",
+    "4.4": (
+        "Actual and reference y-axis positions (top); actual and reference normal force (bottom)"
+    ),
+    "4.5": "Shoulder and elbow positions in polar coordinates",
+    "4.6": "Shoulder torque (top) and chattering (bottom)",
+    "4.7": "Elbow torque (top) and chattering (bottom)",
+    "4.8": "Feedforward gain parameters",
+    "4.9": "Error of y-axis positions for two simulations",
+    "4.10": "Error of normal force for two simulations",
+}
+
+JOINTS = ("shoulder", "elbow")
+TIME_LABEL = "time t [s]"
+
+# quantity of the error comparison → (thesis figure, error of the logs, y-axis label)
+ERRORS = {
+    "y": ("4.9", lambda logs: logs["y_ref"] - logs["y"], "y error y_ref − y [m]"),
+    "force": ("4.10", lambda logs: logs["F_ref"] - logs["F_N"], "force error F_ref − F_N [N]"),
+}
+
+# A line of a time series: (values, legend label, matplotlib line style).
+Line = tuple[np.ndarray, str, str]
+
+
+def _thesis_title(number, default_caption: str) -> str:
+    """ "Figure N: <thesis caption>", default_caption for a number the thesis lacks."""
+    return f"Figure {number}: {CAPTIONS.get(str(number), default_caption)}"
+
+
+def _new_figure(title: str, rows: int = 1, size=SINGLE):
+    """A titled figure on an Agg canvas with `rows` stacked axes sharing their x axis."""
+    figure = Figure(figsize=size, dpi=DPI, layout="constrained")
+    FigureCanvasAgg(figure)
+    axes = figure.subplots(rows, 1, sharex=True, squeeze=False)[:, 0]
+    figure.suptitle("\n".join(textwrap.wrap(title, TITLE_WIDTH)), fontsize=11)
+    return figure, axes
+
+
+def _plot_time_series(ax, t: np.ndarray, lines: Sequence[Line], ylabel: str) -> None:
+    """Lines over time t [s] on ax, with labels, a grid and a legend if more than one."""
+    for values, label, style in lines:
+        ax.plot(t, values, style, label=label, linewidth=1.2)
+    ax.set_xlabel(TIME_LABEL)
+    ax.set_ylabel(ylabel)
+    ax.grid(True, alpha=0.3)
+    if len(lines) > 1:
+        ax.legend(loc="best")
+
+
+def _with_reference(actual: np.ndarray, reference: np.ndarray) -> list[Line]:
+    """The thesis's convention: actual solid, reference dashed."""
+    return [(actual, "actual", "-"), (reference, "reference", "--")]
+
+
+def _joint_lines(values: np.ndarray, symbol: str) -> list[Line]:
+    """One line per joint of an n×2 array: symbol₁ shoulder, symbol₂ elbow."""
+    return [(values[:, i], f"{symbol}{i + 1} ({name})", "-") for i, name in enumerate(JOINTS)]
+
+
+# --- chapter 3 and 4 time series ---
+
+
+def path_figure(logs: dict, wall_line: WallLine, number) -> Figure:
+    """Wall line and tool-tip path in x–y (thesis 3.2.1, 4.3), with an inset on the contact.
+
+    The wall is drawn along its tangent over the extent of the path; the inset zooms on
+    the samples in contact (F_N > 0), where the path lies within millimetres of the wall.
+    """
+    figure, (ax,) = _new_figure(_thesis_title(number, CAPTIONS["3.2.1"]))
+    x, y = logs["x"], logs["y"]
+    px, py = wall_line.point
+    tx, ty = wall_line.tangent
+    along = (x - px) * tx + (y - py) * ty  # m, path projected on the wall
+    margin = 0.1 * max(np.ptp(along), 1e-3)
+    s = np.array([along.min() - margin, along.max() + margin])
+    wall = (px + s * tx, py + s * ty)
+    _draw_path(ax, wall, x, y)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.legend(loc="lower right")
+    contact = logs["F_N"] > 0.0
+    if contact.any():
+        inset = ax.inset_axes([0.06, 0.45, 0.35, 0.5])
+        _draw_path(inset, wall, x, y)
+        inset.set_xlim(*_padded(x[contact]))
+        inset.set_ylim(*_padded(y[contact]))
+        inset.tick_params(labelsize=7)
+        inset.set_title("in contact", fontsize=8)
+        ax.indicate_inset_zoom(inset, edgecolor="0.4")
+    return figure
+
+
+def _draw_path(ax, wall, x: np.ndarray, y: np.ndarray) -> None:
+    """The wall segment (wall = (xs, ys)) and the tool-tip path with its start."""
+    ax.plot(*wall, "k-", linewidth=3, alpha=0.6, label="wall")
+    ax.plot(x, y, "-", color="C0", linewidth=1.2, label="tool tip")
+    ax.plot(x[0], y[0], "o", color="C0", markersize=4, label="start")
+    ax.grid(True, alpha=0.3)
+
+
+def _padded(values: np.ndarray, fraction: float = 0.1) -> tuple[float, float]:
+    """Limits around values with a margin (at least 0.1 mm) on each side."""
+    pad = max(fraction * np.ptp(values), 1e-4)
+    return float(values.min() - pad), float(values.max() + pad)
+
+
+def normal_force_figure(logs: dict, number) -> Figure:
+    """F_N vs F_ref over time (thesis 3.2.2)."""
+    figure, (ax,) = _new_figure(_thesis_title(number, "Actual and reference normal force"))
+    lines = _with_reference(logs["F_N"], logs["F_ref"])
+    _plot_time_series(ax, logs["t"], lines, "normal force F_N [N]")
+    return figure
+
+
+def y_position_figure(logs: dict, number) -> Figure:
+    """Tool-tip y vs its reference over time (thesis 3.2.3)."""
+    figure, (ax,) = _new_figure(_thesis_title(number, "Actual and reference y-axis position"))
+    _plot_time_series(ax, logs["t"], _with_reference(logs["y"], logs["y_ref"]), "y [m]")
+    return figure
+
+
+def joint_angles_figure(logs: dict, number) -> Figure:
+    """q1, q2 over time (thesis 3.2.4, 4.5)."""
+    figure, (ax,) = _new_figure(_thesis_title(number, "Shoulder and elbow positions"))
+    _plot_time_series(ax, logs["t"], _joint_lines(logs["q"], "q"), "joint angle [rad]")
+    return figure
+
+
+def joint_torques_figure(logs: dict, number) -> Figure:
+    """τ1, τ2 over time (thesis 3.2.5)."""
+    figure, (ax,) = _new_figure(_thesis_title(number, "Shoulder and elbow torques"))
+    _plot_time_series(ax, logs["t"], _joint_lines(logs["tau"], "τ"), "joint torque [N·m]")
+    return figure
+
+
+def y_and_force_figure(logs: dict) -> Figure:
+    """Thesis 4.4: y vs reference (top), F_N vs reference (bottom)."""
+    figure, (top, bottom) = _new_figure(_thesis_title("4.4", ""), rows=2, size=DOUBLE)
+    t = logs["t"]
+    _plot_time_series(top, t, _with_reference(logs["y"], logs["y_ref"]), "y [m]")
+    lines = _with_reference(logs["F_N"], logs["F_ref"])
+    _plot_time_series(bottom, t, lines, "normal force F_N [N]")
+    top.set_xlabel("")
+    return figure
+
+
+def torque_and_chattering_figure(logs: dict, joint: int, number) -> Figure:
+    """Thesis 4.6 (joint 0, shoulder) and 4.7 (joint 1, elbow): τ (top), its Γ (bottom).
+
+    Γ is eq. 4.1 applied to the torque itself (`gamma_tau`), as in the thesis.
+    """
+    name = JOINTS[joint]
+    caption = f"{name.capitalize()} torque (top) and chattering (bottom)"
+    figure, (top, bottom) = _new_figure(_thesis_title(number, caption), 2, DOUBLE)
+    t, i = logs["t"], joint + 1
+    _plot_time_series(top, t, [(logs["tau"][:, joint], f"τ{i}", "-")], f"{name} τ{i} [N·m]")
+    lines = [(logs["gamma_tau"][:, joint], f"Γ of τ{i}", "-")]
+    _plot_time_series(bottom, t, lines, f"chattering Γ of τ{i} [N·m]")
+    top.set_xlabel("")
+    return figure
+
+
+def gains_figure(logs: dict) -> Figure:
+    """Thesis 4.8: the feedforward gains k_V, k_F over time."""
+    figure, (ax,) = _new_figure(_thesis_title("4.8", ""))
+    lines = [(logs["k_V"], "k_V", "-"), (logs["k_F"], "k_F", "-")]
+    _plot_time_series(ax, logs["t"], lines, "feedforward gain [–]")
+    return figure
+
+
+def error_comparison_figure(constant_logs: dict, fuzzy_logs: dict, quantity: str) -> Figure:
+    """Thesis 4.9 (quantity "y": y_ref − y [m]) and 4.10 ("force": F_ref − F_N [N]).
+
+    Constant gains (chapter 3) and fuzzy tuning (chapter 4) on one plot, each against its
+    own time samples.
+    """
+    if quantity not in ERRORS:
+        raise ValueError(f"quantity must be one of {sorted(ERRORS)}, got {quantity!r}")
+    number, error, ylabel = ERRORS[quantity]
+    figure, (ax,) = _new_figure(_thesis_title(number, ""))
+    for logs, label, style in (
+        (constant_logs, "constant gains", "--"),
+        (fuzzy_logs, "fuzzy tuning", "-"),
+    ):
+        _plot_time_series(ax, logs["t"], [(error(logs), label, style)], ylabel)
+    ax.axhline(0.0, color="k", linewidth=0.6)
+    ax.legend(loc="best")
+    return figure
+
+
+# --- chapter 4 fuzzy logic ---
+
+
+def membership_figure(corners: MembershipCorners, number, xlabel: str) -> Figure:
+    """Thesis 4.1 (Γ) and 4.2 (E): μ_Small and μ_Big over the input, corners marked."""
+    figure, (ax,) = _new_figure(_thesis_title(number, "Trapezoid membership functions"))
+    grid = np.linspace(0.0, 1.25 * corners.big, 501)
+    x = np.unique(np.concatenate([grid, [corners.small, corners.big]]))
+    ax.plot(x, [mu_small(v, corners) for v in x], "-", label="μ_Small")
+    ax.plot(x, [mu_big(v, corners) for v in x], "--", label="μ_Big")
+    for value, name in ((corners.small, "small"), (corners.big, "big")):
+        ax.axvline(value, color="0.5", linestyle=":", linewidth=1)
+        ax.annotate(f"{name} = {value:g}", (value, 0.5), rotation=90, ha="right", va="center")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("membership μ [–]")
+    ax.set_ylim(-0.05, 1.1)
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="center right")
+    return figure
+
+
+def rule_surface_figure(params: FuzzyTunerParameters) -> Figure:
+    """ΔK of eq. 4.3 over |e_F| and Γ1, for the force-error corners and the rules."""
+    e_corners, g_corners = params.force_error_corners, params.gamma_corners
+    figure, (ax,) = _new_figure("Fuzzy rule surface: ΔK of eq. 4.3 (Tables 4.1-4.3)")
+    errors = np.linspace(0.0, 1.25 * e_corners.big, 81)
+    gammas = np.linspace(0.0, 1.25 * g_corners.big, 81)
+    dK = np.array(
+        [
+            [fuzzy_gain_change(e, g, e_corners, g_corners, params.rules) for e in errors]
+            for g in gammas
+        ]
+    )
+    filled = ax.contourf(errors, gammas, dK, levels=20, cmap="viridis")
+    figure.colorbar(filled, ax=ax, label="ΔK [–] (gain change per sample = λ·ΔK)")
+    for value in (e_corners.small, e_corners.big):
+        ax.axvline(value, color="w", linestyle=":", linewidth=1)
+    for value in (g_corners.small, g_corners.big):
+        ax.axhline(value, color="w", linestyle=":", linewidth=1)
+    ax.set_xlabel("force error |e_F| [N]")
+    ax.set_ylabel("chattering Γ1 [N]")
+    return figure
+
+
+# --- writers ---
+
+
+def _write(out_dir, figures: Sequence[tuple[str, Callable[[], Figure]]]) -> list[Path]:
+    """Makes, saves and drops each figure in turn (one in memory at a time)."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    paths = []
+    for name, make in figures:
+        path = out_dir / f"{name}.png"
+        make().savefig(path, dpi=DPI)
+        paths.append(path)
+    return paths
+
+
+def write_chapter3_figures(logs: dict, wall_line: WallLine, out_dir) -> list[Path]:
+    """Thesis figures 3.2.1-3.2.5 from the constant-gain run, as PNGs in out_dir."""
+    return _write(
+        out_dir,
+        [
+            ("fig_3.2.1_path", lambda: path_figure(logs, wall_line, "3.2.1")),
+            ("fig_3.2.2_normal_force", lambda: normal_force_figure(logs, "3.2.2")),
+            ("fig_3.2.3_y_position", lambda: y_position_figure(logs, "3.2.3")),
+            ("fig_3.2.4_joint_angles", lambda: joint_angles_figure(logs, "3.2.4")),
+            ("fig_3.2.5_joint_torques", lambda: joint_torques_figure(logs, "3.2.5")),
+        ],
+    )
+
+
+def write_chapter4_figures(
+    ch4_logs: dict,
+    ch3_logs: dict,
+    wall_line: WallLine,
+    tuner_params: FuzzyTunerParameters,
+    out_dir,
+) -> list[Path]:
+    """Thesis figures 4.1-4.10 and the rule surface, as PNGs in out_dir.
+
+    ch4_logs is the fuzzy-tuned run, ch3_logs the constant-gain run it is compared with
+    (figures 4.9-4.10).
+    """
+    p = tuner_params
+    error_label = "force error E = |e_F| [N]"
+    if p.force_error_corners == p.position_error_corners:
+        error_label += " (same corners for |e_s| [m])"
+    logs = ch4_logs
+    return _write(
+        out_dir,
+        [
+            (
+                "fig_4.1_membership_gamma",
+                lambda: membership_figure(p.gamma_corners, "4.1", "chattering Γ [N]"),
+            ),
+            (
+                "fig_4.2_membership_error",
+                lambda: membership_figure(p.force_error_corners, "4.2", error_label),
+            ),
+            ("fig_4.3_path", lambda: path_figure(logs, wall_line, "4.3")),
+            ("fig_4.4_y_and_force", lambda: y_and_force_figure(logs)),
+            ("fig_4.5_joint_angles", lambda: joint_angles_figure(logs, "4.5")),
+            (
+                "fig_4.6_shoulder_torque_chattering",
+                lambda: torque_and_chattering_figure(logs, 0, "4.6"),
+            ),
+            (
+                "fig_4.7_elbow_torque_chattering",
+                lambda: torque_and_chattering_figure(logs, 1, "4.7"),
+            ),
+            ("fig_4.8_gains", lambda: gains_figure(logs)),
+            ("fig_4.9_y_error", lambda: error_comparison_figure(ch3_logs, logs, "y")),
+            ("fig_4.10_force_error", lambda: error_comparison_figure(ch3_logs, logs, "force")),
+            ("fig_rule_surface", lambda: rule_surface_figure(p)),
+        ],
+    )

@@ -1,0 +1,83 @@
+"""Writing a run's folder: logs, metrics, scenario, diagram picture. Files appear whole.
+
+Every file is written to a temporary name in the same folder and renamed into place, so
+an interrupted run never leaves a file that looks complete.
+"""
+
+import json
+import os
+import shutil
+import subprocess
+import tempfile
+from importlib.metadata import version
+from pathlib import Path
+
+import numpy as np
+
+from diagrams.build import SimulationResult
+from diagrams.metrics import compute_metrics
+from diagrams.scenario import Scenario, scenario_to_yaml
+
+
+def atomic_write(path: Path, write) -> Path:
+    """Calls write(temporary_path), then renames the temporary file to `path`."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
+    os.close(fd)
+    try:
+        write(Path(tmp))
+        os.replace(tmp, path)
+    finally:
+        if os.path.exists(tmp):
+            os.remove(tmp)
+    return path
+
+
+def atomic_write_text(path: Path, text: str) -> Path:
+    return atomic_write(path, lambda tmp: tmp.write_text(text))
+
+
+def provenance() -> dict:
+    """Versions that let a folder's figures be regenerated from the folder alone."""
+    try:
+        commit = subprocess.run(
+            ["git", "rev-parse", "HEAD"],
+            cwd=Path(__file__).parent,
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        commit = None
+    return {"git_commit": commit, "drake_version": version("drake")}
+
+
+def write_diagram_picture(dot_text: str, out_dir: Path) -> list[Path]:
+    """diagram.dot, and diagram.svg when Graphviz's `dot` is installed."""
+    written = [atomic_write_text(out_dir / "diagram.dot", dot_text)]
+    if shutil.which("dot"):
+        svg = subprocess.run(
+            ["dot", "-Tsvg"], input=dot_text, capture_output=True, text=True, check=True
+        ).stdout
+        written.append(atomic_write_text(out_dir / "diagram.svg", svg))
+    return written
+
+
+def write_run(result: SimulationResult, scenario: Scenario, out_dir: Path) -> dict:
+    """log.npz, metrics.json and scenario.yaml; returns the metrics."""
+    out_dir = Path(out_dir)
+    atomic_write(out_dir / "log.npz", lambda tmp: np.savez(tmp, **result.logs))
+    metrics = compute_metrics(result.logs)
+    simulated = float(result.logs["t"][-1]) if result.logs["t"].size else 0.0
+    metrics.update(
+        complete=result.diverged is None,
+        diverged=None if result.diverged is None else str(result.diverged),
+        simulated_time=simulated,
+        wall_clock_time=result.wall_time,
+        real_time_factor=simulated / result.wall_time if result.wall_time > 0 else None,
+        provenance=provenance(),
+    )
+    atomic_write_text(out_dir / "metrics.json", json.dumps(metrics, indent=2) + "\n")
+    atomic_write_text(out_dir / "scenario.yaml", scenario_to_yaml(scenario))
+    return metrics

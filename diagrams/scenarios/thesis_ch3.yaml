@@ -1,0 +1,18 @@
+# Thesis chapter 3: hybrid force/velocity control with constant feedforward gains
+# k_V = k_F = 1.5 (Table 3.2.1). Every other value is the default of its dataclass, which
+# is the thesis's table: arm Table 3.1.1, wall Table 3.2.3, gains Table 3.2.2, references
+# of section 3.2 (10 N; 1 cm/s trapezoid with 1 s ramps over 5 cm in +y).
+#
+# What the thesis does not give (SPEC section 7), chosen here:
+# - start: the tool tip at rest 3 cm off the wall x = 0.5 m, at y = 0.2 m, elbow q2 > 0
+#   ("the tool tip is initially positioned at a distance from the wall").
+# - duration: 10 s, beyond the 8 s at which the thesis reads a steady state.
+# - simulator: Drake's defaults (error-controlled RK3, accuracy 1e-4); the plant is
+#   continuous, the controller samples every 2 ms with a zero-order hold.
+feedforward: !ConstantGains
+  k_V: 1.5
+  k_F: 1.5
+start:
+  tip: [0.47, 0.2]
+  elbow_sign: 1
+duration: 10.0
