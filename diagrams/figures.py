@@ -18,7 +18,10 @@ from pathlib import Path
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 
+from diagrams.metrics import TRANSIENT, first_contact_time
+from diagrams.outputs import atomic_write
 from systems.fuzzy_tuner import (
     FuzzyTunerParameters,
     MembershipCorners,
@@ -74,7 +77,7 @@ def _thesis_title(number, default_caption: str) -> str:
 
 def _new_figure(title: str, rows: int = 1, size=SINGLE):
     """A titled figure on an Agg canvas with `rows` stacked axes sharing their x axis."""
-    figure = Figure(figsize=size, dpi=DPI, layout="constrained")
+    figure = Figure(figsize=size, dpi=DPI, layout="constrained")  # savefig uses this dpi
     FigureCanvasAgg(figure)
     axes = figure.subplots(rows, 1, sharex=True, squeeze=False)[:, 0]
     figure.suptitle("\n".join(textwrap.wrap(title, TITLE_WIDTH)), fontsize=11)
@@ -122,14 +125,15 @@ def path_figure(logs: dict, wall_line: WallLine, number) -> Figure:
     _draw_path(ax, wall, x, y)
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
-    ax.legend(loc="lower right")
+    ax.legend(loc="center left")
     contact = logs["F_N"] > 0.0
     if contact.any():
-        inset = ax.inset_axes([0.06, 0.45, 0.35, 0.5])
+        inset = ax.inset_axes([0.3, 0.42, 0.4, 0.52])  # clear of the legend
         _draw_path(inset, wall, x, y)
         inset.set_xlim(*_padded(x[contact]))
         inset.set_ylim(*_padded(y[contact]))
         inset.tick_params(labelsize=7)
+        inset.xaxis.set_major_locator(MaxNLocator(3))
         inset.set_title("in contact", fontsize=8)
         ax.indicate_inset_zoom(inset, edgecolor="0.4")
     return figure
@@ -149,11 +153,40 @@ def _padded(values: np.ndarray, fraction: float = 0.1) -> tuple[float, float]:
     return float(values.min() - pad), float(values.max() + pad)
 
 
+def _focus_after_transient(ax, *runs: tuple[dict, np.ndarray]) -> None:
+    """Y limits fitted to each run's (logs, values) after its first contact + TRANSIENT,
+    so the impact spike does not flatten what the thesis's figures discuss; a note on
+    the axes says what is clipped."""
+    kept, whole = [], []
+    for logs, values in runs:
+        contact = first_contact_time(logs)
+        if contact is not None:
+            kept.append(values[logs["t"] >= contact + TRANSIENT])
+            whole.append(values)
+    kept = [k for k in kept if k.size]
+    if not kept:
+        return
+    low, high = _padded(np.concatenate(kept), fraction=0.5)
+    ax.set_ylim(low, high)
+    whole = np.concatenate(whole)
+    if whole.min() < low or whole.max() > high:
+        ax.text(
+            0.99,
+            0.02,
+            f"clipped: the first-contact transient spans [{whole.min():.3g}, {whole.max():.3g}]",
+            transform=ax.transAxes,
+            ha="right",
+            va="bottom",
+            fontsize=7,
+        )
+
+
 def normal_force_figure(logs: dict, number) -> Figure:
     """F_N vs F_ref over time (thesis 3.2.2)."""
     figure, (ax,) = _new_figure(_thesis_title(number, "Actual and reference normal force"))
     lines = _with_reference(logs["F_N"], logs["F_ref"])
     _plot_time_series(ax, logs["t"], lines, "normal force F_N [N]")
+    _focus_after_transient(ax, (logs, logs["F_N"]), (logs, logs["F_ref"]))
     return figure
 
 
@@ -185,6 +218,7 @@ def y_and_force_figure(logs: dict) -> Figure:
     _plot_time_series(top, t, _with_reference(logs["y"], logs["y_ref"]), "y [m]")
     lines = _with_reference(logs["F_N"], logs["F_ref"])
     _plot_time_series(bottom, t, lines, "normal force F_N [N]")
+    _focus_after_transient(bottom, (logs, logs["F_N"]), (logs, logs["F_ref"]))
     top.set_xlabel("")
     return figure
 
@@ -228,6 +262,9 @@ def error_comparison_figure(constant_logs: dict, fuzzy_logs: dict, quantity: str
         (fuzzy_logs, "fuzzy tuning", "-"),
     ):
         _plot_time_series(ax, logs["t"], [(error(logs), label, style)], ylabel)
+    _focus_after_transient(
+        ax, (constant_logs, error(constant_logs)), (fuzzy_logs, error(fuzzy_logs))
+    )
     ax.axhline(0.0, color="k", linewidth=0.6)
     ax.legend(loc="best")
     return figure
@@ -281,14 +318,16 @@ def rule_surface_figure(params: FuzzyTunerParameters) -> Figure:
 
 
 def _write(out_dir, figures: Sequence[tuple[str, Callable[[], Figure]]]) -> list[Path]:
-    """Makes, saves and drops each figure in turn (one in memory at a time)."""
+    """Makes, saves and drops each figure in turn (one in memory at a time).
+
+    Each PNG appears whole (written under a temporary name, then renamed), like the other
+    files of a run folder.
+    """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = []
     for name, make in figures:
-        path = out_dir / f"{name}.png"
-        make().savefig(path, dpi=DPI)
-        paths.append(path)
+        paths.append(atomic_write(out_dir / f"{name}.png", make().savefig))
     return paths
 
 
