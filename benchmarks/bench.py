@@ -3,7 +3,7 @@
     .venv/bin/python benchmarks/bench.py [--repeats 5] [--json out/benchmark.json]
 
 The baseline is measured in the same run, because these machines are noisy: the bare
-arm (the URDF MultibodyPlant alone, motors off, moving from the thesis start pose at
+arm (the URDF MultibodyPlant alone, continuous, motors off, moving from the thesis start pose at
 0.1 rad/s per joint), logged every 2 ms like the full diagram, with the same integrator
 settings, over the same simulated time. Times cover simulation only, after the diagram
 is built and its context initialised.
@@ -27,7 +27,7 @@ from systems.scara_arm import AddScaraArm
 
 def time_bare_arm(scenario: Scenario) -> float:
     builder = DiagramBuilder()
-    plant = AddScaraArm(builder, params=scenario.arm, time_step=scenario.plant_time_step)
+    plant = AddScaraArm(builder, params=scenario.arm)
     motors_off = builder.AddSystem(ConstantVectorSource(np.zeros(2)))
     builder.Connect(motors_off.get_output_port(), plant.get_actuation_input_port())
     LogVectorOutput(plant.get_state_output_port(), builder, LOG_PERIOD)

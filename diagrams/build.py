@@ -14,18 +14,29 @@ the diagram picture use the same names:
 
 import math
 import time
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
+from functools import partial
 
 import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder, EventStatus
 from pydrake.systems.primitives import Adder, ConstantVectorSource, LogVectorOutput
 
-from diagrams.scenario import ConstantGains, Scenario
+from diagrams.scenario import (
+    AnalyticPlant,
+    ConstantGains,
+    NoFeedforward,
+    NoFriction,
+    Scenario,
+    UrdfPlant,
+    load_scenario,
+)
+from systems.analytic_arm import AnalyticScaraArm
 from systems.chattering import ChatteringMonitor
 from systems.fuzzy_tuner import FuzzyFeedforwardTuner, FuzzyTunerParameters
 from systems.hybrid_controller import HybridController
-from systems.joint_friction import CoulombJointFriction
+from systems.joint_friction import CoulombFrictionParameters, CoulombJointFriction
 from systems.kinematics import inverse_kinematics, tool_tip_position
 from systems.references import ContactReferences
 from systems.scara_arm import AddScaraArm
@@ -60,6 +71,8 @@ def _add_feedforward(builder: DiagramBuilder, scenario: Scenario, controller):
         source = builder.AddNamedSystem(
             "feedforward", ConstantVectorSource([choice.k_V, choice.k_F])
         )
+    elif isinstance(choice, NoFeedforward):
+        source = builder.AddNamedSystem("feedforward", ConstantVectorSource([0.0, 0.0]))
     elif isinstance(choice, FuzzyTunerParameters):
         source = builder.AddNamedSystem("feedforward", FuzzyFeedforwardTuner(params=choice))
         builder.Connect(controller.GetOutputPort("u_pid"), source.GetInputPort("u_pid"))
@@ -72,6 +85,35 @@ def _add_feedforward(builder: DiagramBuilder, scenario: Scenario, controller):
     return source
 
 
+def _add_plant(builder: DiagramBuilder, scenario: Scenario):
+    """The arm, named "arm": ports `actuation`, `applied_generalized_force`, `state` and a
+    SetPositions(context, q) method, whichever the choice."""
+    choice = scenario.plant
+    if isinstance(choice, UrdfPlant):
+        return AddScaraArm(builder, params=scenario.arm, time_step=choice.time_step)
+    if isinstance(choice, AnalyticPlant):
+        return builder.AddNamedSystem("arm", AnalyticScaraArm(params=scenario.arm))
+    raise TypeError(f"plant: unsupported choice {type(choice).__name__}")
+
+
+def _add_external_torques(builder: DiagramBuilder, scenario: Scenario, plant, wall) -> None:
+    """Wall contact torque, plus joint friction when chosen, into applied_generalized_force."""
+    applied = plant.GetInputPort("applied_generalized_force")
+    contact = wall.GetOutputPort("contact_joint_torque")
+    choice = scenario.friction
+    if isinstance(choice, NoFriction):
+        builder.Connect(contact, applied)
+        return
+    if not isinstance(choice, CoulombFrictionParameters):
+        raise TypeError(f"friction: unsupported choice {type(choice).__name__}")
+    friction = builder.AddNamedSystem("friction", CoulombJointFriction(params=choice))
+    builder.Connect(plant.GetOutputPort("state"), friction.GetInputPort("arm_state"))
+    external = builder.AddNamedSystem("external_torque", Adder(2, 2))
+    builder.Connect(contact, external.get_input_port(0))
+    builder.Connect(friction.GetOutputPort("friction_torque"), external.get_input_port(1))
+    builder.Connect(external.get_output_port(), applied)
+
+
 def start_positions(scenario: Scenario) -> tuple[float, float]:
     """Joint angles [rad] of the start pose."""
     arm, start = scenario.arm, scenario.start
@@ -81,17 +123,12 @@ def start_positions(scenario: Scenario) -> tuple[float, float]:
 def build_diagram(scenario: Scenario) -> BuiltDiagram:
     builder = DiagramBuilder()
     arm = scenario.arm
-    plant = AddScaraArm(builder, params=arm, time_step=scenario.plant_time_step)
+    plant = _add_plant(builder, scenario)
     line = scenario.wall.line.geometry()
     wall = builder.AddNamedSystem("wall", WallContact(l1=arm.l1, l2=arm.l2, params=scenario.wall))
-    friction = builder.AddNamedSystem("friction", CoulombJointFriction(params=scenario.friction))
-    external = builder.AddNamedSystem("external_torque", Adder(2, 2))
-    state = plant.get_state_output_port()
+    state = plant.GetOutputPort("state")
     builder.Connect(state, wall.GetInputPort("arm_state"))
-    builder.Connect(state, friction.GetInputPort("arm_state"))
-    builder.Connect(wall.GetOutputPort("contact_joint_torque"), external.get_input_port(0))
-    builder.Connect(friction.GetOutputPort("friction_torque"), external.get_input_port(1))
-    builder.Connect(external.get_output_port(), plant.get_applied_generalized_force_input_port())
+    _add_external_torques(builder, scenario, plant, wall)
 
     x0, y0 = tool_tip_position(*start_positions(scenario), arm.l1, arm.l2)
     tx, ty = line.tangent
@@ -115,7 +152,7 @@ def build_diagram(scenario: Scenario) -> BuiltDiagram:
         controller.GetInputPort("tangential_position_reference"),
     )
     torque = controller.GetOutputPort("joint_torque_command")
-    builder.Connect(torque, plant.get_actuation_input_port())
+    builder.Connect(torque, plant.GetInputPort("actuation"))
     feedforward = _add_feedforward(builder, scenario, controller)
     torque_chattering = builder.AddNamedSystem(
         "torque_chattering", ChatteringMonitor(size=2, period=scenario.controller.period)
@@ -148,7 +185,7 @@ def _divergence_monitor(plant, line, arm, causes: list[str]):
     append the cause to `causes`."""
 
     def monitor(root_context):
-        q1, q2, v1, v2 = plant.get_state_output_port().Eval(
+        q1, q2, v1, v2 = plant.GetOutputPort("state").Eval(
             plant.GetMyContextFromRoot(root_context)
         )
         cause = None
@@ -233,3 +270,19 @@ def simulate(scenario: Scenario, built: BuiltDiagram | None = None) -> Simulatio
     return SimulationResult(
         logs=_logs_as_arrays(built, context, scenario), wall_time=wall_time, diverged=diverged
     )
+
+
+def simulate_job(summarise, job: tuple[str, list[str]]):
+    """summarise(simulate(load_scenario(name, overrides))) for job = (name, overrides)."""
+    name, overrides = job
+    return summarise(simulate(load_scenario(name, overrides)))
+
+
+def simulate_jobs(summarise, jobs: list[tuple[str, list[str]]], workers: int = 2) -> list:
+    """simulate_job for each (name, overrides) job on `workers` processes, in job order.
+
+    `summarise` runs in the worker and must be a module-level function (it is sent by
+    name) from a SimulationResult to plain data, so only numbers cross back, not logs.
+    """
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        return list(pool.map(partial(simulate_job, summarise), jobs))

@@ -58,10 +58,22 @@ def _cmd_run(args) -> int:
     return 0
 
 
+def _cmd_reproduce(args) -> int:
+    from diagrams.reproduce import main as reproduce_main
+
+    return reproduce_main(args.out)
+
+
 def _cmd_study_derivative(args) -> int:
     from diagrams.derivative_study import main as study_main
 
     return study_main(args.out)
+
+
+def _cmd_calibrate(args) -> int:
+    from diagrams.calibration import main as calibration_main
+
+    return calibration_main(args.out)
 
 
 def main(argv=None) -> int:
@@ -79,11 +91,21 @@ def main(argv=None) -> int:
     run.add_argument("--out", help="output folder (default: out/<scenario>)")
     run.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     run.set_defaults(handler=_cmd_run)
+    reproduce = commands.add_parser(
+        "reproduce", help="both thesis experiments, every figure, and report.md"
+    )
+    reproduce.add_argument("--out", default="out/reproduce", help="output folder")
+    reproduce.set_defaults(handler=_cmd_reproduce)
     study = commands.add_parser(
         "study-derivative", help="the derivative-filter stability study (docs/)"
     )
     study.add_argument("--out", default="docs", help="folder for the table and figure")
     study.set_defaults(handler=_cmd_study_derivative)
+    calibrate = commands.add_parser(
+        "calibrate", help="calibrate friction and start pose against chapter 3 (docs/)"
+    )
+    calibrate.add_argument("--out", default="docs", help="folder for the table, JSON and figure")
+    calibrate.set_defaults(handler=_cmd_calibrate)
     args = parser.parse_args(argv)
     try:
         return args.handler(args)

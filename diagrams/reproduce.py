@@ -80,7 +80,7 @@ def _calibration_section(scenario: Scenario) -> str:
                 f"{f.velocity_scale:g} rad/s) | {how} |",
                 f"| start pose | tool tip at ({s.tip[0]:g}, {s.tip[1]:g}) m, elbow sign "
                 f"{s.elbow_sign:+d} | {how} |",
-                f"| derivative implementation | first-order low-pass at {c.derivative_cutoff:g} "
+                f"| derivative implementation | first-order low-pass at {c.derivative.cutoff:g} "
                 "Hz on the one-step difference | the stability study (`contour study-derivative`, "
                 "docs/derivative_study.md): the raw difference and cut-offs from 6-8 Hz up "
                 "do not settle |",

@@ -36,24 +36,55 @@ class ConstantGains:
 
 
 @dataclass
-class StartPose:
-    """Where the tool tip starts, at rest (the thesis: "at a distance from the wall")."""
+class NoFeedforward:
+    """K_R = 0: the PID terms alone (an ablation)."""
 
-    tip: list[float] = field(default_factory=lambda: [0.47, 0.2])  # m, world (x, y)
-    elbow_sign: int = 1  # +1: q2 > 0, −1: q2 < 0
+
+@dataclass
+class UrdfPlant:
+    """The arm as a MultibodyPlant parsed from the URDF (systems/scara_arm.py)."""
+
+    time_step: float = 0.0  # s; 0 = continuous time, > 0 = discrete with this step
+
+
+@dataclass
+class AnalyticPlant:
+    """The arm as eq. 3.1.1 integrated directly (systems/analytic_arm.py), continuous."""
+
+
+@dataclass
+class NoFriction:
+    """No Coulomb friction (the viscous B1, B2 stay in the plant)."""
+
+
+@dataclass
+class StartPose:
+    """Where the tool tip starts, at rest (the thesis: "at a distance from the wall").
+
+    The defaults are the calibration study's choice (docs/calibration.md)."""
+
+    tip: list[float] = field(default_factory=lambda: [0.47, 0.35])  # m, world (x, y)
+    elbow_sign: int = -1  # +1: q2 > 0, −1: q2 < 0
 
 
 @dataclass
 class Scenario:
+    """One simulation. A field typed as a union is a choice of subsystem, made in YAML
+    with a tag (`feedforward: !FuzzyTunerParameters {}`); build.py dispatches on it."""
+
     arm: ArmParameters = field(default_factory=ArmParameters)
+    plant: UrdfPlant | AnalyticPlant = field(default_factory=UrdfPlant)
     wall: WallParameters = field(default_factory=WallParameters)
-    friction: CoulombFrictionParameters = field(default_factory=CoulombFrictionParameters)
+    friction: CoulombFrictionParameters | NoFriction = field(
+        default_factory=CoulombFrictionParameters
+    )
     controller: HybridControllerParameters = field(default_factory=HybridControllerParameters)
     references: ReferenceParameters = field(default_factory=ReferenceParameters)
-    feedforward: ConstantGains | FuzzyTunerParameters = field(default_factory=ConstantGains)
+    feedforward: ConstantGains | FuzzyTunerParameters | NoFeedforward = field(
+        default_factory=ConstantGains
+    )
     start: StartPose = field(default_factory=StartPose)
     duration: float = 10.0  # s
-    plant_time_step: float = 0.0  # s; 0 = continuous-time plant
     simulator: SimulatorConfig = field(default_factory=SimulatorConfig)
 
 

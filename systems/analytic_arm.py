@@ -91,7 +91,7 @@ class AnalyticScaraArm(LeafSystem):
         )
         self._state = self.DeclareStateOutputPort("state", ContinuousStateIndex(0))
 
-    def set_positions(self, context, q) -> None:
+    def SetPositions(self, context, q) -> None:
         """Sets the joint angles (q1, q2) [rad] in this system's `context`, velocities kept.
 
         `context` is this system's own context; inside a diagram pass
@@ -99,7 +99,7 @@ class AnalyticScaraArm(LeafSystem):
         `MultibodyPlant.SetPositions`.
         """
         if len(q) != 2:
-            raise ValueError(f"set_positions: expected 2 joint angles, got {len(q)}")
+            raise ValueError(f"SetPositions: expected 2 joint angles, got {len(q)}")
         x = context.get_mutable_continuous_state_vector()
         x.SetAtIndex(0, float(q[0]))
         x.SetAtIndex(1, float(q[1]))

@@ -47,6 +47,19 @@ class FuzzyRules:
 
 
 @dataclass
+class CumulativeChattering:
+    """Γ_k = Γ_{k−1} + |U_k − U_{k−1}|, as the thesis writes eq. 4.1: Γ can only grow."""
+
+
+@dataclass
+class ForgettingChattering:
+    """Γ_k = factor·Γ_{k−1} + |U_k − U_{k−1}|: with 0 ≤ factor < 1, Γ measures recent
+    chattering (a memory of about T / (1 − factor) seconds) rather than all of it."""
+
+    factor: float = 0.999  # per 2 ms sample: a 2 s memory
+
+
+@dataclass
 class FuzzyTunerParameters:
     """Section 4, Tables 4.1-4.3 and figure 4.8."""
 
@@ -63,7 +76,9 @@ class FuzzyTunerParameters:
     rules: FuzzyRules = field(default_factory=FuzzyRules)
     initial_gains: list[float] = field(default_factory=lambda: [1.0, 1.0])  # (k_V, k_F)
     period: float = 0.002  # s, sampling period
-    forgetting: float = 1.0  # factor on Γ_{k−1} in eq. 4.1; 1 = thesis (cumulative)
+    chattering: CumulativeChattering | ForgettingChattering = field(
+        default_factory=CumulativeChattering
+    )
 
     def validate(self) -> None:
         """Raise ValueError naming the first field outside its allowed range."""
@@ -74,7 +89,8 @@ class FuzzyTunerParameters:
         if not (self.learning_rate >= 0.0 and math.isfinite(self.learning_rate)):
             raise ValueError(f"learning_rate must be finite and >= 0, got {self.learning_rate}")
         check_period(self.period, "period")
-        check_forgetting(self.forgetting, "forgetting")
+        if isinstance(self.chattering, ForgettingChattering):
+            check_forgetting(self.chattering.factor, "chattering.factor")
         if len(self.initial_gains) != 2 or not all(map(math.isfinite, self.initial_gains)):
             raise ValueError(
                 f"initial_gains must be two finite numbers (k_V, k_F), got {self.initial_gains}"
@@ -150,6 +166,10 @@ class FuzzyFeedforwardTuner(LeafSystem):
         params = copy.deepcopy(params or FuzzyTunerParameters())  # immune to later edits
         params.validate()
         self._params = params
+        chattering = params.chattering
+        self._forgetting = (
+            chattering.factor if isinstance(chattering, ForgettingChattering) else 1.0
+        )
         self._u_pid = self.DeclareVectorInputPort("u_pid", 2)
         self._tracking_errors = self.DeclareVectorInputPort("tracking_errors", 3)
         self._gamma_index = self.DeclareDiscreteState(2)
@@ -171,10 +191,10 @@ class FuzzyFeedforwardTuner(LeafSystem):
 
         # eq. 4.1: Γ1 from U_PID_F, Γ2 from U_PID_V.
         gamma_1 = accumulate_chattering(
-            gamma.GetAtIndex(0), previous.GetAtIndex(1), U_PID_F, p.forgetting
+            gamma.GetAtIndex(0), previous.GetAtIndex(1), U_PID_F, self._forgetting
         )
         gamma_2 = accumulate_chattering(
-            gamma.GetAtIndex(1), previous.GetAtIndex(0), U_PID_V, p.forgetting
+            gamma.GetAtIndex(1), previous.GetAtIndex(0), U_PID_V, self._forgetting
         )
 
         # eq. 4.2, K(k) = K(k−1) + λ·ΔK(k−1)·sgn(e). The inputs seen at sample k are the

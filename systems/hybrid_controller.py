@@ -8,7 +8,7 @@ torque. Sampled every `period` with the torque held in between (zero-order hold)
 
 import copy
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from pydrake.systems.framework import LeafSystem
 
@@ -22,6 +22,21 @@ from systems.wall_contact import WallLine
 
 
 @dataclass
+class LowPassDerivative:
+    """First-order low-pass on the one-step difference of each error (eq. 3.2.10's E')."""
+
+    # Hz. The default is the calibration study's choice, inside the band the derivative
+    # study finds stable (docs/calibration.md, docs/derivative_study.md).
+    cutoff: float = 3.0
+
+
+@dataclass
+class RawDifference:
+    """E' as the raw one-step difference (e_k − e_{k−1}) / T: unstable at the thesis's
+    k_Df = 0.1 (SPEC section 3), kept selectable to show it."""
+
+
+@dataclass
 class HybridControllerParameters:
     """Table 3.2.2 gains, matched to their signal by name (SPEC section 3)."""
 
@@ -32,11 +47,7 @@ class HybridControllerParameters:
     k_Iv: float = 100.0  # velocity I gain, N/m
     k_Dv: float = 3.0  # velocity D gain, N·s²/m
     period: float = 0.002  # s, sampling period T (the thesis's DSP rate)
-    # Hz, cut-off of the first-order low-pass on the error differences; None selects the
-    # raw one-step difference. 2 Hz is the derivative study's choice (docs/
-    # derivative_study.md): both thesis scenarios settle up to 5 Hz and oscillate from
-    # 6-8 Hz up, and with the raw difference (SPEC section 3).
-    derivative_cutoff: float | None = 2.0
+    derivative: LowPassDerivative | RawDifference = field(default_factory=LowPassDerivative)
     # N·m, (base, elbow) saturation, e.g. (200.0, 40.0) for the motor capacities;
     # None applies no saturation.
     torque_limits: list[float] | None = None
@@ -47,12 +58,13 @@ def _check_parameters(params: HybridControllerParameters) -> None:
         raise ValueError(
             f"HybridControllerParameters.period must be finite and > 0 s, got {params.period}"
         )
-    cutoff = params.derivative_cutoff
-    if cutoff is not None and not (cutoff > 0.0 and math.isfinite(cutoff)):
-        raise ValueError(
-            "HybridControllerParameters.derivative_cutoff must be None (raw difference) "
-            f"or finite and > 0 Hz, got {cutoff}"
-        )
+    if isinstance(params.derivative, LowPassDerivative):
+        cutoff = params.derivative.cutoff
+        if not (cutoff > 0.0 and math.isfinite(cutoff)):
+            raise ValueError(
+                f"HybridControllerParameters.derivative.cutoff must be finite and > 0 Hz, "
+                f"got {cutoff}"
+            )
     limits = params.torque_limits
     if limits is not None and (
         len(limits) != 2 or not all(lim > 0.0 and math.isfinite(lim) for lim in limits)
@@ -109,9 +121,12 @@ class HybridController(LeafSystem):
         self._tangent = wall.tangent
         nx, ny = wall.outward_normal
         self._into_wall = (-nx, -ny)  # −n: the normal command pushes into the solid
-        cutoff = params.derivative_cutoff
-        # α = exp(−2π f_c T): pole of the first-order low-pass; None keeps the raw difference.
-        self._alpha = 0.0 if cutoff is None else math.exp(-2.0 * math.pi * cutoff * params.period)
+        # α = exp(−2π f_c T): pole of the first-order low-pass; α = 0 is the raw difference.
+        self._alpha = (
+            math.exp(-2.0 * math.pi * params.derivative.cutoff * params.period)
+            if isinstance(params.derivative, LowPassDerivative)
+            else 0.0
+        )
 
         self._arm_state = self.DeclareVectorInputPort("arm_state", 4)
         self._normal_force = self.DeclareVectorInputPort("normal_force_measured", 1)

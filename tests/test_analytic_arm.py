@@ -157,7 +157,7 @@ def simulate_free(arm_kind, x0, t_end, log_period):
     simulator = Simulator(diagram)
     arm_context = arm.GetMyMutableContextFromRoot(simulator.get_mutable_context())
     if arm_kind == "analytic":
-        arm.set_positions(arm_context, x0[:2])
+        arm.SetPositions(arm_context, x0[:2])
         arm_context.get_mutable_continuous_state_vector().SetAtIndex(2, x0[2])
         arm_context.get_mutable_continuous_state_vector().SetAtIndex(3, x0[3])
     else:
@@ -221,16 +221,16 @@ def test_ports_and_state_output_mirror_the_multibody_plant():
     np.testing.assert_array_equal(arm.GetOutputPort("state").Eval(context), [0.1, -0.2, 0.3, -0.4])
 
 
-def test_set_positions_sets_angles_and_keeps_velocities():
+def test_SetPositions_sets_angles_and_keeps_velocities():
     arm = AnalyticScaraArm(params=ArmParameters())
     context = arm.CreateDefaultContext()
     context.SetContinuousState([0.0, 0.0, 1.5, -0.5])
-    arm.set_positions(context, [0.7, -1.3])
+    arm.SetPositions(context, [0.7, -1.3])
     np.testing.assert_array_equal(
         context.get_continuous_state_vector().CopyToVector(), [0.7, -1.3, 1.5, -0.5]
     )
     with pytest.raises(ValueError, match="expected 2 joint angles"):
-        arm.set_positions(context, [0.1, 0.2, 0.3])
+        arm.SetPositions(context, [0.1, 0.2, 0.3])
 
 
 def test_parameters_are_copied_at_construction():

@@ -3,6 +3,7 @@
 import pytest
 
 from systems.fuzzy_tuner import (
+    ForgettingChattering,
     FuzzyFeedforwardTuner,
     FuzzyRules,
     FuzzyTunerParameters,
@@ -154,7 +155,7 @@ def test_gamma_accumulates():
 
 
 def test_gamma_forgetting():
-    system, context = _make(FuzzyTunerParameters(forgetting=0.5))
+    system, context = _make(FuzzyTunerParameters(chattering=ForgettingChattering(0.5)))
     # Γ1_k = 0.5·Γ1_{k−1} + |ΔU_F|, U_F = 4, 4, 0 from 0: Γ1 = 4, 2, 1 + 4 = 5
     # U_V = 0 throughout: Γ2 = 0
     for U_F, gamma_1 in zip([4.0, 4.0, 0.0], [4.0, 2.0, 5.0], strict=True):
@@ -275,8 +276,8 @@ def test_no_direct_feedthrough():
     [
         (dict(learning_rate=-1e-4), "learning_rate"),
         (dict(period=0.0), "period"),
-        (dict(forgetting=1.01), "forgetting"),
-        (dict(forgetting=-0.5), "forgetting"),
+        (dict(chattering=ForgettingChattering(1.01)), r"chattering\.factor"),
+        (dict(chattering=ForgettingChattering(-0.5)), r"chattering\.factor"),
         (dict(initial_gains=[1.0]), "initial_gains"),
     ],
 )

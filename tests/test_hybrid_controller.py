@@ -9,7 +9,12 @@ import math
 import numpy as np
 import pytest
 
-from systems.hybrid_controller import HybridController, HybridControllerParameters
+from systems.hybrid_controller import (
+    HybridController,
+    HybridControllerParameters,
+    LowPassDerivative,
+    RawDifference,
+)
 from systems.wall_contact import WallLine
 
 L1, L2 = 0.4, 0.28  # m, Table 3.1.1
@@ -146,7 +151,7 @@ def test_integrators_accumulate(k_If):
 
 
 def test_raw_derivative_of_a_force_error_step():
-    system, context = make(derivative_cutoff=None)
+    system, context = make(derivative=RawDifference())
     fix(system, context, qdot=(0.0, 0.0), ref_t=0.0, F_N=REF_N)  # e_V = e_F = 0
     step(system, context)
     np.testing.assert_allclose(out(system, context, "u_pid"), [0.0, 0.0], atol=1e-12)
@@ -159,7 +164,7 @@ def test_raw_derivative_of_a_force_error_step():
 
 
 def test_raw_derivative_of_a_velocity_error_step():
-    system, context = make(derivative_cutoff=None, k_Iv=0.0)
+    system, context = make(derivative=RawDifference(), k_Iv=0.0)
     fix(system, context, qdot=(0.0, 0.0), ref_t=0.0, F_N=REF_N)
     step(system, context)
     system.GetInputPort("tangential_velocity_reference").FixValue(context, [0.01])
@@ -169,7 +174,7 @@ def test_raw_derivative_of_a_velocity_error_step():
 
 
 def test_no_derivative_kick_at_the_first_sample():
-    system, context = make(derivative_cutoff=None)
+    system, context = make(derivative=RawDifference())
     fix(system, context, qdot=(0.0, 0.0), ref_t=0.0)  # e_F = 6 N at the very first sample
     step(system, context)
     assert out(system, context, "u_pid")[1] == pytest.approx(2.0 * 6.0)  # k_Pf·e_F only
@@ -178,7 +183,7 @@ def test_no_derivative_kick_at_the_first_sample():
 def test_filtered_derivative_step_response():
     cutoff = 20.0  # Hz
     alpha = math.exp(-2.0 * math.pi * cutoff * T)
-    system, context = make(derivative_cutoff=cutoff, k_Df=1.0)
+    system, context = make(derivative=LowPassDerivative(cutoff), k_Df=1.0)
     fix(system, context, qdot=(0.0, 0.0), ref_t=0.0, F_N=REF_N)
     step(system, context)
     system.GetInputPort("normal_force_measured").FixValue(context, [4.0])  # e_F: 0 → 6 N
@@ -247,8 +252,8 @@ def test_no_output_has_direct_feedthrough():
     [
         ("period", 0.0),
         ("period", -0.002),
-        ("derivative_cutoff", 0.0),
-        ("derivative_cutoff", -20.0),
+        ("derivative", LowPassDerivative(0.0)),
+        ("derivative", LowPassDerivative(-20.0)),
         ("torque_limits", (200.0, 0.0)),
         ("torque_limits", (-200.0, 40.0)),
     ],

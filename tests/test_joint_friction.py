@@ -15,8 +15,9 @@ def friction_out(params, v1, v2):
     return system.GetOutputPort("friction_torque").Eval(context)
 
 
-def test_zero_by_default():
-    np.testing.assert_array_equal(friction_out(CoulombFrictionParameters(), 0.5, -0.5), [0, 0])
+def test_zero_friction_gives_zero_torque():
+    no_friction = CoulombFrictionParameters(Fc1=0.0, Fc2=0.0)
+    np.testing.assert_array_equal(friction_out(no_friction, 0.5, -0.5), [0, 0])
 
 
 def test_opposes_motion_with_full_magnitude_away_from_zero():

@@ -4,15 +4,22 @@
 # of section 3.2 (10 N; 1 cm/s trapezoid with 1 s ramps over 5 cm in +y).
 #
 # What the thesis does not give (SPEC section 7), chosen here:
-# - start: the tool tip at rest 3 cm off the wall x = 0.5 m, at y = 0.2 m, elbow q2 > 0
-#   ("the tool tip is initially positioned at a distance from the wall").
+# - friction (Coulomb, tanh-smoothed) and start pose: chosen by the calibration study
+#   against the chapter 3 numbers only (`contour calibrate`, docs/calibration.md): the
+#   grid point whose force and y-error ranges lie closest to the thesis's.
+# - start: the tool tip at rest 3 cm off the wall x = 0.5 m ("positioned at a distance
+#   from the wall"), at y = 0.35 m, elbow q2 < 0.
+# - derivative: first-order low-pass, cut-off from docs/derivative_study.md.
 # - duration: 10 s, beyond the 8 s at which the thesis reads a steady state.
 # - simulator: Drake's defaults (error-controlled RK3, accuracy 1e-4); the plant is
 #   continuous, the controller samples every 2 ms with a zero-order hold.
 feedforward: !ConstantGains
   k_V: 1.5
   k_F: 1.5
+friction:
+  Fc1: 0.5
+  Fc2: 0.4
 start:
-  tip: [0.47, 0.2]
-  elbow_sign: 1
+  tip: [0.47, 0.35]
+  elbow_sign: -1
 duration: 10.0
