@@ -57,6 +57,9 @@ class DivergenceError(RuntimeError):
         super().__init__(message)
         self.time = time
 
+    def __reduce__(self):  # so results cross process boundaries intact
+        return (DivergenceError, (str(self), self.time))
+
 
 @dataclass
 class BuiltDiagram:

@@ -9,11 +9,8 @@ import sys
 from pathlib import Path
 
 from diagrams.build import build_diagram, simulate
-from diagrams.outputs import write_diagram_picture, write_run
+from diagrams.outputs import EXIT_BAD_INPUT, EXIT_DIVERGED, write_diagram_picture, write_run
 from diagrams.scenario import ScenarioError, load_scenario
-
-EXIT_BAD_INPUT = 2
-EXIT_DIVERGED = 3
 
 
 def run_scenario(name: str, overrides: list[str], out_dir: Path, figures: bool = True) -> dict:
@@ -58,6 +55,12 @@ def _cmd_run(args) -> int:
     return 0
 
 
+def _cmd_ablate(args) -> int:
+    from diagrams.ablation import main as ablation_main
+
+    return ablation_main(args.plan, args.out, args.workers)
+
+
 def _cmd_reproduce(args) -> int:
     from diagrams.reproduce import main as reproduce_main
 
@@ -91,6 +94,11 @@ def main(argv=None) -> int:
     run.add_argument("--out", help="output folder (default: out/<scenario>)")
     run.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     run.set_defaults(handler=_cmd_run)
+    ablate = commands.add_parser("ablate", help="run named variants of a scenario, compared")
+    ablate.add_argument("plan", help="an ablation YAML file (e.g. ablations/feedforward.yaml)")
+    ablate.add_argument("--out", help="output folder (default: out/<file stem>)")
+    ablate.add_argument("--workers", type=int, default=2, help="worker processes")
+    ablate.set_defaults(handler=_cmd_ablate)
     reproduce = commands.add_parser(
         "reproduce", help="both thesis experiments, every figure, and report.md"
     )

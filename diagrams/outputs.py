@@ -18,6 +18,10 @@ from diagrams.build import SimulationResult
 from diagrams.metrics import compute_metrics
 from diagrams.scenario import Scenario, scenario_to_yaml
 
+# Exit codes of the `contour` commands: bad input, and a run that diverged (its logs kept).
+EXIT_BAD_INPUT = 2
+EXIT_DIVERGED = 3
+
 
 def atomic_write(path: Path, write) -> Path:
     """Calls write(temporary_path), then renames the temporary file to `path`."""

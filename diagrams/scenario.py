@@ -175,6 +175,14 @@ def _check(value, schema, path: str) -> None:
                 )
             _check(item, known[key], f"{path + '.' if path else ''}{key}")
         return
+    if typing.get_origin(schema) is dict:
+        if not isinstance(value, dict):
+            raise ScenarioError(f"{where}: expected a mapping, got {value!r}")
+        key_type, item_type = typing.get_args(schema)
+        for key, item in value.items():
+            _check(key, key_type, f"{where} key {key!r}")
+            _check(item, item_type, f"{path}.{key}")
+        return
     if typing.get_origin(schema) is list:
         if not isinstance(value, list):
             raise ScenarioError(f"{where}: expected a list, got {value!r}")
@@ -201,19 +209,33 @@ def _parse_yaml(text: str, source: str):
         raise ScenarioError(f"{source}: malformed YAML{at}: {problem}") from None
 
 
-def scenario_from_yaml(text: str, source: str = "scenario", base: Scenario | None = None):
-    """Scenario from YAML text, on top of `base` (default: the thesis defaults)."""
+def typed_from_yaml(text: str, schema, source: str, base=None):
+    """An instance of the dataclass `schema` from YAML text, on top of `base` (default:
+    schema()); any error is a ScenarioError naming `source` and the field's path."""
     raw = _parse_yaml(text, source)
     if raw is None:
         raw = {}
     try:
-        _check(raw, Scenario, "")
+        _check(raw, schema, "")
     except ScenarioError as error:
         raise ScenarioError(f"{source}: {error}") from None
     try:
-        return yaml_load_typed(schema=Scenario, data=text, defaults=base or Scenario())
+        return yaml_load_typed(schema=schema, data=text, defaults=base or schema())
     except Exception as error:  # the schema check above catches what it can name
         raise ScenarioError(f"{source}: {error}") from None
+
+
+def typed_from_file(path, schema):
+    """typed_from_yaml on a file, with a clear error when it is missing."""
+    path = Path(path)
+    if not path.is_file():
+        raise ScenarioError(f"file {str(path)!r} does not exist")
+    return typed_from_yaml(path.read_text(), schema, source=str(path))
+
+
+def scenario_from_yaml(text: str, source: str = "scenario", base: Scenario | None = None):
+    """Scenario from YAML text, on top of `base` (default: the thesis defaults)."""
+    return typed_from_yaml(text, Scenario, source, base)
 
 
 def known_scenarios() -> list[str]:

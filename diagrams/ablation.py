@@ -1,0 +1,166 @@
+"""`contour ablate FILE`: named variants of one scenario, run side by side and compared.
+
+An ablation file lists the variants as override lists on one scenario:
+
+    scenario: thesis_ch4
+    common: ["duration=10"]          # applied to every variant first
+    variants:
+      fuzzy: []
+      constant_1.5: ["feedforward=!ConstantGains {k_V: 1.5, k_F: 1.5}"]
+
+It writes one run folder per variant (log.npz, metrics.json, scenario.yaml, as `contour
+run` does), and the comparison: comparison.md and comparison.csv (the metrics side by
+side) and overlaid plots of the normal force error and the tangential error.
+"""
+
+import csv
+import io
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from diagrams.build import SimulationResult, simulate_jobs
+from diagrams.outputs import EXIT_DIVERGED, atomic_write, atomic_write_text, write_run
+from diagrams.scenario import ScenarioError, load_scenario, typed_from_file
+
+
+@dataclass
+class AblationPlan:
+    scenario: str = "thesis_ch4"  # a scenario name or a YAML file
+    common: list[str] = field(default_factory=list)  # overrides for every variant
+    variants: dict[str, list[str]] = field(default_factory=dict)  # name → overrides
+
+
+COLUMNS = [  # (column, metrics path, unit)
+    ("first contact", ("first_contact_time",), "s"),
+    ("force error RMS", ("normal_force_error", "rms"), "N"),
+    ("F_N min", ("normal_force", "min"), "N"),
+    ("F_N max", ("normal_force", "max"), "N"),
+    ("tangential error RMS", ("tangential_position_error", "rms"), "m"),
+    ("tangential error max", ("tangential_position_error", "max"), "m"),
+    ("wall time", ("wall_clock_time",), "s"),
+]
+
+
+def load_plan(path) -> AblationPlan:
+    plan = typed_from_file(path, AblationPlan)
+    if not plan.variants:
+        raise ScenarioError(f"{path}: variants: at least one variant is needed")
+    return plan
+
+
+def _same(result: SimulationResult) -> SimulationResult:
+    return result  # the worker sends the whole result (logs included) back
+
+
+def _lookup(metrics: dict, path: tuple[str, ...]):
+    value = metrics
+    for key in path:
+        value = value.get(key) if isinstance(value, dict) else None
+    return value
+
+
+def comparison_rows(metrics_by_variant: dict[str, dict]) -> list[dict]:
+    rows = []
+    for name, metrics in metrics_by_variant.items():
+        row = {"variant": name, "complete": metrics["complete"]}
+        row.update({f"{c} [{u}]": _lookup(metrics, p) for c, p, u in COLUMNS})
+        rows.append(row)
+    return rows
+
+
+def _markdown(rows: list[dict], plan: AblationPlan) -> str:
+    keys = list(rows[0])
+
+    def cell(value):
+        if value is None:
+            return "—"
+        return f"{value:.4g}" if isinstance(value, float) else str(value)
+
+    lines = [
+        f"# Ablation of {plan.scenario}",
+        "",
+        "Statistics after the first-contact transient (diagrams/metrics.py).",
+        "",
+        "| " + " | ".join(keys) + " |",
+        "|" + "---|" * len(keys),
+    ]
+    lines += ["| " + " | ".join(cell(r[k]) for k in keys) + " |" for r in rows]
+    lines += ["", "| variant | overrides |", "|---|---|"]
+    lines += [
+        f"| {n} | `{'; '.join(plan.common + o) or '(none)'}` |" for n, o in plan.variants.items()
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def _csv(rows: list[dict]) -> str:
+    buffer = io.StringIO()
+    writer = csv.DictWriter(buffer, fieldnames=list(rows[0]))
+    writer.writeheader()
+    writer.writerows(rows)
+    return buffer.getvalue()
+
+
+def _overlay(logs_by_variant: dict[str, dict], error: str, path: Path) -> None:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    label, compute = {
+        "force": ("normal force error F_ref − F_N [N]", lambda g: g["F_ref"] - g["F_N"]),
+        "tangential": ("tangential position error [m]", lambda g: g["e_s"]),
+    }[error]
+    figure = Figure(figsize=(8, 4.5))
+    FigureCanvasAgg(figure)
+    ax = figure.add_subplot()
+    errors = []
+    for name, logs in logs_by_variant.items():
+        values = compute(logs)
+        ax.plot(logs["t"], values, label=name, linewidth=1.0)
+        touching = np.flatnonzero(logs["F_N"] > 0)
+        if touching.size:  # fit the axis to the errors after the first 0.5 s of contact
+            errors.append(values[logs["t"] >= logs["t"][touching[0]] + 0.5])
+    if errors and any(e.size for e in errors):
+        low, high = (
+            np.min([e.min() for e in errors if e.size]),
+            np.max([e.max() for e in errors if e.size]),
+        )
+        pad = 0.1 * (high - low) or 1e-6
+        ax.set_ylim(low - pad, high + pad)
+    ax.set_xlabel("time t [s]")
+    ax.set_ylabel(label)
+    ax.axhline(0.0, color="k", linewidth=0.5)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    ax.set_title(f"{label.split(' [')[0].capitalize()}, after the first-contact transient")
+    figure.tight_layout()
+    figure.savefig(path, dpi=110)
+
+
+def run_ablation(plan: AblationPlan, out_dir: Path, workers: int = 2) -> list[dict]:
+    out_dir = Path(out_dir)
+    scenarios = {
+        n: load_scenario(plan.scenario, plan.common + o) for n, o in plan.variants.items()
+    }
+    jobs = [(plan.scenario, plan.common + o) for o in plan.variants.values()]
+    results = dict(zip(plan.variants, simulate_jobs(_same, jobs, workers), strict=True))
+    metrics = {
+        name: write_run(result, scenarios[name], out_dir / name)
+        for name, result in results.items()
+    }
+    rows = comparison_rows(metrics)
+    atomic_write_text(out_dir / "comparison.md", _markdown(rows, plan))
+    atomic_write_text(out_dir / "comparison.csv", _csv(rows))
+    logs = {name: result.logs for name, result in results.items()}
+    for error in ("force", "tangential"):
+        atomic_write(out_dir / f"{error}_error.png", lambda tmp, e=error: _overlay(logs, e, tmp))
+    return rows
+
+
+def main(plan_path: str, out_dir: str | None = None, workers: int = 2) -> int:
+    plan = load_plan(plan_path)
+    out = Path(out_dir or Path("out") / Path(plan_path).stem)
+    rows = run_ablation(plan, out, workers)
+    print((out / "comparison.md").read_text())
+    print(f"wrote {out}/")
+    return 0 if all(r["complete"] for r in rows) else EXIT_DIVERGED
