@@ -1,17 +1,21 @@
-"""Speed of the thesis simulations, as medians over repeated runs, against the bare arm.
+"""Speed of the thesis simulations against their targets, as medians of repeated runs.
 
     .venv/bin/python benchmarks/bench.py [--repeats 5] [--json out/benchmark.json]
 
-The baseline is measured in the same run, because these machines are noisy: the bare
-arm (the URDF MultibodyPlant alone, continuous, motors off, moving from the thesis start pose at
-0.1 rad/s per joint), logged every 2 ms like the full diagram, with the same integrator
-settings, over the same simulated time. Times cover simulation only, after the diagram
-is built and its context initialised.
+Prints, for each target, the measured figure, the target, and pass/short, and writes the
+same as JSON. The baseline is measured in the same run, because these machines are
+noisy: the bare arm (the URDF MultibodyPlant alone, continuous, motors off, moving from
+the thesis start pose at 0.1 rad/s per joint), logged every 2 ms like the full diagram,
+with the same integrator settings, over the same simulated time. Simulation times cover
+AdvanceTo only, after the diagram is built and its context initialised.
 """
 
 import argparse
 import json
+import os
 import statistics
+import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -20,9 +24,12 @@ from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
+from diagrams.accuracy import TIGHT_ACCURACY, compare_to_tight
 from diagrams.build import LOG_PERIOD, build_diagram, simulate, start_positions
 from diagrams.scenario import Scenario, load_scenario
 from systems.scara_arm import AddScaraArm
+
+REPO = Path(__file__).resolve().parent.parent
 
 
 def time_bare_arm(scenario: Scenario) -> float:
@@ -49,9 +56,50 @@ def time_scenario(scenario: Scenario) -> float:
     return result.wall_time
 
 
-def median_time(fn, scenario: Scenario, repeats: int) -> tuple[float, list[float]]:
-    times = [fn(scenario) for _ in range(repeats)]
+def _median(fn, repeats: int) -> tuple[float, list[float]]:
+    times = [fn() for _ in range(repeats)]
     return statistics.median(times), times
+
+
+def _reproduce_wall_time(repeats: int) -> tuple[float, list[float]]:
+    """The README's main command end to end, imports included, in a fresh process."""
+    out = REPO / "out" / "benchmark_reproduce"
+
+    def once():
+        start = time.perf_counter()
+        subprocess.run(
+            [sys.executable, "-m", "diagrams.cli", "reproduce", "--out", str(out)],
+            check=True,
+            capture_output=True,
+        )
+        return time.perf_counter() - start
+
+    return _median(once, repeats)
+
+
+def _peak_memory_mb(duration: float) -> float:
+    """Peak resident memory [MB] of a fresh process simulating thesis_ch4 for `duration`."""
+    code = (
+        "import resource; from diagrams.build import simulate; "
+        "from diagrams.scenario import load_scenario; "
+        f"simulate(load_scenario('thesis_ch4', ['duration={duration}'])); "
+        "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)"
+    )
+    kb = subprocess.run(
+        [sys.executable, "-c", code], check=True, capture_output=True, text=True
+    ).stdout.split()[-1]
+    return int(kb) / 1024.0
+
+
+def _row(name: str, measured: float, target: float, unit: str, higher_is_better: bool):
+    ok = measured >= target if higher_is_better else measured <= target
+    sign = "≥" if higher_is_better else "≤"
+    return {
+        "target": name,
+        "measured": measured,
+        "goal": f"{sign} {target:g} {unit}",
+        "status": "pass" if ok else "short",
+    }
 
 
 def main(argv=None) -> int:
@@ -59,25 +107,41 @@ def main(argv=None) -> int:
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--json", default="out/benchmark.json")
     args = parser.parse_args(argv)
-    report = {"repeats": args.repeats}
-    for name in ("thesis_ch3", "thesis_ch4"):
-        scenario = load_scenario(name)
-        bare, bare_times = median_time(time_bare_arm, scenario, args.repeats)
-        full, full_times = median_time(time_scenario, scenario, args.repeats)
-        report[name] = {
-            "simulated_s": scenario.duration,
-            "median_s": full,
-            "times_s": full_times,
-            "real_time_factor": scenario.duration / full,
-            "bare_arm_median_s": bare,
-            "bare_arm_times_s": bare_times,
-            "ratio_to_bare_arm": full / bare,
-        }
-        print(
-            f"{name}: {full:.3f} s for {scenario.duration:g} s simulated "
-            f"({scenario.duration / full:.1f}x real time); bare arm {bare:.3f} s; "
-            f"ratio {full / bare:.1f}x  (median of {args.repeats})"
-        )
+    ch4 = load_scenario("thesis_ch4")
+    bare, bare_times = _median(lambda: time_bare_arm(ch4), args.repeats)
+    full, full_times = _median(lambda: time_scenario(ch4), args.repeats)
+    ch3_full, _ = _median(lambda: time_scenario(load_scenario("thesis_ch3")), args.repeats)
+    accuracy = compare_to_tight(ch4)
+    reproduce, reproduce_times = _reproduce_wall_time(max(1, args.repeats // 2))
+    memory_100 = _peak_memory_mb(100.0)
+    memory_10 = _peak_memory_mb(10.0)
+    rows = [
+        _row("thesis_ch4, 10 s simulated: real-time factor", ch4.duration / full, 25, "x", True),
+        _row("thesis_ch4 / bare arm, same 10 s and integrator", full / bare, 4, "x", False),
+        _row("normal force vs tight run, RMS", accuracy["F_N_rms"], 0.05, "N", False),
+        _row("tool tip y vs tight run, RMS", accuracy["y_rms"], 1e-5, "m", False),
+        _row("contour reproduce end to end", reproduce, 20, "s", False),
+        _row("peak memory, 100 s simulation", memory_100, 600, "MB", False),
+    ]
+    report = {
+        "machine": {"cpus": len(os.sched_getaffinity(0)), "python": sys.version},
+        "repeats": args.repeats,
+        "thesis_ch4": {"median_s": full, "times_s": full_times},
+        "thesis_ch3": {"median_s": ch3_full},
+        "bare_arm": {"median_s": bare, "times_s": bare_times},
+        "accuracy": {**accuracy, "tight_accuracy": TIGHT_ACCURACY},
+        "reproduce": {"median_s": reproduce, "times_s": reproduce_times},
+        "memory_mb": {"10 s": memory_10, "100 s": memory_100},
+        "targets": rows,
+    }
+    print(
+        f"thesis_ch4 {full:.3f} s, thesis_ch3 {ch3_full:.3f} s, bare arm {bare:.3f} s "
+        f"(medians of {args.repeats}); peak memory 10 s: {memory_10:.0f} MB, "
+        f"100 s: {memory_100:.0f} MB"
+    )
+    width = max(len(r["target"]) for r in rows)
+    for r in rows:
+        print(f"{r['target']:<{width}}  {r['measured']:>10.4g}  {r['goal']:<10}  {r['status']}")
     out = Path(args.json)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(report, indent=2) + "\n")

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from diagrams.metrics import compute_metrics
+from diagrams.metrics import SMOOTH_GROWTH, compute_metrics, torque_smoothness
 
 # Tolerances of the judgements, each stated once.
 RANGE_TOLERANCE = 1.0  # N, on each end of the thesis's 7.8-12.9 N band
@@ -55,11 +55,8 @@ def chapter3_claims(logs: dict) -> list[Claim]:
     m = compute_metrics(logs)
     F, e = m["normal_force"], m["tangential_position_error"]
     steady, e_ptp, f_std = _is_steady(logs)
-    after = _after_transient(logs)
-    gamma = logs["gamma_tau"]
-    start = np.flatnonzero(after)[0]
-    late_growth = gamma[-1] - gamma[start]  # Γ of τ gained after the transient [N·m]
-    early_growth = gamma[start] - gamma[0]  # Γ of τ gained up to the end of the transient
+    smooth = torque_smoothness(logs, m)
+    early, late = smooth["torque_gamma_early"], smooth["torque_gamma_late"]
     return [
         Claim(
             3,
@@ -93,10 +90,11 @@ def chapter3_claims(logs: dict) -> list[Claim]:
             3,
             "the control torques are smooth",
             "smooth",
-            f"Γ of τ after the transient {late_growth[0]:.2f}, {late_growth[1]:.2f} N·m "
-            f"(up to it: {early_growth[0]:.1f}, {early_growth[1]:.1f} N·m)",
-            "after the transient, each joint's Γ of τ grows by < 10 % of its growth up to it",
-            bool(np.all(late_growth < 0.1 * early_growth)),
+            f"Γ of τ after the transient {late[0]:.2f}, {late[1]:.2f} N·m "
+            f"(up to it: {early[0]:.1f}, {early[1]:.1f} N·m)",
+            f"after the transient, each joint's Γ of τ grows by < {SMOOTH_GROWTH:.0%} of its "
+            "growth up to it",
+            smooth["smooth_torques"],
         ),
     ]
 

@@ -79,6 +79,19 @@ def _cmd_calibrate(args) -> int:
     return calibration_main(args.out)
 
 
+def _cmd_sweep(args) -> int:
+    from diagrams.sweep import main as sweep_main
+
+    scheduler = args.scheduler or (f"local:{args.dask_local}" if args.dask_local else None)
+    return sweep_main(args.file, args.out, args.workers, scheduler, args.retry_failed)
+
+
+def _cmd_catalogue_errors(args) -> int:
+    from diagrams.validation import main as catalogue_main
+
+    return catalogue_main(args.out)
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="contour", description=__doc__.splitlines()[0])
     commands = parser.add_subparsers(dest="command", required=True)
@@ -114,6 +127,26 @@ def main(argv=None) -> int:
     )
     calibrate.add_argument("--out", default="docs", help="folder for the table, JSON and figure")
     calibrate.set_defaults(handler=_cmd_calibrate)
+    sweep = commands.add_parser(
+        "sweep", help="run a parameter sweep into a results table and a figure"
+    )
+    sweep.add_argument("file", help="a sweep YAML file (e.g. sweeps/fuzzy_advantage.yaml)")
+    sweep.add_argument("--out", help="output folder (default: out/<file stem>)")
+    sweep.add_argument("--workers", type=int, default=2, help="local worker processes")
+    on_dask = sweep.add_mutually_exclusive_group()
+    on_dask.add_argument("--scheduler", metavar="ADDRESS", help="run on this Dask scheduler")
+    on_dask.add_argument(
+        "--dask-local", type=int, metavar="N", help="run on a local Dask cluster of N processes"
+    )
+    sweep.add_argument(
+        "--retry-failed", action="store_true", help="rerun the runs recorded as failed"
+    )
+    sweep.set_defaults(handler=_cmd_sweep)
+    catalogue = commands.add_parser(
+        "catalogue-errors", help="try every catalogued bad input; write docs/bad_inputs.md"
+    )
+    catalogue.add_argument("--out", default="docs", help="folder for bad_inputs.md")
+    catalogue.set_defaults(handler=_cmd_catalogue_errors)
     args = parser.parse_args(argv)
     try:
         return args.handler(args)

@@ -6,66 +6,73 @@ reference, and writes `derivative_study.md` (a table) and `derivative_study.png`
 
 A run counts as stable when, after the first-contact transient, the tool never leaves
 the wall and the normal force's standard deviation over the last 2 s is below
-STABLE_FORCE_STD. Regenerate with `contour study-derivative`.
+STABLE_FORCE_STD (diagrams.metrics.stability, the criterion the calibration's
+admissibility rule uses too). Regenerate with `contour study-derivative`.
 """
 
-from concurrent.futures import ProcessPoolExecutor
+import math
 from pathlib import Path
 
 import numpy as np
 
-CUTOFFS = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 8.0, 10.0, 15.0, 20.0, 50.0, 100.0, 200.0]  # Hz
+from diagrams.metrics import STABLE_FORCE_STD
+from diagrams.scenario import load_scenario
+
+CUTOFFS = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 10.0, 15.0, 20.0, 50.0, 100.0, 200.0]  # Hz
 SCENARIOS = ["thesis_ch3", "thesis_ch4"]
-STABLE_FORCE_STD = 1.0  # N, over the last 2 s: a settled force loop, not a limit cycle
-MARGIN = 2.0  # the default cut-off is stable, and so is every grid cut-off up to 2× it
 
 
 def _variants() -> list[tuple[str, list[str]]]:
     variants = [("no derivative (k_Df = 0)", ["controller.k_Df=0"])]
-    variants.append(("raw difference", ["controller.derivative_cutoff=null"]))
-    variants += [(f"{c:g} Hz", [f"controller.derivative_cutoff={c}"]) for c in CUTOFFS]
+    variants.append(("raw difference", ["controller.derivative=!RawDifference {}"]))
+    variants += [
+        (f"{c:g} Hz", [f"controller.derivative=!LowPassDerivative {{cutoff: {c}}}"])
+        for c in CUTOFFS
+    ]
     return variants
 
 
-def _run(job: tuple[str, str, list[str]]) -> dict:
-    """One run in a worker: plain names in, plain numbers out."""
-    from diagrams.build import simulate
-    from diagrams.metrics import compute_metrics
-    from diagrams.scenario import load_scenario
+def _summarise(result) -> dict:
+    """One run's numbers, in the worker: plain numbers out."""
+    from diagrams.metrics import compute_metrics, stability
 
-    scenario_name, label, overrides = job
-    result = simulate(load_scenario(scenario_name, overrides))
-    logs, metrics = result.logs, compute_metrics(result.logs)
-    t, F_N = logs["t"], logs["F_N"]
-    after = t >= metrics["window"][0]
-    last = t >= t[-1] - 2.0
-    lost_contact = bool(np.any(F_N[after] <= 0.0))
-    force_std = float(np.std(F_N[last]))
+    metrics = compute_metrics(result.logs)
     return {
-        "scenario": scenario_name,
-        "variant": label,
         "diverged": None if result.diverged is None else str(result.diverged),
         "F_min": metrics["normal_force"]["min"],
         "F_max": metrics["normal_force"]["max"],
         "force_rms_error": metrics["normal_force_error"]["rms"],
-        "lost_contact": lost_contact,
-        "force_std_last_2s": force_std,
-        "stable": result.diverged is None and not lost_contact and force_std < STABLE_FORCE_STD,
+        **stability(result.logs, metrics, diverged=result.diverged is not None),
     }
 
 
-def run_study(workers: int = 2) -> list[dict]:
-    jobs = [(s, label, ov) for s in SCENARIOS for label, ov in _variants()]
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        return list(pool.map(_run, jobs))
+def run_study(workers: int = 2, overrides: list[str] | tuple = ()) -> list[dict]:
+    """Every scenario × variant; `overrides` (e.g. a candidate friction and start pose)
+    are applied to every run before the variant's own."""
+    from diagrams.build import simulate_jobs
+
+    labelled = [(s, label, ov) for s in SCENARIOS for label, ov in _variants()]
+    jobs = [(s, [*overrides, *ov]) for s, _, ov in labelled]
+    numbers = simulate_jobs(_summarise, jobs, workers)
+    return [
+        {"scenario": s, "variant": label, **row}
+        for (s, label, _), row in zip(labelled, numbers, strict=True)
+    ]
 
 
-def choose_cutoff(rows: list[dict]) -> float | None:
-    """The highest grid cut-off that is stable in both scenarios, with every grid cut-off
-    up to MARGIN times it stable too (so the default sits well inside the stable range)."""
-    stable = {c: all(r["stable"] for r in rows if r["variant"] == f"{c:g} Hz") for c in CUTOFFS}
-    good = [c for c in CUTOFFS if all(stable[d] for d in CUTOFFS if d <= MARGIN * c)]
-    return max(good) if good else None
+def stable_band(rows: list[dict]) -> tuple[float, float] | None:
+    """(lowest, highest) cut-off of the widest run of consecutive grid cut-offs that are
+    stable in both scenarios, or None when none is."""
+    stable = [all(r["stable"] for r in rows if r["variant"] == f"{c:g} Hz") for c in CUTOFFS]
+    runs, current = [], []
+    for cutoff, ok in zip(CUTOFFS, stable, strict=True):
+        current = [*current, cutoff] if ok else []
+        if current:
+            runs.append(current)
+    if not runs:
+        return None
+    band = max(runs, key=lambda r: math.log(r[-1] / r[0]))
+    return band[0], band[-1]
 
 
 def _table(rows: list[dict]) -> str:
@@ -73,10 +80,15 @@ def _table(rows: list[dict]) -> str:
         "| scenario | derivative | F_N min [N] | F_N max [N] | force RMS error [N] "
         "| lost contact | F_N std, last 2 s [N] | stable |\n|---|---|---|---|---|---|---|---|\n"
     )
+
+    def num(value, fmt):
+        return "—" if value is None else format(value, fmt)
+
     lines = [
-        f"| {r['scenario']} | {r['variant']} | {r['F_min']:.2f} | {r['F_max']:.2f} | "
-        f"{r['force_rms_error']:.3f} | {'yes' if r['lost_contact'] else 'no'} | "
-        f"{r['force_std_last_2s']:.3f} | {'yes' if r['stable'] else '**no**'} |"
+        f"| {r['scenario']} | {r['variant']} | {num(r['F_min'], '.2f')} | "
+        f"{num(r['F_max'], '.2f')} | {num(r['force_rms_error'], '.3f')} | "
+        f"{'yes' if r['lost_contact'] else 'no'} | {num(r['force_std_last_2s'], '.3f')} | "
+        f"{'yes' if r['stable'] else '**no**'} |"
         + (f" diverged: {r['diverged']}" if r["diverged"] else "")
         for r in rows
     ]
@@ -93,9 +105,10 @@ def _figure(rows: list[dict], path: Path) -> None:
     for scenario, marker in zip(SCENARIOS, "os", strict=True):
         mine = {r["variant"]: r for r in rows if r["scenario"] == scenario}
         errors = [mine[f"{c:g} Hz"]["force_rms_error"] for c in CUTOFFS]
+        errors = [np.nan if e is None else e for e in errors]  # no contact in the window
         (line,) = ax.plot(CUTOFFS, errors, marker=marker, label=f"{scenario}, low-pass")
         ax.axhline(
-            mine["raw difference"]["force_rms_error"],
+            mine["raw difference"]["force_rms_error"] or np.nan,
             color=line.get_color(),
             ls="--",
             label=f"{scenario}, raw difference",
@@ -117,13 +130,18 @@ def main(out_dir: str = "docs") -> int:
 
     out = Path(out_dir)
     rows = run_study()
-    chosen = choose_cutoff(rows)
-    verdict = (
-        f"\nChosen default cut-off: **{chosen:g} Hz**: the highest grid cut-off that is "
-        f"stable in both scenarios with every grid cut-off up to {MARGIN:g}× it stable too.\n"
-        if chosen is not None
-        else "\nNo cut-off on the grid is stable in both scenarios.\n"
-    )
+    band = stable_band(rows)
+    default = load_scenario(SCENARIOS[0]).controller.derivative
+    cutoff = getattr(default, "cutoff", None)
+    if band is None:
+        verdict = "\nNo cut-off on the grid is stable in both scenarios.\n"
+    else:
+        inside = cutoff is not None and band[0] <= cutoff <= band[1]
+        verdict = (
+            f"\nStable in both scenarios: {band[0]:g} to {band[1]:g} Hz. The default cut-off, "
+            f"{cutoff:g} Hz (chosen by the calibration, docs/calibration.md), lies "
+            f"{'inside' if inside else '**outside**'} that band.\n"
+        )
     text = (
         "# Derivative filter study\n\n"
         "Generated by `contour study-derivative` (diagrams/derivative_study.py). Thesis "

@@ -23,6 +23,10 @@ EXIT_BAD_INPUT = 2
 EXIT_DIVERGED = 3
 
 
+_UMASK = os.umask(0o022)
+os.umask(_UMASK)  # read the process umask (setting it is the only way) and restore it
+
+
 def atomic_write(path: Path, write) -> Path:
     """Calls write(temporary_path), then renames the temporary file to `path`."""
     path = Path(path)
@@ -31,6 +35,7 @@ def atomic_write(path: Path, write) -> Path:
     os.close(fd)
     try:
         write(Path(tmp))
+        os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600; give the file the usual mode
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):

@@ -61,64 +61,87 @@ def _comparison_table(constant: dict, fuzzy: dict) -> str:
     )
 
 
-def _calibration_section(scenario: Scenario) -> str:
-    f, s = scenario.friction, scenario.start
-    calibration = REPO_DOCS / "calibration.json"
-    how = (
-        "chosen by the calibration study against the chapter 3 numbers only "
-        "(`contour calibrate`, docs/calibration.md)"
-        if calibration.is_file()
-        else "not calibrated (docs/calibration.json is missing)"
-    )
-    c = scenario.controller
-    return (
-        "\n".join(
-            [
-                "| unknown (SPEC §7) | assumed value | how it was chosen |",
-                "|---|---|---|",
-                f"| Coulomb friction F_c1, F_c2 | {f.Fc1:g}, {f.Fc2:g} N·m (tanh, scale "
-                f"{f.velocity_scale:g} rad/s) | {how} |",
-                f"| start pose | tool tip at ({s.tip[0]:g}, {s.tip[1]:g}) m, elbow sign "
-                f"{s.elbow_sign:+d} | {how} |",
-                f"| derivative implementation | first-order low-pass at {c.derivative.cutoff:g} "
-                "Hz on the one-step difference | the stability study (`contour study-derivative`, "
-                "docs/derivative_study.md): the raw difference and cut-offs from 6-8 Hz up "
-                "do not settle |",
-                f"| simulated duration | {scenario.duration:g} s | beyond the 8 s at which the "
-                "thesis reads a steady state |",
-                f"| integrator | {scenario.simulator.integration_scheme}, accuracy "
-                f"{scenario.simulator.accuracy:g}, continuous plant, controller sampled every "
-                f"{c.period * 1e3:g} ms with a zero-order hold | Drake's default "
-                "error-controlled integrator |",
-            ]
+def _calibration() -> dict | None:
+    """The calibration study's record (docs/calibration.json), when it is present."""
+    path = REPO_DOCS / "calibration.json"
+    return json.loads(path.read_text()) if path.is_file() else None
+
+
+def _calibration_section(scenario: Scenario, calibration: dict | None) -> str:
+    f, s, c = scenario.friction, scenario.start, scenario.controller
+    ours = {
+        "Fc1": f.Fc1,
+        "Fc2": f.Fc2,
+        "tip": list(s.tip),
+        "elbow_sign": s.elbow_sign,
+        "cutoff": c.derivative.cutoff,
+    }
+    if calibration is None:
+        how = "**not calibrated**: docs/calibration.json is missing"
+    elif all(calibration["chosen"][k] == v for k, v in ours.items()):
+        n = calibration["stability_counts"]["runs"]
+        how = (
+            f"chosen together by the calibration study ({n} runs of thesis_ch3, scored "
+            "against the chapter 3 numbers only, admissible only where the neighbouring "
+            "cut-offs are stable too; `contour calibrate`, docs/calibration.md)"
         )
-        + "\n"
-    )
+    else:
+        how = "**differs from the calibration study's choice** (docs/calibration.md)"
+    sim = scenario.simulator
+    rows = [
+        "| unknown (SPEC §7) | assumed value | how it was chosen |",
+        "|---|---|---|",
+        f"| Coulomb friction F_c1, F_c2 | {f.Fc1:g}, {f.Fc2:g} N·m (tanh, scale "
+        f"{f.velocity_scale:g} rad/s) | {how} |",
+        f"| start pose | tool tip at ({s.tip[0]:g}, {s.tip[1]:g}) m, elbow sign "
+        f"{s.elbow_sign:+d} | the same study |",
+        f"| derivative implementation | first-order low-pass at {c.derivative.cutoff:g} Hz "
+        "on the one-step difference | the same study; docs/derivative_study.md shows the "
+        "raw difference failing and the band of cut-offs that settle |",
+        f"| simulated duration | {scenario.duration:g} s | beyond the 8 s at which the "
+        "thesis reads a steady state |",
+        f"| integrator | {sim.integration_scheme}, accuracy {sim.accuracy:g}; continuous "
+        f"plant; controller sampled every {c.period * 1e3:g} ms, zero-order hold | Drake's "
+        "default error-controlled integrator |",
+    ]
+    return "\n".join(rows) + "\n"
 
 
-def _differences(claims: list[Claim]) -> str:
+def _differences(claims: list[Claim], calibration: dict | None, logs4: dict) -> str:
     failed = [c for c in claims if not c.holds]
     if not failed:
         return "Every claim holds by its criterion.\n"
-    lines = [f'- Chapter {c.chapter}, "{c.claim}": ours {c.ours}.' for c in failed]
-    return (
-        "Claims that do not hold by their criterion, with our numbers (nothing was tuned "
-        "to chapter 4; the unknowns were fixed on chapter 3 alone):\n\n"
-        + "\n".join(lines)
-        + "\n\nThe model is the thesis's equations with its tables; what differs is what "
-        "the thesis leaves unsaid (SPEC §7). Our continuous plant with a 2 ms zero-order "
-        "hold and a 2 Hz derivative filter settles where the thesis's simulation kept "
-        "moving: its wider force band and two-sided y error suggest an oscillation our "
-        "stable loop does not have (the derivative study shows such oscillation only "
-        "beyond the stability boundary, where it is far larger than the thesis's band). "
-        "The tangential error is a lag behind the moving reference (the velocity loop "
-        "has no feedforward of the reference's acceleration), so it is one-sided.\n"
-    )
+    lines = [
+        "Claims that do not hold by their criterion (nothing was tuned to chapter 4; the "
+        "unknowns were fixed on chapter 3 alone):",
+        "",
+        *(f'- Chapter {c.chapter}, "{c.claim}": ours {c.ours}.' for c in failed),
+        "",
+    ]
+    reach = (calibration or {}).get("reach_admissible", {}).get("e_min")
+    if reach is not None and not reach["thesis_inside"]:
+        lines.append(
+            "Our tangential error is one-sided: across every admissible setting of the "
+            f"calibration grid its minimum lies between {reach['grid_min']:.4f} and "
+            f"{reach['grid_max']:.4f} m, never near the thesis's −0.01 m. The tool lags the "
+            "moving reference (joint friction resists the slide until the velocity loop's "
+            "integral overcomes it) and never gets ahead of it."
+        )
+    if any("normal force error is smaller" in c.claim for c in failed):
+        lines.append(
+            "With the calibrated friction the fuzzy tuner does not lower the normal force "
+            f"error: k_F ends at {logs4['k_F'][-1]:.3f}, while the error is dominated by the "
+            "friction-driven variation of the force, which a gain adapted by λ = 1e-4 per "
+            "sample cannot follow. Without friction it does remove the constant gains' "
+            "static force error (tests/test_thesis_ch4.py asserts this)."
+        )
+    return "\n".join(lines) + "\n"
 
 
 def write_report(out: Path, ch3: tuple, ch4: tuple, figures: list[Path], seconds: float) -> str:
     (s3, logs3, m3), (_, logs4, m4) = ch3, ch4
     claims = chapter3_claims(logs3) + chapter4_claims(logs4, logs3)
+    calibration = _calibration()
     held = sum(c.holds for c in claims)
     figure_links = "\n".join(f"- [{p.name}](figures/{p.name})" for p in figures)
     text = f"""# Reproduction report
@@ -144,10 +167,10 @@ k_F = {logs4["k_F"][-1]:.4f} (from 1, figure 4.8).
 
 ## Assumed values of the unknowns
 
-{_calibration_section(s3)}
+{_calibration_section(s3, calibration)}
 ## Differences
 
-{_differences(claims)}
+{_differences(claims, calibration, logs4)}
 ## Figures
 
 {figure_links}

@@ -256,6 +256,9 @@ def load_scenario(name_or_path: str, overrides: list[str] = ()) -> Scenario:
     scenario = scenario_from_yaml(path.read_text(), source=str(path))
     for override in overrides:
         scenario = apply_override(scenario, override)
+    from diagrams.validation import validate_scenario  # imports this module
+
+    validate_scenario(scenario)  # once, after every override: each field in its range
     return scenario
 
 

@@ -25,8 +25,10 @@ from systems.wall_contact import WallLine
 class LowPassDerivative:
     """First-order low-pass on the one-step difference of each error (eq. 3.2.10's E')."""
 
-    # Hz. The default is the calibration study's choice, inside the band the derivative
-    # study finds stable (docs/calibration.md, docs/derivative_study.md).
+    # Hz. The default is the calibration study's choice against chapter 3, which admits
+    # only cut-offs whose neighbours on its grid are stable too; the derivative study
+    # checks it lies inside the stable band of both scenarios (docs/calibration.md,
+    # docs/derivative_study.md).
     cutoff: float = 3.0
 
 

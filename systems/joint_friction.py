@@ -11,8 +11,8 @@ class CoulombFrictionParameters:
     """The thesis names F_c1, F_c2 but gives no values. The defaults are the calibration
     study's choice against the chapter 3 numbers (docs/calibration.md)."""
 
-    Fc1: float = 0.5  # N·m, base joint
-    Fc2: float = 0.4  # N·m, elbow joint
+    Fc1: float = 2.0  # N·m, base joint
+    Fc2: float = 0.2  # N·m, elbow joint
     velocity_scale: float = 1e-3  # rad/s; tanh(q̇/scale) reaches 0.76 at q̇ = scale
 
 

@@ -95,11 +95,13 @@ def test_inclined_wall_is_tracked_along_its_tangent():
 
 @pytest.mark.parametrize("name", ["thesis_ch3", "thesis_ch4"])
 def test_analytic_plant_gives_the_urdf_plants_trajectories(name):
-    # The same equations (eq. 3.1.1) in two forms: they differ by round-off amplified
-    # through the error-controlled integrator (accuracy 1e-4), far inside these bounds.
-    urdf = simulate(load_scenario(name)).logs
-    analytic = simulate(load_scenario(name, ["plant=!AnalyticPlant {}"])).logs
-    np.testing.assert_allclose(analytic["y"], urdf["y"], atol=1e-6)  # m
-    np.testing.assert_allclose(analytic["x"], urdf["x"], atol=1e-6)  # m
-    np.testing.assert_allclose(analytic["F_N"], urdf["F_N"], atol=0.01)  # N
-    np.testing.assert_allclose(analytic["k_F"], urdf["k_F"], atol=1e-4)
+    # The same equations (eq. 3.1.1) in two forms: they differ only by round-off, which
+    # the error-controlled integrator and the stick-slip of the joint friction amplify
+    # to the integrator's error. At a tight accuracy that is far inside these bounds.
+    tight = ["simulator.accuracy=1e-6", "duration=6"]
+    urdf = simulate(load_scenario(name, tight)).logs
+    analytic = simulate(load_scenario(name, ["plant=!AnalyticPlant {}", *tight])).logs
+    np.testing.assert_allclose(analytic["y"], urdf["y"], rtol=0, atol=1e-6)  # m
+    np.testing.assert_allclose(analytic["x"], urdf["x"], rtol=0, atol=1e-7)  # m
+    np.testing.assert_allclose(analytic["F_N"], urdf["F_N"], rtol=0, atol=0.01)  # N
+    np.testing.assert_allclose(analytic["k_F"], urdf["k_F"], rtol=0, atol=1e-5)

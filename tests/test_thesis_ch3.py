@@ -83,13 +83,14 @@ def test_without_friction_the_force_settles_at_the_control_laws_balance(ch3_fric
 
 def test_with_friction_the_force_stays_within_what_friction_can_shift(ch3):
     scenario, logs = ch3
-    # Friction holding a normal tip force f shifts the balance by f / (1 + k_Pf); 1 N
-    # more is left for the dynamics of stick and slip.
+    # At rest, friction holding a normal tip force f shifts the balance by f / (1 + k_Pf).
+    # Stick and slip switch that force abruptly; an underdamped second-order loop's step
+    # response overshoots by less than 100 %, so the force stays within twice the shift.
     normal_bound, _ = friction_force_bounds(scenario)
-    shift = normal_bound / (1 + scenario.controller.k_Pf) + 1.0
+    shift = normal_bound / (1 + scenario.controller.k_Pf)
     F = logs["F_N"][after_transient(logs)]
     assert np.all(F > 0.0)  # the tool never leaves the wall
-    assert np.all(np.abs(F - static_force_balance(scenario)) < shift)
+    assert np.all(np.abs(F - static_force_balance(scenario)) < 2 * shift)
 
 
 def test_tool_follows_the_tangential_move(ch3):

@@ -4,12 +4,14 @@
 # of section 3.2 (10 N; 1 cm/s trapezoid with 1 s ramps over 5 cm in +y).
 #
 # What the thesis does not give (SPEC section 7), chosen here:
-# - friction (Coulomb, tanh-smoothed) and start pose: chosen by the calibration study
-#   against the chapter 3 numbers only (`contour calibrate`, docs/calibration.md): the
-#   grid point whose force and y-error ranges lie closest to the thesis's.
+# - Coulomb friction (tanh-smoothed), start pose and the derivative filter's cut-off:
+#   chosen together by the calibration study against the chapter 3 numbers only
+#   (`contour calibrate`, docs/calibration.md): the admissible grid point whose force
+#   and y-error ranges lie closest to the thesis's, admissible meaning that it and its
+#   neighbouring cut-offs keep the tool on the wall and settle. The derivative study
+#   (docs/derivative_study.md) shows the raw difference failing and the stable band.
 # - start: the tool tip at rest 3 cm off the wall x = 0.5 m ("positioned at a distance
 #   from the wall"), at y = 0.35 m, elbow q2 < 0.
-# - derivative: first-order low-pass, cut-off from docs/derivative_study.md.
 # - duration: 10 s, beyond the 8 s at which the thesis reads a steady state.
 # - simulator: Drake's defaults (error-controlled RK3, accuracy 1e-4); the plant is
 #   continuous, the controller samples every 2 ms with a zero-order hold.
@@ -17,8 +19,11 @@ feedforward: !ConstantGains
   k_V: 1.5
   k_F: 1.5
 friction:
-  Fc1: 0.5
-  Fc2: 0.4
+  Fc1: 2.0
+  Fc2: 0.2
+controller:
+  derivative: !LowPassDerivative
+    cutoff: 3.0
 start:
   tip: [0.47, 0.35]
   elbow_sign: -1

@@ -1,0 +1,26 @@
+"""How far a scenario's trajectory is from a tightly converged run of the same scenario.
+
+The reference is the same scenario integrated with error control at TIGHT_ACCURACY, a
+thousand times tighter than Drake's default 1e-4; the benchmark prints the comparison
+every time and tests/test_accuracy.py holds it to the speed issue's bounds.
+"""
+
+import numpy as np
+
+from diagrams.build import simulate
+from diagrams.scenario import Scenario, apply_override
+
+TIGHT_ACCURACY = 1e-7
+
+
+def compare_to_tight(scenario: Scenario) -> dict[str, float]:
+    """RMS differences of F_N [N] and the tool tip's y [m] from the tight run."""
+    tight = apply_override(scenario, f"simulator.accuracy={TIGHT_ACCURACY}")
+    tight = apply_override(tight, "simulator.use_error_control=true")
+    ours, reference = simulate(scenario).logs, simulate(tight).logs
+    n = min(len(ours["t"]), len(reference["t"]))
+    return {
+        "F_N_rms": float(np.sqrt(np.mean((ours["F_N"][:n] - reference["F_N"][:n]) ** 2))),
+        "y_rms": float(np.sqrt(np.mean((ours["y"][:n] - reference["y"][:n]) ** 2))),
+        "samples": n,
+    }
