@@ -210,8 +210,10 @@ def _divergence_monitor(plant, line, arm, causes: list[str]):
 
 def _logs_as_arrays(built: BuiltDiagram, context, scenario: Scenario) -> dict[str, np.ndarray]:
     data = {name: sink.FindLog(context) for name, sink in built.loggers.items()}
-    t = data["arm_state"].sample_times()
-    n = len(t)
+    # A run stopped mid-publish (Ctrl-C, divergence) can leave one logger a sample ahead
+    # of another: keep the samples every logger has.
+    n = min(log.num_samples() for log in data.values())
+    t = data["arm_state"].sample_times()[:n]
     column = {name: log.data()[:, :n] for name, log in data.items()}
     q = column["arm_state"][:2].T
     arm = scenario.arm
@@ -243,6 +245,19 @@ class SimulationResult:
     logs: dict[str, np.ndarray]
     wall_time: float  # s, simulation only (after the diagram is built)
     diverged: DivergenceError | None = None  # set when the run stopped early
+    interrupted: bool = False  # stopped by Ctrl-C: the logs end where it stopped
+
+    @property
+    def complete(self) -> bool:
+        return self.diverged is None and not self.interrupted
+
+
+class SimulationInterrupted(KeyboardInterrupt):
+    """Ctrl-C during a simulation; `result` holds the logs up to that moment."""
+
+    def __init__(self, result: SimulationResult):
+        super().__init__(f"interrupted at t = {result.logs['t'][-1]:.4f} s")
+        self.result = result
 
 
 def simulate(scenario: Scenario, built: BuiltDiagram | None = None) -> SimulationResult:
@@ -250,7 +265,8 @@ def simulate(scenario: Scenario, built: BuiltDiagram | None = None) -> Simulatio
 
     A diverging run stops at the first step outside the physical range (non-finite
     state, joint speed or penetration beyond the bounds above); its logs up to then are
-    returned with `diverged` set.
+    returned with `diverged` set. Ctrl-C raises SimulationInterrupted, which carries the
+    logs up to that moment.
     """
     built = built or build_diagram(scenario)
     simulator = Simulator(built.diagram)
@@ -261,7 +277,7 @@ def simulate(scenario: Scenario, built: BuiltDiagram | None = None) -> Simulatio
     line = scenario.wall.line.geometry()
     causes: list[str] = []
     simulator.set_monitor(_divergence_monitor(plant, line, scenario.arm, causes))
-    diverged = None
+    diverged, interrupted = None, False
     start = time.perf_counter()
     try:
         simulator.AdvanceTo(scenario.duration)
@@ -269,10 +285,18 @@ def simulate(scenario: Scenario, built: BuiltDiagram | None = None) -> Simulatio
         t = context.get_time()
         cause = causes[-1] if causes else str(error)
         diverged = DivergenceError(f"simulation diverged at t = {t:.4f} s: {cause}", t)
+    except KeyboardInterrupt:
+        interrupted = True
     wall_time = time.perf_counter() - start
-    return SimulationResult(
-        logs=_logs_as_arrays(built, context, scenario), wall_time=wall_time, diverged=diverged
+    result = SimulationResult(
+        logs=_logs_as_arrays(built, context, scenario),
+        wall_time=wall_time,
+        diverged=diverged,
+        interrupted=interrupted,
     )
+    if interrupted:
+        raise SimulationInterrupted(result) from None
+    return result
 
 
 def simulate_job(summarise, job: tuple[str, list[str]]):

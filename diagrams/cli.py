@@ -8,8 +8,14 @@ import argparse
 import sys
 from pathlib import Path
 
-from diagrams.build import build_diagram, simulate
-from diagrams.outputs import EXIT_BAD_INPUT, EXIT_DIVERGED, write_diagram_picture, write_run
+from diagrams.build import SimulationInterrupted, build_diagram, simulate
+from diagrams.outputs import (
+    EXIT_BAD_INPUT,
+    EXIT_DIVERGED,
+    EXIT_INTERRUPTED,
+    write_diagram_picture,
+    write_run,
+)
 from diagrams.scenario import ScenarioError, load_scenario
 
 
@@ -19,7 +25,11 @@ def run_scenario(name: str, overrides: list[str], out_dir: Path, figures: bool =
 
     scenario = load_scenario(name, overrides)
     built = build_diagram(scenario)
-    result = simulate(scenario, built)
+    try:
+        result = simulate(scenario, built)
+    except SimulationInterrupted as interrupted:  # keep what was simulated, then stop
+        write_run(interrupted.result, scenario, out_dir)
+        raise
     metrics = write_run(result, scenario, out_dir)
     write_diagram_picture(built.diagram.GetGraphvizString(), out_dir)
     if figures:
@@ -59,6 +69,14 @@ def _cmd_ablate(args) -> int:
     from diagrams.ablation import main as ablation_main
 
     return ablation_main(args.plan, args.out, args.workers)
+
+
+def _cmd_figures(args) -> int:
+    from diagrams.figures import regenerate
+
+    written = regenerate(args.folder)
+    print(f"wrote {len(written)} figures in {args.folder}")
+    return 0
 
 
 def _cmd_reproduce(args) -> int:
@@ -112,6 +130,11 @@ def main(argv=None) -> int:
     ablate.add_argument("--out", help="output folder (default: out/<file stem>)")
     ablate.add_argument("--workers", type=int, default=2, help="worker processes")
     ablate.set_defaults(handler=_cmd_ablate)
+    figures = commands.add_parser(
+        "figures", help="regenerate a run folder's figures from its log.npz and scenario.yaml"
+    )
+    figures.add_argument("folder", help="a run folder, or a `contour reproduce` folder")
+    figures.set_defaults(handler=_cmd_figures)
     reproduce = commands.add_parser(
         "reproduce", help="both thesis experiments, every figure, and report.md"
     )
@@ -153,6 +176,9 @@ def main(argv=None) -> int:
     except ScenarioError as error:
         print(f"error: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except SimulationInterrupted as interrupted:
+        print(f"stopped: {interrupted}; the logs up to then are written", file=sys.stderr)
+        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":

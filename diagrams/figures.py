@@ -22,6 +22,7 @@ from matplotlib.ticker import MaxNLocator
 
 from diagrams.metrics import TRANSIENT, first_contact_time
 from diagrams.outputs import atomic_write
+from diagrams.scenario import Scenario, scenario_from_yaml
 from systems.fuzzy_tuner import (
     FuzzyTunerParameters,
     MembershipCorners,
@@ -390,3 +391,25 @@ def write_chapter4_figures(
             ("fig_rule_surface", lambda: rule_surface_figure(p)),
         ],
     )
+
+
+def _read_run(folder: Path) -> tuple[dict, Scenario]:
+    with np.load(folder / "log.npz") as log:
+        logs = {key: log[key] for key in log.files}
+    scenario = scenario_from_yaml((folder / "scenario.yaml").read_text(), str(folder))
+    return logs, scenario
+
+
+def regenerate(folder) -> list[Path]:
+    """Every figure of a run folder (or of a `contour reproduce` folder, which holds
+    thesis_ch3/ and thesis_ch4/) from its files alone: log.npz and scenario.yaml."""
+    folder = Path(folder)
+    if (folder / "thesis_ch3").is_dir() and (folder / "thesis_ch4").is_dir():
+        logs3, s3 = _read_run(folder / "thesis_ch3")
+        logs4, s4 = _read_run(folder / "thesis_ch4")
+        wall = s3.wall.line.geometry()
+        return write_chapter3_figures(logs3, wall, folder / "figures") + write_chapter4_figures(
+            logs4, logs3, wall, s4.feedforward, folder / "figures"
+        )
+    logs, scenario = _read_run(folder)
+    return write_chapter3_figures(logs, scenario.wall.line.geometry(), folder)

@@ -21,6 +21,7 @@ from diagrams.scenario import Scenario, scenario_to_yaml
 # Exit codes of the `contour` commands: bad input, and a run that diverged (its logs kept).
 EXIT_BAD_INPUT = 2
 EXIT_DIVERGED = 3
+EXIT_INTERRUPTED = 130  # the shell's code for Ctrl-C
 
 
 _UMASK = os.umask(0o022)
@@ -59,7 +60,11 @@ def provenance() -> dict:
         ).stdout.strip()
     except (OSError, subprocess.CalledProcessError):
         commit = None
-    return {"git_commit": commit, "drake_version": version("drake")}
+    return {
+        "project_version": version("contour-tracking"),
+        "git_commit": commit,
+        "drake_version": version("drake"),
+    }
 
 
 def write_diagram_picture(dot_text: str, out_dir: Path) -> list[Path]:
@@ -80,8 +85,9 @@ def write_run(result: SimulationResult, scenario: Scenario, out_dir: Path) -> di
     metrics = compute_metrics(result.logs)
     simulated = float(result.logs["t"][-1]) if result.logs["t"].size else 0.0
     metrics.update(
-        complete=result.diverged is None,
+        complete=result.complete,
         diverged=None if result.diverged is None else str(result.diverged),
+        interrupted=result.interrupted,
         simulated_time=simulated,
         wall_clock_time=result.wall_time,
         real_time_factor=simulated / result.wall_time if result.wall_time > 0 else None,
