@@ -20,7 +20,7 @@ from functools import partial
 
 import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
-from pydrake.systems.framework import Diagram, DiagramBuilder, EventStatus
+from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import Adder, ConstantVectorSource, LogVectorOutput
 
 from diagrams.scenario import (
@@ -48,6 +48,7 @@ LOG_PERIOD = 0.002  # s, the thesis's sampling period; logging slower than the c
 # Divergence bounds: far outside anything the thesis arm does, well inside overflow.
 MAX_JOINT_SPEED = 50.0  # rad/s
 MAX_PENETRATION = 0.01  # m, 1 cm into a 1e5 N/m wall is 1 kN
+CHECK_PERIOD = 0.05  # s of simulated time between divergence checks of the log
 
 
 class DivergenceError(RuntimeError):
@@ -183,29 +184,31 @@ def build_diagram(scenario: Scenario) -> BuiltDiagram:
     return BuiltDiagram(diagram=diagram, loggers=loggers)
 
 
-def _divergence_monitor(plant, line, arm, causes: list[str]):
-    """Simulator monitor: fail the step when the state leaves the physical range, and
-    append the cause to `causes`."""
-
-    def monitor(root_context):
-        q1, q2, v1, v2 = plant.GetOutputPort("state").Eval(
-            plant.GetMyContextFromRoot(root_context)
-        )
-        cause = None
-        if not all(map(math.isfinite, (q1, q2, v1, v2))):
-            cause = "non-finite arm state"
-        elif max(abs(v1), abs(v2)) > MAX_JOINT_SPEED:
-            cause = f"joint speed {max(abs(v1), abs(v2)):.3g} rad/s > {MAX_JOINT_SPEED}"
-        else:
-            depth = line.penetration(*tool_tip_position(q1, q2, arm.l1, arm.l2))
-            if depth > MAX_PENETRATION:
-                cause = f"wall penetration {depth:.3g} m > {MAX_PENETRATION} m"
-        if cause is None:
-            return EventStatus.Succeeded()
-        causes.append(cause)
-        return EventStatus.Failed(None, cause)
-
-    return monitor
+def _first_violation(states: np.ndarray, line, arm) -> tuple[int, str] | None:
+    """(index, cause) of the first logged arm state (columns q1, q2, q̇1, q̇2) outside
+    the physical range, or None. Vectorised: it runs on each new stretch of the log."""
+    q1, q2, v1, v2 = states
+    speed = np.maximum(np.abs(v1), np.abs(v2))
+    x = arm.l1 * np.cos(q1) + arm.l2 * np.cos(q1 + q2)  # eq. 3.2.18
+    y = arm.l1 * np.sin(q1) + arm.l2 * np.sin(q1 + q2)
+    (px, py), (nx, ny) = line.point, line.outward_normal
+    depth = (px - x) * nx + (py - y) * ny
+    checks = [
+        (~np.all(np.isfinite(states), axis=0), lambda i: "non-finite arm state"),
+        (
+            speed > MAX_JOINT_SPEED,
+            lambda i: f"joint speed {speed[i]:.3g} rad/s > {MAX_JOINT_SPEED}",
+        ),
+        (
+            depth > MAX_PENETRATION,
+            lambda i: f"wall penetration {depth[i]:.3g} m > {MAX_PENETRATION} m",
+        ),
+    ]
+    found = [(int(np.argmax(bad)), cause) for bad, cause in checks if bad.any()]
+    if not found:
+        return None
+    index, cause = min(found, key=lambda f: f[0])
+    return index, cause(index)
 
 
 def _logs_as_arrays(built: BuiltDiagram, context, scenario: Scenario) -> dict[str, np.ndarray]:
@@ -263,8 +266,9 @@ class SimulationInterrupted(KeyboardInterrupt):
 def simulate(scenario: Scenario, built: BuiltDiagram | None = None) -> SimulationResult:
     """Runs the scenario (on `built`, its diagram, when given); returns the 2 ms logs.
 
-    A diverging run stops at the first step outside the physical range (non-finite
-    state, joint speed or penetration beyond the bounds above); its logs up to then are
+    A diverging run stops within CHECK_PERIOD of the first logged state outside the
+    physical range (non-finite, joint speed or penetration beyond the bounds above),
+    which dates the divergence, or when the integrator gives up; its logs up to then are
     returned with `diverged` set. Ctrl-C raises SimulationInterrupted, which carries the
     logs up to that moment.
     """
@@ -275,16 +279,26 @@ def simulate(scenario: Scenario, built: BuiltDiagram | None = None) -> Simulatio
     plant = built.diagram.GetSubsystemByName("arm")
     plant.SetPositions(plant.GetMyMutableContextFromRoot(context), start_positions(scenario))
     line = scenario.wall.line.geometry()
-    causes: list[str] = []
-    simulator.set_monitor(_divergence_monitor(plant, line, scenario.arm, causes))
+    state_log = built.loggers["arm_state"].FindLog(context)
     diverged, interrupted = None, False
     start = time.perf_counter()
     try:
-        simulator.AdvanceTo(scenario.duration)
-    except RuntimeError as error:  # the monitor's verdict, or the integrator giving up
+        # Every CHECK_PERIOD of simulated time the new stretch of the 2 ms state log is
+        # checked, rather than every integrator step with a per-step monitor (a Python
+        # call per step, ~10 % of the run time).
+        checked, chunks = 0, math.ceil(round(scenario.duration / CHECK_PERIOD, 9))
+        for k in range(1, chunks + 1):
+            simulator.AdvanceTo(min(scenario.duration, k * CHECK_PERIOD))
+            violation = _first_violation(state_log.data()[:, checked:], line, scenario.arm)
+            if violation is not None:
+                index, cause = violation
+                t = float(state_log.sample_times()[checked + index])
+                diverged = DivergenceError(f"simulation diverged at t = {t:.4f} s: {cause}", t)
+                break
+            checked = state_log.num_samples()
+    except RuntimeError as error:  # the integrator giving up on an exploding state
         t = context.get_time()
-        cause = causes[-1] if causes else str(error)
-        diverged = DivergenceError(f"simulation diverged at t = {t:.4f} s: {cause}", t)
+        diverged = DivergenceError(f"simulation diverged at t = {t:.4f} s: {error}", t)
     except KeyboardInterrupt:
         interrupted = True
     wall_time = time.perf_counter() - start
