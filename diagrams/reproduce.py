@@ -9,6 +9,8 @@ import json
 import time
 from pathlib import Path
 
+import numpy as np
+
 from diagrams.build import build_diagram, simulate
 from diagrams.claims import Claim, chapter3_claims, chapter4_claims
 from diagrams.metrics import TRANSIENT
@@ -107,7 +109,9 @@ def _calibration_section(scenario: Scenario, calibration: dict | None) -> str:
     return "\n".join(rows) + "\n"
 
 
-def _differences(claims: list[Claim], calibration: dict | None, logs4: dict) -> str:
+def _differences(
+    claims: list[Claim], calibration: dict | None, scenario4: Scenario, logs4: dict
+) -> str:
     failed = [c for c in claims if not c.holds]
     if not failed:
         return "Every claim holds by its criterion.\n"
@@ -128,18 +132,31 @@ def _differences(claims: list[Claim], calibration: dict | None, logs4: dict) -> 
             "integral overcomes it) and never gets ahead of it."
         )
     if any("normal force error is smaller" in c.claim for c in failed):
-        lines.append(
-            "With the calibrated friction the fuzzy tuner does not lower the normal force "
-            f"error: k_F ends at {logs4['k_F'][-1]:.3f}, while the error is dominated by the "
-            "friction-driven variation of the force, which a gain adapted by λ = 1e-4 per "
-            "sample cannot follow. Without friction it does remove the constant gains' "
-            "static force error (tests/test_thesis_ch4.py asserts this)."
-        )
+        tuner = scenario4.feedforward
+        big = tuner.gamma_corners.big
+        over = np.flatnonzero(logs4["gamma"][:, 0] >= big)
+        k_F = logs4["k_F"]
+        rate = tuner.learning_rate * tuner.rules.dK_BB / tuner.period
+        if over.size:
+            lines.append(
+                f"With the calibrated friction the fuzzy tuner does not lower the normal force "
+                f"error. Γ1 (cumulative, eq. 4.1) passes Γ_Big = {big:g} at "
+                f"t = {logs4['t'][over[0]]:.2f} s, at first contact, and never falls back, so "
+                f"from then on only rules B (ΔK = {tuner.rules.dK_SB:g}) and D "
+                f"(ΔK = {tuner.rules.dK_BB:g}) fire: k_F moves by at most "
+                f"λ·ΔK_RBB = {rate:.2g} per second in the direction of the error's sign. It "
+                f"rises to {k_F.max():.2f} while friction holds the force low during the "
+                f"move and ends at {k_F[-1]:.2f}; the constant 1.5 of chapter 3 lies inside "
+                "that excursion. Without friction the tuner does remove the constant gains' "
+                "static force error (tests/test_thesis_ch4.py asserts it), and with a "
+                "forgetting factor on Γ the ablation `contour ablate "
+                "ablations/feedforward.yaml` compares the variants."
+            )
     return "\n".join(lines) + "\n"
 
 
 def write_report(out: Path, ch3: tuple, ch4: tuple, figures: list[Path], seconds: float) -> str:
-    (s3, logs3, m3), (_, logs4, m4) = ch3, ch4
+    (s3, logs3, m3), (s4, logs4, m4) = ch3, ch4
     claims = chapter3_claims(logs3) + chapter4_claims(logs4, logs3)
     calibration = _calibration()
     held = sum(c.holds for c in claims)
@@ -170,7 +187,7 @@ k_F = {logs4["k_F"][-1]:.4f} (from 1, figure 4.8).
 {_calibration_section(s3, calibration)}
 ## Differences
 
-{_differences(claims, calibration, logs4)}
+{_differences(claims, calibration, s4, logs4)}
 ## Figures
 
 {figure_links}
