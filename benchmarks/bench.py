@@ -77,18 +77,20 @@ def _reproduce_wall_time(repeats: int) -> tuple[float, list[float]]:
     return _median(once, repeats)
 
 
-def _peak_memory_mb(duration: float) -> float:
-    """Peak resident memory [MB] of a fresh process simulating thesis_ch4 for `duration`."""
+def _memory_mb(duration: float) -> tuple[float, float]:
+    """(peak resident memory, bytes of the returned logs) [MB] of a fresh process
+    simulating thesis_ch4 for `duration` seconds."""
     code = (
         "import resource; from diagrams.build import simulate; "
         "from diagrams.scenario import load_scenario; "
-        f"simulate(load_scenario('thesis_ch4', ['duration={duration}'])); "
-        "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)"
+        f"r = simulate(load_scenario('thesis_ch4', ['duration={duration}'])); "
+        "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, "
+        "sum(a.nbytes for a in r.logs.values()))"
     )
-    kb = subprocess.run(
+    kb, log_bytes = subprocess.run(
         [sys.executable, "-c", code], check=True, capture_output=True, text=True
-    ).stdout.split()[-1]
-    return int(kb) / 1024.0
+    ).stdout.split()[-2:]
+    return int(kb) / 1024.0, int(log_bytes) / 1e6
 
 
 def _row(name: str, measured: float, target: float, unit: str, higher_is_better: bool):
@@ -113,8 +115,7 @@ def main(argv=None) -> int:
     ch3_full, _ = _median(lambda: time_scenario(load_scenario("thesis_ch3")), args.repeats)
     accuracy = compare_to_tight(ch4)
     reproduce, reproduce_times = _reproduce_wall_time(max(1, args.repeats // 2))
-    memory_100 = _peak_memory_mb(100.0)
-    memory_10 = _peak_memory_mb(10.0)
+    (memory_10, logs_10), (memory_100, logs_100) = _memory_mb(10.0), _memory_mb(100.0)
     rows = [
         _row("thesis_ch4, 10 s simulated: real-time factor", ch4.duration / full, 25, "x", True),
         _row("thesis_ch4 / bare arm, same 10 s and integrator", full / bare, 4, "x", False),
@@ -122,6 +123,8 @@ def main(argv=None) -> int:
         _row("tool tip y vs tight run, RMS", accuracy["y_rms"], 1e-5, "m", False),
         _row("contour reproduce end to end", reproduce, 20, "s", False),
         _row("peak memory, 100 s simulation", memory_100, 600, "MB", False),
+        # Linear growth: 10x the simulated time gives 10x the log (within 1 %).
+        _row("log memory, 100 s / 10 s", logs_100 / logs_10, 10.1, "x", False),
     ]
     report = {
         "machine": {"cpus": len(os.sched_getaffinity(0)), "python": sys.version},
@@ -132,12 +135,13 @@ def main(argv=None) -> int:
         "accuracy": {**accuracy, "tight_accuracy": TIGHT_ACCURACY},
         "reproduce": {"median_s": reproduce, "times_s": reproduce_times},
         "memory_mb": {"10 s": memory_10, "100 s": memory_100},
+        "log_mb": {"10 s": logs_10, "100 s": logs_100},
         "targets": rows,
     }
     print(
         f"thesis_ch4 {full:.3f} s, thesis_ch3 {ch3_full:.3f} s, bare arm {bare:.3f} s "
         f"(medians of {args.repeats}); peak memory 10 s: {memory_10:.0f} MB, "
-        f"100 s: {memory_100:.0f} MB"
+        f"100 s: {memory_100:.0f} MB; logs {logs_10:.2f} MB and {logs_100:.2f} MB"
     )
     width = max(len(r["target"]) for r in rows)
     for r in rows:

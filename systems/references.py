@@ -52,9 +52,8 @@ def _phases(p: ReferenceParameters) -> tuple[float, float]:
     return cruise_end, cruise_end + p.decel_time
 
 
-def tangential_velocity_reference(t: float, p: ReferenceParameters) -> float:
-    """ref_t(t) [m/s]: the trapezoidal velocity profile; zero before and after the move."""
-    cruise_end, move_end = _phases(p)
+def _velocity(t: float, p: ReferenceParameters, phases: tuple[float, float]) -> float:
+    cruise_end, move_end = phases
     s = t - p.start_time
     if s <= 0.0 or s >= move_end:
         return 0.0
@@ -65,9 +64,8 @@ def tangential_velocity_reference(t: float, p: ReferenceParameters) -> float:
     return p.cruise_speed * (move_end - s) / p.decel_time
 
 
-def tangential_distance_reference(t: float, p: ReferenceParameters) -> float:
-    """∫ ref_t dt [m] from start_time to t, in closed form; `distance` after the move."""
-    cruise_end, move_end = _phases(p)
+def _distance(t: float, p: ReferenceParameters, phases: tuple[float, float]) -> float:
+    cruise_end, move_end = phases
     s = t - p.start_time
     if s <= 0.0:
         return 0.0
@@ -79,6 +77,16 @@ def tangential_distance_reference(t: float, p: ReferenceParameters) -> float:
         return p.cruise_speed * (s - 0.5 * p.accel_time)
     remaining = move_end - s
     return p.distance - 0.5 * p.cruise_speed * remaining * remaining / p.decel_time
+
+
+def tangential_velocity_reference(t: float, p: ReferenceParameters) -> float:
+    """ref_t(t) [m/s]: the trapezoidal velocity profile; zero before and after the move."""
+    return _velocity(t, p, _phases(p))
+
+
+def tangential_distance_reference(t: float, p: ReferenceParameters) -> float:
+    """∫ ref_t dt [m] from start_time to t, in closed form; `distance` after the move."""
+    return _distance(t, p, _phases(p))
 
 
 class ContactReferences(LeafSystem):
@@ -99,7 +107,7 @@ class ContactReferences(LeafSystem):
 
     def __init__(self, *, params: ReferenceParameters, start_tangential_position: float):
         super().__init__()
-        check_reference_parameters(params)
+        self._phases = _phases(params)  # checks the parameters, once
         self._params = copy.deepcopy(params)  # immune to later edits of the caller's
         self._start = float(start_tangential_position)
         time_only = {self.time_ticket()}
@@ -124,8 +132,8 @@ class ContactReferences(LeafSystem):
         output.SetAtIndex(0, self._params.normal_force if started else 0.0)
 
     def _calc_velocity(self, context, output: BasicVector):
-        output.SetAtIndex(0, tangential_velocity_reference(context.get_time(), self._params))
+        output.SetAtIndex(0, _velocity(context.get_time(), self._params, self._phases))
 
     def _calc_position(self, context, output: BasicVector):
-        distance = tangential_distance_reference(context.get_time(), self._params)
+        distance = _distance(context.get_time(), self._params, self._phases)
         output.SetAtIndex(0, self._start + distance)
