@@ -101,7 +101,16 @@ class _Tagged(dict):
 
 
 class _TagKeepingLoader(yaml.SafeLoader):
-    pass
+    def construct_mapping(self, node, deep=False):
+        """As SafeLoader's, but a key given twice is an error, not a silent overwrite."""
+        seen = set()
+        for key_node, _ in node.value if isinstance(node, yaml.MappingNode) else ():
+            key = self.construct_object(key_node, deep=deep)
+            if key in seen:
+                mark = key_node.start_mark
+                raise yaml.constructor.ConstructorError(None, None, f"duplicate key {key!r}", mark)
+            seen.add(key)
+        return super().construct_mapping(node, deep=deep)
 
 
 _TagKeepingLoader.add_multi_constructor(
@@ -169,9 +178,9 @@ def _check(value, schema, path: str) -> None:
         known = _field_types(schema)
         for key, item in value.items():
             if key not in known:
+                fields = f"has: {', '.join(known)}" if known else "has no fields"
                 raise ScenarioError(
-                    f"{path + '.' if path else ''}{key}: unknown key; "
-                    f"{where} has: {', '.join(known)}"
+                    f"{path + '.' if path else ''}{key}: unknown key; {where} {fields}"
                 )
             _check(item, known[key], f"{path + '.' if path else ''}{key}")
         return

@@ -34,7 +34,6 @@ option). By default runs go to a local process pool; `scheduler="tcp://HOST:PORT
 
 import contextlib
 import csv
-import dataclasses
 import hashlib
 import io
 import itertools
@@ -44,8 +43,6 @@ import os
 import sys
 import textwrap
 import time
-import types
-import typing
 from collections import deque
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
@@ -53,10 +50,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
-import yaml
-from pydrake.common.yaml import yaml_load_typed
 
-from diagrams.scenario import ScenarioError, load_scenario, scenario_to_yaml
+from diagrams.scenario import ScenarioError, load_scenario, scenario_to_yaml, typed_from_yaml
 
 RESULTS = "results.csv"
 FIGURE = "sweep.png"
@@ -144,59 +139,6 @@ class Run:
 # The sweep file
 
 
-def _is_number(value) -> bool:
-    """A number, or text such as "1e5" (YAML 1.1 reads it as a string; Drake converts it)."""
-    if isinstance(value, bool):
-        return False
-    if isinstance(value, int | float):
-        return True
-    try:
-        float(value)
-    except (TypeError, ValueError):
-        return False
-    return isinstance(value, str)
-
-
-def _check(value, schema, path: str) -> None:
-    """Raise SweepError if the plain YAML `value` does not fit `schema` (Sweep's types)."""
-    where = path or "the sweep"
-    if dataclasses.is_dataclass(schema):
-        if not isinstance(value, dict):
-            raise SweepError(f"{where}: expected a mapping of {schema.__name__} fields")
-        hints = typing.get_type_hints(schema)
-        known = [f.name for f in dataclasses.fields(schema)]
-        for key, item in value.items():
-            here = f"{path}.{key}" if path else str(key)
-            if key not in known:
-                raise SweepError(f"{here}: unknown key; {where} has: {', '.join(known)}")
-            _check(item, hints[key], here)
-        return
-    origin, args = typing.get_origin(schema), typing.get_args(schema)
-    if origin is dict:
-        if not isinstance(value, dict):
-            raise SweepError(f"{where}: expected a mapping, got {value!r}")
-        for key, item in value.items():
-            _check(key, args[0], f"{where} (key {key!r})")
-            _check(item, args[1], f"{path}.{key}")
-        return
-    if origin is list:
-        if not isinstance(value, list):
-            raise SweepError(f"{where}: expected a list, got {value!r}")
-        for i, item in enumerate(value):
-            _check(item, args[0], f"{path}[{i}]")
-        return
-    if origin in (typing.Union, types.UnionType):
-        raise TypeError(f"{where}: unions are not used in a sweep file")
-    ok = {
-        float: _is_number,
-        int: lambda v: isinstance(v, int) and not isinstance(v, bool),
-        bool: lambda v: isinstance(v, bool),
-        str: lambda v: isinstance(v, str),
-    }[schema](value)
-    if not ok:
-        raise SweepError(f"{where}: expected {schema.__name__}, got {value!r}")
-
-
 def _check_meaning(sweep: Sweep) -> None:
     """What the types cannot say: one of grid/random, ranges, the plot's fields."""
     if not sweep.scenario:
@@ -250,21 +192,15 @@ def check_scenarios(sweep: Sweep) -> None:
 
 
 def sweep_from_yaml(text: str, source: str = "sweep") -> Sweep:
-    """A Sweep from YAML text; errors name `source` and the field."""
+    """A Sweep from YAML text; errors name `source` and the field (the same schema check
+    as scenario files, then the sweep's own rules)."""
     try:
-        raw = yaml.safe_load(text)
-    except yaml.YAMLError as error:
-        mark = getattr(error, "problem_mark", None)
-        at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        problem = getattr(error, "problem", None) or str(error)
-        raise SweepError(f"{source}: malformed YAML{at}: {problem}") from None
+        sweep = typed_from_yaml(text, Sweep, source)
+    except ScenarioError as error:
+        raise SweepError(str(error)) from None
     try:
-        _check({} if raw is None else raw, Sweep, "")
-        sweep = yaml_load_typed(schema=Sweep, data=text)
         _check_meaning(sweep)
     except SweepError as error:
-        raise SweepError(f"{source}: {error}") from None
-    except Exception as error:  # the checks above catch what they can name
         raise SweepError(f"{source}: {error}") from None
     return sweep
 

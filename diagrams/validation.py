@@ -546,6 +546,7 @@ BAD_INPUTS = [
     ),
     _yaml("bad union tag", "feedforward: !Fuzzy {}", "feedforward: unknown choice !Fuzzy"),
     _yaml("a tag on a number", "feedforward: !ConstantGains 3", "malformed YAML at line 1"),
+    _yaml("a key given twice", "wall: {k_wall: 1, k_wall: 2}", "duplicate key 'k_wall'"),
     _yaml("not a mapping", "- 1\n- 2", "the scenario: expected a mapping of Scenario fields"),
     _yaml("infinite stiffness", "wall: {k_wall: .inf}", "wall.k_wall = inf: must be a finite"),
     BadInput(
