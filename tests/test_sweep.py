@@ -7,8 +7,10 @@ window (from 0.5 s after contact) holds about 0.28 s of samples and every metric
 import csv
 import math
 import os
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -356,3 +358,35 @@ def test_the_same_sweep_on_a_local_dask_cluster_gives_the_same_rows(in_series, t
         for name in COMPARED:
             assert row[name] == in_series[run_id][name], (run_id, name)
     assert (out / sw.SWEEP_COPY).read_text() == SWEEP_TEXT
+
+
+def test_ctrl_c_stops_a_sweep_keeping_finished_rows_and_a_rerun_completes_it(tmp_path):
+    # Ctrl-C reaches the whole process group, workers included, as a terminal sends it.
+    plan = tmp_path / "plan.yaml"
+    plan.write_text(
+        'scenario: thesis_ch3\ncommon: ["duration=10"]\n'
+        "grid: {wall.k_wall: [1e4, 2e4, 3e4, 4e4, 5e4, 6e4]}\n"
+    )
+    out = tmp_path / "out"
+    command = [
+        sys.executable,
+        "-m",
+        "diagrams.cli",
+        "sweep",
+        str(plan),
+        "--out",
+        str(out),
+        "--workers",
+        "1",
+    ]
+    process = subprocess.Popen(command, start_new_session=True, stderr=subprocess.PIPE)
+    results = out / "results.csv"
+    deadline = time.monotonic() + 60
+    while time.monotonic() < deadline and (not results.is_file() or len(rows_of(out)) < 1):
+        time.sleep(0.05)
+    os.killpg(process.pid, signal.SIGINT)
+    assert process.wait(timeout=30) == 130
+    kept = rows_of(out)
+    assert 1 <= len(kept) < 6 and all(r["status"] == "ok" for r in kept)
+    assert subprocess.run(command, capture_output=True).returncode == 0
+    assert len(rows_of(out)) == 6
