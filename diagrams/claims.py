@@ -30,10 +30,6 @@ class Claim:
     holds: bool
 
 
-def _after_transient(logs: dict) -> np.ndarray:
-    return logs["t"] >= compute_metrics(logs)["window"][0]
-
-
 def _is_steady(logs: dict) -> tuple[bool, float, float]:
     """(steady?, tangential error peak-to-peak [m], F_N std [N]) over the last 2 s."""
     last = logs["t"] >= logs["t"][-1] - STEADY_WINDOW

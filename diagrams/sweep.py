@@ -695,7 +695,7 @@ def _check_base_scenario(sweep: Sweep, out: Path, has_rows: bool) -> None:
     """
     import difflib
 
-    from diagrams.outputs import atomic_write_text
+    from diagrams.outputs import atomic_write_text, provenance
 
     try:
         base = scenario_to_yaml(load_scenario(sweep.scenario))
@@ -716,6 +716,8 @@ def _check_base_scenario(sweep: Sweep, out: Path, has_rows: bool) -> None:
             "folder to rerun everything"
         )
     atomic_write_text(recorded, base)
+    # The versions that made the rows, so the table can be regenerated from its folder.
+    atomic_write_text(out / "provenance.json", json.dumps(provenance(), indent=2) + "\n")
 
 
 def pending_runs(runs: list[Run], rows: list[dict]) -> list[Run]:

@@ -5,6 +5,7 @@ window (from 0.5 s after contact) holds about 0.28 s of samples and every metric
 """
 
 import csv
+import json
 import math
 import os
 import signal
@@ -18,7 +19,7 @@ import pytest
 from diagrams import sweep as sw
 from diagrams.build import simulate
 from diagrams.metrics import compute_metrics
-from diagrams.scenario import load_scenario
+from diagrams.scenario import load_scenario, scenario_to_yaml
 
 CONSTANT = "feedforward=!ConstantGains {k_V: 1.5, k_F: 1.5}"
 FUZZY = "feedforward=!FuzzyTunerParameters {}"
@@ -390,3 +391,19 @@ def test_ctrl_c_stops_a_sweep_keeping_finished_rows_and_a_rerun_completes_it(tmp
     assert 1 <= len(kept) < 6 and all(r["status"] == "ok" for r in kept)
     assert subprocess.run(command, capture_output=True).returncode == 0
     assert len(rows_of(out)) == 6
+
+
+def test_the_folder_records_the_scenario_and_the_versions(tmp_path):
+    sw.run_sweep(
+        sw.sweep_from_yaml(
+            'scenario: thesis_ch3\ncommon: ["duration=0.5"]\ngrid: {wall.k_wall: [1e5]}\n'
+        ),
+        tmp_path,
+        workers=1,
+        progress=False,
+        plot=False,
+    )
+    saved = (tmp_path / "scenario.yaml").read_text()
+    assert saved == scenario_to_yaml(load_scenario("thesis_ch3"))
+    versions = json.loads((tmp_path / "provenance.json").read_text())
+    assert versions["drake_version"].startswith("1.") and versions["project_version"]
