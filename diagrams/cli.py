@@ -146,7 +146,8 @@ def main(argv=None) -> int:
     study.add_argument("--out", default="docs", help="folder for the table and figure")
     study.set_defaults(handler=_cmd_study_derivative)
     calibrate = commands.add_parser(
-        "calibrate", help="calibrate friction and start pose against chapter 3 (docs/)"
+        "calibrate",
+        help="calibrate friction, start pose and derivative cut-off against chapter 3 (docs/)",
     )
     calibrate.add_argument("--out", default="docs", help="folder for the table, JSON and figure")
     calibrate.set_defaults(handler=_cmd_calibrate)
