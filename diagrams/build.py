@@ -100,11 +100,12 @@ def _add_plant(builder: DiagramBuilder, scenario: Scenario):
     raise TypeError(f"plant: unsupported choice {type(choice).__name__}")
 
 
-def _add_external_torques(builder: DiagramBuilder, scenario: Scenario, plant, wall) -> None:
-    """Wall contact torque, plus joint friction when chosen, into applied_generalized_force."""
+def add_external_torques(builder: DiagramBuilder, friction, plant, wall) -> None:
+    """Wall contact torque, plus joint friction unless `friction` is NoFriction, into the
+    plant's applied_generalized_force (the J_Mᵀ F_e and F_c terms of eq. 3.1.1)."""
     applied = plant.GetInputPort("applied_generalized_force")
     contact = wall.GetOutputPort("contact_joint_torque")
-    choice = scenario.friction
+    choice = friction
     if isinstance(choice, NoFriction):
         builder.Connect(contact, applied)
         return
@@ -132,7 +133,7 @@ def build_diagram(scenario: Scenario) -> BuiltDiagram:
     wall = builder.AddNamedSystem("wall", WallContact(l1=arm.l1, l2=arm.l2, params=scenario.wall))
     state = plant.GetOutputPort("state")
     builder.Connect(state, wall.GetInputPort("arm_state"))
-    _add_external_torques(builder, scenario, plant, wall)
+    add_external_torques(builder, scenario.friction, plant, wall)
 
     x0, y0 = tool_tip_position(*start_positions(scenario), arm.l1, arm.l2)
     tx, ty = line.tangent

@@ -15,13 +15,13 @@ from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import (
-    Adder,
     ConstantValueSource,
     ConstantVectorSource,
     LogVectorOutput,
 )
 
-from systems.joint_friction import CoulombFrictionParameters, CoulombJointFriction
+from diagrams.build import add_external_torques
+from systems.joint_friction import CoulombFrictionParameters
 from systems.kinematics import inverse_kinematics, tool_tip_position
 from systems.scara_arm import AddScaraArm, ArmParameters
 from systems.wall_contact import WallContact, WallParameters
@@ -45,13 +45,8 @@ def simulate_push(s: PushScenario) -> dict[str, np.ndarray]:
     builder = DiagramBuilder()
     plant = AddScaraArm(builder, params=s.arm)
     wall = builder.AddNamedSystem("wall", WallContact(l1=s.arm.l1, l2=s.arm.l2, params=s.wall))
-    friction = builder.AddNamedSystem("friction", CoulombJointFriction(params=s.friction))
-    adder = builder.AddNamedSystem("external_torque", Adder(2, 2))
     builder.Connect(plant.get_state_output_port(), wall.GetInputPort("arm_state"))
-    builder.Connect(plant.get_state_output_port(), friction.GetInputPort("arm_state"))
-    builder.Connect(wall.GetOutputPort("contact_joint_torque"), adder.get_input_port(0))
-    builder.Connect(friction.GetOutputPort("friction_torque"), adder.get_input_port(1))
-    builder.Connect(adder.get_output_port(), plant.get_applied_generalized_force_input_port())
+    add_external_torques(builder, s.friction, plant, wall)
 
     # The push: a constant world-frame force at the tool-tip point of link 2.
     nx, ny = s.wall.line.geometry().outward_normal
