@@ -4,10 +4,10 @@
 and returns the logs (pure: no files). Subsystems are named, so the logs, the plots and
 the diagram picture use the same names:
 
-    arm (MultibodyPlant) ─state─► wall ─contact_joint_torque─┐
-        ▲   │                     └─normal_force_measured─┐   ├► external_torque ─► arm
-        │   └────state──► friction ─friction_torque───────┼───┘
-        │                                                 ▼
+    arm (MultibodyPlant, joint friction inside) ─state─► wall
+        ▲  ▲                                              │ │
+        │  └──────────── contact_joint_torque ────────────┘ │ normal_force_measured
+        │                                                   ▼
         └──joint_torque_command── controller ◄── references, feedforward
                                         └─u_pid, tracking_errors─► feedforward (fuzzy)
 """
@@ -21,7 +21,7 @@ from functools import partial
 import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import Adder, ConstantVectorSource, LogVectorOutput
+from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
 from diagrams.scenario import (
     AnalyticPlant,
@@ -36,7 +36,7 @@ from systems.analytic_arm import AnalyticScaraArm
 from systems.chattering import ChatteringMonitor
 from systems.fuzzy_tuner import FuzzyFeedforwardTuner, FuzzyTunerParameters
 from systems.hybrid_controller import HybridController
-from systems.joint_friction import CoulombFrictionParameters, CoulombJointFriction
+from systems.joint_friction import CoulombFrictionParameters
 from systems.kinematics import inverse_kinematics, tool_tip_position
 from systems.references import ContactReferences
 from systems.scara_arm import AddScaraArm
@@ -89,34 +89,30 @@ def _add_feedforward(builder: DiagramBuilder, scenario: Scenario, controller):
     return source
 
 
-def _add_plant(builder: DiagramBuilder, scenario: Scenario):
-    """The arm, named "arm": ports `actuation`, `applied_generalized_force`, `state` and a
-    SetPositions(context, q) method, whichever the choice."""
-    choice = scenario.plant
-    if isinstance(choice, UrdfPlant):
-        return AddScaraArm(builder, params=scenario.arm, time_step=choice.time_step)
-    if isinstance(choice, AnalyticPlant):
-        return builder.AddNamedSystem("arm", AnalyticScaraArm(params=scenario.arm))
-    raise TypeError(f"plant: unsupported choice {type(choice).__name__}")
-
-
-def add_external_torques(builder: DiagramBuilder, friction, plant, wall) -> None:
-    """Wall contact torque, plus joint friction unless `friction` is NoFriction, into the
-    plant's applied_generalized_force (the J_Mᵀ F_e and F_c terms of eq. 3.1.1)."""
-    applied = plant.GetInputPort("applied_generalized_force")
-    contact = wall.GetOutputPort("contact_joint_torque")
-    choice = friction
+def _friction(scenario: Scenario) -> CoulombFrictionParameters | None:
+    """The joints' Coulomb friction for the plant, None for NoFriction."""
+    choice = scenario.friction
     if isinstance(choice, NoFriction):
-        builder.Connect(contact, applied)
-        return
-    if not isinstance(choice, CoulombFrictionParameters):
-        raise TypeError(f"friction: unsupported choice {type(choice).__name__}")
-    friction = builder.AddNamedSystem("friction", CoulombJointFriction(params=choice))
-    builder.Connect(plant.GetOutputPort("state"), friction.GetInputPort("arm_state"))
-    external = builder.AddNamedSystem("external_torque", Adder(2, 2))
-    builder.Connect(contact, external.get_input_port(0))
-    builder.Connect(friction.GetOutputPort("friction_torque"), external.get_input_port(1))
-    builder.Connect(external.get_output_port(), applied)
+        return None
+    if isinstance(choice, CoulombFrictionParameters):
+        return choice
+    raise TypeError(f"friction: unsupported choice {type(choice).__name__}")
+
+
+def _add_plant(builder: DiagramBuilder, scenario: Scenario):
+    """The arm with its joint friction, named "arm": ports `actuation`,
+    `applied_generalized_force`, `state` and a SetPositions(context, q) method, whichever
+    the choice."""
+    choice, friction = scenario.plant, _friction(scenario)
+    if isinstance(choice, UrdfPlant):
+        return AddScaraArm(
+            builder, params=scenario.arm, time_step=choice.time_step, friction=friction
+        )
+    if isinstance(choice, AnalyticPlant):
+        return builder.AddNamedSystem(
+            "arm", AnalyticScaraArm(params=scenario.arm, friction=friction)
+        )
+    raise TypeError(f"plant: unsupported choice {type(choice).__name__}")
 
 
 def start_positions(scenario: Scenario) -> tuple[float, float]:
@@ -133,7 +129,10 @@ def build_diagram(scenario: Scenario) -> BuiltDiagram:
     wall = builder.AddNamedSystem("wall", WallContact(l1=arm.l1, l2=arm.l2, params=scenario.wall))
     state = plant.GetOutputPort("state")
     builder.Connect(state, wall.GetInputPort("arm_state"))
-    add_external_torques(builder, scenario.friction, plant, wall)
+    # The −J_Mᵀ F_e term of eq. 3.1.1, moved to the right-hand side.
+    builder.Connect(
+        wall.GetOutputPort("contact_joint_torque"), plant.GetInputPort("applied_generalized_force")
+    )
 
     x0, y0 = tool_tip_position(*start_positions(scenario), arm.l1, arm.l2)
     tx, ty = line.tangent

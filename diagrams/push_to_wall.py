@@ -20,7 +20,6 @@ from pydrake.systems.primitives import (
     LogVectorOutput,
 )
 
-from diagrams.build import add_external_torques
 from systems.joint_friction import CoulombFrictionParameters
 from systems.kinematics import inverse_kinematics, tool_tip_position
 from systems.scara_arm import AddScaraArm, ArmParameters
@@ -43,10 +42,12 @@ class PushScenario:
 def simulate_push(s: PushScenario) -> dict[str, np.ndarray]:
     """Runs the push; returns t [s], q [rad], x, y [m], F_N [N] sampled every 2 ms."""
     builder = DiagramBuilder()
-    plant = AddScaraArm(builder, params=s.arm)
+    plant = AddScaraArm(builder, params=s.arm, friction=s.friction)
     wall = builder.AddNamedSystem("wall", WallContact(l1=s.arm.l1, l2=s.arm.l2, params=s.wall))
     builder.Connect(plant.get_state_output_port(), wall.GetInputPort("arm_state"))
-    add_external_torques(builder, s.friction, plant, wall)
+    builder.Connect(
+        wall.GetOutputPort("contact_joint_torque"), plant.GetInputPort("applied_generalized_force")
+    )
 
     # The push: a constant world-frame force at the tool-tip point of link 2.
     nx, ny = s.wall.line.geometry().outward_normal

@@ -10,6 +10,11 @@ import math
 
 from pydrake.systems.framework import ContinuousStateIndex, LeafSystem
 
+from systems.joint_friction import (
+    CoulombFrictionParameters,
+    check_friction_parameters,
+    coulomb_friction_torque,
+)
 from systems.scara_arm import ArmParameters
 
 
@@ -59,15 +64,16 @@ class AnalyticScaraArm(LeafSystem):
     Continuous state x = (q1, q2, q̇1, q̇2) [rad, rad, rad/s, rad/s] (q1 from the world +x
     axis, q2 relative to link 1), integrated from
 
-        (diag(J1, J2) + D(q)) q̈ = τ_clamped + τ_ext − C(q, q̇) q̇ − diag(B1, B2) q̇,
+        (diag(J1, J2) + D(q)) q̈ = τ_clamped + τ_ext − C(q, q̇) q̇ − diag(B1, B2) q̇ + τ_f,
 
-    eq. 3.1.1 with the F_c and J_Mᵀ F_e terms arriving through τ_ext; no gravity (the arm
-    is horizontal).
+    eq. 3.1.1 with the J_Mᵀ F_e term arriving through τ_ext and the Coulomb friction
+    τ_f = −F_c·tanh(q̇/scale) when `friction` is given (None: τ_f = 0); no gravity (the
+    arm is horizontal).
 
     - actuation (2) [N·m]: the joint torque command τ, clamped per joint to
       ±tau1_max, ±tau2_max as the MultibodyPlant's effort limits do.
     - applied_generalized_force (2) [N·m]: τ_ext, added unclamped (the wall's contact
-      torque plus the friction torque).
+      torque).
     - state (4): x, from the continuous state alone (no direct feedthrough), so it takes
       the place of the MultibodyPlant's state output in a diagram.
 
@@ -75,7 +81,9 @@ class AnalyticScaraArm(LeafSystem):
     (mutable) dataclass do not reach the system.
     """
 
-    def __init__(self, *, params: ArmParameters):
+    def __init__(
+        self, *, params: ArmParameters, friction: CoulombFrictionParameters | None = None
+    ):
         super().__init__()
         if not (params.tau1_max > 0.0 and params.tau2_max > 0.0):
             raise ValueError(
@@ -84,6 +92,13 @@ class AnalyticScaraArm(LeafSystem):
         self._inertia = _inertia_coefficients(params)
         self._damping = (float(params.B1), float(params.B2))  # N·m·s/rad
         self._tau_max = (float(params.tau1_max), float(params.tau2_max))  # N·m
+        if friction is not None:
+            check_friction_parameters(friction)
+        self._coulomb = (
+            (0.0, 0.0, 1.0)
+            if friction is None
+            else (float(friction.Fc1), float(friction.Fc2), float(friction.velocity_scale))
+        )  # (F_c1 [N·m], F_c2 [N·m], scale [rad/s])
         self.DeclareContinuousState(2, 2, 0)  # q1, q2 | q̇1, q̇2; q̇ = v by default
         self._actuation = self.DeclareVectorInputPort("actuation", 2)
         self._applied_generalized_force = self.DeclareVectorInputPort(
@@ -113,6 +128,7 @@ class AnalyticScaraArm(LeafSystem):
         tau1_max, tau2_max = self._tau_max
         B1, B2 = self._damping
         a0, a1, b0, M22 = self._inertia
+        Fc1, Fc2, scale = self._coulomb
         c2, s2 = math.cos(q2), math.sin(q2)
         # Effort limits, as MultibodyPlant applies them to its actuation input.
         tau1 = min(max(tau1, -tau1_max), tau1_max)
@@ -121,6 +137,8 @@ class AnalyticScaraArm(LeafSystem):
         h = a1 * s2
         r1 = tau1 + ext1 + h * (2.0 * v1 + v2) * v2 - B1 * v1
         r2 = tau2 + ext2 - h * v1 * v1 - B2 * v2
+        r1 += coulomb_friction_torque(Fc1, v1, scale)
+        r2 += coulomb_friction_torque(Fc2, v2, scale)
         # diag(J) + D(q) of eq. 3.1.2 (symmetric, positive definite), inverted in closed
         # form: [[M11, M12], [M12, M22]]⁻¹ = [[M22, −M12], [−M12, M11]] / det.
         M11 = a0 + 2.0 * a1 * c2

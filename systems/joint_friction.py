@@ -1,9 +1,14 @@
-"""Coulomb friction of the two joints, smoothed (the F_c term of thesis eq. 3.1.1)."""
+"""Coulomb friction of the two joints, smoothed (the F_c term of thesis eq. 3.1.1).
+
+Friction is a property of the arm's joints, like the viscous B1, B2: both plants take it
+at construction (`AddScaraArm(..., friction=)`, `AnalyticScaraArm(..., friction=)`).
+"""
 
 import math
 from dataclasses import dataclass
 
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import DoorHinge, DoorHingeConfig
 
 
 @dataclass
@@ -16,6 +21,16 @@ class CoulombFrictionParameters:
     velocity_scale: float = 1e-3  # rad/s; tanh(q̇/scale) reaches 0.76 at q̇ = scale
 
 
+def check_friction_parameters(params: CoulombFrictionParameters) -> None:
+    """Raise ValueError, naming the field, unless F_c ≥ 0 and the scale is > 0."""
+    if not (params.Fc1 >= 0 and params.Fc2 >= 0):
+        raise ValueError(f"friction Fc1, Fc2 must be >= 0 N·m, got {params.Fc1}, {params.Fc2}")
+    if not (params.velocity_scale > 0 and math.isfinite(params.velocity_scale)):
+        raise ValueError(
+            f"friction velocity_scale must be finite and > 0 rad/s, got {params.velocity_scale}"
+        )
+
+
 def coulomb_friction_torque(Fc: float, velocity: float, velocity_scale: float) -> float:
     """Friction torque [N·m] opposing the joint velocity: −F_c·tanh(q̇ / scale).
 
@@ -24,37 +39,28 @@ def coulomb_friction_torque(Fc: float, velocity: float, velocity_scale: float) -
     return -Fc * math.tanh(velocity / velocity_scale)
 
 
-class CoulombJointFriction(LeafSystem):
-    """Smooth Coulomb friction torques on the two joints.
+def AddCoulombFriction(
+    plant: MultibodyPlant, params: CoulombFrictionParameters, joints=("shoulder", "elbow")
+) -> None:
+    """Adds −F_c·tanh(q̇/scale) on each of `joints` of an unfinalized plant (F_c1, F_c2).
 
-    .. pydrake_system::
-        name: CoulombJointFriction
-        input_ports:
-        - arm_state
-        output_ports:
-        - friction_torque
-
-    friction_torque [N·m] goes to the plant's applied_generalized_force input: it is the
-    −F_c(q̇) term of eq. 3.1.1 moved to the right-hand side.
+    Drake's DoorHinge force element applies −(k_df·tanh(ω/ω_s) + k_sf·d(ω) + k_v·ω) −
+    k_ts·(θ − θ₀) plus a catch torque; with k_sf = k_v = k_ts = 0 and no catch it is
+    exactly coulomb_friction_torque (tests/test_joint_friction.py checks this), computed
+    in C++ inside the plant's dynamics. Measured on thesis_ch4 (benchmarks/bench.py):
+    0.75 s → 0.62 s for 10 s, against a Python LeafSystem evaluated at each of the
+    ~22 000 derivative evaluations.
     """
-
-    def __init__(self, *, params: CoulombFrictionParameters | None = None):
-        super().__init__()
-        params = params or CoulombFrictionParameters()
-        if params.Fc1 < 0 or params.Fc2 < 0:
-            raise ValueError(f"friction Fc1, Fc2 must be >= 0 N·m, got {params.Fc1}, {params.Fc2}")
-        if not params.velocity_scale > 0:
-            raise ValueError(
-                f"friction velocity_scale must be > 0 rad/s, got {params.velocity_scale}"
-            )
-        self._Fc = (params.Fc1, params.Fc2)
-        self._velocity_scale = params.velocity_scale
-        self._arm_state = self.DeclareVectorInputPort("arm_state", 4)
-        self.DeclareVectorOutputPort("friction_torque", 2, self._calc_friction_torque)
-
-    def _calc_friction_torque(self, context, output: BasicVector):
-        _, _, v1, v2 = self._arm_state.Eval(context)
-        (Fc1, Fc2), scale = self._Fc, self._velocity_scale
-        output.SetFromVector(
-            (coulomb_friction_torque(Fc1, v1, scale), coulomb_friction_torque(Fc2, v2, scale))
+    check_friction_parameters(params)
+    for name, Fc in zip(joints, (params.Fc1, params.Fc2), strict=True):
+        config = DoorHingeConfig(
+            spring_zero_angle_rad=0.0,
+            spring_constant=0.0,
+            dynamic_friction_torque=Fc,
+            static_friction_torque=0.0,
+            viscous_friction=0.0,
+            catch_width=0.0,
+            catch_torque=0.0,
+            motion_threshold=params.velocity_scale,
         )
+        plant.AddForceElement(DoorHinge(plant.GetJointByName(name), config))

@@ -11,6 +11,7 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
 from pydrake.systems.framework import DiagramBuilder
 
+from systems.joint_friction import AddCoulombFriction, CoulombFrictionParameters
 from urdf import SCARA_ARM_URDF
 
 
@@ -104,12 +105,17 @@ def arm_urdf(p: ArmParameters) -> str:
 
 
 def AddScaraArm(
-    builder: DiagramBuilder, *, params: ArmParameters | None = None, time_step: float = 0.0
+    builder: DiagramBuilder,
+    *,
+    params: ArmParameters | None = None,
+    time_step: float = 0.0,
+    friction: CoulombFrictionParameters | None = None,
 ) -> MultibodyPlant:
     """Adds the arm (named "arm") and a SceneGraph to `builder`, finalized.
 
     time_step = 0 gives a continuous-time plant; > 0 a discrete one of that period [s].
-    The default parameters load the shipped `urdf/scara_arm.urdf`.
+    The default parameters load the shipped `urdf/scara_arm.urdf`. `friction` adds the
+    joints' Coulomb friction of eq. 3.1.1 (None: viscous B1, B2 only).
     """
     plant, _ = AddMultibodyPlantSceneGraph(builder, time_step=time_step)
     plant.set_name("arm")
@@ -119,5 +125,7 @@ def AddScaraArm(
         parser.AddModels(str(SCARA_ARM_URDF))
     else:
         parser.AddModelsFromString(arm_urdf(params), "urdf")
+    if friction is not None:
+        AddCoulombFriction(plant, friction)
     plant.Finalize()
     return plant

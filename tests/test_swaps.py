@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from pydrake.multibody.tree import ForceElementIndex
 
 from diagrams.build import build_diagram, simulate
 from diagrams.metrics import compute_metrics
@@ -15,7 +16,6 @@ SHORT = ["duration=1.5"]
     [
         (["feedforward=!NoFeedforward {}"], ["feedforward"], []),
         (["feedforward=!ConstantGains {k_V: 1.0, k_F: 1.0}"], ["feedforward"], []),
-        (["friction=!NoFriction {}"], [], ["friction", "external_torque"]),
         (["plant=!AnalyticPlant {}"], ["arm"], ["scene_graph"]),
         (["plant=!UrdfPlant {time_step: 0.001}"], ["arm", "scene_graph"], []),
         (["controller.derivative=!RawDifference {}"], ["controller"], []),
@@ -27,6 +27,16 @@ def test_each_choice_builds_the_named_subsystems(overrides, present, absent):
     diagram = build_diagram(load_scenario(base, overrides)).diagram
     names = {s.get_name() for s in diagram.GetSystems()}
     assert set(present) <= names and not (set(absent) & names)
+
+
+@pytest.mark.parametrize(("overrides", "hinges"), [([], 2), (["friction=!NoFriction {}"], 0)])
+def test_friction_choice_sets_the_plants_coulomb_force_elements(overrides, hinges):
+    plant = build_diagram(load_scenario("thesis_ch3", overrides)).diagram.GetSubsystemByName("arm")
+    found = [
+        plant.get_force_element(ForceElementIndex(i)).__class__.__name__
+        for i in range(plant.num_force_elements())
+    ]
+    assert found.count("DoorHinge") == hinges
 
 
 @pytest.mark.parametrize(
