@@ -33,7 +33,7 @@ from diagrams.scenario import (
     load_scenario,
 )
 from systems.analytic_arm import AnalyticScaraArm
-from systems.chattering import ChatteringMonitor
+from systems.chattering import chattering_of_samples
 from systems.fuzzy_tuner import FuzzyFeedforwardTuner, FuzzyTunerParameters
 from systems.hybrid_controller import HybridController
 from systems.joint_friction import CoulombFrictionParameters
@@ -158,10 +158,6 @@ def build_diagram(scenario: Scenario) -> BuiltDiagram:
     torque = controller.GetOutputPort("joint_torque_command")
     builder.Connect(torque, plant.GetInputPort("actuation"))
     feedforward = _add_feedforward(builder, scenario, controller)
-    torque_chattering = builder.AddNamedSystem(
-        "torque_chattering", ChatteringMonitor(size=2, period=scenario.controller.period)
-    )
-    builder.Connect(torque, torque_chattering.GetInputPort("signal"))
 
     logged = {
         "arm_state": state,
@@ -171,7 +167,6 @@ def build_diagram(scenario: Scenario) -> BuiltDiagram:
         "tau": torque,
         "u_pid": controller.GetOutputPort("u_pid"),
         "gains": feedforward.get_output_port(0),  # [k_V, k_F] from either source
-        "gamma_tau": torque_chattering.GetOutputPort("chattering"),
     }
     if feedforward.HasOutputPort("chattering"):
         logged["gamma"] = feedforward.GetOutputPort("chattering")
@@ -236,7 +231,8 @@ def _logs_as_arrays(built: BuiltDiagram, context, scenario: Scenario) -> dict[st
         "e_s": column["s_ref"][0] - (tx * tip[:, 0] + ty * tip[:, 1]),
         "k_V": column["gains"][0],
         "k_F": column["gains"][1],
-        "gamma_tau": column["gamma_tau"].T,
+        # Γ of the logged torques (eq. 4.1, thesis figures 4.6-4.7).
+        "gamma_tau": chattering_of_samples(column["tau"].T),
     }
     if "gamma" in column:
         logs["gamma"] = column["gamma"].T

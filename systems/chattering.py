@@ -2,7 +2,7 @@
 
 import math
 
-from pydrake.systems.framework import LeafSystem
+import numpy as np
 
 
 def accumulate_chattering(
@@ -30,56 +30,25 @@ def check_period(period: float, name: str = "period") -> None:
         raise ValueError(f"{name} must be finite and > 0 s, got {period}")
 
 
-class ChatteringMonitor(LeafSystem):
-    """Γ of each element of a signal, sampled every `period` (thesis eq. 4.1).
+def chattering_of_samples(samples: np.ndarray, forgetting: float = 1.0) -> np.ndarray:
+    """Γ_k of eq. 4.1 after each row of `samples` (one column per signal element).
 
-    .. pydrake_system::
-        name: ChatteringMonitor
-        input_ports:
-        - signal
-        output_ports:
-        - chattering
-
-    Used on the joint torques τ1, τ2 for thesis figures 4.6-4.7. At each sample the
-    monitor adds |signal_k − signal_{k−1}| to Γ (after scaling Γ by `forgetting`). The
-    previous sample before the first update is 0, i.e. the controller's output before its
-    first sample, so the first update counts the jump from 0 to the first value.
-
-    chattering comes from the discrete state only (no direct feedthrough): it holds Γ as of
-    the latest sample. Units are those of the signal (N·m for torques).
-
-    Parameters:
-        size: number of elements of the signal.
-        period: sampling period [s], offset 0.
-        forgetting: factor on Γ_{k−1}, in [0, 1]; 1 = the thesis's cumulative Γ.
+    The sample before the first is 0, as a controller's output is before its first
+    sample, so Γ_0 = |samples[0]|. Used on the logged joint torques for thesis figures
+    4.6-4.7: computed from the 2 ms log after the run, it costs the simulation nothing
+    (as an in-diagram LeafSystem it was a Python call per sample, ~4 % of the run).
     """
-
-    def __init__(self, *, size: int, period: float = 0.002, forgetting: float = 1.0):
-        super().__init__()
-        if size < 1:
-            raise ValueError(f"size must be an integer >= 1, got {size}")
-        check_period(period)
-        check_forgetting(forgetting)
-        self._size = size
-        self._forgetting = forgetting
-        self._signal = self.DeclareVectorInputPort("signal", size)
-        self._gamma_index = self.DeclareDiscreteState(size)  # Γ per element
-        self._previous_index = self.DeclareDiscreteState(size)  # signal_{k−1}, starts at 0
-        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
-        self.DeclareStateOutputPort("chattering", self._gamma_index)
-
-    def _update(self, context, discrete_state):
-        signal = self._signal.EvalBasicVector(context)
-        gamma = context.get_discrete_state(self._gamma_index)
-        previous = context.get_discrete_state(self._previous_index)
-        gamma_next = discrete_state.get_mutable_vector(self._gamma_index)
-        previous_next = discrete_state.get_mutable_vector(self._previous_index)
-        for i in range(self._size):
-            u = signal.GetAtIndex(i)
-            gamma_next.SetAtIndex(
-                i,
-                accumulate_chattering(
-                    gamma.GetAtIndex(i), previous.GetAtIndex(i), u, self._forgetting
-                ),
-            )
-            previous_next.SetAtIndex(i, u)
+    check_forgetting(forgetting)
+    samples = np.asarray(samples, dtype=float)
+    if samples.ndim != 2:
+        raise ValueError(f"samples must be 2-D (samples × elements), got shape {samples.shape}")
+    gamma = np.empty_like(samples)
+    running = previous = [0.0] * samples.shape[1]
+    for k, row in enumerate(samples.tolist()):
+        running = [
+            accumulate_chattering(g, u_prev, u, forgetting)
+            for g, u_prev, u in zip(running, previous, row, strict=True)
+        ]
+        gamma[k] = running
+        previous = row
+    return gamma

@@ -23,10 +23,10 @@ def test_opposes_motion_with_full_magnitude_away_from_zero():
 def test_smooth_and_odd_near_zero_velocity():
     assert coulomb_friction_torque(2.0, 0.0, 1e-3) == 0.0
     # At one velocity scale: −F_c·tanh(1) = −0.7616·F_c.
-    assert coulomb_friction_torque(2.0, 1e-3, 1e-3) == pytest.approx(-2 * 0.7615941559557649)
+    assert coulomb_friction_torque(2.0, 1e-3, 1e-3) == pytest.approx(-2 * math.tanh(1.0))
     # Slope at zero is −F_c/scale: finite (no jump), so the integrator sees a smooth force.
     tiny = 1e-9
-    slope = (coulomb_friction_torque(2.0, tiny, 1e-3) - coulomb_friction_torque(2.0, -tiny, 1e-3))
+    slope = coulomb_friction_torque(2.0, tiny, 1e-3) - coulomb_friction_torque(2.0, -tiny, 1e-3)
     assert slope / (2 * tiny) == pytest.approx(-2.0 / 1e-3, rel=1e-6)
 
 
