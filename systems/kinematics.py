@@ -7,20 +7,30 @@ Scalar `math` only: these run every integrator step.
 import math
 
 
-def tool_tip_position(q1: float, q2: float, l1: float, l2: float) -> tuple[float, float]:
-    """Tool-tip position (x, y) [m] in the world frame."""
+def _link_vectors(q1: float, q2: float, l1: float, l2: float) -> tuple[float, float, float, float]:
+    """(l1·cos q1, l1·sin q1, l2·cos(q1+q2), l2·sin(q1+q2)): each link as a vector [m]."""
     q12 = q1 + q2
-    return (l1 * math.cos(q1) + l2 * math.cos(q12), l1 * math.sin(q1) + l2 * math.sin(q12))
+    return (l1 * math.cos(q1), l1 * math.sin(q1), l2 * math.cos(q12), l2 * math.sin(q12))
+
+
+def tool_tip_position(q1: float, q2: float, l1: float, l2: float) -> tuple[float, float]:
+    """Tool-tip position (x, y) [m] in the world frame (eq. 3.2.18)."""
+    return tool_tip_position_and_jacobian(q1, q2, l1, l2)[0]
 
 
 def tool_tip_jacobian(
     q1: float, q2: float, l1: float, l2: float
 ) -> tuple[tuple[float, float], tuple[float, float]]:
     """J_M(q): rows (d x/d q, d y/d q), so that (V_ex, V_ey) = J_M q̇ (eq. 3.2.19)."""
-    q12 = q1 + q2
-    s1, c1 = math.sin(q1), math.cos(q1)
-    s12, c12 = math.sin(q12), math.cos(q12)
-    return ((-l1 * s1 - l2 * s12, -l2 * s12), (l1 * c1 + l2 * c12, l2 * c12))
+    return tool_tip_position_and_jacobian(q1, q2, l1, l2)[1]
+
+
+def tool_tip_position_and_jacobian(
+    q1: float, q2: float, l1: float, l2: float
+) -> tuple[tuple[float, float], tuple[tuple[float, float], tuple[float, float]]]:
+    """((x, y), J_M) from one evaluation of the sines and cosines (eq. 3.2.18-3.2.19)."""
+    x1, y1, x2, y2 = _link_vectors(q1, q2, l1, l2)
+    return (x1 + x2, y1 + y2), ((-y1 - y2, -y2), (x1 + x2, x2))
 
 
 def tool_tip_velocity(

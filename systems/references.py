@@ -3,13 +3,19 @@
 Both references start at start_time, while the tool may still be off the wall: the
 normal force reference is a constant from then on, and the tangential velocity is a
 trapezoid (ramp up, cruise, ramp down) whose integral covers exactly `distance`.
+
+They are Drake trajectories played by C++ TrajectorySources: every controller sample
+and log sample reads them, and as a Python LeafSystem they were three Python calls per
+2 ms sample (about 5 % of a thesis run, benchmarks/bench.py).
 """
 
-import copy
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import TrajectorySource
+from pydrake.trajectories import PiecewisePolynomial
 
 
 @dataclass
@@ -52,44 +58,46 @@ def _phases(p: ReferenceParameters) -> tuple[float, float]:
     return cruise_end, cruise_end + p.decel_time
 
 
-def _velocity(t: float, p: ReferenceParameters, phases: tuple[float, float]) -> float:
-    cruise_end, move_end = phases
-    s = t - p.start_time
-    if s <= 0.0 or s >= move_end:
-        return 0.0
-    if s < p.accel_time:
-        return p.cruise_speed * s / p.accel_time
-    if s <= cruise_end:
-        return p.cruise_speed
-    return p.cruise_speed * (move_end - s) / p.decel_time
+class ReferenceTrajectories(NamedTuple):
+    force: PiecewisePolynomial  # ref_n [N]
+    position: PiecewisePolynomial  # start_tangential_position + ∫ ref_t dt [m]
+    velocity: PiecewisePolynomial  # ref_t [m/s], the derivative of `position`
 
 
-def _distance(t: float, p: ReferenceParameters, phases: tuple[float, float]) -> float:
-    cruise_end, move_end = phases
-    s = t - p.start_time
-    if s <= 0.0:
-        return 0.0
-    if s >= move_end:
-        return p.distance
-    if s < p.accel_time:
-        return 0.5 * p.cruise_speed * s * s / p.accel_time
-    if s <= cruise_end:
-        return p.cruise_speed * (s - 0.5 * p.accel_time)
-    remaining = move_end - s
-    return p.distance - 0.5 * p.cruise_speed * remaining * remaining / p.decel_time
+def reference_trajectories(
+    params: ReferenceParameters, start_tangential_position: float = 0.0
+) -> ReferenceTrajectories:
+    """The references as trajectories of time; before their first break and after their
+    last they hold their end values (Drake clamps the time).
+
+    The tangential position is piecewise quadratic with breaks at the start, the ends of
+    the ramp up and the cruise, and the end of the move. A cubic Hermite spline through
+    its values and slopes at those breaks reproduces each quadratic piece exactly (the
+    tests check it against the hand-computed profile). A first piece of zero motion,
+    one second long, holds the references at rest before start_time.
+    """
+    cruise_end, move_end = _phases(params)
+    start, c = params.start_time, params.cruise_speed
+    s0 = float(start_tangential_position)
+    knots = [  # (time [s], position [m], speed [m/s])
+        (start - 1.0, s0, 0.0),
+        (start, s0, 0.0),
+        (start + params.accel_time, s0 + 0.5 * c * params.accel_time, c),  # ramp up ends
+        (start + cruise_end, s0 + params.distance - 0.5 * c * params.decel_time, c),
+        (start + move_end, s0 + params.distance, 0.0),
+    ]
+    # A triangular profile has no cruise: its two middle knots coincide.
+    knots = [k for i, k in enumerate(knots) if i == 0 or k[0] > knots[i - 1][0]]
+    breaks, positions, speeds = zip(*knots, strict=True)
+    position = PiecewisePolynomial.CubicHermite(list(breaks), [positions], [speeds])
+    # ref_n: 0 before start_time, normal_force from it on (the step is taken at start_time).
+    force = PiecewisePolynomial.ZeroOrderHold(
+        [start - 1.0, start, start + move_end], [[0.0, params.normal_force, params.normal_force]]
+    )
+    return ReferenceTrajectories(force=force, position=position, velocity=position.derivative(1))
 
 
-def tangential_velocity_reference(t: float, p: ReferenceParameters) -> float:
-    """ref_t(t) [m/s]: the trapezoidal velocity profile; zero before and after the move."""
-    return _velocity(t, p, _phases(p))
-
-
-def tangential_distance_reference(t: float, p: ReferenceParameters) -> float:
-    """∫ ref_t dt [m] from start_time to t, in closed form; `distance` after the move."""
-    return _distance(t, p, _phases(p))
-
-
-class ContactReferences(LeafSystem):
+class ContactReferences(Diagram):
     """Time-only references for the hybrid controller (thesis section 3.2).
 
     .. pydrake_system::
@@ -102,38 +110,19 @@ class ContactReferences(LeafSystem):
     force_reference is ref_n [N] (0 before start_time); tangential_velocity_reference is
     ref_t [m/s]; tangential_position_reference is start_tangential_position plus the
     distance reference [m], a coordinate along the wall tangent t (the value of t·p at
-    the tool tip p). Every output depends on time only, so none has direct feedthrough.
+    the tool tip p). Each output is a TrajectorySource of `reference_trajectories`, so it
+    depends on time only and has no direct feedthrough.
     """
 
     def __init__(self, *, params: ReferenceParameters, start_tangential_position: float):
         super().__init__()
-        self._phases = _phases(params)  # checks the parameters, once
-        self._params = copy.deepcopy(params)  # immune to later edits of the caller's
-        self._start = float(start_tangential_position)
-        time_only = {self.time_ticket()}
-        self.DeclareVectorOutputPort(
-            "force_reference", 1, self._calc_force, prerequisites_of_calc=time_only
-        )
-        self.DeclareVectorOutputPort(
-            "tangential_velocity_reference",
-            1,
-            self._calc_velocity,
-            prerequisites_of_calc=time_only,
-        )
-        self.DeclareVectorOutputPort(
-            "tangential_position_reference",
-            1,
-            self._calc_position,
-            prerequisites_of_calc=time_only,
-        )
-
-    def _calc_force(self, context, output: BasicVector):
-        started = context.get_time() >= self._params.start_time
-        output.SetAtIndex(0, self._params.normal_force if started else 0.0)
-
-    def _calc_velocity(self, context, output: BasicVector):
-        output.SetAtIndex(0, _velocity(context.get_time(), self._params, self._phases))
-
-    def _calc_position(self, context, output: BasicVector):
-        distance = _distance(context.get_time(), self._params, self._phases)
-        output.SetAtIndex(0, self._start + distance)
+        trajectories = reference_trajectories(params, start_tangential_position)
+        builder = DiagramBuilder()
+        for name, trajectory in (
+            ("force_reference", trajectories.force),
+            ("tangential_velocity_reference", trajectories.velocity),
+            ("tangential_position_reference", trajectories.position),
+        ):
+            source = builder.AddNamedSystem(name, TrajectorySource(trajectory))
+            builder.ExportOutput(source.get_output_port(), name)
+        builder.BuildInto(self)

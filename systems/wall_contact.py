@@ -7,8 +7,7 @@ from pydrake.systems.framework import BasicVector, LeafSystem
 
 from systems.kinematics import (
     jacobian_transpose_times,
-    tool_tip_jacobian,
-    tool_tip_position,
+    tool_tip_position_and_jacobian,
     tool_tip_velocity,
 )
 
@@ -152,9 +151,11 @@ class WallContact(LeafSystem):
         self.DeclareVectorOutputPort("normal_force_measured", 1, self._calc_normal_force)
 
     def _normal_force_and_jacobian(self, context):
-        q1, q2, v1, v2 = self._arm_state.Eval(context)
-        J = tool_tip_jacobian(q1, q2, self._l1, self._l2)
-        x, y = tool_tip_position(q1, q2, self._l1, self._l2)
+        # Runs at every integrator stage (~22 000 times in a thesis run): Python floats
+        # (tolist) and one evaluation of the kinematics, ~25 % cheaper than numpy
+        # scalars and separate position and Jacobian calls (benchmarks/bench.py).
+        q1, q2, v1, v2 = self._arm_state.Eval(context).tolist()
+        (x, y), J = tool_tip_position_and_jacobian(q1, q2, self._l1, self._l2)
         vx, vy = tool_tip_velocity(J, v1, v2)
         F_N = wall_normal_force(self._line, self._k_wall, self._k_b_wall, x, y, vx, vy)
         return F_N, J

@@ -3,14 +3,17 @@
 import numpy as np
 import pytest
 
-from systems.references import (
-    ContactReferences,
-    ReferenceParameters,
-    tangential_distance_reference,
-    tangential_velocity_reference,
-)
+from systems.references import ContactReferences, ReferenceParameters, reference_trajectories
 
 DEFAULTS = ReferenceParameters()  # 10 N, 1 cm/s cruise, 1 s ramps, 5 cm, start at 0 s
+
+
+def tangential_velocity_reference(t, p):
+    return reference_trajectories(p).velocity.value(t)[0, 0]
+
+
+def tangential_distance_reference(t, p):
+    return reference_trajectories(p).position.value(t)[0, 0]
 
 
 @pytest.mark.parametrize(
@@ -58,11 +61,12 @@ def test_asymmetric_profile_covers_distance_and_integrates_velocity():
     assert tangential_velocity_reference(end, p) == 0.0
     assert tangential_distance_reference(end, p) == pytest.approx(0.1)
     # The distance reference is the integral of the velocity reference (trapezoid rule).
+    trajectories = reference_trajectories(p)
     times = np.linspace(0.0, 8.0, 80001)
-    velocities = np.array([tangential_velocity_reference(t, p) for t in times])
+    velocities = np.array([trajectories.velocity.value(t)[0, 0] for t in times])
     integral = np.concatenate(([0.0], np.cumsum(0.5 * (velocities[1:] + velocities[:-1]))))
     integral *= times[1] - times[0]
-    distances = np.array([tangential_distance_reference(t, p) for t in times])
+    distances = np.array([trajectories.position.value(t)[0, 0] for t in times])
     np.testing.assert_allclose(distances, integral, atol=1e-8)
 
 
@@ -82,10 +86,9 @@ def test_triangular_profile_is_allowed():
 def test_ramps_that_do_not_fit_raise():
     # 0.01·(5 + 6)/2 = 0.055 m of ramps > 0.05 m.
     p = ReferenceParameters(accel_time=5.0, decel_time=6.0)
-    for call in (tangential_velocity_reference, tangential_distance_reference):
-        with pytest.raises(ValueError, match="distance") as info:
-            call(1.0, p)
-        assert "accel_time" in str(info.value) and "decel_time" in str(info.value)
+    with pytest.raises(ValueError, match="distance") as info:
+        reference_trajectories(p)
+    assert "accel_time" in str(info.value) and "decel_time" in str(info.value)
     with pytest.raises(ValueError, match="distance"):
         ContactReferences(params=p, start_tangential_position=0.0)
 
@@ -95,7 +98,7 @@ def test_ramps_that_do_not_fit_raise():
 def test_non_positive_values_raise(field, value):
     p = ReferenceParameters(**{field: value})
     with pytest.raises(ValueError, match=field):
-        tangential_velocity_reference(1.0, p)
+        reference_trajectories(p)
     with pytest.raises(ValueError, match=field):
         ContactReferences(params=p, start_tangential_position=0.0)
 
