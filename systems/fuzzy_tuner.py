@@ -180,22 +180,19 @@ class FuzzyFeedforwardTuner(LeafSystem):
         self.DeclareStateOutputPort("chattering", self._gamma_index)
 
     def _update(self, context, discrete_state):
+        # Runs every sample: Python floats (tolist) and set_value of lists, cheaper than
+        # element-wise GetAtIndex / SetAtIndex (benchmarks/bench.py).
         p = self._params
-        u_pid = self._u_pid.EvalBasicVector(context)
-        errors = self._tracking_errors.EvalBasicVector(context)
-        U_PID_V, U_PID_F = u_pid.GetAtIndex(0), u_pid.GetAtIndex(1)
-        e_F, e_s = errors.GetAtIndex(1), errors.GetAtIndex(2)
-        gamma = context.get_discrete_state(self._gamma_index)
-        gains = context.get_discrete_state(self._gains_index)
-        previous = context.get_discrete_state(self._u_pid_previous_index)
+        U_PID_V, U_PID_F = self._u_pid.Eval(context).tolist()
+        _, e_F, e_s = self._tracking_errors.Eval(context).tolist()
+        state = context.get_discrete_state()
+        gamma_1, gamma_2 = state.get_value(self._gamma_index).tolist()
+        k_V, k_F = state.get_value(self._gains_index).tolist()
+        U_V_prev, U_F_prev = state.get_value(self._u_pid_previous_index).tolist()
 
         # eq. 4.1: Γ1 from U_PID_F, Γ2 from U_PID_V.
-        gamma_1 = accumulate_chattering(
-            gamma.GetAtIndex(0), previous.GetAtIndex(1), U_PID_F, self._forgetting
-        )
-        gamma_2 = accumulate_chattering(
-            gamma.GetAtIndex(1), previous.GetAtIndex(0), U_PID_V, self._forgetting
-        )
+        gamma_1 = accumulate_chattering(gamma_1, U_F_prev, U_PID_F, self._forgetting)
+        gamma_2 = accumulate_chattering(gamma_2, U_V_prev, U_PID_V, self._forgetting)
 
         # eq. 4.2, K(k) = K(k−1) + λ·ΔK(k−1)·sgn(e). The inputs seen at sample k are the
         # controller's state outputs, computed at its sample k−1: U_PID and e are both
@@ -208,15 +205,9 @@ class FuzzyFeedforwardTuner(LeafSystem):
         dK_V = fuzzy_gain_change(
             abs(e_s), gamma_2, p.position_error_corners, p.gamma_corners, p.rules
         )
-        k_V = gains.GetAtIndex(0) + p.learning_rate * dK_V * _sgn(e_s)
-        k_F = gains.GetAtIndex(1) + p.learning_rate * dK_F * _sgn(e_F)
+        k_V += p.learning_rate * dK_V * _sgn(e_s)
+        k_F += p.learning_rate * dK_F * _sgn(e_F)
 
-        gamma_next = discrete_state.get_mutable_vector(self._gamma_index)
-        gamma_next.SetAtIndex(0, gamma_1)
-        gamma_next.SetAtIndex(1, gamma_2)
-        gains_next = discrete_state.get_mutable_vector(self._gains_index)
-        gains_next.SetAtIndex(0, k_V)
-        gains_next.SetAtIndex(1, k_F)
-        previous_next = discrete_state.get_mutable_vector(self._u_pid_previous_index)
-        previous_next.SetAtIndex(0, U_PID_V)
-        previous_next.SetAtIndex(1, U_PID_F)
+        discrete_state.set_value(self._gamma_index, [gamma_1, gamma_2])
+        discrete_state.set_value(self._gains_index, [k_V, k_F])
+        discrete_state.set_value(self._u_pid_previous_index, [U_PID_V, U_PID_F])

@@ -14,8 +14,7 @@ from pydrake.systems.framework import LeafSystem
 
 from systems.kinematics import (
     jacobian_transpose_times,
-    tool_tip_jacobian,
-    tool_tip_position,
+    tool_tip_position_and_jacobian,
     tool_tip_velocity,
 )
 from systems.wall_contact import WallLine
@@ -159,30 +158,33 @@ class HybridController(LeafSystem):
         return self._alpha * d_prev + (1.0 - self._alpha) * (e - e_prev) / self._params.period
 
     def _update(self, context, discrete_state):
+        # Runs every sample (5 000 times in a thesis run): Python floats (tolist, item)
+        # and set_value of lists, ~30 % cheaper than numpy scalars and SetFromVector.
         p = self._params
         T = p.period
-        q1, q2, v1, v2 = self._arm_state.Eval(context)
-        F_N = self._normal_force.Eval(context)[0]
-        ref_n = self._force_ref.Eval(context)[0]
-        ref_t = self._velocity_ref.Eval(context)[0]
-        ref_s = self._position_ref.Eval(context)[0]
-        k_V, k_F = self._feedforward.Eval(context)
+        q1, q2, v1, v2 = self._arm_state.Eval(context).tolist()
+        F_N = self._normal_force.Eval(context).item()
+        ref_n = self._force_ref.Eval(context).item()
+        ref_t = self._velocity_ref.Eval(context).item()
+        ref_s = self._position_ref.Eval(context).item()
+        k_V, k_F = self._feedforward.Eval(context).tolist()
         tx, ty = self._tangent
 
-        J = tool_tip_jacobian(q1, q2, self._l1, self._l2)
+        (x, y), J = tool_tip_position_and_jacobian(q1, q2, self._l1, self._l2)
         vx, vy = tool_tip_velocity(J, v1, v2)
-        x, y = tool_tip_position(q1, q2, self._l1, self._l2)
         e_V = ref_t - (tx * vx + ty * vy)  # eq. 3.2.7, tangential component of J_M q̇
         e_F = ref_n - F_N  # eq. 3.2.8
         e_s = ref_s - (tx * x + ty * y)
 
-        errors = context.get_discrete_state(self._errors_index).value()
-        memory = context.get_discrete_state(self._memory_index).value()
-        has_previous = memory[_HAS_PREVIOUS] > 0.5
-        I_V = memory[_I_V] + T * e_V
-        I_F = memory[_I_F] + T * e_F
-        d_V = self._derivative(e_V, errors[0], memory[_D_V], has_previous)
-        d_F = self._derivative(e_F, errors[1], memory[_D_F], has_previous)
+        e_V_prev, e_F_prev, _ = context.get_discrete_state(self._errors_index).value().tolist()
+        I_V, I_F, d_V, d_F, has_previous = (
+            context.get_discrete_state(self._memory_index).value().tolist()
+        )
+        has_previous = has_previous > 0.5
+        I_V += T * e_V
+        I_F += T * e_F
+        d_V = self._derivative(e_V, e_V_prev, d_V, has_previous)
+        d_F = self._derivative(e_F, e_F_prev, d_F, has_previous)
 
         # eq. 3.2.10, each gain with its own signal.
         u_V = p.k_Pv * e_V + p.k_Iv * I_V + p.k_Dv * d_V
@@ -198,9 +200,7 @@ class HybridController(LeafSystem):
             tau1 = min(max(tau1, -lim1), lim1)
             tau2 = min(max(tau2, -lim2), lim2)
 
-        discrete_state.get_mutable_vector(self._torque_index).SetFromVector([tau1, tau2])
-        discrete_state.get_mutable_vector(self._u_pid_index).SetFromVector([u_V, u_F])
-        discrete_state.get_mutable_vector(self._errors_index).SetFromVector([e_V, e_F, e_s])
-        discrete_state.get_mutable_vector(self._memory_index).SetFromVector(
-            [I_V, I_F, d_V, d_F, 1.0]
-        )
+        discrete_state.set_value(self._torque_index, [tau1, tau2])
+        discrete_state.set_value(self._u_pid_index, [u_V, u_F])
+        discrete_state.set_value(self._errors_index, [e_V, e_F, e_s])
+        discrete_state.set_value(self._memory_index, [I_V, I_F, d_V, d_F, 1.0])
