@@ -48,7 +48,7 @@ LOG_PERIOD = 0.002  # s, the thesis's sampling period; logging slower than the c
 # Divergence bounds: far outside anything the thesis arm does, well inside overflow.
 MAX_JOINT_SPEED = 50.0  # rad/s
 MAX_PENETRATION = 0.01  # m, 1 cm into a 1e5 N/m wall is 1 kN
-CHECK_PERIOD = 0.05  # s of simulated time between divergence checks of the log
+CHECK_PERIOD = 0.5  # s of simulated time between divergence checks of the log
 
 
 class DivergenceError(RuntimeError):
@@ -281,7 +281,8 @@ def simulate(scenario: Scenario, built: BuiltDiagram | None = None) -> Simulatio
     try:
         # Every CHECK_PERIOD of simulated time the new stretch of the 2 ms state log is
         # checked, rather than every integrator step with a per-step monitor (a Python
-        # call per step, ~10 % of the run time).
+        # call per step, ~10 % of the run time). data() copies the whole log, so checking
+        # every 0.05 s cost another ~4 %; every 0.5 s costs nothing measurable.
         checked, chunks = 0, math.ceil(round(scenario.duration / CHECK_PERIOD, 9))
         for k in range(1, chunks + 1):
             simulator.AdvanceTo(min(scenario.duration, k * CHECK_PERIOD))
