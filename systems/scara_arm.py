@@ -110,14 +110,21 @@ def AddScaraArm(
     params: ArmParameters | None = None,
     time_step: float = 0.0,
     friction: CoulombFrictionParameters | None = None,
+    scene_graph: bool = False,
 ) -> MultibodyPlant:
-    """Adds the arm (named "arm") and a SceneGraph to `builder`, finalized.
+    """Adds the arm (named "arm") to `builder`, finalized.
 
     time_step = 0 gives a continuous-time plant; > 0 a discrete one of that period [s].
     The default parameters load the shipped `urdf/scara_arm.urdf`. `friction` adds the
-    joints' Coulomb friction of eq. 3.1.1 (None: viscous B1, B2 only).
+    joints' Coulomb friction of eq. 3.1.1 (None: viscous B1, B2 only). scene_graph=True
+    also adds a SceneGraph holding the links' visual geometry, for a visualizer; the
+    simulation does not need it (the wall is a LeafSystem, not geometry), and without
+    it a thesis run is ~4 % faster (benchmarks/bench.py).
     """
-    plant, _ = AddMultibodyPlantSceneGraph(builder, time_step=time_step)
+    if scene_graph:
+        plant, _ = AddMultibodyPlantSceneGraph(builder, time_step=time_step)
+    else:
+        plant = builder.AddSystem(MultibodyPlant(time_step=time_step))
     plant.set_name("arm")
     plant.mutable_gravity_field().set_gravity_vector([0.0, 0.0, 0.0])  # horizontal arm
     parser = Parser(plant)

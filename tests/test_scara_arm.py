@@ -128,3 +128,15 @@ def test_inverse_kinematics_round_trip(elbow_sign):
 def test_inverse_kinematics_out_of_reach_names_the_reach():
     with pytest.raises(ValueError, match="reaches only 0.1200 m to 0.6800 m"):
         inverse_kinematics(0.7, 0.2, P.l1, P.l2)
+
+
+@pytest.mark.parametrize("scene_graph", [False, True])
+def test_scene_graph_is_added_only_on_request_with_the_link_visuals(scene_graph):
+    builder = DiagramBuilder()
+    plant = AddScaraArm(builder, scene_graph=scene_graph)
+    assert plant.geometry_source_is_registered() == scene_graph
+    visuals = [
+        len(plant.GetVisualGeometriesForBody(plant.GetBodyByName(body)))
+        for body in ("link1", "link2")
+    ]
+    assert visuals == ([1, 1] if scene_graph else [0, 0])

@@ -16,8 +16,8 @@ SHORT = ["duration=1.5"]
     [
         (["feedforward=!NoFeedforward {}"], ["feedforward"], []),
         (["feedforward=!ConstantGains {k_V: 1.0, k_F: 1.0}"], ["feedforward"], []),
-        (["plant=!AnalyticPlant {}"], ["arm"], ["scene_graph"]),
-        (["plant=!UrdfPlant {time_step: 0.001}"], ["arm", "scene_graph"], []),
+        (["plant=!AnalyticPlant {}"], ["arm"], []),
+        (["plant=!UrdfPlant {time_step: 0.001}"], ["arm"], ["scene_graph"]),
         (["controller.derivative=!RawDifference {}"], ["controller"], []),
         (["feedforward.chattering=!ForgettingChattering {factor: 0.99}"], ["feedforward"], []),
     ],
