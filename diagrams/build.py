@@ -21,7 +21,12 @@ from functools import partial
 import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
+from pydrake.systems.primitives import (
+    ConstantVectorSource,
+    LogVectorOutput,
+    Multiplexer,
+    VectorLogSink,
+)
 
 from diagrams.scenario import (
     AnalyticPlant,
@@ -65,7 +70,8 @@ class DivergenceError(RuntimeError):
 @dataclass
 class BuiltDiagram:
     diagram: Diagram
-    loggers: dict = field(default_factory=dict)  # log name → VectorLogSink
+    logger: VectorLogSink  # every logged signal, stacked
+    layout: dict[str, slice] = field(default_factory=dict)  # log name → rows of the logger
 
 
 def _add_feedforward(builder: DiagramBuilder, scenario: Scenario, controller):
@@ -170,13 +176,21 @@ def build_diagram(scenario: Scenario) -> BuiltDiagram:
     }
     if feedforward.HasOutputPort("chattering"):
         logged["gamma"] = feedforward.GetOutputPort("chattering")
-    loggers = {}
-    for name, port in logged.items():
-        loggers[name] = LogVectorOutput(port, builder, LOG_PERIOD)
-        loggers[name].set_name(f"log_{name}")
+    # One logger of all the logged signals side by side: one publish event per sample
+    # instead of one per signal (eight loggers cost ~6 % more of a thesis run), and a
+    # run stopped mid-publish cannot leave the signals' logs different lengths.
+    sizes = [port.size() for port in logged.values()]
+    bundle = builder.AddNamedSystem("logged_signals", Multiplexer(sizes))
+    layout, row = {}, 0
+    for i, (name, port) in enumerate(logged.items()):
+        builder.Connect(port, bundle.get_input_port(i))
+        layout[name] = slice(row, row + sizes[i])
+        row += sizes[i]
+    logger = LogVectorOutput(bundle.get_output_port(), builder, LOG_PERIOD)
+    logger.set_name("log")
     diagram = builder.Build()
     diagram.set_name("contour_tracking")
-    return BuiltDiagram(diagram=diagram, loggers=loggers)
+    return BuiltDiagram(diagram=diagram, logger=logger, layout=layout)
 
 
 def _first_violation(states: np.ndarray, line, arm) -> tuple[int, str] | None:
@@ -207,12 +221,9 @@ def _first_violation(states: np.ndarray, line, arm) -> tuple[int, str] | None:
 
 
 def _logs_as_arrays(built: BuiltDiagram, context, scenario: Scenario) -> dict[str, np.ndarray]:
-    data = {name: sink.FindLog(context) for name, sink in built.loggers.items()}
-    # A run stopped mid-publish (Ctrl-C, divergence) can leave one logger a sample ahead
-    # of another: keep the samples every logger has.
-    n = min(log.num_samples() for log in data.values())
-    t = data["arm_state"].sample_times()[:n]
-    column = {name: log.data()[:, :n] for name, log in data.items()}
+    log = built.logger.FindLog(context)
+    t, data = log.sample_times(), log.data()
+    column = {name: data[rows] for name, rows in built.layout.items()}
     q = column["arm_state"][:2].T
     arm = scenario.arm
     tip = np.array([tool_tip_position(a, b, arm.l1, arm.l2) for a, b in q]).reshape(-1, 2)
@@ -275,7 +286,7 @@ def simulate(scenario: Scenario, built: BuiltDiagram | None = None) -> Simulatio
     plant = built.diagram.GetSubsystemByName("arm")
     plant.SetPositions(plant.GetMyMutableContextFromRoot(context), start_positions(scenario))
     line = scenario.wall.line.geometry()
-    state_log = built.loggers["arm_state"].FindLog(context)
+    log, state_rows = built.logger.FindLog(context), built.layout["arm_state"]
     diverged, interrupted = None, False
     start = time.perf_counter()
     try:
@@ -286,13 +297,13 @@ def simulate(scenario: Scenario, built: BuiltDiagram | None = None) -> Simulatio
         checked, chunks = 0, math.ceil(round(scenario.duration / CHECK_PERIOD, 9))
         for k in range(1, chunks + 1):
             simulator.AdvanceTo(min(scenario.duration, k * CHECK_PERIOD))
-            violation = _first_violation(state_log.data()[:, checked:], line, scenario.arm)
+            violation = _first_violation(log.data()[state_rows, checked:], line, scenario.arm)
             if violation is not None:
                 index, cause = violation
-                t = float(state_log.sample_times()[checked + index])
+                t = float(log.sample_times()[checked + index])
                 diverged = DivergenceError(f"simulation diverged at t = {t:.4f} s: {cause}", t)
                 break
-            checked = state_log.num_samples()
+            checked = log.num_samples()
     except RuntimeError as error:  # the integrator giving up on an exploding state
         t = context.get_time()
         diverged = DivergenceError(f"simulation diverged at t = {t:.4f} s: {error}", t)
