@@ -1,16 +1,24 @@
 """Closed-form kinematics of the planar two-link arm (thesis eq. 3.2.18-3.2.19).
 
 q1 is the base angle from the world +x axis, q2 the elbow angle relative to link 1.
-Scalar `math` only: these run every integrator step.
+The joint angles may be floats or pydrake.symbolic Expressions: floats take scalar
+`math` (the controller's per-sample Python path), Expressions build the wall's law that
+Drake evaluates in C++ (systems/wall_contact.py).
 """
 
 import math
+
+from pydrake import symbolic
 
 
 def _link_vectors(q1: float, q2: float, l1: float, l2: float) -> tuple[float, float, float, float]:
     """(l1·cos q1, l1·sin q1, l2·cos(q1+q2), l2·sin(q1+q2)): each link as a vector [m]."""
     q12 = q1 + q2
-    return (l1 * math.cos(q1), l1 * math.sin(q1), l2 * math.cos(q12), l2 * math.sin(q12))
+    if isinstance(q12, symbolic.Expression):
+        sin, cos = symbolic.sin, symbolic.cos
+    else:
+        sin, cos = math.sin, math.cos
+    return (l1 * cos(q1), l1 * sin(q1), l2 * cos(q12), l2 * sin(q12))
 
 
 def tool_tip_position(q1: float, q2: float, l1: float, l2: float) -> tuple[float, float]:

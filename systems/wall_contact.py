@@ -3,7 +3,9 @@
 import math
 from dataclasses import dataclass, field
 
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake import symbolic
+from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import Demultiplexer, MatrixGain, SymbolicVectorSystem
 
 from systems.kinematics import (
     jacobian_transpose_times,
@@ -99,24 +101,24 @@ class WallParameters:
 
 
 def wall_normal_force(
-    line: WallLine, k_wall: float, k_b_wall: float, x: float, y: float, vx: float, vy: float
-) -> float:
-    """F_N = F_k + F_b [N] (eq. 3.2.15-3.2.17); zero out of contact.
+    line: WallLine, k_wall: float, k_b_wall: float, x, y, vx, vy
+) -> symbolic.Expression:
+    """F_N = F_k + F_b [N] (eq. 3.2.15-3.2.17) as a symbolic Expression; zero out of contact.
 
-    The damper acts only while penetrating and moving inward, so the wall never pulls.
+    The tip position (x, y) [m] and velocity (vx, vy) [m/s] may be symbolic (the wall's
+    law below) or floats (a constant Expression: .Evaluate() gives F_N). The damper
+    acts only while penetrating and moving inward, so the wall never pulls.
     """
     depth = line.penetration(x, y)
-    if depth <= 0.0:
-        return 0.0
+    if not isinstance(depth, symbolic.Expression):
+        depth = symbolic.Expression(depth)  # floats: a constant, so depth > 0 is a Formula
     nx, ny = line.outward_normal
     depth_rate = -(vx * nx + vy * ny)
-    force = k_wall * depth  # eq. 3.2.16
-    if depth_rate > 0.0:
-        force += k_b_wall * depth_rate  # eq. 3.2.17
-    return force
+    force = k_wall * depth + k_b_wall * symbolic.max(depth_rate, 0.0)  # eq. 3.2.16-3.2.17
+    return symbolic.if_then_else(depth > 0.0, force, 0.0)
 
 
-class WallContact(LeafSystem):
+class WallContact(Diagram):
     """Spring-damper wall pushing on the tool tip (thesis eq. 3.2.15-3.2.17).
 
     .. pydrake_system::
@@ -133,43 +135,49 @@ class WallContact(LeafSystem):
     generalized force that the plant's applied_generalized_force input takes, i.e. the
     −J_Mᵀ F_e term of eq. 3.1.1 moved to the right-hand side. normal_force_measured is
     F_N [N], what the force sensor reads.
+
+    The law is one LeafSystem, Drake's SymbolicVectorSystem "law", of the kinematics
+    and wall_normal_force written symbolically: (τ1, τ2, F_N) = f(arm_state), evaluated
+    in C++ at each of the ~22 000 integrator stages of a thesis run. Measured against
+    the same law as a Python LeafSystem: 0.45 s → 0.41 s for thesis_ch4
+    (benchmarks/bench.py). A Demultiplexer and a MatrixGain (F_N·n) name the outputs.
+    Drake evaluates a SymbolicVectorSystem's derivatives whenever it is continuous-time,
+    so the law carries one constant state (derivative 0) that takes no part in the model.
     """
 
     def __init__(self, *, l1: float, l2: float, params: WallParameters | None = None):
         super().__init__()
         params = params or WallParameters()
-        if params.k_wall < 0 or params.k_b_wall < 0:
+        if not (params.k_wall >= 0 and params.k_b_wall >= 0):
             raise ValueError(
                 f"wall k_wall, k_b_wall must be >= 0, got {params.k_wall}, {params.k_b_wall}"
             )
-        self._l1, self._l2 = l1, l2
-        self._line = params.line.geometry()
-        self._k_wall, self._k_b_wall = params.k_wall, params.k_b_wall
-        self._arm_state = self.DeclareVectorInputPort("arm_state", 4)
-        self.DeclareVectorOutputPort("contact_joint_torque", 2, self._calc_joint_torque)
-        self.DeclareVectorOutputPort("tool_tip_force", 2, self._calc_tip_force)
-        self.DeclareVectorOutputPort("normal_force_measured", 1, self._calc_normal_force)
-
-    def _normal_force_and_jacobian(self, context):
-        # Runs at every integrator stage (~22 000 times in a thesis run): Python floats
-        # (tolist) and one evaluation of the kinematics, ~25 % cheaper than numpy
-        # scalars and separate position and Jacobian calls (benchmarks/bench.py).
-        q1, q2, v1, v2 = self._arm_state.Eval(context).tolist()
-        (x, y), J = tool_tip_position_and_jacobian(q1, q2, self._l1, self._l2)
+        line = params.line.geometry()
+        arm_state = symbolic.MakeVectorContinuousVariable(4, "arm_state")
+        q1, q2, v1, v2 = (symbolic.Expression(v) for v in arm_state)
+        (x, y), J = tool_tip_position_and_jacobian(q1, q2, l1, l2)
         vx, vy = tool_tip_velocity(J, v1, v2)
-        F_N = wall_normal_force(self._line, self._k_wall, self._k_b_wall, x, y, vx, vy)
-        return F_N, J
+        F_N = wall_normal_force(line, params.k_wall, params.k_b_wall, x, y, vx, vy)
+        nx, ny = line.outward_normal
+        tau1, tau2 = jacobian_transpose_times(J, F_N * nx, F_N * ny)
+        unused = symbolic.Variable("unused")
 
-    def _calc_joint_torque(self, context, output: BasicVector):
-        F_N, J = self._normal_force_and_jacobian(context)
-        nx, ny = self._line.outward_normal
-        output.SetFromVector(jacobian_transpose_times(J, F_N * nx, F_N * ny))
-
-    def _calc_tip_force(self, context, output: BasicVector):
-        F_N, _ = self._normal_force_and_jacobian(context)
-        nx, ny = self._line.outward_normal
-        output.SetFromVector((F_N * nx, F_N * ny))
-
-    def _calc_normal_force(self, context, output: BasicVector):
-        F_N, _ = self._normal_force_and_jacobian(context)
-        output.SetAtIndex(0, F_N)
+        builder = DiagramBuilder()
+        law = builder.AddNamedSystem(
+            "law",
+            SymbolicVectorSystem(
+                state=[unused],
+                dynamics=[symbolic.Expression(0.0)],
+                input=arm_state,
+                output=[tau1, tau2, F_N],
+            ),
+        )
+        split = builder.AddNamedSystem("outputs", Demultiplexer([2, 1]))
+        builder.Connect(law.get_output_port(), split.get_input_port())
+        along_normal = builder.AddNamedSystem("tool_tip_force", MatrixGain([[nx], [ny]]))
+        builder.Connect(split.get_output_port(1), along_normal.get_input_port())
+        builder.ExportInput(law.get_input_port(), "arm_state")
+        builder.ExportOutput(split.get_output_port(0), "contact_joint_torque")
+        builder.ExportOutput(along_normal.get_output_port(), "tool_tip_force")
+        builder.ExportOutput(split.get_output_port(1), "normal_force_measured")
+        builder.BuildInto(self)

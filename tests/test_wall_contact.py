@@ -4,8 +4,11 @@ import math
 
 import numpy as np
 import pytest
+from pydrake.multibody.tree import JacobianWrtVariable
+from pydrake.systems.framework import DiagramBuilder
 
 from systems.kinematics import inverse_kinematics
+from systems.scara_arm import AddScaraArm
 from systems.wall_contact import (
     PointNormalLine,
     WallContact,
@@ -49,12 +52,14 @@ def test_opposite_solid_side_flips_the_normal():
     ],
 )
 def test_normal_force_on_the_thesis_wall(x, vx, expected):
-    F_N = wall_normal_force(THESIS_WALL, K, KB, x, 0.2, vx, 0.3)
+    F_N = wall_normal_force(THESIS_WALL, K, KB, x, 0.2, vx, 0.3).Evaluate()
     assert F_N == pytest.approx(expected, rel=1e-9, abs=1e-12)
 
 
 def test_tangential_velocity_adds_no_damping():
-    assert wall_normal_force(THESIS_WALL, K, KB, 0.501, 0.0, 0.0, 5.0) == pytest.approx(100.0)
+    assert wall_normal_force(THESIS_WALL, K, KB, 0.501, 0.0, 0.0, 5.0).Evaluate() == pytest.approx(
+        100.0
+    )
 
 
 def test_inclined_wall():
@@ -65,7 +70,7 @@ def test_inclined_wall():
     depth = 0.002  # m
     x, y = 0.5 - depth * n[0], 0.0 - depth * n[1]
     v_in = 0.01  # m/s along −n
-    F_N = wall_normal_force(line, K, KB, x, y, -v_in * n[0], -v_in * n[1])
+    F_N = wall_normal_force(line, K, KB, x, y, -v_in * n[0], -v_in * n[1]).Evaluate()
     assert F_N == pytest.approx(K * depth + KB * v_in)
     # The thesis (a, b, c, d) form of the same line: as for Table 3.2.3, whose direction
     # (a, b) = (0, −2) is against the tangent (0, 1), direction (a, b) = −t and side +1.
@@ -118,3 +123,41 @@ def test_outputs_depend_on_the_arm_state_input():
 def test_negative_stiffness_is_refused_with_the_field_named():
     with pytest.raises(ValueError, match="k_wall, k_b_wall must be >= 0"):
         WallContact(l1=L1, l2=L2, params=WallParameters(k_wall=-1.0))
+
+
+def test_outputs_match_an_independent_multibody_computation_on_an_inclined_wall():
+    # Kinematics from the MultibodyPlant instead of the closed forms the law is built from.
+    params = WallParameters(line=PointNormalLine(point=[0.5, 0.3], normal=[-1.0, 0.5]))
+    line = params.line.geometry()
+    wall = WallContact(l1=L1, l2=L2, params=params)
+    context = wall.CreateDefaultContext()
+    plant = AddScaraArm(DiagramBuilder())
+    plant_context = plant.CreateDefaultContext()
+    tip, world = plant.GetFrameByName("tool_tip"), plant.world_frame()
+    rng = np.random.default_rng(11)
+    checked = 0
+    while checked < 20:
+        q = inverse_kinematics(rng.uniform(0.45, 0.55), rng.uniform(0.2, 0.4), L1, L2)
+        v = rng.uniform(-0.5, 0.5, 2)
+        plant.SetPositions(plant_context, q)
+        p = plant.CalcPointsPositions(plant_context, tip, [0, 0, 0], world)[:2, 0]
+        J = plant.CalcJacobianTranslationalVelocity(
+            plant_context, JacobianWrtVariable.kV, tip, [0, 0, 0], world, world
+        )[:2]
+        n = np.array(line.outward_normal)
+        depth = (np.array(line.point) - p) @ n
+        depth_rate = -(J @ v) @ n
+        F_N = K * depth + KB * max(depth_rate, 0.0) if depth > 0 else 0.0
+        wall.GetInputPort("arm_state").FixValue(context, [*q, *v])
+        measured = wall.GetOutputPort("normal_force_measured").Eval(context)[0]
+        assert measured == pytest.approx(F_N, rel=1e-9, abs=1e-9)
+        np.testing.assert_allclose(
+            wall.GetOutputPort("tool_tip_force").Eval(context), F_N * n, rtol=1e-9, atol=1e-9
+        )
+        np.testing.assert_allclose(
+            wall.GetOutputPort("contact_joint_torque").Eval(context),
+            J.T @ (F_N * n),
+            rtol=1e-9,
+            atol=1e-9,
+        )
+        checked += depth > 0  # count the states in contact; the others check F_N = 0
