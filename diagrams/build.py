@@ -155,12 +155,7 @@ def build_diagram(scenario: Scenario) -> BuiltDiagram:
         wall.GetOutputPort("normal_force_measured"),
         controller.GetInputPort("normal_force_measured"),
     )
-    for name in ("force_reference", "tangential_velocity_reference"):
-        builder.Connect(references.GetOutputPort(name), controller.GetInputPort(name))
-    builder.Connect(
-        references.GetOutputPort("tangential_position_reference"),
-        controller.GetInputPort("tangential_position_reference"),
-    )
+    builder.Connect(references.GetOutputPort("references"), controller.GetInputPort("references"))
     torque = controller.GetOutputPort("joint_torque_command")
     builder.Connect(torque, plant.GetInputPort("actuation"))
     feedforward = _add_feedforward(builder, scenario, controller)
@@ -168,8 +163,7 @@ def build_diagram(scenario: Scenario) -> BuiltDiagram:
     logged = {
         "arm_state": state,
         "F_N": wall.GetOutputPort("normal_force_measured"),
-        "F_ref": references.GetOutputPort("force_reference"),
-        "s_ref": references.GetOutputPort("tangential_position_reference"),
+        "references": references.GetOutputPort("references"),  # ref_n, ref_t, s_ref
         "tau": torque,
         "u_pid": controller.GetOutputPort("u_pid"),
         "gains": feedforward.get_output_port(0),  # [k_V, k_F] from either source
@@ -233,13 +227,13 @@ def _logs_as_arrays(built: BuiltDiagram, context, scenario: Scenario) -> dict[st
         "q": q,
         "x": tip[:, 0],
         "y": tip[:, 1],
-        "y_ref": column["s_ref"][0],
+        "y_ref": column["references"][2],
         "F_N": column["F_N"][0],
-        "F_ref": column["F_ref"][0],
+        "F_ref": column["references"][0],
         "tau": column["tau"].T,
         "u_pid": column["u_pid"].T,
         # Tangential position error, reference minus actual, along the wall (y for the thesis).
-        "e_s": column["s_ref"][0] - (tx * tip[:, 0] + ty * tip[:, 1]),
+        "e_s": column["references"][2] - (tx * tip[:, 0] + ty * tip[:, 1]),
         "k_V": column["gains"][0],
         "k_F": column["gains"][1],
         # Γ of the logged torques (eq. 4.1, thesis figures 4.6-4.7).

@@ -91,9 +91,7 @@ class HybridController(LeafSystem):
         input_ports:
         - arm_state
         - normal_force_measured
-        - force_reference
-        - tangential_velocity_reference
-        - tangential_position_reference
+        - references
         - feedforward_gains
         output_ports:
         - joint_torque_command
@@ -101,11 +99,11 @@ class HybridController(LeafSystem):
         - tracking_errors
 
     arm_state is (q1, q2, q̇1, q̇2) [rad, rad/s]; normal_force_measured is F_N [N];
-    force_reference ref_n [N]; tangential_velocity_reference ref_t [m/s];
-    tangential_position_reference [m] along the wall tangent t; feedforward_gains
-    (k_V, k_F). joint_torque_command is τ [N·m] (saturated when torque_limits is set),
-    u_pid is (U_PID_V, U_PID_F) [N], tracking_errors is (e_V [m/s], e_F [N], e_s [m])
-    with e_s = tangential_position_reference − t·p at the tool tip p.
+    references is (ref_n [N], ref_t [m/s], s_ref [m]), s_ref a position along the wall
+    tangent t (systems/references.py); feedforward_gains (k_V, k_F).
+    joint_torque_command is τ [N·m] (saturated when torque_limits is set), u_pid is
+    (U_PID_V, U_PID_F) [N], tracking_errors is (e_V [m/s], e_F [N], e_s [m]) with
+    e_s = s_ref − t·p at the tool tip p.
 
     Every output is a discrete state group updated each period, so none has direct
     feedthrough. Discrete state groups: 0 τ (2), 1 U_PID (2), 2 errors (3; e_V, e_F also
@@ -131,9 +129,7 @@ class HybridController(LeafSystem):
 
         self._arm_state = self.DeclareVectorInputPort("arm_state", 4)
         self._normal_force = self.DeclareVectorInputPort("normal_force_measured", 1)
-        self._force_ref = self.DeclareVectorInputPort("force_reference", 1)
-        self._velocity_ref = self.DeclareVectorInputPort("tangential_velocity_reference", 1)
-        self._position_ref = self.DeclareVectorInputPort("tangential_position_reference", 1)
+        self._references = self.DeclareVectorInputPort("references", 3)
         self._feedforward = self.DeclareVectorInputPort("feedforward_gains", 2)
 
         self._torque_index = self.DeclareDiscreteState(2)
@@ -164,9 +160,7 @@ class HybridController(LeafSystem):
         T = p.period
         q1, q2, v1, v2 = self._arm_state.Eval(context).tolist()
         F_N = self._normal_force.Eval(context).item()
-        ref_n = self._force_ref.Eval(context).item()
-        ref_t = self._velocity_ref.Eval(context).item()
-        ref_s = self._position_ref.Eval(context).item()
+        ref_n, ref_t, ref_s = self._references.Eval(context).tolist()
         k_V, k_F = self._feedforward.Eval(context).tolist()
         tx, ty = self._tangent
 

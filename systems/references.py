@@ -4,15 +4,16 @@ Both references start at start_time, while the tool may still be off the wall: t
 normal force reference is a constant from then on, and the tangential velocity is a
 trapezoid (ramp up, cruise, ramp down) whose integral covers exactly `distance`.
 
-They are Drake trajectories played by C++ TrajectorySources: every controller sample
-and log sample reads them, and as a Python LeafSystem they were three Python calls per
-2 ms sample (about 5 % of a thesis run, benchmarks/bench.py).
+They are one Drake trajectory played by a C++ TrajectorySource: every controller
+sample and log sample reads them, and as a Python LeafSystem they were three Python
+calls per 2 ms sample (about 5 % of a thesis run, benchmarks/bench.py).
 """
 
 import math
 from dataclasses import dataclass
-from typing import NamedTuple
 
+import numpy as np
+from pydrake.polynomial import Polynomial
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
@@ -58,43 +59,44 @@ def _phases(p: ReferenceParameters) -> tuple[float, float]:
     return cruise_end, cruise_end + p.decel_time
 
 
-class ReferenceTrajectories(NamedTuple):
-    force: PiecewisePolynomial  # ref_n [N]
-    position: PiecewisePolynomial  # start_tangential_position + ∫ ref_t dt [m]
-    velocity: PiecewisePolynomial  # ref_t [m/s], the derivative of `position`
+REST_SHOWN = 1.0  # s of rest the trajectory holds before start_time and after the move
 
 
-def reference_trajectories(
+def reference_trajectory(
     params: ReferenceParameters, start_tangential_position: float = 0.0
-) -> ReferenceTrajectories:
-    """The references as trajectories of time; before their first break and after their
-    last they hold their end values (Drake clamps the time).
+) -> PiecewisePolynomial:
+    """(ref_n [N], ref_t [m/s], s_ref [m]) as one piecewise polynomial of time.
 
-    The tangential position is piecewise quadratic with breaks at the start, the ends of
-    the ramp up and the cruise, and the end of the move. A cubic Hermite spline through
-    its values and slopes at those breaks reproduces each quadratic piece exactly (the
-    tests check it against the hand-computed profile). A first piece of zero motion,
-    one second long, holds the references at rest before start_time.
+    Each phase of the move has a constant acceleration a from its start speed v and
+    position s, so in it ref_t = v + a·τ and s_ref = s + v·τ + a·τ²/2 exactly (τ the
+    time into the phase); ref_n is 0 before start_time and normal_force from it on.
+    s_ref starts at start_tangential_position. Before the first break and after the last
+    Drake holds the end values (it clamps the time), so a rest phase on each side is
+    enough for all time.
     """
     cruise_end, move_end = _phases(params)
-    start, c = params.start_time, params.cruise_speed
-    s0 = float(start_tangential_position)
-    knots = [  # (time [s], position [m], speed [m/s])
-        (start - 1.0, s0, 0.0),
-        (start, s0, 0.0),
-        (start + params.accel_time, s0 + 0.5 * c * params.accel_time, c),  # ramp up ends
-        (start + cruise_end, s0 + params.distance - 0.5 * c * params.decel_time, c),
-        (start + move_end, s0 + params.distance, 0.0),
+    c, F = params.cruise_speed, params.normal_force
+    phases = [  # (duration [s], acceleration [m/s²], ref_n [N])
+        (REST_SHOWN, 0.0, 0.0),
+        (params.accel_time, c / params.accel_time, F),
+        (cruise_end - params.accel_time, 0.0, F),  # 0 s long for a triangular profile
+        (params.decel_time, -c / params.decel_time, F),
     ]
-    # A triangular profile has no cruise: its two middle knots coincide.
-    knots = [k for i, k in enumerate(knots) if i == 0 or k[0] > knots[i - 1][0]]
-    breaks, positions, speeds = zip(*knots, strict=True)
-    position = PiecewisePolynomial.CubicHermite(list(breaks), [positions], [speeds])
-    # ref_n: 0 before start_time, normal_force from it on (the step is taken at start_time).
-    force = PiecewisePolynomial.ZeroOrderHold(
-        [start - 1.0, start, start + move_end], [[0.0, params.normal_force, params.normal_force]]
-    )
-    return ReferenceTrajectories(force=force, position=position, velocity=position.derivative(1))
+    t, v, s = params.start_time - REST_SHOWN, 0.0, float(start_tangential_position)
+    breaks, segments = [t], []
+    for duration, a, force in phases:
+        if duration <= 0.0:
+            continue
+        segments.append(
+            np.array([[Polynomial([force])], [Polynomial([v, a])], [Polynomial([s, v, a / 2])]])
+        )
+        t, s, v = t + duration, s + v * duration + 0.5 * a * duration**2, v + a * duration
+        breaks.append(t)
+    # At rest after the move, exactly at the end of the distance.
+    v, s = 0.0, float(start_tangential_position) + params.distance
+    segments.append(np.array([[Polynomial([F])], [Polynomial([v])], [Polynomial([s])]]))
+    breaks.append(t + REST_SHOWN)
+    return PiecewisePolynomial(segments, breaks)
 
 
 class ContactReferences(Diagram):
@@ -103,26 +105,21 @@ class ContactReferences(Diagram):
     .. pydrake_system::
         name: ContactReferences
         output_ports:
-        - force_reference
-        - tangential_velocity_reference
-        - tangential_position_reference
+        - references
 
-    force_reference is ref_n [N] (0 before start_time); tangential_velocity_reference is
-    ref_t [m/s]; tangential_position_reference is start_tangential_position plus the
-    distance reference [m], a coordinate along the wall tangent t (the value of t·p at
-    the tool tip p). Each output is a TrajectorySource of `reference_trajectories`, so it
-    depends on time only and has no direct feedthrough.
+    references is (ref_n [N], ref_t [m/s], s_ref [m]): the normal force reference (0
+    before start_time), the tangential velocity reference, and start_tangential_position
+    plus the distance reference, a coordinate along the wall tangent t (the value of t·p
+    at the tool tip p). It is a TrajectorySource of `reference_trajectory`, so it depends
+    on time only and has no direct feedthrough.
     """
 
     def __init__(self, *, params: ReferenceParameters, start_tangential_position: float):
         super().__init__()
-        trajectories = reference_trajectories(params, start_tangential_position)
         builder = DiagramBuilder()
-        for name, trajectory in (
-            ("force_reference", trajectories.force),
-            ("tangential_velocity_reference", trajectories.velocity),
-            ("tangential_position_reference", trajectories.position),
-        ):
-            source = builder.AddNamedSystem(name, TrajectorySource(trajectory))
-            builder.ExportOutput(source.get_output_port(), name)
+        source = builder.AddNamedSystem(
+            "trajectory",
+            TrajectorySource(reference_trajectory(params, start_tangential_position)),
+        )
+        builder.ExportOutput(source.get_output_port(), "references")
         builder.BuildInto(self)

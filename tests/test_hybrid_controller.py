@@ -62,9 +62,7 @@ def fix(
 ):
     system.GetInputPort("arm_state").FixValue(context, [*q, *qdot])
     system.GetInputPort("normal_force_measured").FixValue(context, [F_N])
-    system.GetInputPort("force_reference").FixValue(context, [ref_n])
-    system.GetInputPort("tangential_velocity_reference").FixValue(context, [ref_t])
-    system.GetInputPort("tangential_position_reference").FixValue(context, [ref_s])
+    system.GetInputPort("references").FixValue(context, [ref_n, ref_t, ref_s])
     system.GetInputPort("feedforward_gains").FixValue(context, list(gains))
 
 
@@ -167,7 +165,7 @@ def test_raw_derivative_of_a_velocity_error_step():
     system, context = make(derivative=RawDifference(), k_Iv=0.0)
     fix(system, context, qdot=(0.0, 0.0), ref_t=0.0, F_N=REF_N)
     step(system, context)
-    system.GetInputPort("tangential_velocity_reference").FixValue(context, [0.01])
+    fix(system, context, qdot=(0.0, 0.0), ref_t=0.01, F_N=REF_N)
     step(system, context)
     # k_Pv·0.01 + k_Dv·0.01/T = 10 + 3·5 N.
     assert out(system, context, "u_pid")[0] == pytest.approx(10.0 + 15.0)
@@ -238,7 +236,7 @@ def test_feedforward_gains_scale_the_references():
 
 def test_no_output_has_direct_feedthrough():
     system, _ = make()
-    assert system.num_input_ports() == 6 and system.num_output_ports() == 3
+    assert system.num_input_ports() == 4 and system.num_output_ports() == 3
     for i in range(system.num_input_ports()):
         for j in range(system.num_output_ports()):
             assert not system.HasDirectFeedthrough(i, j), (

@@ -3,17 +3,17 @@
 import numpy as np
 import pytest
 
-from systems.references import ContactReferences, ReferenceParameters, reference_trajectories
+from systems.references import ContactReferences, ReferenceParameters, reference_trajectory
 
 DEFAULTS = ReferenceParameters()  # 10 N, 1 cm/s cruise, 1 s ramps, 5 cm, start at 0 s
 
 
 def tangential_velocity_reference(t, p):
-    return reference_trajectories(p).velocity.value(t)[0, 0]
+    return reference_trajectory(p).value(t)[1, 0]
 
 
 def tangential_distance_reference(t, p):
-    return reference_trajectories(p).position.value(t)[0, 0]
+    return reference_trajectory(p).value(t)[2, 0]
 
 
 @pytest.mark.parametrize(
@@ -61,12 +61,12 @@ def test_asymmetric_profile_covers_distance_and_integrates_velocity():
     assert tangential_velocity_reference(end, p) == 0.0
     assert tangential_distance_reference(end, p) == pytest.approx(0.1)
     # The distance reference is the integral of the velocity reference (trapezoid rule).
-    trajectories = reference_trajectories(p)
+    trajectory = reference_trajectory(p)
     times = np.linspace(0.0, 8.0, 80001)
-    velocities = np.array([trajectories.velocity.value(t)[0, 0] for t in times])
+    velocities = np.array([trajectory.value(t)[1, 0] for t in times])
     integral = np.concatenate(([0.0], np.cumsum(0.5 * (velocities[1:] + velocities[:-1]))))
     integral *= times[1] - times[0]
-    distances = np.array([trajectories.position.value(t)[0, 0] for t in times])
+    distances = np.array([trajectory.value(t)[2, 0] for t in times])
     np.testing.assert_allclose(distances, integral, atol=1e-8)
 
 
@@ -87,7 +87,7 @@ def test_ramps_that_do_not_fit_raise():
     # 0.01·(5 + 6)/2 = 0.055 m of ramps > 0.05 m.
     p = ReferenceParameters(accel_time=5.0, decel_time=6.0)
     with pytest.raises(ValueError, match="distance") as info:
-        reference_trajectories(p)
+        reference_trajectory(p)
     assert "accel_time" in str(info.value) and "decel_time" in str(info.value)
     with pytest.raises(ValueError, match="distance"):
         ContactReferences(params=p, start_tangential_position=0.0)
@@ -98,28 +98,25 @@ def test_ramps_that_do_not_fit_raise():
 def test_non_positive_values_raise(field, value):
     p = ReferenceParameters(**{field: value})
     with pytest.raises(ValueError, match=field):
-        reference_trajectories(p)
+        reference_trajectory(p)
     with pytest.raises(ValueError, match=field):
         ContactReferences(params=p, start_tangential_position=0.0)
 
 
-def _output(system, context, name):
-    return system.GetOutputPort(name).Eval(context)[0]
+def _references(system, context):
+    return system.GetOutputPort("references").Eval(context)
 
 
 def test_system_outputs_follow_time():
     start = 0.3  # m, t·p of the tool tip when the move starts
     system = ContactReferences(params=DEFAULTS, start_tangential_position=start)
     context = system.CreateDefaultContext()
-    context.SetTime(3.0)  # s, cruising
-    assert _output(system, context, "force_reference") == pytest.approx(10.0)  # N
-    assert _output(system, context, "tangential_velocity_reference") == pytest.approx(0.01)
-    position = _output(system, context, "tangential_position_reference")
-    assert position == pytest.approx(start + 0.025)  # m
-    # A new time must reach the outputs (their cache depends on time).
+    context.SetTime(3.0)  # s, cruising: 10 N, 1 cm/s, 0.005 m of ramp + 2 s of cruise
+    np.testing.assert_allclose(_references(system, context), [10.0, 0.01, start + 0.025])
+    # A new time must reach the output (its cache depends on time).
     context.SetTime(10.0)  # s, after the move
-    assert _output(system, context, "tangential_velocity_reference") == 0.0
-    assert _output(system, context, "tangential_position_reference") == pytest.approx(start + 0.05)
+    np.testing.assert_allclose(_references(system, context), [10.0, 0.0, start + 0.05])
+    assert _references(system, context)[1] == 0.0  # exactly at rest
 
 
 def test_force_reference_starts_at_start_time():
@@ -127,13 +124,13 @@ def test_force_reference_starts_at_start_time():
     system = ContactReferences(params=p, start_tangential_position=0.0)
     context = system.CreateDefaultContext()
     context.SetTime(0.5)
-    assert _output(system, context, "force_reference") == 0.0
+    assert _references(system, context)[0] == 0.0
     context.SetTime(1.0)
-    assert _output(system, context, "force_reference") == pytest.approx(7.0)
+    assert _references(system, context)[0] == pytest.approx(7.0)
 
 
 def test_no_inputs_and_no_direct_feedthrough():
     system = ContactReferences(params=DEFAULTS, start_tangential_position=0.0)
     assert system.num_input_ports() == 0
-    assert system.num_output_ports() == 3
+    assert system.num_output_ports() == 1
     assert not system.HasAnyDirectFeedthrough()
