@@ -10,3 +10,19 @@ def test_thesis_ch4_default_integration_matches_a_tightly_converged_run():
     assert comparison["samples"] == 5001
     assert comparison["F_N_rms"] < 0.05  # N
     assert comparison["y_rms"] < 1e-5  # m
+
+
+def test_a_fixed_step_scheme_is_compared_with_a_tight_error_controlled_run():
+    # Fixed-step second-order Runge-Kutta at the 2 ms sample: too coarse for the 1e5 N/m
+    # wall, so the comparison must show it (0.79 N RMS over these 3 s). A reference run
+    # at the same fixed step, as before this test, showed 0.
+    coarse = load_scenario(
+        "thesis_ch4",
+        [
+            "duration=3.0",
+            "simulator.integration_scheme=runge_kutta2",
+            "simulator.use_error_control=false",
+            "simulator.max_step_size=0.002",
+        ],
+    )
+    assert compare_to_tight(coarse)["F_N_rms"] > 0.05  # N
