@@ -192,8 +192,7 @@ def _first_violation(states: np.ndarray, line, arm) -> tuple[int, str] | None:
     the physical range, or None. Vectorised: it runs on each new stretch of the log."""
     q1, q2, v1, v2 = states
     speed = np.maximum(np.abs(v1), np.abs(v2))
-    x = arm.l1 * np.cos(q1) + arm.l2 * np.cos(q1 + q2)  # eq. 3.2.18
-    y = arm.l1 * np.sin(q1) + arm.l2 * np.sin(q1 + q2)
+    x, y = tool_tip_position(q1, q2, arm.l1, arm.l2)
     (px, py), (nx, ny) = line.point, line.outward_normal
     depth = (px - x) * nx + (py - y) * ny
     checks = [
@@ -219,21 +218,20 @@ def _logs_as_arrays(built: BuiltDiagram, context, scenario: Scenario) -> dict[st
     t, data = log.sample_times(), log.data()
     column = {name: data[rows] for name, rows in built.layout.items()}
     q = column["arm_state"][:2].T
-    arm = scenario.arm
-    tip = np.array([tool_tip_position(a, b, arm.l1, arm.l2) for a, b in q]).reshape(-1, 2)
+    x, y = tool_tip_position(q[:, 0], q[:, 1], scenario.arm.l1, scenario.arm.l2)
     tx, ty = scenario.wall.line.geometry().tangent
     logs = {
         "t": t,
         "q": q,
-        "x": tip[:, 0],
-        "y": tip[:, 1],
+        "x": x,
+        "y": y,
         "y_ref": column["references"][2],
         "F_N": column["F_N"][0],
         "F_ref": column["references"][0],
         "tau": column["tau"].T,
         "u_pid": column["u_pid"].T,
         # Tangential position error, reference minus actual, along the wall (y for the thesis).
-        "e_s": column["references"][2] - (tx * tip[:, 0] + ty * tip[:, 1]),
+        "e_s": column["references"][2] - (tx * x + ty * y),
         "k_V": column["gains"][0],
         "k_F": column["gains"][1],
         # Γ of the logged torques (eq. 4.1, thesis figures 4.6-4.7).

@@ -73,12 +73,12 @@ def simulate_push(s: PushScenario) -> dict[str, np.ndarray]:
     states = state_log.FindLog(context)
     forces = force_log.FindLog(context)
     q = states.data()[:2].T
-    tip = np.array([tool_tip_position(a, b, s.arm.l1, s.arm.l2) for a, b in q])
+    x, y = tool_tip_position(q[:, 0], q[:, 1], s.arm.l1, s.arm.l2)
     return {
         "t": states.sample_times(),
         "q": q,
-        "x": tip[:, 0],
-        "y": tip[:, 1],
+        "x": x,
+        "y": y,
         "F_N": forces.data()[0],
     }
 

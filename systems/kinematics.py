@@ -1,13 +1,15 @@
 """Closed-form kinematics of the planar two-link arm (thesis eq. 3.2.18-3.2.19).
 
 q1 is the base angle from the world +x axis, q2 the elbow angle relative to link 1.
-The joint angles may be floats or pydrake.symbolic Expressions: floats take scalar
-`math` (the controller's per-sample Python path), Expressions build the wall's law that
-Drake evaluates in C++ (systems/wall_contact.py).
+The joint angles may be floats, numpy arrays or pydrake.symbolic Expressions: floats
+take scalar `math` (the controller's per-sample Python path), arrays numpy (whole logs
+at once), Expressions build the wall's law that Drake evaluates in C++
+(systems/wall_contact.py).
 """
 
 import math
 
+import numpy as np
 from pydrake import symbolic
 
 
@@ -16,6 +18,8 @@ def _link_vectors(q1: float, q2: float, l1: float, l2: float) -> tuple[float, fl
     q12 = q1 + q2
     if isinstance(q12, symbolic.Expression):
         sin, cos = symbolic.sin, symbolic.cos
+    elif isinstance(q12, np.ndarray):
+        sin, cos = np.sin, np.cos
     else:
         sin, cos = math.sin, math.cos
     return (l1 * cos(q1), l1 * sin(q1), l2 * cos(q12), l2 * sin(q12))
