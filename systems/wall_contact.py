@@ -5,7 +5,7 @@ from dataclasses import dataclass, field
 
 from pydrake import symbolic
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import Demultiplexer, MatrixGain, SymbolicVectorSystem
+from pydrake.systems.primitives import MatrixGain, SymbolicVectorSystem
 
 from systems.kinematics import (
     jacobian_transpose_times,
@@ -136,13 +136,15 @@ class WallContact(Diagram):
     −J_Mᵀ F_e term of eq. 3.1.1 moved to the right-hand side. normal_force_measured is
     F_N [N], what the force sensor reads.
 
-    The law is one LeafSystem, Drake's SymbolicVectorSystem "law", of the kinematics
-    and wall_normal_force written symbolically: (τ1, τ2, F_N) = f(arm_state), evaluated
-    in C++ at each of the ~22 000 integrator stages of a thesis run. Measured against
-    the same law as a Python LeafSystem: 0.45 s → 0.41 s for thesis_ch4
-    (benchmarks/bench.py). A Demultiplexer and a MatrixGain (F_N·n) name the outputs.
-    Drake evaluates a SymbolicVectorSystem's derivatives whenever it is continuous-time,
-    so the law carries one constant state (derivative 0) that takes no part in the model.
+    The law is Drake SymbolicVectorSystems (LeafSystems evaluated in C++) of the
+    kinematics and wall_normal_force written symbolically: "torque_law" gives τ =
+    J_Mᵀ n F_N at each of the ~22 000 integrator stages of a thesis run, "force_law" gives
+    F_N where it is read (the controller's samples and the log); a MatrixGain makes F_N·n.
+    Measured on thesis_ch4 (benchmarks/bench.py): 0.45 s for 10 s with the law as a
+    Python LeafSystem, 0.40 s as one SymbolicVectorSystem of (τ, F_N), 0.39 s split in
+    two. Drake evaluates a SymbolicVectorSystem's derivatives whenever it is
+    continuous-time, so each law carries one constant state (derivative 0) that takes no
+    part in the model.
     """
 
     def __init__(self, *, l1: float, l2: float, params: WallParameters | None = None):
@@ -160,24 +162,27 @@ class WallContact(Diagram):
         F_N = wall_normal_force(line, params.k_wall, params.k_b_wall, x, y, vx, vy)
         nx, ny = line.outward_normal
         tau1, tau2 = jacobian_transpose_times(J, F_N * nx, F_N * ny)
-        unused = symbolic.Variable("unused")
-
         builder = DiagramBuilder()
-        law = builder.AddNamedSystem(
-            "law",
-            SymbolicVectorSystem(
-                state=[unused],
-                dynamics=[symbolic.Expression(0.0)],
-                input=arm_state,
-                output=[tau1, tau2, F_N],
-            ),
-        )
-        split = builder.AddNamedSystem("outputs", Demultiplexer([2, 1]))
-        builder.Connect(law.get_output_port(), split.get_input_port())
+
+        def add_law(name, output):
+            unused = symbolic.Variable(f"{name}_unused")
+            return builder.AddNamedSystem(
+                name,
+                SymbolicVectorSystem(
+                    state=[unused],
+                    dynamics=[symbolic.Expression(0.0)],
+                    input=arm_state,
+                    output=output,
+                ),
+            )
+
+        torque = add_law("torque_law", [tau1, tau2])
+        force = add_law("force_law", [F_N])
         along_normal = builder.AddNamedSystem("tool_tip_force", MatrixGain([[nx], [ny]]))
-        builder.Connect(split.get_output_port(1), along_normal.get_input_port())
-        builder.ExportInput(law.get_input_port(), "arm_state")
-        builder.ExportOutput(split.get_output_port(0), "contact_joint_torque")
+        builder.Connect(force.get_output_port(), along_normal.get_input_port())
+        builder.ExportInput(torque.get_input_port(), "arm_state")
+        builder.ConnectInput("arm_state", force.get_input_port())
+        builder.ExportOutput(torque.get_output_port(), "contact_joint_torque")
         builder.ExportOutput(along_normal.get_output_port(), "tool_tip_force")
-        builder.ExportOutput(split.get_output_port(1), "normal_force_measured")
+        builder.ExportOutput(force.get_output_port(), "normal_force_measured")
         builder.BuildInto(self)

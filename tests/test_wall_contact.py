@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 from pydrake.multibody.tree import JacobianWrtVariable
-from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.framework import DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import SymbolicVectorSystem
 
 from systems.kinematics import inverse_kinematics
 from systems.scara_arm import AddScaraArm
@@ -161,3 +162,17 @@ def test_outputs_match_an_independent_multibody_computation_on_an_inclined_wall(
             atol=1e-9,
         )
         checked += depth > 0  # count the states in contact; the others check F_N = 0
+
+
+def test_the_law_is_symbolic_leaf_systems_whose_only_state_is_constant():
+    wall = WallContact(l1=L1, l2=L2)
+    laws = [s for s in wall.GetSystems() if isinstance(s, SymbolicVectorSystem)]
+    assert sorted(s.get_name() for s in laws) == ["force_law", "torque_law"]
+    assert all(isinstance(s, LeafSystem) for s in laws)
+    # One placeholder state per law (Drake needs one in a continuous-time
+    # SymbolicVectorSystem); its derivative is 0, so it never changes.
+    context = wall.CreateDefaultContext()
+    q = inverse_kinematics(0.501, 0.2, L1, L2)  # in contact, moving
+    wall.GetInputPort("arm_state").FixValue(context, [*q, 0.3, -0.2])
+    assert wall.num_continuous_states() == 2
+    np.testing.assert_array_equal(wall.EvalTimeDerivatives(context).CopyToVector(), [0, 0])
