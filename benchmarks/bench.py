@@ -32,7 +32,8 @@ from systems.scara_arm import AddScaraArm
 REPO = Path(__file__).resolve().parent.parent
 
 
-def time_bare_arm(scenario: Scenario) -> float:
+def time_bare_arm(scenario: Scenario) -> tuple[float, int]:
+    """(AdvanceTo wall time [s], derivative evaluations) of the bare arm."""
     builder = DiagramBuilder()
     plant = AddScaraArm(builder, params=scenario.arm)
     motors_off = builder.AddSystem(ConstantVectorSource(np.zeros(2)))
@@ -46,19 +47,27 @@ def time_bare_arm(scenario: Scenario) -> float:
     simulator.Initialize()
     start = time.perf_counter()
     simulator.AdvanceTo(scenario.duration)
-    return time.perf_counter() - start
+    return time.perf_counter() - start, simulator.get_integrator().get_num_derivative_evaluations()
 
 
-def time_scenario(scenario: Scenario) -> float:
+def time_scenario(scenario: Scenario) -> tuple[float, int]:
+    """(simulation wall time [s], derivative evaluations) of the scenario's diagram."""
     result = simulate(scenario, build_diagram(scenario))
     if result.diverged is not None:
         raise RuntimeError(str(result.diverged))
-    return result.wall_time
+    return result.wall_time, result.derivative_evaluations
 
 
 def _median(fn, repeats: int) -> tuple[float, list[float]]:
     times = [fn() for _ in range(repeats)]
     return statistics.median(times), times
+
+
+def _median_with_evaluations(fn, repeats: int) -> tuple[float, list[float], int]:
+    """Median time, the times, and the derivative evaluations (the same every run)."""
+    runs = [fn() for _ in range(repeats)]
+    times = [t for t, _ in runs]
+    return statistics.median(times), times, runs[0][1]
 
 
 def _reproduce_wall_time(repeats: int) -> tuple[float, list[float]]:
@@ -110,9 +119,15 @@ def main(argv=None) -> int:
     parser.add_argument("--json", default="out/benchmark.json")
     args = parser.parse_args(argv)
     ch4 = load_scenario("thesis_ch4")
-    bare, bare_times = _median(lambda: time_bare_arm(ch4), args.repeats)
-    full, full_times = _median(lambda: time_scenario(ch4), args.repeats)
-    ch3_full, _ = _median(lambda: time_scenario(load_scenario("thesis_ch3")), args.repeats)
+    bare, bare_times, bare_evaluations = _median_with_evaluations(
+        lambda: time_bare_arm(ch4), args.repeats
+    )
+    full, full_times, full_evaluations = _median_with_evaluations(
+        lambda: time_scenario(ch4), args.repeats
+    )
+    ch3_full, _, _ = _median_with_evaluations(
+        lambda: time_scenario(load_scenario("thesis_ch3")), args.repeats
+    )
     accuracy = compare_to_tight(ch4)
     reproduce, reproduce_times = _reproduce_wall_time(max(1, args.repeats // 2))
     (memory_10, logs_10), (memory_100, logs_100) = _memory_mb(10.0), _memory_mb(100.0)
@@ -129,9 +144,17 @@ def main(argv=None) -> int:
     report = {
         "machine": {"cpus": len(os.sched_getaffinity(0)), "python": sys.version},
         "repeats": args.repeats,
-        "thesis_ch4": {"median_s": full, "times_s": full_times},
+        "thesis_ch4": {
+            "median_s": full,
+            "times_s": full_times,
+            "derivative_evaluations": full_evaluations,
+        },
         "thesis_ch3": {"median_s": ch3_full},
-        "bare_arm": {"median_s": bare, "times_s": bare_times},
+        "bare_arm": {
+            "median_s": bare,
+            "times_s": bare_times,
+            "derivative_evaluations": bare_evaluations,
+        },
         "accuracy": {**accuracy, "tight_accuracy": TIGHT_ACCURACY},
         "reproduce": {"median_s": reproduce, "times_s": reproduce_times},
         "memory_mb": {"10 s": memory_10, "100 s": memory_100},
@@ -142,6 +165,13 @@ def main(argv=None) -> int:
         f"thesis_ch4 {full:.3f} s, thesis_ch3 {ch3_full:.3f} s, bare arm {bare:.3f} s "
         f"(medians of {args.repeats}); peak memory 10 s: {memory_10:.0f} MB, "
         f"100 s: {memory_100:.0f} MB; logs {logs_10:.2f} MB and {logs_100:.2f} MB"
+    )
+    # The integrator's work, to read the ratio by: the closed loop rests on the wall from
+    # 6 s on, where the stiff joint friction halves the stable step.
+    print(
+        f"derivative evaluations: thesis_ch4 {full_evaluations}, bare arm {bare_evaluations}; "
+        f"per evaluation: {full / full_evaluations * 1e6:.1f} µs and "
+        f"{bare / bare_evaluations * 1e6:.1f} µs"
     )
     width = max(len(r["target"]) for r in rows)
     for r in rows:

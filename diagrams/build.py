@@ -246,6 +246,8 @@ def _logs_as_arrays(built: BuiltDiagram, context, scenario: Scenario) -> dict[st
 class SimulationResult:
     logs: dict[str, np.ndarray]
     wall_time: float  # s, simulation only (after the diagram is built)
+    steps: int = 0  # integrator steps taken
+    derivative_evaluations: int = 0  # evaluations of the diagram's time derivatives
     diverged: DivergenceError | None = None  # set when the run stopped early
     interrupted: bool = False  # stopped by Ctrl-C: the logs end where it stopped
 
@@ -302,9 +304,12 @@ def simulate(scenario: Scenario, built: BuiltDiagram | None = None) -> Simulatio
     except KeyboardInterrupt:
         interrupted = True
     wall_time = time.perf_counter() - start
+    integrator = simulator.get_integrator()
     result = SimulationResult(
         logs=_logs_as_arrays(built, context, scenario),
         wall_time=wall_time,
+        steps=integrator.get_num_steps_taken(),
+        derivative_evaluations=integrator.get_num_derivative_evaluations(),
         diverged=diverged,
         interrupted=interrupted,
     )

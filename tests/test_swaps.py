@@ -115,3 +115,11 @@ def test_analytic_plant_gives_the_urdf_plants_trajectories(name):
     np.testing.assert_allclose(analytic["x"], urdf["x"], rtol=0, atol=1e-7)  # m
     np.testing.assert_allclose(analytic["F_N"], urdf["F_N"], rtol=0, atol=0.01)  # N
     np.testing.assert_allclose(analytic["k_F"], urdf["k_F"], rtol=0, atol=1e-5)
+
+
+def test_simulation_reports_the_integrators_work():
+    result = simulate(load_scenario("thesis_ch4", ["duration=1.0"]))
+    # The 2 ms controller sample ends a step at least every 2 ms, and each third-order
+    # Runge-Kutta step evaluates the derivatives three times.
+    assert result.steps >= 500
+    assert result.derivative_evaluations >= 3 * result.steps
