@@ -170,10 +170,9 @@ class HybridController(LeafSystem):
         e_F = ref_n - F_N  # eq. 3.2.8
         e_s = ref_s - (tx * x + ty * y)
 
-        e_V_prev, e_F_prev, _ = context.get_discrete_state(self._errors_index).value().tolist()
-        I_V, I_F, d_V, d_F, has_previous = (
-            context.get_discrete_state(self._memory_index).value().tolist()
-        )
+        state = context.get_discrete_state()
+        e_V_prev, e_F_prev, _ = state.get_value(self._errors_index).tolist()
+        I_V, I_F, d_V, d_F, has_previous = state.get_value(self._memory_index).tolist()
         has_previous = has_previous > 0.5
         I_V += T * e_V
         I_F += T * e_F
