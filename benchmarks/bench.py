@@ -1,13 +1,15 @@
 """Speed of the thesis simulations against their targets, as medians of repeated runs.
 
-    .venv/bin/python benchmarks/bench.py [--repeats 5] [--json out/benchmark.json]
+    .venv/bin/python benchmarks/bench.py [--repeats 5] [--sweep-points 12] [--json FILE]
 
 Prints, for each target, the measured figure, the target, and pass/short, and writes the
 same as JSON. The baseline is measured in the same run, because these machines are
 noisy: the bare arm (the URDF MultibodyPlant alone, continuous, motors off, moving from
 the thesis start pose at 0.1 rad/s per joint), logged every 2 ms like the full diagram,
 with the same integrator settings, over the same simulated time. Simulation times cover
-AdvanceTo only, after the diagram is built and its context initialised.
+AdvanceTo only, after the diagram is built and its context initialised. The sweep
+target runs 2 × sweep-points thesis_ch4 runs of 10 s in series and on 2 workers
+(benchmarks/sweep_throughput.py, which also splits the per-run overhead).
 """
 
 import argparse
@@ -23,6 +25,8 @@ import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
+from sweep_throughput import make_sweep, time_sweep  # benchmarks/, beside this file
+from sweep_throughput import report as sweep_report
 
 from diagrams.accuracy import TIGHT_ACCURACY, compare_to_tight
 from diagrams.build import LOG_PERIOD, build_diagram, simulate, start_positions
@@ -116,6 +120,7 @@ def _row(name: str, measured: float, target: float, unit: str, higher_is_better:
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--sweep-points", type=int, default=12, help="wall stiffnesses × 2")
     parser.add_argument("--json", default="out/benchmark.json")
     args = parser.parse_args(argv)
     ch4 = load_scenario("thesis_ch4")
@@ -131,6 +136,10 @@ def main(argv=None) -> int:
     accuracy = compare_to_tight(ch4)
     reproduce, reproduce_times = _reproduce_wall_time(max(1, args.repeats // 2))
     (memory_10, logs_10), (memory_100, logs_100) = _memory_mb(10.0), _memory_mb(100.0)
+    sweep = make_sweep(ch4.duration, args.sweep_points)
+    series = sweep_report("sweep, series (1 worker)", *time_sweep(sweep, workers=1), 1)
+    pair = sweep_report("sweep, 2 workers", *time_sweep(sweep, workers=2), 2)
+    sweep_ratio = pair["runs_per_min"] / series["runs_per_min"]
     rows = [
         _row("thesis_ch4, 10 s simulated: real-time factor", ch4.duration / full, 25, "x", True),
         _row("thesis_ch4 / bare arm, same 10 s and integrator", full / bare, 4, "x", False),
@@ -140,6 +149,7 @@ def main(argv=None) -> int:
         _row("peak memory, 100 s simulation", memory_100, 600, "MB", False),
         # Linear growth: 10x the simulated time gives 10x the log (within 1 %).
         _row("log memory, 100 s / 10 s", logs_100 / logs_10, 10.1, "x", False),
+        _row("sweep throughput, 2 workers / 1", sweep_ratio, 1.8, "x", True),
     ]
     report = {
         "machine": {"cpus": len(os.sched_getaffinity(0)), "python": sys.version},
@@ -159,6 +169,7 @@ def main(argv=None) -> int:
         "reproduce": {"median_s": reproduce, "times_s": reproduce_times},
         "memory_mb": {"10 s": memory_10, "100 s": memory_100},
         "log_mb": {"10 s": logs_10, "100 s": logs_100},
+        "sweep": {"series": series, "2 workers": pair},
         "targets": rows,
     }
     print(
