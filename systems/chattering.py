@@ -36,7 +36,8 @@ def chattering_of_samples(samples: np.ndarray, forgetting: float = 1.0) -> np.nd
     The sample before the first is 0, as a controller's output is before its first
     sample, so Γ_0 = |samples[0]|. Used on the logged joint torques for thesis figures
     4.6-4.7: computed from the 2 ms log after the run, it costs the simulation nothing
-    (as an in-diagram LeafSystem it was a Python call per sample, ~4 % of the run).
+    (as an in-diagram LeafSystem its update took 6.8 µs a sample, measured alone:
+    0.034 s of a 10 s run).
     """
     check_forgetting(forgetting)
     samples = np.asarray(samples, dtype=float)

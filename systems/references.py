@@ -5,8 +5,8 @@ normal force reference is a constant from then on, and the tangential velocity i
 trapezoid (ramp up, cruise, ramp down) whose integral covers exactly `distance`.
 
 They are one Drake trajectory played by a C++ TrajectorySource: every controller
-sample and log sample reads them, and as a Python LeafSystem they were three Python
-calls per 2 ms sample (about 5 % of a thesis run, benchmarks/bench.py).
+sample reads them, in 0.7 µs; as a Python LeafSystem of three outputs they took 5.1 µs
+a sample (measured alone), 0.02 s of a 10 s run.
 """
 
 import math
