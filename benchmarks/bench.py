@@ -29,7 +29,7 @@ from sweep_throughput import make_sweep, time_sweep  # benchmarks/, beside this 
 from sweep_throughput import report as sweep_report
 
 from diagrams.accuracy import TIGHT_ACCURACY, compare_to_tight
-from diagrams.build import LOG_PERIOD, build_diagram, simulate, start_positions
+from diagrams.build import build_diagram, simulate, start_positions
 from diagrams.scenario import Scenario, load_scenario
 from systems.scara_arm import AddScaraArm
 
@@ -42,7 +42,7 @@ def time_bare_arm(scenario: Scenario) -> tuple[float, int]:
     plant = AddScaraArm(builder, params=scenario.arm)
     motors_off = builder.AddSystem(ConstantVectorSource(np.zeros(2)))
     builder.Connect(motors_off.get_output_port(), plant.get_actuation_input_port())
-    LogVectorOutput(plant.get_state_output_port(), builder, LOG_PERIOD)
+    LogVectorOutput(plant.get_state_output_port(), builder, scenario.controller.period)
     simulator = Simulator(builder.Build())
     ApplySimulatorConfig(scenario.simulator, simulator)
     plant_context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())

@@ -47,8 +47,9 @@ from systems.references import ContactReferences
 from systems.scara_arm import AddScaraArm
 from systems.wall_contact import WallContact
 
-LOG_PERIOD = 0.002  # s, the thesis's sampling period; logging slower than the controller
-# adds no integrator steps (periodic events cap the step).
+# The log is taken at the controller's period (2 ms in the thesis), so that row k is the
+# controller's sample k; logging faster would add integrator stops (periodic events cap
+# the step), slower would lose samples.
 
 # Divergence bounds: far outside anything the thesis arm does, well inside overflow.
 MAX_JOINT_SPEED = 50.0  # rad/s
@@ -68,10 +69,27 @@ class DivergenceError(RuntimeError):
 
 
 @dataclass
+class LoggedSignal:
+    """Where one logged signal sits in the logger, and which sample a publish sees.
+
+    The logger publishes at each sample instant t_k *before* the discrete updates there
+    (Drake handles a step's publish events at its end, the next step's updates at its
+    start). A signal of the continuous state, or computed for the sample about to be
+    taken (the tuner's gains), is seen at t_k: lag 0. A discrete state (the controller's
+    τ, U_PID; the tuner's Γ of the latest controller sample) still holds sample k − 1 at
+    t_k: lag 1, so its row k is read from the publish at t_{k+1}.
+    """
+
+    rows: slice
+    lag: int
+
+
+@dataclass
 class BuiltDiagram:
     diagram: Diagram
     logger: VectorLogSink  # every logged signal, stacked
-    layout: dict[str, slice] = field(default_factory=dict)  # log name → rows of the logger
+    layout: dict[str, LoggedSignal] = field(default_factory=dict)  # log name → rows, lag
+    period: float = 0.002  # s, the log's (and the controller's) sampling period
 
 
 def _add_feedforward(builder: DiagramBuilder, scenario: Scenario, controller):
@@ -160,31 +178,33 @@ def build_diagram(scenario: Scenario) -> BuiltDiagram:
     builder.Connect(torque, plant.GetInputPort("actuation"))
     feedforward = _add_feedforward(builder, scenario, controller)
 
-    logged = {
-        "arm_state": state,
-        "F_N": wall.GetOutputPort("normal_force_measured"),
-        "references": references.GetOutputPort("references"),  # ref_n, ref_t, s_ref
-        "tau": torque,
-        "u_pid": controller.GetOutputPort("u_pid"),
-        "gains": feedforward.get_output_port(0),  # [k_V, k_F] from either source
+    logged = {  # name: (port, lag), see LoggedSignal
+        "arm_state": (state, 0),
+        "F_N": (wall.GetOutputPort("normal_force_measured"), 0),
+        "references": (references.GetOutputPort("references"), 0),  # ref_n, ref_t, s_ref
+        "tau_cmd": (torque, 1),
+        "u_pid": (controller.GetOutputPort("u_pid"), 1),
+        "tracking_errors": (controller.GetOutputPort("tracking_errors"), 1),
+        "gains": (feedforward.get_output_port(0), 0),  # [k_V, k_F] for the sample at t_k
     }
     if feedforward.HasOutputPort("chattering"):
-        logged["gamma"] = feedforward.GetOutputPort("chattering")
+        logged["gamma"] = (feedforward.GetOutputPort("chattering"), 1)
     # One logger of all the logged signals side by side: one publish event per sample
     # instead of one per signal (eight loggers cost ~6 % more of a thesis run), and a
     # run stopped mid-publish cannot leave the signals' logs different lengths.
-    sizes = [port.size() for port in logged.values()]
+    sizes = [port.size() for port, _ in logged.values()]
     bundle = builder.AddNamedSystem("logged_signals", Multiplexer(sizes))
     layout, row = {}, 0
-    for i, (name, port) in enumerate(logged.items()):
+    for i, (name, (port, lag)) in enumerate(logged.items()):
         builder.Connect(port, bundle.get_input_port(i))
-        layout[name] = slice(row, row + sizes[i])
+        layout[name] = LoggedSignal(slice(row, row + sizes[i]), lag)
         row += sizes[i]
-    logger = LogVectorOutput(bundle.get_output_port(), builder, LOG_PERIOD)
+    period = scenario.controller.period
+    logger = LogVectorOutput(bundle.get_output_port(), builder, period)
     logger.set_name("log")
     diagram = builder.Build()
     diagram.set_name("contour_tracking")
-    return BuiltDiagram(diagram=diagram, logger=logger, layout=layout)
+    return BuiltDiagram(diagram=diagram, logger=logger, layout=layout, period=period)
 
 
 def _first_violation(states: np.ndarray, line, arm) -> tuple[int, str] | None:
@@ -214,28 +234,43 @@ def _first_violation(states: np.ndarray, line, arm) -> tuple[int, str] | None:
 
 
 def _logs_as_arrays(built: BuiltDiagram, context, scenario: Scenario) -> dict[str, np.ndarray]:
+    """Row k of every log is sample k at t_k: the measurements at t_k and the controller's
+    sample-k quantities (see LoggedSignal); the last publish only completes the row
+    before it."""
     log = built.logger.FindLog(context)
     t, data = log.sample_times(), log.data()
-    column = {name: data[rows] for name, rows in built.layout.items()}
+    rows = max(t.size - 1, 0)
+    column = {
+        name: data[signal.rows, signal.lag : signal.lag + rows]
+        for name, signal in built.layout.items()
+    }
     q = column["arm_state"][:2].T
     x, y = tool_tip_position(q[:, 0], q[:, 1], scenario.arm.l1, scenario.arm.l2)
     tx, ty = scenario.wall.line.geometry().tangent
+    tau_cmd = column["tau_cmd"].T
+    arm = scenario.arm
+    # What the motors apply: the command clamped at their capacities (the URDF's effort
+    # limits, which the plant always applies; tests/test_swaps.py checks it against the
+    # MultibodyPlant's net actuation).
+    tau = np.clip(tau_cmd, [-arm.tau1_max, -arm.tau2_max], [arm.tau1_max, arm.tau2_max])
     logs = {
-        "t": t,
+        "t": t[:rows],
         "q": q,
         "x": x,
         "y": y,
         "y_ref": column["references"][2],
         "F_N": column["F_N"][0],
         "F_ref": column["references"][0],
-        "tau": column["tau"].T,
+        "tau_cmd": tau_cmd,
+        "tau": tau,
         "u_pid": column["u_pid"].T,
+        "e_V": column["tracking_errors"][0],
         # Tangential position error, reference minus actual, along the wall (y for the thesis).
         "e_s": column["references"][2] - (tx * x + ty * y),
         "k_V": column["gains"][0],
         "k_F": column["gains"][1],
-        # Γ of the logged torques (eq. 4.1, thesis figures 4.6-4.7).
-        "gamma_tau": chattering_of_samples(column["tau"].T),
+        # Γ of the applied torques (eq. 4.1, thesis figures 4.6-4.7).
+        "gamma_tau": chattering_of_samples(tau),
     }
     if "gamma" in column:
         logs["gamma"] = column["gamma"].T
@@ -265,7 +300,11 @@ class SimulationInterrupted(KeyboardInterrupt):
 
 
 def simulate(scenario: Scenario, built: BuiltDiagram | None = None) -> SimulationResult:
-    """Runs the scenario (on `built`, its diagram, when given); returns the 2 ms logs.
+    """Runs the scenario (on `built`, its diagram, when given); returns the logs, one row
+    per controller sample from t = 0 to the duration.
+
+    The simulation runs one period past the duration: the publish there completes the
+    last row (LoggedSignal).
 
     A diverging run stops within CHECK_PERIOD of the first logged state outside the
     physical range (non-finite, joint speed or penetration beyond the bounds above),
@@ -280,7 +319,7 @@ def simulate(scenario: Scenario, built: BuiltDiagram | None = None) -> Simulatio
     plant = built.diagram.GetSubsystemByName("arm")
     plant.SetPositions(plant.GetMyMutableContextFromRoot(context), start_positions(scenario))
     line = scenario.wall.line.geometry()
-    log, state_rows = built.logger.FindLog(context), built.layout["arm_state"]
+    log, state_rows = built.logger.FindLog(context), built.layout["arm_state"].rows
     diverged, interrupted = None, False
     start = time.perf_counter()
     try:
@@ -288,9 +327,10 @@ def simulate(scenario: Scenario, built: BuiltDiagram | None = None) -> Simulatio
         # checked, rather than every integrator step with a per-step monitor (a Python
         # call per step, ~10 % of the run time). data() copies the whole log, so checking
         # every 0.05 s cost another ~4 %; every 0.5 s costs nothing measurable.
-        checked, chunks = 0, math.ceil(round(scenario.duration / CHECK_PERIOD, 9))
+        end = scenario.duration + built.period
+        checked, chunks = 0, math.ceil(round(end / CHECK_PERIOD, 9))
         for k in range(1, chunks + 1):
-            simulator.AdvanceTo(min(scenario.duration, k * CHECK_PERIOD))
+            simulator.AdvanceTo(min(end, k * CHECK_PERIOD))
             violation = _first_violation(log.data()[state_rows, checked:], line, scenario.arm)
             if violation is not None:
                 index, cause = violation

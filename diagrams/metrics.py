@@ -1,15 +1,92 @@
-"""Numbers that summarise a run: contact, force and tangential tracking errors."""
+"""Numbers that summarise a run: contact events and status, force and tangential
+tracking errors, torque saturation."""
 
 import numpy as np
 
-TRANSIENT = 0.5  # s after first contact left out of the error statistics; the thesis
-# reads the first-contact chattering as dying "before 0.5 seconds" (figure 4.5).
+# The first-contact bouncing ends at the landing that begins the first contact lasting at
+# least SETTLED_CONTACT (the thesis runs bounce 4 times, each contact 14-30 ms long; the
+# contact after the last landing holds for the rest of the run).
+SETTLED_CONTACT = 0.1  # s
+# The error statistics start this long after the bouncing ends: the impact's ringing of
+# F_N has decayed to within 0.5 N of its trend by then in the thesis runs (1e5 N/m) and
+# on a 3e5 N/m wall.
+SETTLE_AFTER_BOUNCING = 0.2  # s
+TRANSIENT = 0.5  # s after first contact: the thesis's "chattering dies before 0.5 s"
+# (figure 4.5), which keeps this definition in claims.py
+
+STATUSES = ("ok", "never_touched", "lost_contact", "diverged")
 
 
 def first_contact_time(logs: dict[str, np.ndarray]) -> float | None:
     """Time [s] of the first logged sample with a positive normal force, or None."""
     touching = np.flatnonzero(logs["F_N"] > 0.0)
     return float(logs["t"][touching[0]]) if touching.size else None
+
+
+def contact_events(logs: dict[str, np.ndarray]) -> dict:
+    """Contact from the logged F_N (touching while F_N > 0), after first contact.
+
+    first_contact_time [s]; lift_offs: contact → no contact transitions after it (a run
+    that ends off the wall counts its last one); time_off_wall [s]: samples off the wall
+    after it, times the sample period; bouncing_end_time [s]: the landing that begins
+    the first contact lasting SETTLED_CONTACT (None: the bouncing never ends);
+    impact_peak_force [N]: the largest F_N from first contact to the end of the bouncing
+    plus SETTLE_AFTER_BOUNCING (to the end of the log if it never ends);
+    lift_offs_after_bouncing: lift-offs after bouncing_end_time.
+    """
+    t, touching = logs["t"], logs["F_N"] > 0.0
+    first = np.flatnonzero(touching)
+    none = {
+        "first_contact_time": None,
+        "lift_offs": 0,
+        "time_off_wall": 0.0,
+        "bouncing_end_time": None,
+        "impact_peak_force": None,
+        "lift_offs_after_bouncing": 0,
+    }
+    if not first.size:
+        return none
+    i0 = int(first[0])
+    after = touching[i0:]
+    edges = np.diff(after.astype(np.int8))
+    landings = i0 + np.concatenate([[0], np.flatnonzero(edges == 1) + 1])
+    lift_off_indices = i0 + np.flatnonzero(edges == -1) + 1
+    # Each contact runs from a landing to the next lift-off (or the end of the log).
+    contact_ends = np.concatenate([lift_off_indices, [t.size]])[: landings.size]
+    period = float(t[1] - t[0]) if t.size > 1 else 0.0
+    durations = (contact_ends - landings) * period
+    settled = np.flatnonzero(durations >= SETTLED_CONTACT - 1e-9)
+    end = float(t[landings[settled[0]]]) if settled.size else None
+    peak_until = t[-1] if end is None else end + SETTLE_AFTER_BOUNCING
+    in_impact = (t >= t[i0]) & (t <= peak_until + 1e-12)
+    return {
+        "first_contact_time": float(t[i0]),
+        "lift_offs": int(lift_off_indices.size),
+        "time_off_wall": float(np.count_nonzero(~after) * period),
+        "bouncing_end_time": end,
+        "impact_peak_force": float(logs["F_N"][in_impact].max()),
+        "lift_offs_after_bouncing": (
+            0 if end is None else int(np.count_nonzero(t[lift_off_indices] > end))
+        ),
+    }
+
+
+def statistics_start(contact: dict) -> float | None:
+    """Where the error statistics start [s]: SETTLE_AFTER_BOUNCING after the bouncing ends."""
+    end = contact["bouncing_end_time"]
+    return None if end is None else end + SETTLE_AFTER_BOUNCING
+
+
+def contact_status(contact: dict, diverged: bool = False) -> str:
+    """One of STATUSES: diverged (the run stopped early), never_touched, lost_contact (the
+    bouncing never ends, or the tool leaves the wall after it), else ok."""
+    if diverged:
+        return "diverged"
+    if contact["first_contact_time"] is None:
+        return "never_touched"
+    if contact["bouncing_end_time"] is None or contact["lift_offs_after_bouncing"] > 0:
+        return "lost_contact"
+    return "ok"
 
 
 def _stats(values: np.ndarray) -> dict[str, float]:
@@ -22,22 +99,38 @@ def _stats(values: np.ndarray) -> dict[str, float]:
     }
 
 
-def compute_metrics(logs: dict[str, np.ndarray], transient: float = TRANSIENT) -> dict:
-    """First contact, then errors over [first contact + transient, end of the log].
+def torque_saturation(logs: dict[str, np.ndarray]) -> list[float]:
+    """Per joint, the fraction of samples whose command the motors clamp (tau ≠ tau_cmd)."""
+    if not logs["t"].size:
+        return [0.0, 0.0]
+    return np.mean(logs["tau"] != logs["tau_cmd"], axis=0).tolist()
 
-    normal_force_error is F_ref − F_N [N]; tangential_position_error is the reference
-    minus the actual tool-tip position along the wall [m] (y_ref − y for the thesis).
+
+def compute_metrics(
+    logs: dict[str, np.ndarray], window_start: float | None = None, diverged: bool = False
+) -> dict:
+    """Contact events, the run's status, and the errors over [window_start, end of log].
+
+    window_start defaults to statistics_start (after the first-contact bouncing); a run
+    whose bouncing never ends has an empty window. normal_force_error is F_ref − F_N
+    [N]; tangential_position_error is the reference minus the actual tool-tip position
+    along the wall [m] (y_ref − y for the thesis). torque_saturation: per joint, the
+    fraction of samples the motors clamp.
     """
     t = logs["t"]
-    contact = first_contact_time(logs)
-    window_start = (contact if contact is not None else t[-1]) + transient
-    window = t >= window_start
+    contact = contact_events(logs)
+    if window_start is None:
+        window_start = statistics_start(contact)
+    end = float(t[-1]) if t.size else 0.0
+    window = t >= window_start if window_start is not None else np.zeros(t.shape, bool)
     return {
-        "first_contact_time": contact,
-        "window": [float(window_start), float(t[-1])],
+        "status": contact_status(contact, diverged),
+        **contact,
+        "window": [None if window_start is None else float(window_start), end],
         "normal_force": _stats(logs["F_N"][window]),
         "normal_force_error": _stats((logs["F_ref"] - logs["F_N"])[window]),
         "tangential_position_error": _stats(logs["e_s"][window]),
+        "torque_saturation": torque_saturation(logs),
     }
 
 
@@ -50,19 +143,15 @@ def stability(logs: dict[str, np.ndarray], metrics: dict, diverged: bool = False
     """Whether a run keeps a settled contact: the criterion shared by the derivative
     study and the calibration's admissibility rule.
 
-    lost_contact: the tool never touches the wall, the metrics window (after the
-    first-contact transient) holds no sample, or F_N drops to 0 somewhere in it.
-    force_std_last_2s: F_N's standard deviation [N] over the last STABILITY_TAIL of the
-    log. stable: not diverged, no lost contact, and that deviation below STABLE_FORCE_STD.
-    `metrics` is compute_metrics(logs); `diverged` whether the run stopped early.
+    lost_contact: the tool never touches the wall, its first-contact bouncing never
+    ends, or it leaves the wall after that (metrics["status"] is never_touched or
+    lost_contact). force_std_last_2s: F_N's standard deviation [N] over the last
+    STABILITY_TAIL of the log. stable: not diverged, no lost contact, and that deviation
+    below STABLE_FORCE_STD. `metrics` is compute_metrics(logs); `diverged` whether the
+    run stopped early.
     """
     t, F_N = logs["t"], logs["F_N"]
-    after = t >= metrics["window"][0]
-    lost_contact = (
-        metrics["first_contact_time"] is None
-        or not bool(np.any(after))
-        or bool(np.any(F_N[after] <= 0.0))
-    )
+    lost_contact = contact_status(metrics) in ("never_touched", "lost_contact")
     force_std = float(np.std(F_N[t >= t[-1] - STABILITY_TAIL])) if t.size else 0.0
     return {
         "lost_contact": lost_contact,
@@ -82,7 +171,9 @@ def torque_smoothness(logs: dict[str, np.ndarray], metrics: dict) -> dict:
     first-contact transient and after it [N·m]; smooth_torques: the late growth is below
     SMOOTH_GROWTH times the early one for both joints (chattering confined to the impact).
     """
-    gamma, after = logs["gamma_tau"], np.flatnonzero(logs["t"] >= metrics["window"][0])
+    start = metrics["window"][0]
+    after = np.flatnonzero(logs["t"] >= start) if start is not None else np.array([], int)
+    gamma = logs["gamma_tau"]
     if not after.size:
         return {"torque_gamma_early": None, "torque_gamma_late": None, "smooth_torques": False}
     early, late = gamma[after[0]] - gamma[0], gamma[-1] - gamma[after[0]]

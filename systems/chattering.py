@@ -33,23 +33,23 @@ def check_period(period: float, name: str = "period") -> None:
 def chattering_of_samples(samples: np.ndarray, forgetting: float = 1.0) -> np.ndarray:
     """Γ_k of eq. 4.1 after each row of `samples` (one column per signal element).
 
-    The sample before the first is 0, as a controller's output is before its first
-    sample, so Γ_0 = |samples[0]|. Used on the logged joint torques for thesis figures
-    4.6-4.7: computed from the 2 ms log after the run, it costs the simulation nothing
-    (as an in-diagram LeafSystem its update took 6.8 µs a sample, measured alone:
-    0.034 s of a 10 s run).
+    Γ_0 = 0: the first sample has no previous one, so switching the signal on is not
+    chattering; Γ_k = forgetting·Γ_{k−1} + |u_k − u_{k−1}| from k = 1, as the tuner's Γ.
+    Used on the logged joint torques for thesis figures 4.6-4.7: computed from the 2 ms
+    log after the run, it costs the simulation nothing (as an in-diagram LeafSystem its
+    update took 6.8 µs a sample, measured alone: 0.034 s of a 10 s run).
     """
     check_forgetting(forgetting)
     samples = np.asarray(samples, dtype=float)
     if samples.ndim != 2:
         raise ValueError(f"samples must be 2-D (samples × elements), got shape {samples.shape}")
-    gamma = np.empty_like(samples)
-    running = previous = [0.0] * samples.shape[1]
-    for k, row in enumerate(samples.tolist()):
+    gamma = np.zeros_like(samples)
+    running = [0.0] * samples.shape[1]
+    rows = samples.tolist()
+    for k in range(1, len(rows)):
         running = [
             accumulate_chattering(g, u_prev, u, forgetting)
-            for g, u_prev, u in zip(running, previous, row, strict=True)
+            for g, u_prev, u in zip(running, rows[k - 1], rows[k], strict=True)
         ]
         gamma[k] = running
-        previous = row
     return gamma

@@ -59,6 +59,9 @@ class ForgettingChattering:
     factor: float = 0.999  # per 2 ms sample: a 2 s memory
 
 
+VELOCITY_GAIN_ERRORS = ("position", "velocity")
+
+
 @dataclass
 class FuzzyTunerParameters:
     """Section 4, Tables 4.1-4.3 and figure 4.8."""
@@ -73,9 +76,17 @@ class FuzzyTunerParameters:
     position_error_corners: MembershipCorners = field(
         default_factory=lambda: MembershipCorners(0.1, 1.0)
     )  # m, |e_s|
+    velocity_error_corners: MembershipCorners = field(
+        default_factory=lambda: MembershipCorners(0.1, 1.0)
+    )  # m/s, |e_V| (used when velocity_gain_error is "velocity")
+    # The error that tunes k_V. The thesis says both "the y-directional position error"
+    # (section 4) and "tangential velocity errors": "position" (e_s) is the default,
+    # "velocity" (e_V) the other reading.
+    velocity_gain_error: str = "position"
     rules: FuzzyRules = field(default_factory=FuzzyRules)
     initial_gains: list[float] = field(default_factory=lambda: [1.0, 1.0])  # (k_V, k_F)
-    period: float = 0.002  # s, sampling period
+    period: float = 0.002  # s, sampling period: the controller's, so each update sees
+    # exactly one new controller sample
     chattering: CumulativeChattering | ForgettingChattering = field(
         default_factory=CumulativeChattering
     )
@@ -85,6 +96,7 @@ class FuzzyTunerParameters:
         self.gamma_corners.validate("gamma_corners")
         self.force_error_corners.validate("force_error_corners")
         self.position_error_corners.validate("position_error_corners")
+        self.velocity_error_corners.validate("velocity_error_corners")
         self.rules.validate()
         if not (self.learning_rate >= 0.0 and math.isfinite(self.learning_rate)):
             raise ValueError(f"learning_rate must be finite and >= 0, got {self.learning_rate}")
@@ -94,6 +106,11 @@ class FuzzyTunerParameters:
         if len(self.initial_gains) != 2 or not all(map(math.isfinite, self.initial_gains)):
             raise ValueError(
                 f"initial_gains must be two finite numbers (k_V, k_F), got {self.initial_gains}"
+            )
+        if self.velocity_gain_error not in VELOCITY_GAIN_ERRORS:
+            raise ValueError(
+                f"velocity_gain_error must be one of {', '.join(VELOCITY_GAIN_ERRORS)}, "
+                f"got {self.velocity_gain_error!r}"
             )
 
 
@@ -138,6 +155,14 @@ def _sgn(x: float) -> float:
     return float((x > 0.0) - (x < 0.0))
 
 
+# Layout of the tuner's one discrete state vector, after its update at sample k.
+_GAMMA = slice(0, 2)  # Γ1, Γ2 at sample k − 1 [N]
+_GAINS = slice(2, 4)  # k_V, k_F of sample k: the ones the controller applied at t_k
+_U_PREVIOUS = slice(4, 6)  # U_PID_V, U_PID_F of sample k − 1 [N]
+_SEEN = 6  # controller samples seen on the inputs, capped at 2 (0 before t_1)
+_STATE_SIZE = 7
+
+
 class FuzzyFeedforwardTuner(LeafSystem):
     """Online fuzzy tuning of the feedforward gains k_V, k_F (thesis eq. 4.1-4.3).
 
@@ -150,15 +175,25 @@ class FuzzyFeedforwardTuner(LeafSystem):
         - feedforward_gains
         - chattering
 
-    u_pid is [U_PID_V, U_PID_F] [N]; tracking_errors is [e_V (m/s), e_F (N), e_s (m)], of
-    which the tuner uses the normal force error e_F and the tangential position error e_s.
-    feedforward_gains is [k_V, k_F]; chattering is [Γ1, Γ2] [N], Γ1 from U_PID_F and Γ2
-    from U_PID_V. Both outputs come from the discrete state only (no direct feedthrough),
-    so the tuner can close the loop with the hybrid controller.
+    u_pid is [U_PID_V, U_PID_F] [N]; tracking_errors is [e_V (m/s), e_F (N), e_s (m)]:
+    the hybrid controller's state outputs, so at the sample instant t_k, before the
+    updates, they hold its sample k − 1. The tuner uses e_F and, for k_V, e_s (or e_V,
+    see FuzzyTunerParameters.velocity_gain_error).
 
-    Discrete state, three groups: [Γ1, Γ2], [k_V, k_F], and the previous sample
-    [U_PID_V, U_PID_F] (0 before the first update). Periodic update at params.period,
-    offset 0.
+    Sample convention (eq. 4.2 with one sample of lag): the gain the controller applies
+    at sample k is K(k) = K(k−1) + λ·ΔK(k−1)·sgn(e(k−1)), ΔK(k−1) from |e(k−1)| and
+    Γ(k−1), where (eq. 4.1) Γ(0) = 0 and Γ(j) = Γ(j−1) + |U_PID(j) − U_PID(j−1)| for
+    j ≥ 1: switching the controller on is not chattering. K(0) = initial_gains.
+    Drake applies every update at t_k from the state before t_k, so the controller cannot
+    read K(k) from the tuner's state; instead feedforward_gains is computed at t_k from
+    the tuner's state (K(k−1), Γ(k−2), U_PID(k−2)) and its inputs (sample k − 1):
+    direct feedthrough from u_pid and tracking_errors, with no algebraic loop because
+    the controller's outputs are its state. chattering is Γ(k−1), the Γ that K(k) used.
+    Between t_k and t_{k+1} both outputs already show the next sample's values (K(k+1),
+    Γ(k)). The periodic update (params.period, offset 0) stores the same step.
+
+    Discrete state, one vector: [Γ1, Γ2, k_V, k_F, U_PID_V, U_PID_F, samples seen];
+    Γ1 is from U_PID_F, Γ2 from U_PID_V.
     """
 
     def __init__(self, *, params: FuzzyTunerParameters | None = None):
@@ -170,44 +205,52 @@ class FuzzyFeedforwardTuner(LeafSystem):
         self._forgetting = (
             chattering.factor if isinstance(chattering, ForgettingChattering) else 1.0
         )
+        self._velocity_error = params.velocity_gain_error == "velocity"
+        self._k_V_corners = (
+            params.velocity_error_corners
+            if self._velocity_error
+            else params.position_error_corners
+        )
         self._u_pid = self.DeclareVectorInputPort("u_pid", 2)
         self._tracking_errors = self.DeclareVectorInputPort("tracking_errors", 3)
-        self._gamma_index = self.DeclareDiscreteState(2)
-        self._gains_index = self.DeclareDiscreteState(BasicVector(list(params.initial_gains)))
-        self._u_pid_previous_index = self.DeclareDiscreteState(2)
+        initial = [0.0, 0.0, *params.initial_gains, 0.0, 0.0, 0.0]
+        self._state_index = self.DeclareDiscreteState(BasicVector(initial))
         self.DeclarePeriodicDiscreteUpdateEvent(params.period, 0.0, self._update)
-        self.DeclareStateOutputPort("feedforward_gains", self._gains_index)
-        self.DeclareStateOutputPort("chattering", self._gamma_index)
+        self.DeclareVectorOutputPort(
+            "feedforward_gains",
+            2,
+            lambda context, out: out.SetFromVector(self._step(context)[_GAINS]),
+        )
+        self.DeclareVectorOutputPort(
+            "chattering", 2, lambda context, out: out.SetFromVector(self._step(context)[_GAMMA])
+        )
 
-    def _update(self, context, discrete_state):
-        # Runs every sample: Python floats (tolist) and set_value of lists, 10.0 µs per
-        # update against 10.9 µs element-wise with GetAtIndex / SetAtIndex (measured alone).
+    def _step(self, context) -> list[float]:
+        """The state after the update at this sample k, from the state before it and the
+        controller's sample k − 1 on the inputs (the layout above)."""
         p = self._params
+        state = context.get_discrete_state(self._state_index).get_value().tolist()
+        seen = state[_SEEN]
+        if seen < 0.5:  # t_0: the controller has taken no sample yet; K(0) = initial
+            state[_SEEN] = 1.0
+            return state
         U_PID_V, U_PID_F = self._u_pid.Eval(context).tolist()
-        _, e_F, e_s = self._tracking_errors.Eval(context).tolist()
-        state = context.get_discrete_state()
-        gamma_1, gamma_2 = state.get_value(self._gamma_index).tolist()
-        k_V, k_F = state.get_value(self._gains_index).tolist()
-        U_V_prev, U_F_prev = state.get_value(self._u_pid_previous_index).tolist()
-
-        # eq. 4.1: Γ1 from U_PID_F, Γ2 from U_PID_V.
-        gamma_1 = accumulate_chattering(gamma_1, U_F_prev, U_PID_F, self._forgetting)
-        gamma_2 = accumulate_chattering(gamma_2, U_V_prev, U_PID_V, self._forgetting)
-
-        # eq. 4.2, K(k) = K(k−1) + λ·ΔK(k−1)·sgn(e). The inputs seen at sample k are the
-        # controller's state outputs, computed at its sample k−1: U_PID and e are both
-        # index k−1 here. ΔK(k−1) therefore takes Γ *after* this sample's accumulation,
-        # Γ_{k−1} = Γ_{k−2} + |U_PID,k−1 − U_PID,k−2|, the same index as e; the Γ before
-        # it would lag e by one more sample.
+        e_V, e_F, e_s = self._tracking_errors.Eval(context).tolist()
+        gamma_1, gamma_2, k_V, k_F, U_V_prev, U_F_prev = state[:_SEEN]
+        if seen < 1.5:  # the inputs are sample 0: Γ(0) = 0
+            gamma_1 = gamma_2 = 0.0
+        else:  # eq. 4.1: Γ1 from U_PID_F, Γ2 from U_PID_V, once a previous sample exists
+            gamma_1 = accumulate_chattering(gamma_1, U_F_prev, U_PID_F, self._forgetting)
+            gamma_2 = accumulate_chattering(gamma_2, U_V_prev, U_PID_V, self._forgetting)
+        e_k_V = e_V if self._velocity_error else e_s
+        # eq. 4.2-4.3: ΔK(k−1) from |e(k−1)| and Γ(k−1), both of the controller's sample k−1.
         dK_F = fuzzy_gain_change(
             abs(e_F), gamma_1, p.force_error_corners, p.gamma_corners, p.rules
         )
-        dK_V = fuzzy_gain_change(
-            abs(e_s), gamma_2, p.position_error_corners, p.gamma_corners, p.rules
-        )
-        k_V += p.learning_rate * dK_V * _sgn(e_s)
+        dK_V = fuzzy_gain_change(abs(e_k_V), gamma_2, self._k_V_corners, p.gamma_corners, p.rules)
+        k_V += p.learning_rate * dK_V * _sgn(e_k_V)
         k_F += p.learning_rate * dK_F * _sgn(e_F)
+        return [gamma_1, gamma_2, k_V, k_F, U_PID_V, U_PID_F, 2.0]
 
-        discrete_state.set_value(self._gamma_index, [gamma_1, gamma_2])
-        discrete_state.set_value(self._gains_index, [k_V, k_F])
-        discrete_state.set_value(self._u_pid_previous_index, [U_PID_V, U_PID_F])
+    def _update(self, context, discrete_state):
+        discrete_state.set_value(self._state_index, self._step(context))

@@ -157,7 +157,15 @@ def _logs(F_N, dt=0.002):
     F_N = np.asarray(F_N, dtype=float)
     t = dt * np.arange(F_N.size)
     zeros = np.zeros_like(t)
-    return {"t": t, "F_N": F_N, "F_ref": np.full_like(t, 10.0), "e_s": zeros}
+    tau = np.zeros((t.size, 2))
+    return {
+        "t": t,
+        "F_N": F_N,
+        "F_ref": np.full_like(t, 10.0),
+        "e_s": zeros,
+        "tau": tau,
+        "tau_cmd": tau,
+    }
 
 
 def _verdict(F_N, diverged=False):
@@ -182,10 +190,17 @@ def test_leaving_the_wall_after_the_transient_is_not_stable():
     assert verdict["force_std_last_2s"] == 0.0  # the end is steady: lost contact decides
 
 
-def test_bouncing_inside_the_transient_only_is_stable():
+def test_bouncing_at_first_contact_only_is_stable():
     F_N = np.array([0.0] * APPROACH + [10.0] * CONTACT)
-    F_N[APPROACH + 100] = 0.0  # t = 1.2 s, inside first contact + 0.5 s
+    F_N[APPROACH + 10 : APPROACH + 15] = 0.0  # a 20 ms contact, 10 ms off, then it holds
     assert _verdict(F_N)["stable"]
+
+
+def test_a_contact_that_held_then_lifts_off_is_lost():
+    F_N = np.array([0.0] * APPROACH + [10.0] * CONTACT)
+    F_N[APPROACH + 100] = 0.0  # 0.2 s after the landing: the bouncing had ended
+    verdict = _verdict(F_N)
+    assert verdict["lost_contact"] and not verdict["stable"]
 
 
 def test_never_touching_counts_as_losing_the_wall():

@@ -22,22 +22,22 @@ def test_accumulate_chattering_forgetting():
 
 def test_samples_accumulate_from_zero_by_hand():
     samples = [[1.0, -2.0], [4.0, -2.0], [-1.0, 1.0]]
-    # Γ = [|1 − 0|, |−2 − 0|] = [1, 2]; [1 + |4 − 1|, 2 + 0] = [4, 2];
-    # [4 + |−1 − 4|, 2 + |1 + 2|] = [9, 5]
-    np.testing.assert_allclose(chattering_of_samples(samples), [[1, 2], [4, 2], [9, 5]])
+    # Γ_0 = 0: the first sample has no previous one; then [0 + |4 − 1|, 0 + 0] = [3, 0];
+    # [3 + |−1 − 4|, 0 + |1 + 2|] = [8, 3]
+    np.testing.assert_allclose(chattering_of_samples(samples), [[0, 0], [3, 0], [8, 3]])
 
 
 def test_samples_with_forgetting_by_hand():
-    # Γ_k = 0.5·Γ_{k−1} + |u_k − u_{k−1}|, u = 2, 2, −2, −2 after u_{−1} = 0:
-    # Γ = 2, 0.5·2 + 0 = 1, 0.5·1 + 4 = 4.5, 0.5·4.5 + 0 = 2.25
+    # Γ_0 = 0, Γ_k = 0.5·Γ_{k−1} + |u_k − u_{k−1}|, u = 2, 2, −2, −2:
+    # Γ = 0, 0.5·0 + 0 = 0, 0.5·0 + 4 = 4, 0.5·4 + 0 = 2
     gamma = chattering_of_samples([[2.0], [2.0], [-2.0], [-2.0]], forgetting=0.5)
-    np.testing.assert_allclose(gamma[:, 0], [2.0, 1.0, 4.5, 2.25])
+    np.testing.assert_allclose(gamma[:, 0], [0.0, 0.0, 4.0, 2.0])
 
 
 def test_cumulative_samples_equal_the_total_variation():
-    # Independent of the recursion: Γ_k is the total variation of 0, u_0, ..., u_k.
+    # Independent of the recursion: Γ_k is the total variation of u_0, ..., u_k.
     u = np.random.default_rng(3).normal(size=(200, 3))
-    expected = np.cumsum(np.abs(np.diff(u, axis=0, prepend=0.0)), axis=0)
+    expected = np.cumsum(np.abs(np.diff(u, axis=0, prepend=u[:1])), axis=0)
     np.testing.assert_allclose(chattering_of_samples(u), expected, rtol=1e-12)
 
 

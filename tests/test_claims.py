@@ -22,6 +22,8 @@ def synthetic_logs(F_after, e_after, gamma_tau=None):
         "gamma_tau": gamma_tau,
         "k_V": np.ones_like(T),
         "k_F": np.ones_like(T),
+        "tau": np.zeros((T.size, 2)),
+        "tau_cmd": np.zeros((T.size, 2)),
     }
 
 

@@ -24,15 +24,22 @@ def _dK(abs_error, gamma, rules=RULES):
 
 
 def _make(params=None):
+    """A tuner and its context after its update at t_0, when the controller had taken no
+    sample yet: the inputs presented next are the controller's sample 0."""
     system = FuzzyFeedforwardTuner(params=params or FuzzyTunerParameters())
-    return system, system.CreateDefaultContext()
+    context = system.CreateDefaultContext()
+    _present(system, context, [0.0, 0.0], [0.0, 0.0, 0.0])
+    return system, context
 
 
-def _step(system, context, u_pid, errors):
-    """Fix the inputs and apply one periodic discrete update to the context."""
+def _present(system, context, u_pid, errors):
+    """Put the controller's sample j on the inputs, as they are at t_{j+1}; return the
+    outputs there, (K(j+1), Γ(j)), then apply the tuner's update at t_{j+1}."""
     system.GetInputPort("u_pid").FixValue(context, u_pid)
     system.GetInputPort("tracking_errors").FixValue(context, errors)
+    seen = _gains(system, context), _gamma(system, context)
     context.SetDiscreteState(system.EvalUniquePeriodicDiscreteUpdate(context))
+    return seen
 
 
 def _gains(system, context):
@@ -125,7 +132,12 @@ def test_gain_change_includes_rule_b():
 
 
 def test_initial_outputs():
-    system, context = _make(FuzzyTunerParameters(initial_gains=[1.5, 0.7]))
+    system = FuzzyFeedforwardTuner(params=FuzzyTunerParameters(initial_gains=[1.5, 0.7]))
+    context = system.CreateDefaultContext()
+    # Before t_0's update the inputs are no sample: K(0) = initial gains, Γ = 0, whatever
+    # the inputs say.
+    system.GetInputPort("u_pid").FixValue(context, [50.0, -20.0])
+    system.GetInputPort("tracking_errors").FixValue(context, [1.0, 5.0, 2.0])
     assert _gains(system, context) == pytest.approx([1.5, 0.7])
     assert _gamma(system, context) == pytest.approx([0.0, 0.0])
     system, context = _make()
@@ -139,37 +151,47 @@ def test_period_and_offset():
     assert timing.offset_sec() == 0.0
 
 
+def test_switching_the_controller_on_is_not_chattering():
+    system, context = _make()
+    # Sample 0 has no previous sample: Γ(0) = 0 however large U_PID(0) is.
+    _, gamma = _present(system, context, [300.0, 20.0], [0.0, 0.0, 0.0])
+    assert gamma == pytest.approx([0.0, 0.0])
+    # Sample 1 counts the change from sample 0 only: |25 − 20| = 5, |290 − 300| = 10.
+    _, gamma = _present(system, context, [290.0, 25.0], [0.0, 0.0, 0.0])
+    assert gamma == pytest.approx([5.0, 10.0])
+
+
 def test_gamma_accumulates():
     system, context = _make()
     errors = [0.0, 0.0, 0.0]
-    # u_pid = [U_PID_V, U_PID_F]; Γ1 sums |ΔU_PID_F|, Γ2 sums |ΔU_PID_V|, from 0.
-    # U_F: −1, −1, 3, 0 -> Γ1 = 1, 1, 1 + 4 = 5, 5 + 3 = 8
-    # U_V:  2,  5, 5, 1 -> Γ2 = 2, 2 + 3 = 5, 5, 5 + 4 = 9
+    # u_pid = [U_PID_V, U_PID_F]; Γ1 sums |ΔU_PID_F|, Γ2 sums |ΔU_PID_V|, Γ(0) = 0.
+    # U_F: −1, −1, 3, 0 -> Γ1 = 0, 0, 4, 4 + 3 = 7
+    # U_V:  2,  5, 5, 1 -> Γ2 = 0, 3, 3, 3 + 4 = 7
     u_pids = [[2.0, -1.0], [5.0, -1.0], [5.0, 3.0], [1.0, 0.0]]
-    expected = [[1.0, 2.0], [1.0, 5.0], [5.0, 5.0], [8.0, 9.0]]
+    expected = [[0.0, 0.0], [0.0, 3.0], [4.0, 3.0], [7.0, 7.0]]
     for u_pid, gamma in zip(u_pids, expected, strict=True):
-        _step(system, context, u_pid, errors)
-        assert _gamma(system, context) == pytest.approx(gamma)
+        assert _present(system, context, u_pid, errors)[1] == pytest.approx(gamma)
     # zero errors: sgn(0) = 0, the gains never moved
     assert _gains(system, context) == pytest.approx([1.0, 1.0])
 
 
 def test_gamma_forgetting():
     system, context = _make(FuzzyTunerParameters(chattering=ForgettingChattering(0.5)))
-    # Γ1_k = 0.5·Γ1_{k−1} + |ΔU_F|, U_F = 4, 4, 0 from 0: Γ1 = 4, 2, 1 + 4 = 5
+    # Γ1(j) = 0.5·Γ1(j−1) + |ΔU_F|, U_F = 4, 4, 0, 0: Γ1 = 0, 0, 4, 2
     # U_V = 0 throughout: Γ2 = 0
-    for U_F, gamma_1 in zip([4.0, 4.0, 0.0], [4.0, 2.0, 5.0], strict=True):
-        _step(system, context, [0.0, U_F], [0.0, 0.0, 0.0])
-        assert _gamma(system, context) == pytest.approx([gamma_1, 0.0])
+    for U_F, gamma_1 in zip([4.0, 4.0, 0.0, 0.0], [0.0, 0.0, 4.0, 2.0], strict=True):
+        gamma = _present(system, context, [0.0, U_F], [0.0, 0.0, 0.0])[1]
+        assert gamma == pytest.approx([gamma_1, 0.0])
 
 
-def test_outputs_hold_state_between_samples():
+def test_update_stores_what_the_outputs_showed():
     system, context = _make()
-    _step(system, context, [0.0, 0.0], [0.0, 2.0, 2.0])
-    before = _gains(system, context), _gamma(system, context)
-    system.GetInputPort("u_pid").FixValue(context, [500.0, 500.0])
-    system.GetInputPort("tracking_errors").FixValue(context, [0.0, -5.0, -5.0])
-    assert (_gains(system, context), _gamma(system, context)) == before
+    _present(system, context, [3.0, 1.0], [0.0, 0.5, -0.2])
+    gains, gamma = _present(system, context, [9.0, 4.0], [0.0, -2.0, 0.3])
+    state = context.get_discrete_state_vector().CopyToVector()
+    # [Γ1, Γ2, k_V, k_F, U_PID_V, U_PID_F, samples seen]
+    assert list(state[:4]) == gamma + gains
+    assert list(state[4:]) == [9.0, 4.0, 2.0]
 
 
 # Sign logic of eq. 4.2, with U_PID = 0 so Γ stays 0 (small Γ) unless stated.
@@ -188,8 +210,8 @@ def test_outputs_hold_state_between_samples():
 )
 def test_k_V_follows_sign_of_position_error(e_s, k_V):
     system, context = _make()
-    _step(system, context, [0.0, 0.0], [0.3, 0.0, e_s])
-    assert _gains(system, context) == pytest.approx([k_V, 1.0], rel=0, abs=1e-12)
+    gains, _ = _present(system, context, [0.0, 0.0], [0.3, 0.0, e_s])
+    assert gains == pytest.approx([k_V, 1.0], rel=0, abs=1e-12)
 
 
 @pytest.mark.parametrize(
@@ -204,47 +226,61 @@ def test_k_V_follows_sign_of_position_error(e_s, k_V):
 )
 def test_k_F_follows_sign_of_force_error(e_F, k_F):
     system, context = _make()
-    _step(system, context, [0.0, 0.0], [0.3, e_F, 0.0])
-    assert _gains(system, context) == pytest.approx([1.0, k_F], rel=0, abs=1e-12)
+    gains, _ = _present(system, context, [0.0, 0.0], [0.3, e_F, 0.0])
+    assert gains == pytest.approx([1.0, k_F], rel=0, abs=1e-12)
 
 
 def test_gain_changes_accumulate_over_samples():
     system, context = _make()
     # |e_F| = 0.5: μ_SE = (1 − 0.5)/0.9 = 5/9, μ_BE = 4/9; Γ1 = 0:
-    # ΔK = 5/9·1 + 4/9·10 = 5 per sample; three samples: k_F = 1 + 3·λ·5
+    # ΔK = 5/9·1 + 4/9·10 = 5 per sample; after samples 0, 1, 2: K(3) = 1 + 3·λ·5
     for _ in range(3):
-        _step(system, context, [0.0, 0.0], [0.0, 0.5, 0.0])
-    assert _gains(system, context) == pytest.approx([1.0, 1.0 + 3 * LAMBDA * 5.0], abs=1e-12)
+        gains, _ = _present(system, context, [0.0, 0.0], [0.0, 0.5, 0.0])
+    assert gains == pytest.approx([1.0, 1.0 + 3 * LAMBDA * 5.0], abs=1e-12)
 
 
-def test_rule_b_dead_zone_for_k_V_uses_this_samples_gamma():
+def test_rule_b_dead_zone_for_k_V_uses_the_same_samples_gamma():
     system, context = _make()
-    # U_PID_V jumps 0 -> 300: Γ2 = 300 ≥ Γ_Big after this sample's accumulation, so small
-    # e_s = 0.05 is rule B (ΔK = 0): k_V holds at 1 (the Γ before it, 0, would give rule A,
+    _present(system, context, [0.0, 0.0], [0.0, 0.0, 0.0])  # sample 0: nothing moves
+    # Sample 1: U_PID_V jumps 0 -> 300, so Γ2(1) = 300 ≥ Γ_Big and the small
+    # e_s(1) = 0.05 is rule B (ΔK = 0): K(2) keeps k_V = 1 (Γ2(0) = 0 would give rule A,
     # 1 + λ). U_PID_F = 0 keeps Γ1 = 0, so e_F = 0.05 is rule A for k_F: 1 + λ.
-    _step(system, context, [300.0, 0.0], [0.0, 0.05, 0.05])
-    assert _gamma(system, context) == pytest.approx([0.0, 300.0])
-    assert _gains(system, context) == pytest.approx([1.0, 1.0 + LAMBDA], abs=1e-12)
+    gains, gamma = _present(system, context, [300.0, 0.0], [0.0, 0.05, 0.05])
+    assert gamma == pytest.approx([0.0, 300.0])
+    assert gains == pytest.approx([1.0, 1.0 + LAMBDA], abs=1e-12)
     # stays in the dead zone while U_PID holds (Γ2 stays 300), for either sign
-    _step(system, context, [300.0, 0.0], [0.0, 0.0, -0.05])
-    assert _gains(system, context)[0] == pytest.approx(1.0, abs=1e-12)
+    gains, _ = _present(system, context, [300.0, 0.0], [0.0, 0.0, -0.05])
+    assert gains[0] == pytest.approx(1.0, abs=1e-12)
 
 
 def test_rule_b_dead_zone_for_k_F():
     system, context = _make()
+    _present(system, context, [0.0, 0.0], [0.0, 0.0, 0.0])
     # U_PID_F jumps to −250: Γ1 = 250, rule B for e_F = −0.08; Γ2 = 0, rule A for e_s:
     # k_V = 1 + λ, k_F = 1
-    _step(system, context, [0.0, -250.0], [0.0, -0.08, 0.08])
-    assert _gamma(system, context) == pytest.approx([250.0, 0.0])
-    assert _gains(system, context) == pytest.approx([1.0 + LAMBDA, 1.0], abs=1e-12)
+    gains, gamma = _present(system, context, [0.0, -250.0], [0.0, -0.08, 0.08])
+    assert gamma == pytest.approx([250.0, 0.0])
+    assert gains == pytest.approx([1.0 + LAMBDA, 1.0], abs=1e-12)
 
 
 def test_rule_d_big_error_big_chattering():
     system, context = _make()
-    # Γ1 = |500| = 500, |e_F| = 3: rule D, ΔK = 3, negative error: k_F = 1 − 3λ.
+    _present(system, context, [0.0, 0.0], [0.0, 0.0, 0.0])
+    # Γ1 = |500 − 0| = 500, |e_F| = 3: rule D, ΔK = 3, negative error: k_F = 1 − 3λ.
     # Γ2 = 0, e_s = 0: k_V holds.
-    _step(system, context, [0.0, 500.0], [0.0, -3.0, 0.0])
-    assert _gains(system, context) == pytest.approx([1.0, 1.0 - 3 * LAMBDA], abs=1e-12)
+    gains, _ = _present(system, context, [0.0, 500.0], [0.0, -3.0, 0.0])
+    assert gains == pytest.approx([1.0, 1.0 - 3 * LAMBDA], abs=1e-12)
+
+
+def test_velocity_error_can_tune_k_V():
+    # The other reading of the thesis: k_V from e_V (m/s), big E above 0.5 m/s here.
+    params = FuzzyTunerParameters(
+        velocity_gain_error="velocity", velocity_error_corners=MembershipCorners(0.05, 0.5)
+    )
+    system, context = _make(params)
+    # e_V = −0.6 m/s: big E, small Γ, rule C: k_V = 1 − 10λ; e_s = +2 m is ignored.
+    gains, _ = _present(system, context, [0.0, 0.0], [-0.6, 0.0, 2.0])
+    assert gains == pytest.approx([1.0 - 10 * LAMBDA, 1.0], abs=1e-12)
 
 
 def test_separate_error_corners():
@@ -252,17 +288,18 @@ def test_separate_error_corners():
     # take |e_F| = 0.1 as small E, rule A.
     params = FuzzyTunerParameters(position_error_corners=MembershipCorners(0.01, 0.1))
     system, context = _make(params)
-    _step(system, context, [0.0, 0.0], [0.0, 0.1, 0.1])
-    assert _gains(system, context) == pytest.approx(
+    gains, _ = _present(system, context, [0.0, 0.0], [0.0, 0.1, 0.1])
+    assert gains == pytest.approx(
         [1.0 + LAMBDA * 10.0, 1.0 + LAMBDA * 1.0], abs=1e-12
     )
 
 
-def test_no_direct_feedthrough():
+def test_outputs_feed_through_from_the_controllers_latest_sample():
+    # K(k) needs e(k−1) and Γ(k−1), which reach the tuner at t_k on its inputs.
     system, _ = _make()
     for input_name in ("u_pid", "tracking_errors"):
         for output_name in ("feedforward_gains", "chattering"):
-            assert not system.HasDirectFeedthrough(
+            assert system.HasDirectFeedthrough(
                 system.GetInputPort(input_name).get_index(),
                 system.GetOutputPort(output_name).get_index(),
             ), (input_name, output_name)
@@ -279,6 +316,7 @@ def test_no_direct_feedthrough():
         (dict(chattering=ForgettingChattering(1.01)), r"chattering\.factor"),
         (dict(chattering=ForgettingChattering(-0.5)), r"chattering\.factor"),
         (dict(initial_gains=[1.0]), "initial_gains"),
+        (dict(velocity_gain_error="speed"), "velocity_gain_error"),
     ],
 )
 def test_parameter_validation(kwargs, field):
