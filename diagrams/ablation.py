@@ -33,7 +33,11 @@ class AblationPlan:
 
 
 COLUMNS = [  # (column, metrics path, unit)
+    ("status", ("status",), ""),
     ("first contact", ("first_contact_time",), "s"),
+    ("lift-offs", ("lift_offs",), ""),
+    ("impact peak", ("impact_peak_force",), "N"),
+    ("bouncing over", ("bouncing_end_time",), "s"),
     ("force error RMS", ("normal_force_error", "rms"), "N"),
     ("F_N min", ("normal_force", "min"), "N"),
     ("F_N max", ("normal_force", "max"), "N"),
@@ -65,7 +69,7 @@ def comparison_rows(metrics_by_variant: dict[str, dict]) -> list[dict]:
     rows = []
     for name, metrics in metrics_by_variant.items():
         row = {"variant": name, "complete": metrics["complete"]}
-        row.update({f"{c} [{u}]": _lookup(metrics, p) for c, p, u in COLUMNS})
+        row.update({f"{c} [{u}]" if u else c: _lookup(metrics, p) for c, p, u in COLUMNS})
         rows.append(row)
     return rows
 

@@ -87,7 +87,7 @@ def _summarise(result) -> dict:
     """One run's numbers over the metrics window, scored, in the worker: plain numbers out."""
     from diagrams.metrics import compute_metrics, stability, torque_smoothness
 
-    metrics = compute_metrics(result.logs)
+    metrics = compute_metrics(result.logs, diverged=result.diverged is not None)
     force, error = metrics["normal_force"], metrics["tangential_position_error"]
     diverged = None if result.diverged is None else str(result.diverged)
     numbers = {
@@ -101,7 +101,11 @@ def _summarise(result) -> dict:
         **score(**numbers, diverged=diverged),
         **stability(result.logs, metrics, diverged=diverged is not None),
         **torque_smoothness(result.logs, metrics),
+        "status": metrics["status"],
         "first_contact_time": metrics["first_contact_time"],
+        "lift_offs": metrics["lift_offs"],
+        "bouncing_end_time": metrics["bouncing_end_time"],
+        "impact_peak_force": metrics["impact_peak_force"],
         "window": metrics["window"],
         "diverged": diverged,
         "run_wall_time": result.wall_time,
@@ -567,7 +571,13 @@ def _flank_text(rows: list[dict], chosen: dict) -> str:
 
 
 def _markdown(rows: list[dict], chosen: dict | None, wall_time: float, workers: int) -> str:
-    from diagrams.metrics import SMOOTH_GROWTH, STABILITY_TAIL, STABLE_FORCE_STD, TRANSIENT
+    from diagrams.metrics import (
+        SETTLE_AFTER_BOUNCING,
+        SETTLED_CONTACT,
+        SMOOTH_GROWTH,
+        STABILITY_TAIL,
+        STABLE_FORCE_STD,
+    )
 
     best = choose(rows)
     admissible = [r for r in rows if r["admissible"]]
@@ -623,9 +633,10 @@ def _markdown(rows: list[dict], chosen: dict | None, wall_time: float, workers: 
         "### Score\n\n"
         "Chapter 3's text gives four numbers: the normal force \"varies between 7.8 and "
         '12.9" N, and the y "error varies between −0.01 and 0.01 meters". Each run is '
-        f"measured over the metrics window, from first contact + {TRANSIENT:g} s (the "
-        "first-contact transient left out) to the end: F_min, F_max of F_N and e_min, e_max "
-        "of e = y_ref − y. The score is\n\n"
+        "measured over the metrics window, from "
+        f"{SETTLE_AFTER_BOUNCING:g} s after the first-contact bouncing ends (the landing "
+        f"that begins a contact of at least {SETTLED_CONTACT:g} s) to the end: F_min, "
+        "F_max of F_N and e_min, e_max of e = y_ref − y. The score is\n\n"
         "    mismatch = ((F_min − 7.8)/5.1)² + ((F_max − 12.9)/5.1)²\n"
         "             + ((e_min − (−0.01))/0.02)² + ((e_max − 0.01)/0.02)²\n\n"
         "5.1 N and 0.02 m are the widths of the thesis's own two ranges, so each term is a "

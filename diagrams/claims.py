@@ -8,7 +8,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from diagrams.metrics import SMOOTH_GROWTH, compute_metrics, torque_smoothness
+from diagrams.metrics import (
+    SETTLE_AFTER_BOUNCING,
+    SMOOTH_GROWTH,
+    compute_metrics,
+    contact_events,
+    statistics_start,
+    torque_smoothness,
+)
 
 # Tolerances of the judgements, each stated once.
 RANGE_TOLERANCE = 1.0  # N, on each end of the thesis's 7.8-12.9 N band
@@ -18,6 +25,32 @@ STEADY_WINDOW = 2.0  # s, the end of the run over which steadiness is judged
 STEADY_POSITION = 5e-4  # m, peak-to-peak of the tangential error that counts as steady
 STEADY_FORCE = 0.1  # N, standard deviation of F_N that counts as steady
 SETTLED_FRACTION = 0.95  # the chattering is over when Γ reaches this fraction of its end
+
+
+def _after_contact(seconds: float):
+    def start(contact: dict) -> float | None:
+        first = contact["first_contact_time"]
+        return None if first is None else first + seconds
+
+    return start
+
+
+# Where the statistics window of a run starts, from its contact events: the headline
+# rule first (diagrams/metrics.py), then the alternatives the report shows each verdict
+# under, so a reader sees whether a verdict hangs on the window.
+WINDOW_RULES = [
+    (f"bouncing over + {SETTLE_AFTER_BOUNCING:g} s", statistics_start),
+    ("bouncing over", lambda contact: contact["bouncing_end_time"]),
+    ("first contact + 0.5 s", _after_contact(0.5)),
+    ("first contact + 1 s", _after_contact(1.0)),
+    ("first contact + 2 s", _after_contact(2.0)),
+]
+HEADLINE = WINDOW_RULES[0][1]
+
+
+def window_start(logs: dict, rule=HEADLINE) -> float | None:
+    """The start [s] of `logs`' statistics window under one of WINDOW_RULES."""
+    return rule(contact_events(logs))
 
 
 @dataclass
@@ -41,15 +74,28 @@ def _is_steady(logs: dict) -> tuple[bool, float, float]:
 def chattering_settling_time(logs: dict, joint: int) -> float:
     """Seconds from first contact until the torque's Γ reaches 95 % of its final value."""
     gamma = logs["gamma_tau"][:, joint]
-    contact = compute_metrics(logs)["first_contact_time"]
+    contact = contact_events(logs)["first_contact_time"]
     rise = gamma - gamma[logs["t"] <= contact][-1] if contact is not None else gamma
     settled = np.flatnonzero(rise >= SETTLED_FRACTION * rise[-1])
     return float(logs["t"][settled[0]] - (contact or 0.0))
 
 
-def chapter3_claims(logs: dict) -> list[Claim]:
-    m = compute_metrics(logs)
+def _span(stats: dict, fmt: str, unit: str, scale: float = 1.0) -> str:
+    if stats["min"] is None:
+        return "no samples in the window"
+    return f"{stats['min'] * scale:{fmt}} to {stats['max'] * scale:{fmt}} {unit}"
+
+
+def _rms(stats: dict, scale: float = 1.0) -> float:
+    """The RMS (times scale), NaN for an empty window, so every comparison fails."""
+    return float("nan") if stats["rms"] is None else stats["rms"] * scale
+
+
+def chapter3_claims(logs: dict, rule=HEADLINE) -> list[Claim]:
+    """Chapter 3's claims on the constant-gain run, its statistics window by `rule`."""
+    m = compute_metrics(logs, window_start=window_start(logs, rule))
     F, e = m["normal_force"], m["tangential_position_error"]
+    has_window = F["min"] is not None
     steady, e_ptp, f_std = _is_steady(logs)
     smooth = torque_smoothness(logs, m)
     early, late = smooth["torque_gamma_early"], smooth["torque_gamma_late"]
@@ -58,17 +104,20 @@ def chapter3_claims(logs: dict) -> list[Claim]:
             3,
             "the actual normal force varies between 7.8 and 12.9 N",
             "7.8 to 12.9 N",
-            f"{F['min']:.2f} to {F['max']:.2f} N",
+            _span(F, ".2f", "N"),
             f"each end within {RANGE_TOLERANCE} N",
-            abs(F["min"] - 7.8) <= RANGE_TOLERANCE and abs(F["max"] - 12.9) <= RANGE_TOLERANCE,
+            has_window
+            and abs(F["min"] - 7.8) <= RANGE_TOLERANCE
+            and abs(F["max"] - 12.9) <= RANGE_TOLERANCE,
         ),
         Claim(
             3,
             "the y error varies between −0.01 and 0.01 m",
             "−0.010 to 0.010 m",
-            f"{e['min']:.4f} to {e['max']:.4f} m",
+            _span(e, ".4f", "m"),
             "inside ±0.012 m and reaching at least half of the band on both sides",
-            max(abs(e["min"]), abs(e["max"])) <= 1.2 * ERROR_BAND
+            has_window
+            and max(abs(e["min"]), abs(e["max"])) <= 1.2 * ERROR_BAND
             and e["min"] <= -ERROR_BAND / 2
             and e["max"] >= ERROR_BAND / 2,
         ),
@@ -86,23 +135,30 @@ def chapter3_claims(logs: dict) -> list[Claim]:
             3,
             "the control torques are smooth",
             "smooth",
-            f"Γ of τ after the transient {late[0]:.2f}, {late[1]:.2f} N·m "
-            f"(up to it: {early[0]:.1f}, {early[1]:.1f} N·m)",
-            f"after the transient, each joint's Γ of τ grows by < {SMOOTH_GROWTH:.0%} of its "
+            (
+                f"Γ of τ in the window {late[0]:.2f}, {late[1]:.2f} N·m "
+                f"(up to it: {early[0]:.1f}, {early[1]:.1f} N·m)"
+                if late is not None
+                else "no samples in the window"
+            ),
+            f"in the window, each joint's Γ of τ grows by < {SMOOTH_GROWTH:.0%} of its "
             "growth up to it",
             smooth["smooth_torques"],
         ),
     ]
 
 
-def chapter4_claims(fuzzy: dict, constant: dict) -> list[Claim]:
-    mf, mc = compute_metrics(fuzzy), compute_metrics(constant)
-    force_rms = mf["normal_force_error"]["rms"]
+def chapter4_claims(fuzzy: dict, constant: dict, rule=HEADLINE) -> list[Claim]:
+    """Chapter 4's claims on the fuzzy run and against the constant-gain run, each run's
+    statistics window by `rule`."""
+    mf = compute_metrics(fuzzy, window_start=window_start(fuzzy, rule))
+    mc = compute_metrics(constant, window_start=window_start(constant, rule))
+    force_rms = _rms(mf["normal_force_error"])
     late = fuzzy["t"] >= 8.0
     e_ptp_late = float(np.ptp(fuzzy["e_s"][late])) if late.any() else float("nan")
     settling = chattering_settling_time(fuzzy, joint=1)
     rms = {
-        name: (mc[key]["rms"], mf[key]["rms"])
+        name: (_rms(mc[key]), _rms(mf[key]))
         for name, key in (("force", "normal_force_error"), ("y", "tangential_position_error"))
     }
     return [
@@ -111,7 +167,7 @@ def chapter4_claims(fuzzy: dict, constant: dict) -> list[Claim]:
             "the 10 N reference is achieved to a large extent",
             "≈ 10 N",
             f"RMS force error {force_rms:.3f} N",
-            f"RMS error after the transient < {TRACKED_FORCE_RMS} N",
+            f"RMS error in the window < {TRACKED_FORCE_RMS} N",
             force_rms < TRACKED_FORCE_RMS,
         ),
         Claim(
@@ -135,7 +191,7 @@ def chapter4_claims(fuzzy: dict, constant: dict) -> list[Claim]:
             "the normal force error is smaller with fuzzy tuning than with constant gains",
             "fuzzy < constant",
             f"RMS {rms['force'][1]:.3f} N (fuzzy) vs {rms['force'][0]:.3f} N (constant)",
-            "fuzzy RMS < constant RMS, after the transient",
+            "fuzzy RMS < constant RMS, in the window",
             rms["force"][1] < rms["force"][0],
         ),
         Claim(
@@ -143,7 +199,12 @@ def chapter4_claims(fuzzy: dict, constant: dict) -> list[Claim]:
             "the tangential error is smaller with fuzzy tuning than with constant gains",
             "fuzzy < constant",
             f"RMS {rms['y'][1] * 1e3:.3f} mm (fuzzy) vs {rms['y'][0] * 1e3:.3f} mm (constant)",
-            "fuzzy RMS < constant RMS, after the transient",
+            "fuzzy RMS < constant RMS, in the window",
             rms["y"][1] < rms["y"][0],
         ),
     ]
+
+
+def all_claims(constant: dict, fuzzy: dict, rule=HEADLINE) -> list[Claim]:
+    """The nine claims: chapter 3 on the constant-gain run, chapter 4 on the fuzzy one."""
+    return chapter3_claims(constant, rule) + chapter4_claims(fuzzy, constant, rule)

@@ -37,15 +37,48 @@ def run_scenario(name: str, overrides: list[str], out_dir: Path, figures: bool =
     return metrics
 
 
+def _contact_line(metrics: dict) -> str:
+    """The run's contact in one line; a warning when it is not `ok`."""
+    status = metrics["status"]
+    if status == "never_touched":
+        return "  warning: the tool never touched the wall (status never_touched)"
+    text = (
+        f"{metrics['lift_offs']} lift-offs after first contact, "
+        f"{metrics['time_off_wall']:.3f} s off the wall, impact peak "
+        f"{metrics['impact_peak_force']:.1f} N"
+    )
+    if metrics["bouncing_end_time"] is None:
+        return f"  warning: the first-contact bouncing never ends ({text}; status {status})"
+    text = f"bouncing over at t = {metrics['bouncing_end_time']:.3f} s; {text}"
+    if status == "lost_contact":
+        return (
+            f"  warning: the tool left the wall {metrics['lift_offs_after_bouncing']} times "
+            f"after the bouncing ({text}; status lost_contact)"
+        )
+    return f"  {text}; status {status}"
+
+
 def _summary(name: str, metrics: dict) -> str:
     force, position = metrics["normal_force"], metrics["tangential_position_error"]
-    lines = [f"{name}: first contact at t = {metrics['first_contact_time']} s"]
+    contact = metrics["first_contact_time"]
+    lines = [
+        f"{name}: first contact at t = {contact:.3f} s"
+        if contact is not None
+        else f"{name}: no contact",
+        _contact_line(metrics),
+    ]
     if force["min"] is not None:
         lines.append(
             f"  after t = {metrics['window'][0]:.3f} s: F_N in [{force['min']:.2f}, "
             f"{force['max']:.2f}] N, force error RMS {metrics['normal_force_error']['rms']:.3f} N"
             f"; tangential error in [{position['min']:.4f}, {position['max']:.4f}] m, "
             f"RMS {position['rms']:.4f} m"
+        )
+    saturation = metrics["torque_saturation"]
+    if any(saturation):
+        lines.append(
+            f"  the motors clamp the torque command in {saturation[0]:.1%} (base) and "
+            f"{saturation[1]:.1%} (elbow) of the samples"
         )
     lines.append(
         f"  {metrics['simulated_time']:.1f} s simulated in {metrics['wall_clock_time']:.2f} s "
@@ -95,6 +128,12 @@ def _cmd_calibrate(args) -> int:
     from diagrams.calibration import main as calibration_main
 
     return calibration_main(args.out)
+
+
+def _cmd_study_claims(args) -> int:
+    from diagrams.claim_robustness import main as claims_main
+
+    return claims_main(args.out, args.workers, args.calibration)
 
 
 def _cmd_sweep(args) -> int:
@@ -151,6 +190,16 @@ def main(argv=None) -> int:
     )
     calibrate.add_argument("--out", default="docs", help="folder for the table, JSON and figure")
     calibrate.set_defaults(handler=_cmd_calibrate)
+    claims = commands.add_parser(
+        "study-claims",
+        help="judge the thesis claims at every admissible calibration setting (docs/)",
+    )
+    claims.add_argument("--out", default="docs", help="folder for the table and JSON")
+    claims.add_argument("--workers", type=int, default=2, help="worker processes")
+    claims.add_argument(
+        "--calibration", help="a calibration.json (default: docs/calibration.json)"
+    )
+    claims.set_defaults(handler=_cmd_study_claims)
     sweep = commands.add_parser(
         "sweep", help="run a parameter sweep into a results table and a figure"
     )

@@ -36,9 +36,12 @@ def _summarise(result) -> dict:
     """One run's numbers, in the worker: plain numbers out."""
     from diagrams.metrics import compute_metrics, stability
 
-    metrics = compute_metrics(result.logs)
+    metrics = compute_metrics(result.logs, diverged=result.diverged is not None)
     return {
         "diverged": None if result.diverged is None else str(result.diverged),
+        "status": metrics["status"],
+        "lift_offs": metrics["lift_offs"],
+        "impact_peak_force": metrics["impact_peak_force"],
         "F_min": metrics["normal_force"]["min"],
         "F_max": metrics["normal_force"]["max"],
         "force_rms_error": metrics["normal_force_error"]["rms"],
@@ -77,17 +80,20 @@ def stable_band(rows: list[dict]) -> tuple[float, float] | None:
 
 def _table(rows: list[dict]) -> str:
     head = (
-        "| scenario | derivative | F_N min [N] | F_N max [N] | force RMS error [N] "
-        "| lost contact | F_N std, last 2 s [N] | stable |\n|---|---|---|---|---|---|---|---|\n"
+        "| scenario | derivative | status | lift-offs | impact peak [N] | F_N min [N] "
+        "| F_N max [N] | force RMS error [N] | F_N std, last 2 s [N] | stable |\n"
+        + "|---" * 10
+        + "|\n"
     )
 
     def num(value, fmt):
         return "—" if value is None else format(value, fmt)
 
     lines = [
-        f"| {r['scenario']} | {r['variant']} | {num(r['F_min'], '.2f')} | "
+        f"| {r['scenario']} | {r['variant']} | {r['status']} | {r['lift_offs']} | "
+        f"{num(r['impact_peak_force'], '.1f')} | {num(r['F_min'], '.2f')} | "
         f"{num(r['F_max'], '.2f')} | {num(r['force_rms_error'], '.3f')} | "
-        f"{'yes' if r['lost_contact'] else 'no'} | {num(r['force_std_last_2s'], '.3f')} | "
+        f"{num(r['force_std_last_2s'], '.3f')} | "
         f"{'yes' if r['stable'] else '**no**'} |"
         + (f" diverged: {r['diverged']}" if r["diverged"] else "")
         for r in rows

@@ -82,7 +82,7 @@ def write_run(result: SimulationResult, scenario: Scenario, out_dir: Path) -> di
     """log.npz, metrics.json and scenario.yaml; returns the metrics."""
     out_dir = Path(out_dir)
     atomic_write(out_dir / "log.npz", lambda tmp: np.savez(tmp, **result.logs))
-    metrics = compute_metrics(result.logs)
+    metrics = compute_metrics(result.logs, diverged=result.diverged is not None)
     simulated = float(result.logs["t"][-1]) if result.logs["t"].size else 0.0
     metrics.update(
         complete=result.complete,

@@ -12,22 +12,25 @@ from pathlib import Path
 import numpy as np
 
 from diagrams.build import build_diagram, simulate
-from diagrams.claims import Claim, chapter3_claims, chapter4_claims
-from diagrams.metrics import TRANSIENT
+from diagrams.claims import WINDOW_RULES, Claim, all_claims, chapter4_claims
+from diagrams.metrics import SETTLE_AFTER_BOUNCING, SETTLED_CONTACT
 from diagrams.outputs import atomic_write_text, provenance, write_diagram_picture, write_run
 from diagrams.scenario import Scenario, load_scenario
 
 REPO_DOCS = Path(__file__).resolve().parent.parent / "docs"
+# The other reading of which error tunes k_V (FuzzyTunerParameters.velocity_gain_error).
+VELOCITY_ERROR = ["feedforward.velocity_gain_error=velocity"]
 
 
-def _run(name: str, out: Path) -> tuple[Scenario, dict, dict]:
-    scenario = load_scenario(name)
+def _run(name: str, out: Path, overrides=(), folder: str | None = None):
+    """(scenario, logs, metrics) of one run, its folder written under `out`."""
+    scenario = load_scenario(name, list(overrides))
     built = build_diagram(scenario)
     result = simulate(scenario, built)
     if result.diverged is not None:
         raise RuntimeError(f"{name}: {result.diverged}")
-    metrics = write_run(result, scenario, out / name)
-    write_diagram_picture(built.diagram.GetGraphvizString(), out / name)
+    metrics = write_run(result, scenario, out / (folder or name))
+    write_diagram_picture(built.diagram.GetGraphvizString(), out / (folder or name))
     return scenario, result.logs, metrics
 
 
@@ -52,7 +55,7 @@ def _comparison_table(constant: dict, fuzzy: dict) -> str:
     return (
         "\n".join(
             [
-                "| RMS after the first-contact transient | constant gains (ch. 3) | "
+                "| RMS over the statistics window | constant gains (ch. 3) | "
                 "fuzzy tuning (ch. 4) | fuzzy / constant |",
                 "|---|---|---|---|",
                 row("normal force error F_ref − F_N", "normal_force_error", 1.0, "N"),
@@ -63,10 +66,126 @@ def _comparison_table(constant: dict, fuzzy: dict) -> str:
     )
 
 
-def _calibration() -> dict | None:
-    """The calibration study's record (docs/calibration.json), when it is present."""
-    path = REPO_DOCS / "calibration.json"
+def _docs_record(name: str) -> dict | None:
+    """A study's record in docs/ (calibration.json, claim_robustness.json), if present."""
+    path = REPO_DOCS / name
     return json.loads(path.read_text()) if path.is_file() else None
+
+
+def _contact_table(m3: dict, m4: dict) -> str:
+    def row(label, key, fmt, unit):
+        cells = [
+            "–" if m[key] is None else format(m[key], fmt) if fmt else str(m[key])
+            for m in (m3, m4)
+        ]
+        return f"| {label}{f' [{unit}]' if unit else ''} | {cells[0]} | {cells[1]} |"
+
+    saturation = [", ".join(f"{v:.1%}" for v in m["torque_saturation"]) for m in (m3, m4)]
+    return (
+        "\n".join(
+            [
+                "| contact | constant gains (ch. 3) | fuzzy tuning (ch. 4) |",
+                "|---|---|---|",
+                row("status", "status", "", ""),
+                row("first contact", "first_contact_time", ".3f", "s"),
+                row("lift-offs after first contact", "lift_offs", "", ""),
+                row("time off the wall after first contact", "time_off_wall", ".3f", "s"),
+                row("bouncing over (landing that holds)", "bouncing_end_time", ".3f", "s"),
+                row("impact peak force", "impact_peak_force", ".1f", "N"),
+                f"| statistics from [s] | {m3['window'][0]:.3f} | {m4['window'][0]:.3f} |",
+                f"| motors clamping the command (base, elbow) | {saturation[0]} | "
+                f"{saturation[1]} |",
+            ]
+        )
+        + "\n"
+    )
+
+
+def _window_table(logs3: dict, logs4: dict) -> str:
+    """Every claim's verdict with the statistics window of each of WINDOW_RULES."""
+    verdicts = [all_claims(logs3, logs4, rule) for _, rule in WINDOW_RULES]
+    head = (
+        "| ch. | claim | "
+        + " | ".join(f"from {label}" for label, _ in WINDOW_RULES)
+        + " |\n"
+        + "|---" * (2 + len(WINDOW_RULES))
+        + "|\n"
+    )
+    lines = []
+    for i, claim in enumerate(verdicts[0]):
+        column = [v[i] for v in verdicts]
+        cells = " | ".join(f"{'yes' if c.holds else '**no**'}: {c.ours}" for c in column)
+        lines.append(f"| {claim.chapter} | {claim.claim} | {cells} |")
+    return head + "\n".join(lines) + "\n"
+
+
+def _robustness_section(claims: list[Claim], robustness: dict | None) -> str:
+    from diagrams.claim_robustness import held_counts, never_together, shares
+
+    if robustness is None or robustness["claims"] != [c.claim for c in claims]:
+        return (
+            "**Not available**: docs/claim_robustness.json is missing or was made for other "
+            "claims (`contour study-claims`).\n"
+        )
+    results = robustness["results"]
+    label = WINDOW_RULES[0][0]
+    share = shares(results, label)
+    counts = held_counts(results, label)
+    rows = ["| ch. | claim | here | share of admissible settings |", "|---|---|---|---|"]
+    rows += [
+        f"| {c.chapter} | {c.claim} | {'holds' if c.holds else '**fails**'} | {s:.0%} |"
+        for c, s in zip(claims, share, strict=True)
+    ]
+    pairs = never_together(results, label)
+    pair_text = "; ".join(f"“{claims[i].claim}” with “{claims[j].claim}”" for i, j in pairs)
+    return (
+        f"Over the calibration's {len(results)} admissible settings (friction × start pose "
+        "× cut-off, docs/claim_robustness.md, which also gives each share under every "
+        "window rule), judged with no retuning:\n\n"
+        + "\n".join(rows)
+        + f"\n\nAt most {max(counts)} of the {len(claims)} claims hold in any one setting "
+        + "(settings by the number that hold: "
+        + ", ".join(f"{n}: {k}" for n, k in counts.items())
+        + "). "
+        + (f"Pairs that hold together in no setting: {pair_text}.\n" if pairs else "\n")
+    )
+
+
+def _unknowns_section(s3: Scenario, logs3: dict, logs4: dict, velocity: tuple) -> str:
+    from diagrams.claims import STEADY_WINDOW
+
+    duration = s3.duration
+    _, logs_v, m_v = velocity
+    position = {c.claim: c for c in chapter4_claims(logs4, logs3)}
+    by_velocity = chapter4_claims(logs_v, logs3)
+    rows = [
+        "| ch. 4 claim | k_V from the position error e_s (default) | k_V from the velocity "
+        "error e_V |",
+        "|---|---|---|",
+    ]
+    rows += [
+        f"| {c.claim} | {'yes' if position[c.claim].holds else '**no**'}: "
+        f"{position[c.claim].ours} | {'yes' if c.holds else '**no**'}: {c.ours} |"
+        for c in by_velocity
+    ]
+    return (
+        f"- **The simulated duration** ({duration:g} s, not given by the thesis). Chapter "
+        f'3\'s "no steady state" is judged on the last {STEADY_WINDOW:g} s, t ≥ '
+        f'{duration - STEADY_WINDOW:g} s, and chapter 4\'s "steady after 8 seconds" on '
+        f"t ≥ 8 s: at {duration:g} s these are nearly the same window, so the two claims "
+        "nearly contradict each other by construction (a run steady there fails the first "
+        "and passes the second). A longer run would separate them; the thesis gives no "
+        "duration to settle which.\n"
+        "- **k_V's error input.** The thesis says the k_V rule base takes \"tangential "
+        'velocity errors" in one place and "the y-directional position error" in '
+        "another. The position error is the default "
+        "(`feedforward.velocity_gain_error: position`); the other reading, run as "
+        "`thesis_ch4` with `--set feedforward.velocity_gain_error=velocity` (same corners "
+        f"0.1 / 1, in m/s), gives the table below. k_V ends at {logs4['k_V'][-1]:.4f} "
+        f"with the position error and {logs_v['k_V'][-1]:.4f} with the velocity error: "
+        "both errors stay far below their E_Small corner, so either way only rules A "
+        "and B act and k_V hardly moves.\n\n" + "\n".join(rows) + "\n"
+    )
 
 
 def _calibration_section(scenario: Scenario, calibration: dict | None) -> str:
@@ -155,10 +274,13 @@ def _differences(
     return "\n".join(lines) + "\n"
 
 
-def write_report(out: Path, ch3: tuple, ch4: tuple, figures: list[Path], seconds: float) -> str:
+def write_report(
+    out: Path, ch3: tuple, ch4: tuple, velocity: tuple, figures: list[Path], seconds: float
+) -> str:
+    """report.md and claims.json; `velocity` is thesis_ch4 with k_V tuned from e_V."""
     (s3, logs3, m3), (s4, logs4, m4) = ch3, ch4
-    claims = chapter3_claims(logs3) + chapter4_claims(logs4, logs3)
-    calibration = _calibration()
+    claims = all_claims(logs3, logs4)
+    calibration = _docs_record("calibration.json")
     held = sum(c.holds for c in claims)
     figure_links = "\n".join(f"- [{p.name}](figures/{p.name})" for p in figures)
     text = f"""# Reproduction report
@@ -166,25 +288,38 @@ def write_report(out: Path, ch3: tuple, ch4: tuple, figures: list[Path], seconds
 Thesis: Bahçeci (2013), *Robotic Contour Tracking with Adaptive Feedforward Control by
 Fuzzy Online Tuning*. Generated by `contour reproduce` in {seconds:.1f} s
 (git {provenance()["git_commit"]}, Drake {provenance()["drake_version"]}). Statistics
-are taken after the first-contact transient: from first contact + {TRANSIENT:g} s to
-the end (chapter 3 from t = {m3["window"][0]:.3f} s, chapter 4 from
-t = {m4["window"][0]:.3f} s).
+are taken after the first-contact bouncing: from {SETTLE_AFTER_BOUNCING:g} s after the
+landing that begins the first contact lasting {SETTLED_CONTACT:g} s, to the end
+(chapter 3 from t = {m3["window"][0]:.3f} s, chapter 4 from t = {m4["window"][0]:.3f} s).
+Each log row is one 2 ms sample; the gain applied at sample k is K(k) of eq. 4.2,
+computed from the errors and Γ of sample k − 1, and Γ(0) = 0.
 
 ## The thesis's numbers beside ours
 
 {held} of {len(claims)} claims hold.
 
 {_claims_table(claims)}
+## How firm each verdict is
+
+### With the statistics window starting elsewhere
+
+{_window_table(logs3, logs4)}
+### Over the calibration's admissible settings
+
+{_robustness_section(claims, _docs_record("claim_robustness.json"))}
 ## Constant gains against fuzzy tuning
 
 {_comparison_table(m3, m4)}
-First contact: {m3["first_contact_time"]:.3f} s (constant), {m4["first_contact_time"]:.3f} s
-(fuzzy). Final gains with fuzzy tuning: k_V = {logs4["k_V"][-1]:.4f},
-k_F = {logs4["k_F"][-1]:.4f} (from 1, figure 4.8).
+{_contact_table(m3, m4)}
+Final gains with fuzzy tuning: k_V = {logs4["k_V"][-1]:.4f}, k_F = {logs4["k_F"][-1]:.4f}
+(from 1, figure 4.8).
 
 ## Assumed values of the unknowns
 
 {_calibration_section(s3, calibration)}
+Two unknowns on which verdicts hang:
+
+{_unknowns_section(s3, logs3, logs4, velocity)}
 ## Differences
 
 {_differences(claims, calibration, s4, logs4)}
@@ -206,10 +341,11 @@ def main(out_dir: str = "out/reproduce") -> int:
     out = Path(out_dir)
     ch3 = _run("thesis_ch3", out)
     ch4 = _run("thesis_ch4", out)
+    velocity = _run("thesis_ch4", out, VELOCITY_ERROR, folder="thesis_ch4_velocity_error")
     wall = ch3[0].wall.line.geometry()
     figures = write_chapter3_figures(ch3[1], wall, out / "figures")
     figures += write_chapter4_figures(ch4[1], ch3[1], wall, ch4[0].feedforward, out / "figures")
-    text = write_report(out, ch3, ch4, figures, time.perf_counter() - start)
+    text = write_report(out, ch3, ch4, velocity, figures, time.perf_counter() - start)
     print(text.split("## Assumed")[0])
-    print(f"wrote {out}/report.md, {len(figures)} figures, both runs' folders")
+    print(f"wrote {out}/report.md, {len(figures)} figures, the runs' folders")
     return 0

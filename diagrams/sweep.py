@@ -51,6 +51,7 @@ from pathlib import Path
 
 import numpy as np
 
+from diagrams.metrics import STATUSES as RUN_STATUSES
 from diagrams.scenario import ScenarioError, load_scenario, scenario_to_yaml, typed_from_yaml
 
 RESULTS = "results.csv"
@@ -58,9 +59,15 @@ FIGURE = "sweep.png"
 SWEEP_COPY = "sweep.yaml"
 BASE_SCENARIO = "scenario.yaml"  # the scenario before overrides, every field
 
-STATUSES = ("ok", "diverged", "failed")
+# A run's status: diagrams.metrics.STATUSES (ok, never_touched, lost_contact, diverged),
+# or failed (it raised before it had logs).
+STATUSES = (*RUN_STATUSES, "failed")
 METRICS = (
     "first_contact_time",  # s
+    "lift_offs",  # after first contact
+    "time_off_wall",  # s, after first contact
+    "bouncing_end_time",  # s, the landing that ends the first-contact bouncing
+    "impact_peak_force",  # N, largest F_N from first contact to the statistics window
     "force_rms_error",  # N, RMS of F_ref − F_N over the metrics window
     "force_min",  # N, F_N over the window
     "force_max",  # N
@@ -85,6 +92,10 @@ FIELD_LABELS = {
 }
 METRIC_LABELS = {
     "first_contact_time": ("first contact", "s"),
+    "lift_offs": ("lift-offs after first contact", ""),
+    "time_off_wall": ("time off the wall after first contact", "s"),
+    "bouncing_end_time": ("end of the first-contact bouncing", "s"),
+    "impact_peak_force": ("impact peak force", "N"),
     "force_rms_error": ("RMS normal-force error F_ref − F_N", "N"),
     "force_min": ("minimum normal force", "N"),
     "force_max": ("maximum normal force", "N"),
@@ -293,9 +304,9 @@ def _no_metrics() -> dict:
 def run_one(scenario: str, overrides: list[str]) -> dict:
     """One run in a worker: plain strings in, plain numbers out; never raises.
 
-    Returns {"status": "ok" | "diverged" | "failed", "message": str, **METRICS}. A run
-    that diverges keeps the metrics of its logs up to then; one that fails (any
-    exception: an invalid value, an error while building or simulating) has none.
+    Returns {"status": one of STATUSES, "message": str, **METRICS}. A run that diverges
+    or loses the wall keeps the metrics of its logs; one that fails (any exception: an
+    invalid value, an error while building or simulating) has none.
     """
     from diagrams.build import simulate
     from diagrams.metrics import compute_metrics
@@ -308,10 +319,11 @@ def run_one(scenario: str, overrides: list[str]) -> dict:
         if result.diverged is not None:
             row.update(status="diverged", message=str(result.diverged))
         if result.logs["t"].size:
-            metrics = compute_metrics(result.logs)
+            metrics = compute_metrics(result.logs, diverged=result.diverged is not None)
             force, error = metrics["normal_force"], metrics["tangential_position_error"]
             row.update(
-                first_contact_time=metrics["first_contact_time"],
+                status=metrics["status"],
+                **{key: metrics[key] for key in METRICS[:5]},
                 force_rms_error=metrics["normal_force_error"]["rms"],
                 force_min=force["min"],
                 force_max=force["max"],
@@ -319,10 +331,17 @@ def run_one(scenario: str, overrides: list[str]) -> dict:
                 tangential_min=error["min"],
                 tangential_max=error["max"],
             )
-            if row["status"] == "ok" and metrics["first_contact_time"] is None:
+            if metrics["status"] == "never_touched":
                 row["message"] = "never touched the wall"
-            elif row["status"] == "ok" and force["min"] is None:
-                row["message"] = "no samples after the first-contact transient"
+            elif metrics["status"] == "lost_contact":
+                row["message"] = (
+                    f"{metrics['lift_offs_after_bouncing']} lift-offs after the bouncing, "
+                    f"{metrics['time_off_wall']:.3f} s off the wall"
+                    if metrics["bouncing_end_time"] is not None
+                    else "the first-contact bouncing never ends"
+                )
+            elif metrics["status"] == "ok" and force["min"] is None:
+                row["message"] = "no samples after the first-contact bouncing"
     except Exception as error:  # a sweep records every failure and goes on
         row = {"status": "failed", "message": _one_line(error), **_no_metrics()}
     row["run_time"] = time.perf_counter() - start
@@ -869,7 +888,7 @@ def plot_figure(rows: list[dict], sweep: Sweep):
                     color=colors[variant],
                     transform=foot,
                     markersize=8,
-                    label=f"{variant}: diverged or failed",
+                    label=f"{variant}: not ok (see status)",
                 )
         if others:
             ax.set_title(

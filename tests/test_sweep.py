@@ -23,7 +23,7 @@ from diagrams.scenario import load_scenario, scenario_to_yaml
 
 CONSTANT = "feedforward=!ConstantGains {k_V: 1.5, k_F: 1.5}"
 FUZZY = "feedforward=!FuzzyTunerParameters {}"
-STIFFNESSES = [1e4, 3e4, 1e5, 3e5]  # N/m
+STIFFNESSES = [1e4, 3e4, 1e5, 2e5]  # N/m; 3e5 still bounces at 1 s
 COMPARED = [m for m in sw.METRICS if m not in ("wall_time", "run_time")]  # not timings
 
 SWEEP_TEXT = f"""\
@@ -127,7 +127,13 @@ def test_an_invalid_value_fails_its_run_only(tmp_path):
     assert rows["1.5"]["status"] == "failed"
     assert "start.elbow_sign" in rows["1.5"]["message"]
     assert rows["1.5"]["force_rms_error"] == ""
-    assert summary.counts == {"ok": 1, "diverged": 0, "failed": 1}
+    assert summary.counts == {
+        "ok": 1,
+        "never_touched": 0,
+        "lost_contact": 0,
+        "diverged": 0,
+        "failed": 1,
+    }
 
 
 def test_a_diverging_run_is_recorded_with_when_and_why(tmp_path):
@@ -140,7 +146,13 @@ def test_a_diverging_run_is_recorded_with_when_and_why(tmp_path):
     assert rows["2"]["status"] == "ok"
     assert rows["200"]["status"] == "diverged"
     assert "diverged at t =" in rows["200"]["message"]
-    assert summary.counts == {"ok": 1, "diverged": 1, "failed": 0}
+    assert summary.counts == {
+        "ok": 1,
+        "never_touched": 0,
+        "lost_contact": 0,
+        "diverged": 1,
+        "failed": 0,
+    }
 
 
 def test_a_worker_that_raises_is_recorded_and_the_sweep_goes_on(tmp_path):
@@ -209,7 +221,13 @@ def test_failed_runs_count_as_done_unless_retried(tmp_path):
     again = sw.run_sweep(eight_runs(), tmp_path, workers=2, progress=False)
     assert again.executed == 0 and again.counts["failed"] == 2
     retried = sw.run_sweep(eight_runs(), tmp_path, workers=2, retry_failed=True, progress=False)
-    assert retried.executed == 2 and retried.counts == {"ok": 8, "diverged": 0, "failed": 0}
+    assert retried.executed == 2 and retried.counts == {
+        "ok": 8,
+        "never_touched": 0,
+        "lost_contact": 0,
+        "diverged": 0,
+        "failed": 0,
+    }
     assert len(rows_of(tmp_path)) == 8  # the failed rows were replaced, not kept beside
 
 
@@ -277,7 +295,7 @@ def test_the_figure_leaves_a_failed_run_out():
     fuzzy = next(line for line in ax.lines if line.get_label() == "fuzzy")
     assert list(fuzzy.get_xdata()) == STIFFNESSES
     y = list(fuzzy.get_ydata())
-    assert math.isnan(y[1]) and y[0] == 1.0 and y[3] == 30.0
+    assert math.isnan(y[1]) and y[0] == 1.0 and y[3] == 20.0
 
 
 def test_progress_prints_every_five_percent_off_a_terminal():
@@ -407,3 +425,22 @@ def test_the_folder_records_the_scenario_and_the_versions(tmp_path):
     assert saved == scenario_to_yaml(load_scenario("thesis_ch3"))
     versions = json.loads((tmp_path / "provenance.json").read_text())
     assert versions["drake_version"].startswith("1.") and versions["project_version"]
+
+
+def test_runs_that_leave_or_never_reach_the_wall_say_so(tmp_path):
+    # At 3e5 N/m the tool is still bouncing after 1 s; sampling every 10 ms it never
+    # reaches the wall at all. Neither is `ok`.
+    sweep = sw.sweep_from_yaml(
+        'scenario: thesis_ch3\ncommon: ["duration=1"]\n'
+        "grid: {wall.k_wall: [1e5, 3e5], controller.period: [0.002, 0.01]}\n"
+    )
+    sw.run_sweep(sweep, tmp_path, workers=2, progress=False, plot=False)
+    status = {
+        (float(r["wall.k_wall"]), float(r["controller.period"])): r for r in rows_of(tmp_path)
+    }
+    assert status[(1e5, 0.002)]["status"] == "ok"
+    assert status[(3e5, 0.002)]["status"] == "lost_contact"
+    assert status[(3e5, 0.002)]["message"] == "the first-contact bouncing never ends"
+    assert int(status[(3e5, 0.002)]["lift_offs"]) > 5
+    assert status[(1e5, 0.01)]["status"] == "never_touched"
+    assert status[(1e5, 0.01)]["first_contact_time"] == ""

@@ -1,0 +1,178 @@
+"""How firm each thesis claim is: its verdict over the calibration's admissible settings.
+
+The calibration (diagrams/calibration.py) fixes the unknowns (friction, start pose,
+derivative cut-off) at one point of its grid, chosen on chapter 3 alone. Many other
+points fit chapter 3 nearly as well and are just as stable. This study runs both thesis
+experiments at every admissible point and judges the nine claims (diagrams/claims.py)
+there, under each statistics-window rule (claims.WINDOW_RULES): a claim that holds at
+the calibrated point but in few admissible settings is a fragile verdict, and one that
+fails there but holds in most is a corner case of the calibration. Nothing is retuned:
+chapter 4 is judged at each setting as predicted.
+
+Writes `claim_robustness.md` (each claim's share of settings, per window rule; how many
+claims hold together; the pairs of claims that hold together nowhere) and
+`claim_robustness.json` (every setting's verdicts). Regenerate with `contour
+study-claims` after `contour calibrate`.
+"""
+
+import itertools
+import json
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+DEFAULT_CALIBRATION = Path(__file__).resolve().parent.parent / "docs" / "calibration.json"
+CHAPTERS = ("thesis_ch3", "thesis_ch4")
+
+
+def admissible_settings(calibration: dict) -> list[dict]:
+    """The calibration's admissible grid points, as its rows give them."""
+    keys = calibration["grid"].keys()
+    return [{k: row[k] for k in keys} for row in calibration["rows"] if row["admissible"]]
+
+
+def judge_setting(setting: dict) -> dict:
+    """Both thesis experiments at one setting, every claim under every window rule (what
+    each worker runs): {"setting", "verdicts": {rule label: [holds, ...]}, "error"}."""
+    from diagrams.build import simulate
+    from diagrams.calibration import overrides
+    from diagrams.claims import WINDOW_RULES, all_claims
+    from diagrams.scenario import load_scenario
+
+    runs = {name: simulate(load_scenario(name, overrides(setting))) for name in CHAPTERS}
+    diverged = [f"{n}: {r.diverged}" for n, r in runs.items() if r.diverged is not None]
+    constant, fuzzy = runs["thesis_ch3"].logs, runs["thesis_ch4"].logs
+    verdicts = {
+        label: [bool(c.holds) for c in all_claims(constant, fuzzy, rule)]
+        for label, rule in WINDOW_RULES
+    }
+    return {"setting": setting, "verdicts": verdicts, "diverged": diverged or None}
+
+
+def run_study(settings: list[dict], workers: int = 2, progress=sys.stderr) -> list[dict]:
+    """judge_setting at every setting on `workers` processes, in setting order."""
+    results, start = [], time.perf_counter()
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        for i, result in enumerate(pool.map(judge_setting, settings), start=1):
+            results.append(result)
+            if progress is not None and (i % max(len(settings) // 20, 1) == 0):
+                elapsed = time.perf_counter() - start
+                left = elapsed / i * (len(settings) - i)
+                print(f"{i}/{len(settings)} settings, ~{left:.0f} s left", file=progress)
+    return results
+
+
+def shares(results: list[dict], label: str) -> list[float]:
+    """Per claim, the fraction of settings where it holds under window rule `label`."""
+    table = [r["verdicts"][label] for r in results]
+    return [sum(column) / len(table) for column in zip(*table, strict=True)]
+
+
+def held_counts(results: list[dict], label: str) -> dict[int, int]:
+    """How many settings make exactly n claims hold, for each n."""
+    counts: dict[int, int] = {}
+    for r in results:
+        n = sum(r["verdicts"][label])
+        counts[n] = counts.get(n, 0) + 1
+    return dict(sorted(counts.items()))
+
+
+def never_together(results: list[dict], label: str) -> list[tuple[int, int]]:
+    """Pairs (i, j) of claim indices that hold together in no setting."""
+    table = [r["verdicts"][label] for r in results]
+    n = len(table[0])
+    return [
+        (i, j)
+        for i, j in itertools.combinations(range(n), 2)
+        if not any(row[i] and row[j] for row in table)
+    ]
+
+
+def _markdown(results: list[dict], claims, chosen: dict, wall_time: float) -> str:
+    from diagrams.claims import WINDOW_RULES
+
+    labels = [label for label, _ in WINDOW_RULES]
+    headline = labels[0]
+    at_chosen = next(
+        (r for r in results if all(r["setting"][k] == chosen[k] for k in r["setting"])), None
+    )
+    head = (
+        "| ch. | claim | at the calibrated point | "
+        + " | ".join(f"share, window from {label}" for label in labels)
+        + " |\n"
+        + "|---" * (3 + len(labels))
+        + "|\n"
+    )
+    per_rule = {label: shares(results, label) for label in labels}
+    lines = []
+    for i, c in enumerate(claims):
+        here = (
+            "–"
+            if at_chosen is None
+            else ("holds" if at_chosen["verdicts"][headline][i] else "**fails**")
+        )
+        cells = " | ".join(f"{per_rule[label][i]:.0%}" for label in labels)
+        lines.append(f"| {c.chapter} | {c.claim} | {here} | {cells} |")
+    counts = held_counts(results, headline)
+    count_text = ", ".join(f"{n} claims in {k}" for n, k in counts.items())
+    pairs = never_together(results, headline)
+    pair_text = (
+        "\n".join(f"- {claims[i].claim} **and** {claims[j].claim}" for i, j in pairs)
+        if pairs
+        else "- none: every pair holds together in at least one setting"
+    )
+    diverged = [r for r in results if r["diverged"]]
+    return (
+        "# How firm the thesis claims are\n\n"
+        "Generated by `contour study-claims` (diagrams/claim_robustness.py); regenerate "
+        "rather than edit.\n\n"
+        f"Both thesis experiments were run at each of the calibration's {len(results)} "
+        "admissible settings (docs/calibration.md: friction × start pose × derivative "
+        "cut-off, stable with smooth torques and stable neighbouring cut-offs), and the "
+        "nine claims judged at each by the report's criteria (diagrams/claims.py), with "
+        "no retuning. A share is the fraction of those settings in which the claim "
+        "holds. The first window rule is the report's; the others move only where the "
+        "statistics start, so a claim whose share moves with them hangs on the window. "
+        f"{len(diverged)} settings had a run that diverged; their claims are judged on "
+        f"the logs up to then. {wall_time:.0f} s.\n\n"
+        + head
+        + "\n".join(lines)
+        + "\n\n"
+        + f"## Claims that hold together (window from {headline})\n\n"
+        + f"Settings by the number of claims that hold: {count_text}. At most "
+        + f"{max(counts)} of the {len(claims)} hold in any one setting.\n\n"
+        + "Pairs of claims that hold together in no setting:\n\n"
+        + pair_text
+        + "\n"
+    )
+
+
+def main(out_dir: str = "docs", workers: int = 2, calibration_path: str | None = None) -> int:
+    from diagrams.build import simulate
+    from diagrams.claims import all_claims
+    from diagrams.outputs import atomic_write_text
+    from diagrams.scenario import load_scenario
+
+    calibration = json.loads(Path(calibration_path or DEFAULT_CALIBRATION).read_text())
+    settings = admissible_settings(calibration)
+    start = time.perf_counter()
+    results = run_study(settings, workers)
+    wall_time = time.perf_counter() - start
+    # The claims' wording, from the calibrated point's own runs.
+    claims = all_claims(
+        simulate(load_scenario("thesis_ch3")).logs, simulate(load_scenario("thesis_ch4")).logs
+    )
+    out = Path(out_dir)
+    text = _markdown(results, claims, calibration["chosen"], wall_time)
+    record = {
+        "claims": [c.claim for c in claims],
+        "settings": len(results),
+        "results": results,
+        "wall_time": wall_time,
+        "workers": workers,
+    }
+    atomic_write_text(out / "claim_robustness.md", text)
+    atomic_write_text(out / "claim_robustness.json", json.dumps(record, indent=2) + "\n")
+    print(text)
+    return 0
