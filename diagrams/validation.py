@@ -22,12 +22,14 @@ What is checked, in this order:
    non-zero normal), the controller (period and low-pass cut-off > 0, torque limits),
    the references (`check_reference_parameters`: speeds and times > 0, the ramps fit in
    `distance`), the fuzzy tuner (`FuzzyTunerParameters.validate`: corners small < big,
-   λ ≥ 0, rule strengths ≥ 0, period > 0, forgetting factor in [0, 1]).
+   λ ≥ 0, rule strengths ≥ 0, period > 0, forgetting factor in [0, 1], k_V's error
+   input position or velocity).
 4. Across fields: the start tip within the arm's reach, |l1 − l2| ≤ r ≤ l1 + l2, and on
-   the free side of the wall (penetration < 0); with a discrete plant, the controller's
-   and the tuner's periods whole multiples of its step (to 1e-9 relative), since a
-   sample between plant steps reads a state up to one step old; duration (the end time
-   of the run) after simulator.start_time.
+   the free side of the wall (penetration < 0); the tuner's period equal to the
+   controller's (each tuner update takes exactly one controller sample); with a discrete
+   plant, the controller's period a whole multiple of its step (to 1e-9 relative), since
+   a sample between plant steps reads a state up to one step old; duration (the end
+   time of the run) after simulator.start_time.
 
 What is not checked, and why: lc1 ≤ l1, lc2 ≤ l2 (a centre of mass may lie anywhere
 along the link, beyond the joint or behind it); the link inertias beyond I > 0 (the URDF
@@ -253,21 +255,26 @@ def _check_start(scenario: Scenario) -> None:
 
 
 def _check_periods(scenario: Scenario) -> None:
-    """With a discrete plant, each sampled system's period a whole number of its steps."""
+    """The tuner sampled with the controller (each of its updates sees exactly one new
+    controller sample, FuzzyFeedforwardTuner); with a discrete plant, each sampled
+    system's period a whole number of its steps."""
+    tuner = scenario.feedforward
+    if isinstance(tuner, FuzzyTunerParameters) and tuner.period != scenario.controller.period:
+        raise ScenarioError(
+            f"feedforward.period = {tuner.period!r}: must equal controller.period = "
+            f"{scenario.controller.period!r} s (the tuner takes one controller sample per "
+            "update)"
+        )
     plant = scenario.plant
     if not (isinstance(plant, UrdfPlant) and plant.time_step > 0.0):
         return
-    step = plant.time_step
-    periods = [("controller.period", scenario.controller.period)]
-    if isinstance(scenario.feedforward, FuzzyTunerParameters):
-        periods.append(("feedforward.period", scenario.feedforward.period))
-    for path, period in periods:
-        steps = period / step
-        if round(steps) < 1 or abs(steps - round(steps)) > 1e-9 * steps:
-            raise ScenarioError(
-                f"{path} = {period!r}: must be a whole multiple of plant.time_step = "
-                f"{step!r} s (the discrete plant's step; here {steps:.4g} steps)"
-            )
+    step, period = plant.time_step, scenario.controller.period  # the tuner's too
+    steps = period / step
+    if round(steps) < 1 or abs(steps - round(steps)) > 1e-9 * steps:
+        raise ScenarioError(
+            f"controller.period = {period!r}: must be a whole multiple of plant.time_step = "
+            f"{step!r} s (the discrete plant's step; here {steps:.4g} steps)"
+        )
 
 
 def validate_scenario(scenario: Scenario) -> None:
@@ -347,12 +354,6 @@ BAD_INPUTS = [
         "controller period not a whole number of plant steps",
         "plant=!UrdfPlant {time_step: 0.0015}",
         "controller.period = 0.002: must be a whole multiple of plant.time_step = 0.0015 s",
-    ),
-    _set(
-        "tuner period not a whole number of plant steps",
-        [_DISCRETE, "feedforward.period=0.0025"],
-        "feedforward.period = 0.0025: must be a whole multiple of plant.time_step = 0.001 s",
-        _CH4,
     ),
     _set(
         "a plant step option on the analytic plant",
@@ -471,6 +472,18 @@ BAD_INPUTS = [
         "zero tuner period",
         "feedforward.period=0",
         "feedforward.period = 0.0: must be finite and > 0 s",
+        _CH4,
+    ),
+    _set(
+        "tuner period not the controller's",
+        "feedforward.period=0.004",
+        "feedforward.period = 0.004: must equal controller.period = 0.002 s",
+        _CH4,
+    ),
+    _set(
+        "unknown error input for k_V",
+        "feedforward.velocity_gain_error=speed",
+        "feedforward.velocity_gain_error = 'speed': must be one of position, velocity",
         _CH4,
     ),
     _set(

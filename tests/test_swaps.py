@@ -3,8 +3,9 @@
 import numpy as np
 import pytest
 from pydrake.multibody.tree import ForceElementIndex
+from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
-from diagrams.build import build_diagram, simulate
+from diagrams.build import build_diagram, simulate, start_positions
 from diagrams.metrics import compute_metrics
 from diagrams.scenario import load_scenario
 
@@ -123,3 +124,23 @@ def test_simulation_reports_the_integrators_work():
     # Runge-Kutta step evaluates the derivatives three times.
     assert result.steps >= 500
     assert result.derivative_evaluations >= 3 * result.steps
+
+
+def test_logged_applied_torque_is_the_plants_net_actuation():
+    # A 300 N reference from rest commands more than the base motor's 200 N·m: the log's
+    # `tau` must be what the MultibodyPlant applies, `tau_cmd` what was asked for.
+    scenario = load_scenario("thesis_ch3", ["references.normal_force=300", "duration=0.05"])
+    logs = simulate(scenario).logs
+    assert abs(logs["tau_cmd"][-1, 0]) > 200.0
+    built = build_diagram(scenario)
+    simulator = Simulator(built.diagram)
+    ApplySimulatorConfig(scenario.simulator, simulator)
+    context = simulator.get_mutable_context()
+    plant = built.diagram.GetSubsystemByName("arm")
+    plant_context = plant.GetMyMutableContextFromRoot(context)
+    plant.SetPositions(plant_context, start_positions(scenario))
+    # Past the update at t = duration: the controller's state holds the last row's sample.
+    simulator.AdvanceTo(scenario.duration + scenario.controller.period / 2)
+    applied = plant.get_net_actuation_output_port().Eval(plant_context)
+    np.testing.assert_allclose(logs["tau"][-1], applied, rtol=0, atol=1e-9)
+    assert abs(applied[0]) == pytest.approx(200.0)
