@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from diagrams.build import SimulationResult, simulate_jobs
+from diagrams.metrics import SETTLE_AFTER_BOUNCING
 from diagrams.outputs import EXIT_DIVERGED, atomic_write, atomic_write_text, write_run
 from diagrams.scenario import ScenarioError, load_scenario, typed_from_file
 
@@ -85,7 +86,8 @@ def _markdown(rows: list[dict], plan: AblationPlan) -> str:
     lines = [
         f"# Ablation of {plan.scenario}",
         "",
-        "Statistics after the first-contact transient (diagrams/metrics.py).",
+        f"Statistics from {SETTLE_AFTER_BOUNCING:g} s after the first-contact bouncing "
+        "ends; status, lift-offs and impact peak from first contact (diagrams/metrics.py).",
         "",
         "| " + " | ".join(keys) + " |",
         "|" + "---|" * len(keys),

@@ -192,7 +192,9 @@ def _table(rows: list[dict]) -> str:
     head = (
         "| rank | Fc1 [N·m] | Fc2 [N·m] | start tip [m] | elbow | cut-off [Hz] | F_min [N] "
         "| F_max [N] | e_min [m] | e_max [m] | F_min term | F_max term | e_min term "
-        "| e_max term | mismatch | F_N std, last 2 s [N] | admissible |\n" + "|---" * 17 + "|\n"
+        "| e_max term | mismatch | F_N std, last 2 s [N] | status | lift-offs | admissible |\n"
+        + "|---" * 19
+        + "|\n"
     )
     lines = [
         f"| {i} | {r['Fc1']:g} | {r['Fc2']:g} | ({r['tip'][0]:g}, {r['tip'][1]:g}) "
@@ -200,7 +202,8 @@ def _table(rows: list[dict]) -> str:
         f"| {_cell(r['F_max'], '.2f')} | {_cell(r['e_min'], '.4f')} "
         f"| {_cell(r['e_max'], '.4f')} | "
         + " | ".join(f"{r[f'term_{k}']:.3f}" for k in QUANTITIES)
-        + f" | {r['mismatch']:.3f} | {r['force_std_last_2s']:.3f} | "
+        + f" | {r['mismatch']:.3f} | {r['force_std_last_2s']:.3f} | {r['status']} "
+        + f"| {r['lift_offs']} | "
         + ("yes" if r["admissible"] else f"no ({r['refused']})")
         + " |"
         + (f" diverged: {r['diverged']}" if r["diverged"] else "")

@@ -78,13 +78,19 @@ def held_counts(results: list[dict], label: str) -> dict[int, int]:
     return dict(sorted(counts.items()))
 
 
+def never_holding(results: list[dict], label: str) -> list[int]:
+    """Indices of the claims that hold in no setting."""
+    return [i for i, share in enumerate(shares(results, label)) if share == 0.0]
+
+
 def never_together(results: list[dict], label: str) -> list[tuple[int, int]]:
-    """Pairs (i, j) of claim indices that hold together in no setting."""
+    """Pairs (i, j) of claims that each hold in some setting but together in none."""
     table = [r["verdicts"][label] for r in results]
-    n = len(table[0])
+    nowhere = set(never_holding(results, label))
+    candidates = [i for i in range(len(table[0])) if i not in nowhere]
     return [
         (i, j)
-        for i, j in itertools.combinations(range(n), 2)
+        for i, j in itertools.combinations(candidates, 2)
         if not any(row[i] and row[j] for row in table)
     ]
 
@@ -122,6 +128,14 @@ def _markdown(results: list[dict], claims, chosen: dict, wall_time: float) -> st
         if pairs
         else "- none: every pair holds together in at least one setting"
     )
+    nowhere = never_holding(results, headline)
+    nowhere_text = (
+        "Claims that hold in no setting: "
+        + "; ".join(f"“{claims[i].claim}”" for i in nowhere)
+        + ".\n\n"
+        if nowhere
+        else ""
+    )
     diverged = [r for r in results if r["diverged"]]
     return (
         "# How firm the thesis claims are\n\n"
@@ -142,16 +156,35 @@ def _markdown(results: list[dict], claims, chosen: dict, wall_time: float) -> st
         + f"## Claims that hold together (window from {headline})\n\n"
         + f"Settings by the number of claims that hold: {count_text}. At most "
         + f"{max(counts)} of the {len(claims)} hold in any one setting.\n\n"
-        + "Pairs of claims that hold together in no setting:\n\n"
+        + nowhere_text
+        + "Pairs of the other claims that each hold somewhere but together nowhere:\n\n"
         + pair_text
         + "\n"
     )
 
 
+def write_outputs(
+    out: Path, results: list[dict], claims, chosen: dict, wall_time: float, workers: int
+) -> str:
+    """claim_robustness.md and .json in `out`; returns the markdown."""
+    from diagrams.outputs import atomic_write_text
+
+    text = _markdown(results, claims, chosen, wall_time)
+    record = {
+        "claims": [c.claim for c in claims],
+        "settings": len(results),
+        "results": results,
+        "wall_time": wall_time,
+        "workers": workers,
+    }
+    atomic_write_text(out / "claim_robustness.md", text)
+    atomic_write_text(out / "claim_robustness.json", json.dumps(record, indent=2) + "\n")
+    return text
+
+
 def main(out_dir: str = "docs", workers: int = 2, calibration_path: str | None = None) -> int:
     from diagrams.build import simulate
     from diagrams.claims import all_claims
-    from diagrams.outputs import atomic_write_text
     from diagrams.scenario import load_scenario
 
     calibration = json.loads(Path(calibration_path or DEFAULT_CALIBRATION).read_text())
@@ -163,16 +196,5 @@ def main(out_dir: str = "docs", workers: int = 2, calibration_path: str | None =
     claims = all_claims(
         simulate(load_scenario("thesis_ch3")).logs, simulate(load_scenario("thesis_ch4")).logs
     )
-    out = Path(out_dir)
-    text = _markdown(results, claims, calibration["chosen"], wall_time)
-    record = {
-        "claims": [c.claim for c in claims],
-        "settings": len(results),
-        "results": results,
-        "wall_time": wall_time,
-        "workers": workers,
-    }
-    atomic_write_text(out / "claim_robustness.md", text)
-    atomic_write_text(out / "claim_robustness.json", json.dumps(record, indent=2) + "\n")
-    print(text)
+    print(write_outputs(Path(out_dir), results, claims, calibration["chosen"], wall_time, workers))
     return 0

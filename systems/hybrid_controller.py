@@ -100,7 +100,9 @@ class HybridController(LeafSystem):
 
     arm_state is (q1, q2, q̇1, q̇2) [rad, rad/s]; normal_force_measured is F_N [N];
     references is (ref_n [N], ref_t [m/s], s_ref [m]), s_ref a position along the wall
-    tangent t (systems/references.py); feedforward_gains (k_V, k_F).
+    tangent t (systems/references.py); feedforward_gains (k_V, k_F), read at each sample
+    instant t_k as the gains K(k) of that sample (the fuzzy tuner computes them at t_k
+    from this controller's sample k − 1, eq. 4.2).
     joint_torque_command is τ [N·m] (saturated when torque_limits is set), u_pid is
     (U_PID_V, U_PID_F) [N], tracking_errors is (e_V [m/s], e_F [N], e_s [m]) with
     e_s = s_ref − t·p at the tool tip p.

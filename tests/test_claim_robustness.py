@@ -10,17 +10,18 @@ from diagrams.claims import WINDOW_RULES, all_claims
 from diagrams.scenario import load_scenario
 
 LABEL = "rule"
-# Three settings, three claims: claim 0 holds in 2 of 3, claim 1 in 1, claim 2 in 2;
-# claims 0 and 1 never hold together; settings hold 2, 1 and 2 claims.
+# Three settings, four claims: claim 0 holds in 2 of 3, claim 1 in 1, claim 2 in 2,
+# claim 3 in none; claims 0 and 1, and 1 and 2, never hold together; the settings hold
+# 2, 1 and 2 claims.
 RESULTS = [
-    {"verdicts": {LABEL: [True, False, True]}},
-    {"verdicts": {LABEL: [False, True, False]}},
-    {"verdicts": {LABEL: [True, False, True]}},
+    {"verdicts": {LABEL: [True, False, True, False]}},
+    {"verdicts": {LABEL: [False, True, False, False]}},
+    {"verdicts": {LABEL: [True, False, True, False]}},
 ]
 
 
 def test_shares_by_hand():
-    assert cr.shares(RESULTS, LABEL) == pytest.approx([2 / 3, 1 / 3, 2 / 3])
+    assert cr.shares(RESULTS, LABEL) == pytest.approx([2 / 3, 1 / 3, 2 / 3, 0.0])
 
 
 def test_held_counts_by_hand():
@@ -28,6 +29,8 @@ def test_held_counts_by_hand():
 
 
 def test_pairs_that_never_hold_together_by_hand():
+    # claim 3 holds nowhere: listed on its own, not paired with every other claim
+    assert cr.never_holding(RESULTS, LABEL) == [3]
     assert cr.never_together(RESULTS, LABEL) == [(0, 1), (1, 2)]
 
 

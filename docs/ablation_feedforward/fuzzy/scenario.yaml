@@ -56,6 +56,10 @@ feedforward: !FuzzyTunerParameters
   position_error_corners:
     small: 0.1
     big: 1.0
+  velocity_error_corners:
+    small: 0.1
+    big: 1.0
+  velocity_gain_error: position
   rules:
     dK_SS: 1.0
     dK_SB: 0.0
