@@ -43,13 +43,11 @@ def chattering_of_samples(samples: np.ndarray, forgetting: float = 1.0) -> np.nd
     samples = np.asarray(samples, dtype=float)
     if samples.ndim != 2:
         raise ValueError(f"samples must be 2-D (samples × elements), got shape {samples.shape}")
+    jumps = np.abs(np.diff(samples, axis=0))
     gamma = np.zeros_like(samples)
-    running = [0.0] * samples.shape[1]
-    rows = samples.tolist()
-    for k in range(1, len(rows)):
-        running = [
-            accumulate_chattering(g, u_prev, u, forgetting)
-            for g, u_prev, u in zip(running, rows[k - 1], rows[k], strict=True)
-        ]
-        gamma[k] = running
+    if forgetting == 1.0:  # the thesis's cumulative Γ: a running sum of the jumps
+        np.cumsum(jumps, axis=0, out=gamma[1:])
+        return gamma
+    for k in range(1, len(gamma)):  # eq. 4.1 with forgetting, row by row
+        gamma[k] = forgetting * gamma[k - 1] + jumps[k - 1]
     return gamma

@@ -4,7 +4,8 @@ import copy
 import math
 from dataclasses import dataclass, field
 
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
 from systems.chattering import accumulate_chattering, check_forgetting, check_period
 
@@ -216,13 +217,25 @@ class FuzzyFeedforwardTuner(LeafSystem):
         initial = [0.0, 0.0, *params.initial_gains, 0.0, 0.0, 0.0]
         self._state_index = self.DeclareDiscreteState(BasicVector(initial))
         self.DeclarePeriodicDiscreteUpdateEvent(params.period, 0.0, self._update)
+        # The step is computed once per sample and shared by both outputs and the update
+        # (a cache entry on the inputs and the state).
+        self._next_state = self.DeclareCacheEntry(
+            description="state after this sample's update",
+            value_producer=ValueProducer(
+                allocate=lambda: AbstractValue.Make([0.0] * _STATE_SIZE),
+                calc=lambda context, out: out.set_value(self._step(context)),
+            ),
+            prerequisites_of_calc={self.all_sources_ticket()},
+        )
         self.DeclareVectorOutputPort(
             "feedforward_gains",
             2,
-            lambda context, out: out.SetFromVector(self._step(context)[_GAINS]),
+            lambda context, out: out.SetFromVector(self._next_state.Eval(context)[_GAINS]),
         )
         self.DeclareVectorOutputPort(
-            "chattering", 2, lambda context, out: out.SetFromVector(self._step(context)[_GAMMA])
+            "chattering",
+            2,
+            lambda context, out: out.SetFromVector(self._next_state.Eval(context)[_GAMMA]),
         )
 
     def _step(self, context) -> list[float]:
@@ -253,4 +266,4 @@ class FuzzyFeedforwardTuner(LeafSystem):
         return [gamma_1, gamma_2, k_V, k_F, U_PID_V, U_PID_F, 2.0]
 
     def _update(self, context, discrete_state):
-        discrete_state.set_value(self._state_index, self._step(context))
+        discrete_state.set_value(self._state_index, self._next_state.Eval(context))
