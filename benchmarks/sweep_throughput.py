@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from diagrams.sweep import RESULTS, Sweep, plan_runs, run_one, run_sweep
+from diagrams.studies.sweep import RESULTS, Sweep, plan_runs, run_one, run_sweep
 
 
 def make_sweep(duration: float, points: int) -> Sweep:

@@ -21,7 +21,7 @@ from diagrams.scenario import ScenarioError, load_scenario
 
 def run_scenario(name: str, overrides: list[str], out_dir: Path, figures: bool = True) -> dict:
     """Simulates one scenario and writes its folder; returns its metrics."""
-    from diagrams.figures import write_chapter3_figures  # matplotlib only when plotting
+    from diagrams.studies.figures import write_chapter3_figures  # matplotlib only when plotting
 
     scenario = load_scenario(name, overrides)
     built = build_diagram(scenario)
@@ -99,13 +99,13 @@ def _cmd_run(args) -> int:
 
 
 def _cmd_ablate(args) -> int:
-    from diagrams.ablation import main as ablation_main
+    from diagrams.studies.ablation import main as ablation_main
 
     return ablation_main(args.plan, args.out, args.workers)
 
 
 def _cmd_figures(args) -> int:
-    from diagrams.figures import regenerate
+    from diagrams.studies.figures import regenerate
 
     written = regenerate(args.folder)
     print(f"wrote {len(written)} figures in {args.folder}")
@@ -113,40 +113,40 @@ def _cmd_figures(args) -> int:
 
 
 def _cmd_reproduce(args) -> int:
-    from diagrams.reproduce import main as reproduce_main
+    from diagrams.studies.reproduce import main as reproduce_main
 
     return reproduce_main(args.out)
 
 
 def _cmd_study_derivative(args) -> int:
-    from diagrams.derivative_study import main as study_main
+    from diagrams.studies.derivative_study import main as study_main
 
     return study_main(args.out)
 
 
 def _cmd_calibrate(args) -> int:
-    from diagrams.calibration import main as calibration_main
+    from diagrams.studies.calibration import main as calibration_main
 
     return calibration_main(args.out)
 
 
 def _cmd_study_claims(args) -> int:
-    from diagrams.claim_robustness import main as claims_main
+    from diagrams.studies.claim_robustness import main as claims_main
 
     return claims_main(args.out, args.workers, args.calibration)
 
 
 def _cmd_sweep(args) -> int:
-    from diagrams.sweep import main as sweep_main
+    from diagrams.studies.sweep import main as sweep_main
 
     scheduler = args.scheduler or (f"local:{args.dask_local}" if args.dask_local else None)
     return sweep_main(args.file, args.out, args.workers, scheduler, args.retry_failed)
 
 
 def _cmd_catalogue_errors(args) -> int:
-    from diagrams.validation import main as catalogue_main
+    from diagrams.catalogue import main as catalogue_main
 
-    return catalogue_main(args.out)
+    return catalogue_main(main, args.out)
 
 
 def main(argv=None) -> int:

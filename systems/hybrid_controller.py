@@ -54,7 +54,7 @@ class HybridControllerParameters:
     torque_limits: list[float] | None = None
 
 
-def _check_parameters(params: HybridControllerParameters) -> None:
+def check_controller_parameters(params: HybridControllerParameters) -> None:
     if not (params.period > 0.0 and math.isfinite(params.period)):
         raise ValueError(
             f"HybridControllerParameters.period must be finite and > 0 s, got {params.period}"
@@ -116,7 +116,7 @@ class HybridController(LeafSystem):
         self, *, l1: float, l2: float, wall: WallLine, params: HybridControllerParameters
     ):
         super().__init__()
-        _check_parameters(params)
+        check_controller_parameters(params)
         self._l1, self._l2 = l1, l2
         self._params = copy.deepcopy(params)  # immune to later edits of the caller's
         self._tangent = wall.tangent

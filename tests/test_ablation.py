@@ -5,10 +5,10 @@ import json
 
 import pytest
 
-from diagrams.ablation import load_plan, run_ablation
 from diagrams.build import simulate
 from diagrams.metrics import compute_metrics
 from diagrams.scenario import ScenarioError, load_scenario
+from diagrams.studies.ablation import load_plan, run_ablation
 
 PLAN = """
 scenario: thesis_ch3

@@ -8,10 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from diagrams import calibration
 from diagrams.build import simulate
 from diagrams.metrics import compute_metrics, stability, torque_smoothness
 from diagrams.scenario import load_scenario
+from diagrams.studies import calibration
 from systems.hybrid_controller import LowPassDerivative
 
 # Chapter 3's text: F_N in [7.8, 12.9] N, y error in [−0.01, 0.01] m.

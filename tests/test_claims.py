@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from diagrams.claims import chapter3_claims, chapter4_claims, chattering_settling_time
+from diagrams.studies.claims import chapter3_claims, chapter4_claims, chattering_settling_time
 
 T = np.arange(0.0, 10.0 + 1e-9, 0.002)  # s, 2 ms samples
 

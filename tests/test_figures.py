@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from matplotlib.contour import ContourSet
 
-from diagrams import figures
+from diagrams.studies import figures
 from systems.fuzzy_tuner import FuzzyTunerParameters, MembershipCorners
 from systems.wall_contact import WallLine
 

@@ -12,9 +12,9 @@ import pytest
 
 from diagrams.build import simulate, simulate_jobs
 from diagrams.cli import main
-from diagrams.figures import regenerate
 from diagrams.outputs import EXIT_INTERRUPTED
 from diagrams.scenario import load_scenario, scenario_from_yaml, scenario_to_yaml
+from diagrams.studies.figures import regenerate
 
 SHORT = ["duration=2.0"]
 

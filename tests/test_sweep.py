@@ -16,10 +16,10 @@ from pathlib import Path
 
 import pytest
 
-from diagrams import sweep as sw
 from diagrams.build import simulate
 from diagrams.metrics import compute_metrics
 from diagrams.scenario import load_scenario, scenario_to_yaml
+from diagrams.studies import sweep as sw
 
 CONSTANT = "feedforward=!ConstantGains {k_V: 1.5, k_F: 1.5}"
 FUZZY = "feedforward=!FuzzyTunerParameters {}"

@@ -5,25 +5,20 @@ from pathlib import Path
 
 import pytest
 
-from diagrams import validation
+from diagrams import catalogue
+from diagrams.catalogue import BAD_INPUTS, BadInput, render_catalogue, try_bad_input
 from diagrams.cli import main
 from diagrams.outputs import EXIT_BAD_INPUT
 from diagrams.scenario import ScenarioError, known_scenarios, load_scenario
-from diagrams.sweep import Sweep, SweepError, check_scenarios
-from diagrams.validation import (
-    BAD_INPUTS,
-    BadInput,
-    render_catalogue,
-    try_bad_input,
-    validate_scenario,
-)
+from diagrams.studies.sweep import Sweep, SweepError, check_scenarios
+from diagrams.validation import field_value, validate_scenario
 
 CATALOGUE = Path(__file__).resolve().parents[1] / "docs" / "bad_inputs.md"
 
 
 @functools.cache
-def outcome(index: int) -> validation.Outcome:
-    return try_bad_input(BAD_INPUTS[index])
+def outcome(index: int) -> catalogue.Outcome:
+    return try_bad_input(BAD_INPUTS[index], main)
 
 
 @pytest.mark.parametrize(
@@ -67,7 +62,7 @@ def test_overrides_are_validated_together_not_one_by_one():
 def test_a_choice_not_made_is_not_checked():
     # friction.Fc1 has a rule, but !NoFriction has no Fc1 to check.
     load_scenario("thesis_ch3", ["friction=!NoFriction {}"])
-    assert validation.field_value(load_scenario("thesis_ch3"), "friction.Fc1") == 2.0
+    assert field_value(load_scenario("thesis_ch3"), "friction.Fc1") == 2.0
 
 
 def test_a_sweep_reports_a_bad_grid_value_before_running():
@@ -83,7 +78,7 @@ def test_system_validators_keep_their_field_in_the_path():
 
 def test_catalogue_command_counts_and_fails_on_an_accepted_input(tmp_path, monkeypatch, capsys):
     accepted = BadInput("not bad at all", "set", ("duration=1",), "")
-    monkeypatch.setattr(validation, "BAD_INPUTS", [BAD_INPUTS[0], accepted])
+    monkeypatch.setattr(catalogue, "BAD_INPUTS", [BAD_INPUTS[0], accepted])
     assert main(["catalogue-errors", "--out", str(tmp_path)]) != 0
     out = capsys.readouterr()
     assert "2 bad inputs tried, 1 gave the clear error" in out.out

@@ -23,7 +23,8 @@ import numpy as np
 from diagrams.build import SimulationResult, simulate_jobs
 from diagrams.metrics import SETTLE_AFTER_BOUNCING
 from diagrams.outputs import EXIT_DIVERGED, atomic_write, atomic_write_text, write_run
-from diagrams.scenario import ScenarioError, load_scenario, typed_from_file
+from diagrams.scenario import ScenarioError, load_scenario
+from diagrams.typed_yaml import typed_from_file
 
 
 @dataclass

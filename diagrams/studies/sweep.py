@@ -52,7 +52,8 @@ from pathlib import Path
 import numpy as np
 
 from diagrams.metrics import STATUSES as RUN_STATUSES
-from diagrams.scenario import ScenarioError, load_scenario, scenario_to_yaml, typed_from_yaml
+from diagrams.scenario import ScenarioError, load_scenario, scenario_to_yaml
+from diagrams.typed_yaml import typed_from_yaml
 
 RESULTS = "results.csv"
 FIGURE = "sweep.png"

@@ -2,7 +2,7 @@
 
 Writes OUT/thesis_ch3/ and OUT/thesis_ch4/ (logs, metrics, scenario, diagram), the
 figures of both chapters in OUT/figures/, and OUT/report.md, which puts each number the
-thesis states beside ours (diagrams/claims.py says how each is judged).
+thesis states beside ours (diagrams/studies/claims.py says how each is judged).
 """
 
 import json
@@ -12,12 +12,12 @@ from pathlib import Path
 import numpy as np
 
 from diagrams.build import build_diagram, simulate
-from diagrams.claims import WINDOW_RULES, Claim, all_claims, chapter4_claims
 from diagrams.metrics import SETTLE_AFTER_BOUNCING, SETTLED_CONTACT
 from diagrams.outputs import atomic_write_text, provenance, write_diagram_picture, write_run
 from diagrams.scenario import Scenario, load_scenario
+from diagrams.studies.claims import WINDOW_RULES, Claim, all_claims, chapter4_claims
 
-REPO_DOCS = Path(__file__).resolve().parent.parent / "docs"
+REPO_DOCS = Path(__file__).resolve().parents[2] / "docs"
 # The other reading of which error tunes k_V (FuzzyTunerParameters.velocity_gain_error).
 VELOCITY_ERROR = ["feedforward.velocity_gain_error=velocity"]
 
@@ -120,7 +120,7 @@ def _window_table(logs3: dict, logs4: dict) -> str:
 
 
 def _robustness_section(claims: list[Claim], robustness: dict | None) -> str:
-    from diagrams.claim_robustness import held_counts, never_together, shares
+    from diagrams.studies.claim_robustness import held_counts, never_together, shares
 
     if robustness is None or robustness["claims"] != [c.claim for c in claims]:
         return (
@@ -152,7 +152,7 @@ def _robustness_section(claims: list[Claim], robustness: dict | None) -> str:
 
 
 def _unknowns_section(s3: Scenario, logs3: dict, logs4: dict, velocity: tuple) -> str:
-    from diagrams.claims import STEADY_WINDOW
+    from diagrams.studies.claims import STEADY_WINDOW
 
     duration = s3.duration
     _, logs_v, m_v = velocity
@@ -335,7 +335,7 @@ Two unknowns on which verdicts hang:
 
 
 def main(out_dir: str = "out/reproduce") -> int:
-    from diagrams.figures import write_chapter3_figures, write_chapter4_figures
+    from diagrams.studies.figures import write_chapter3_figures, write_chapter4_figures
 
     start = time.perf_counter()
     out = Path(out_dir)

@@ -1,0 +1,419 @@
+"""The catalogue of bad inputs: each tried through `contour run`, written to docs/.
+
+`contour catalogue-errors` feeds BAD_INPUTS through the CLI's entry point (passed in, so
+this module stands beside the CLI rather than importing it) and writes
+docs/bad_inputs.md: each bad input, the message it gets, the exit code. What is checked
+and why is in the docstring of diagrams/validation.py.
+"""
+
+import contextlib
+import io
+import shlex
+import sys
+import tempfile
+import traceback
+from dataclasses import dataclass
+from pathlib import Path
+
+from diagrams.outputs import EXIT_BAD_INPUT
+from diagrams.scenario import ScenarioError, load_scenario
+
+
+@dataclass(frozen=True)
+class BadInput:
+    """One bad input to `contour run` and a substring its message must contain.
+
+    kind "set": `--set` overrides on `scenario`; "yaml": the text of a scenario file;
+    "file": a path given as the scenario; "name": a scenario name.
+    """
+
+    description: str
+    kind: str
+    value: str | tuple[str, ...]
+    expected: str
+    scenario: str = "thesis_ch3"
+
+
+def _set(description, overrides, expected, scenario="thesis_ch3"):
+    overrides = (overrides,) if isinstance(overrides, str) else tuple(overrides)
+    return BadInput(description, "set", overrides, expected, scenario)
+
+
+def _yaml(description, text, expected):
+    return BadInput(description, "yaml", text, expected)
+
+
+_CH4 = "thesis_ch4"
+_DISCRETE = "plant=!UrdfPlant {time_step: 0.001}"
+
+BAD_INPUTS = [
+    # The arm (Table 3.1.1).
+    _set("massless link 1", "arm.m1=0", "arm.m1 = 0.0: must be > 0 kg"),
+    _set("negative mass", "arm.m2=-3.25", "arm.m2 = -3.25: must be > 0 kg"),
+    _set("zero link inertia", "arm.I1=0", "arm.I1 = 0.0: must be > 0 kg·m²"),
+    _set("negative link inertia", "arm.I2=-0.04", "arm.I2 = -0.04: must be > 0 kg·m²"),
+    _set("negative rotor inertia", "arm.J2=-0.019", "arm.J2 = -0.019: must be >= 0 kg·m²"),
+    _set("zero-length link", "arm.l1=0", "arm.l1 = 0.0: must be > 0 m"),
+    _set("negative length", "arm.l2=-0.28", "arm.l2 = -0.28: must be > 0 m"),
+    _set("negative viscous friction", "arm.B1=-3", "arm.B1 = -3.0: must be >= 0 N·m·s/rad"),
+    _set("zero torque capacity", "arm.tau1_max=0", "arm.tau1_max = 0.0: must be > 0 N·m"),
+    _set("negative torque capacity", "arm.tau2_max=-40", "arm.tau2_max = -40.0: must be > 0"),
+    _set("NaN mass", "arm.m1=.nan", "arm.m1 = nan: must be a finite number"),
+    _set("infinite centre of mass", "arm.lc2=.inf", "arm.lc2 = inf: must be a finite number"),
+    # The plant.
+    _set(
+        "negative plant step",
+        "plant=!UrdfPlant {time_step: -0.001}",
+        "plant.time_step = -0.001: must be >= 0 s",
+    ),
+    _set(
+        "controller period not a whole number of plant steps",
+        "plant=!UrdfPlant {time_step: 0.0015}",
+        "controller.period = 0.002: must be a whole multiple of plant.time_step = 0.0015 s",
+    ),
+    _set(
+        "a plant step option on the analytic plant",
+        "plant=!AnalyticPlant {time_step: 0.001}",
+        "plant.time_step: unknown key",
+    ),
+    # The wall (Table 3.2.3).
+    _set("negative wall stiffness", "wall.k_wall=-5", "wall.k_wall = -5.0: must be >= 0 N/m"),
+    _set(
+        "negative wall damping",
+        "wall.k_b_wall=-200",
+        "wall.k_b_wall = -200.0: must be >= 0 N·s/m",
+    ),
+    _set(
+        "degenerate thesis line, a = b = 0",
+        "wall.line=!ThesisLine {a: 0, b: 0}",
+        "a and b must not both be zero",
+    ),
+    _set(
+        "solid on neither side",
+        "wall.line.solid_side=0",
+        "wall.line.solid_side = 0: must be one of 1, -1",
+    ),
+    _set(
+        "zero wall normal",
+        "wall.line=!PointNormalLine {normal: [0, 0]}",
+        "must be finite and non-zero",
+    ),
+    _set(
+        "wall point with one coordinate",
+        "wall.line=!PointNormalLine {point: [0.5]}",
+        "wall.line.point = [0.5]: must be two numbers",
+    ),
+    _set("NaN wall stiffness", "wall.k_wall=.nan", "wall.k_wall = nan: must be a finite number"),
+    # Friction.
+    _set("negative Coulomb friction", "friction.Fc1=-2", "friction.Fc1 = -2.0: must be >= 0 N·m"),
+    _set(
+        "zero friction smoothing scale",
+        "friction.velocity_scale=0",
+        "friction.velocity_scale = 0.0: must be > 0 rad/s",
+    ),
+    # The controller (Table 3.2.2).
+    _set(
+        "zero control period",
+        "controller.period=0",
+        "controller.period = 0.0: must be finite and > 0 s",
+    ),
+    _set("negative force gain", "controller.k_Pf=-2", "controller.k_Pf = -2.0: must be >= 0"),
+    _set(
+        "negative derivative cut-off",
+        "controller.derivative.cutoff=-5",
+        "controller.derivative.cutoff = -5.0: must be finite and > 0 Hz",
+    ),
+    _set(
+        "a zero torque limit",
+        "controller.torque_limits=[200, 0]",
+        "controller.torque_limits = [200.0, 0.0]: must be None",
+    ),
+    _set(
+        "one torque limit for two joints",
+        "controller.torque_limits=[200]",
+        "controller.torque_limits = [200.0]: must be None",
+    ),
+    # The references (section 3.2).
+    _set(
+        "zero cruise speed",
+        "references.cruise_speed=0",
+        "references.cruise_speed = 0.0: must be finite and > 0",
+    ),
+    _set(
+        "negative ramp time",
+        "references.accel_time=-1",
+        "references.accel_time = -1.0: must be finite and > 0",
+    ),
+    _set(
+        "ramps longer than the move",
+        ["references.accel_time=6", "references.decel_time=6"],
+        "more than distance = 0.05 m",
+    ),
+    _set(
+        "a force reference that pulls",
+        "references.normal_force=-10",
+        "references.normal_force = -10.0: must be >= 0 N",
+    ),
+    _set(
+        "zero distance",
+        "references.distance=0",
+        "references.distance = 0.0: must be finite and > 0",
+    ),
+    # The fuzzy tuner (chapter 4).
+    _set(
+        "Γ corners with small > big",
+        "feedforward.gamma_corners.small=300",
+        "feedforward.gamma_corners: small (300.0) must be < big (200.0)",
+        _CH4,
+    ),
+    _set(
+        "force-error corners equal",
+        "feedforward.force_error_corners={small: 1, big: 1}",
+        "feedforward.force_error_corners: small (1.0) must be < big (1.0)",
+        _CH4,
+    ),
+    _set(
+        "negative learning rate λ",
+        "feedforward.learning_rate=-1e-4",
+        "feedforward.learning_rate = -0.0001: must be finite and >= 0",
+        _CH4,
+    ),
+    _set(
+        "negative rule strength",
+        "feedforward.rules.dK_BS=-10",
+        "feedforward.rules.dK_BS = -10.0: must be finite and >= 0",
+        _CH4,
+    ),
+    _set(
+        "zero tuner period",
+        "feedforward.period=0",
+        "feedforward.period = 0.0: must be finite and > 0 s",
+        _CH4,
+    ),
+    _set(
+        "tuner period not the controller's",
+        "feedforward.period=0.004",
+        "feedforward.period = 0.004: must equal controller.period = 0.002 s",
+        _CH4,
+    ),
+    _set(
+        "unknown error input for k_V",
+        "feedforward.velocity_gain_error=speed",
+        "feedforward.velocity_gain_error = 'speed': must be one of position, velocity",
+        _CH4,
+    ),
+    _set(
+        "forgetting factor above 1",
+        "feedforward.chattering=!ForgettingChattering {factor: 1.5}",
+        "feedforward.chattering.factor = 1.5: must be in [0, 1]",
+        _CH4,
+    ),
+    _set(
+        "one initial gain",
+        "feedforward.initial_gains=[1]",
+        "feedforward.initial_gains = [1.0]: must be two finite numbers",
+        _CH4,
+    ),
+    _set(
+        "a tuner field on constant gains",
+        "feedforward.learning_rate=0.1",
+        "feedforward.learning_rate: unknown key; feedforward has: k_V, k_F",
+    ),
+    # The start pose.
+    _set(
+        "start inside the wall",
+        "start.tip=[0.52, 0.35]",
+        "start.tip = [0.52, 0.35]: is 2 cm inside the wall; the tool must start on the free",
+    ),
+    _set("start on the wall", "start.tip=[0.5, 0.35]", "start.tip = [0.5, 0.35]: is on the wall"),
+    _set(
+        "start beyond the arm's reach",
+        "start.tip=[0.9, 0.35]",
+        "the arm reaches only 0.1200 m to 0.6800 m",
+    ),
+    _set(
+        "start inside the arm's inner radius",
+        "start.tip=[0.05, 0.0]",
+        "the arm reaches only 0.1200 m to 0.6800 m",
+    ),
+    _set("elbow sign 0", "start.elbow_sign=0", "start.elbow_sign = 0: must be one of 1, -1"),
+    _set("tip with one coordinate", "start.tip=[0.47]", "start.tip = [0.47]: must be two numbers"),
+    # Duration and the simulator.
+    _set("zero duration", "duration=0", "duration = 0.0: must be > 0 s"),
+    _set("negative duration", "duration=-1", "duration = -1.0: must be > 0 s"),
+    _set(
+        "simulator starting after the end",
+        "simulator.start_time=12",
+        "duration = 10.0: must be > simulator.start_time = 12.0 s",
+    ),
+    _set("zero accuracy", "simulator.accuracy=0", "simulator.accuracy = 0.0: must be > 0"),
+    _set(
+        "negative max step",
+        "simulator.max_step_size=-0.1",
+        "simulator.max_step_size = -0.1: must be > 0 s",
+    ),
+    _set(
+        "unknown integration scheme",
+        "simulator.integration_scheme=rk9",
+        "simulator.integration_scheme = 'rk9': must be one of bogacki_shampine3",
+    ),
+    _set(
+        "negative real-time rate",
+        "simulator.target_realtime_rate=-1",
+        "simulator.target_realtime_rate = -1.0: must be >= 0",
+    ),
+    # The YAML itself.
+    _yaml("unknown key, with its path", "wall: {k_wal: 1e5}", "wall.k_wal: unknown key"),
+    _yaml("unknown top-level key", "walls: {}", "walls: unknown key; the scenario has: arm"),
+    _yaml("wrong type", "wall: {k_wall: stiff}", "wall.k_wall: expected float, got 'stiff'"),
+    _yaml("a number for a list", "start: {tip: 0.47}", "start.tip: expected a list, got 0.47"),
+    _yaml("a float for an int", "start: {elbow_sign: 0.5}", "start.elbow_sign: expected int"),
+    _yaml(
+        "malformed YAML",
+        "wall: [1, 2\n  k: 3",
+        "scenario.yaml: malformed YAML at line 2, column 4",
+    ),
+    _yaml("bad union tag", "feedforward: !Fuzzy {}", "feedforward: unknown choice !Fuzzy"),
+    _yaml("a tag on a number", "feedforward: !ConstantGains 3", "malformed YAML at line 1"),
+    _yaml("a key given twice", "wall: {k_wall: 1, k_wall: 2}", "duplicate key 'k_wall'"),
+    _yaml("not a mapping", "- 1\n- 2", "the scenario: expected a mapping of Scenario fields"),
+    _yaml("infinite stiffness", "wall: {k_wall: .inf}", "wall.k_wall = inf: must be a finite"),
+    BadInput(
+        "missing file",
+        "file",
+        "no/such/scenario.yaml",
+        "scenario file 'no/such/scenario.yaml' does not exist",
+    ),
+    BadInput(
+        "unknown scenario name",
+        "name",
+        "thesis_ch9",
+        "unknown scenario 'thesis_ch9'; known: thesis_ch3, thesis_ch4",
+    ),
+    _set("override without =", "wall.k_wall", "override 'wall.k_wall': expected key.path=value"),
+    _set("override of an unknown key", "wall.k_walll=3", "wall.k_walll: unknown key"),
+    _set("override, bad union tag", "feedforward=!Constant {k_V: 1}", "unknown choice !Constant"),
+    _set("override, malformed value", "wall.k_wall=[1", "malformed YAML"),
+    _set("override, wrong type", "duration=long", "duration: expected float, got 'long'"),
+]
+
+
+@dataclass
+class Outcome:
+    """What `contour run` did with one bad input."""
+
+    bad: BadInput
+    exit_code: int | None  # None: not run (it loaded cleanly) or raised instead of returning
+    message: str  # what it printed on stderr
+
+    @property
+    def clear(self) -> bool:
+        """One line "error: ...", containing the expected text, exit code 2, no traceback."""
+        text = self.message.strip()
+        return (
+            self.exit_code == EXIT_BAD_INPUT
+            and text.startswith("error: ")
+            and "\n" not in text
+            and "Traceback" not in text
+            and self.bad.expected in text
+        )
+
+
+def _run_arguments(bad: BadInput, folder: Path) -> tuple[str, list[str]]:
+    """(scenario argument, overrides) of `contour run` for `bad`."""
+    if bad.kind == "set":
+        return bad.scenario, list(bad.value)
+    if bad.kind == "yaml":
+        path = folder / "scenario.yaml"
+        path.write_text(bad.value)
+        return str(path), []
+    if bad.kind in ("file", "name"):
+        return bad.value, []
+    raise ValueError(f"BadInput.kind must be set, yaml, file or name, got {bad.kind!r}")
+
+
+def try_bad_input(bad: BadInput, main) -> Outcome:
+    """Runs `contour run` on `bad` through `main` (the CLI's entry point, argv → exit
+    code) and records its exit code and stderr.
+
+    The loader is tried first: an input that loads cleanly is reported as accepted,
+    not simulated. Paths inside the temporary folder are shown relative to it.
+    """
+    with tempfile.TemporaryDirectory() as tmp:
+        folder = Path(tmp)
+        scenario, overrides = _run_arguments(bad, folder)
+        try:
+            load_scenario(scenario, overrides)
+        except ScenarioError:
+            pass
+        except Exception:  # what the catalogue is there to find
+            return Outcome(bad, None, traceback.format_exc())
+        else:
+            return Outcome(bad, None, "accepted: the input loaded without an error")
+        argv = ["run", scenario, *(f"--set={o}" for o in overrides)]
+        argv += ["--no-figures", "--out", str(folder / "out")]
+        stdout, stderr = io.StringIO(), io.StringIO()
+        try:
+            with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(stderr):
+                code = main(argv)
+        except SystemExit as exit_:  # argparse refusing the arguments
+            code = exit_.code
+        except Exception:
+            return Outcome(bad, None, stderr.getvalue() + traceback.format_exc())
+        return Outcome(bad, code, stderr.getvalue().replace(f"{folder}/", ""))
+
+
+def _shown_input(bad: BadInput) -> str:
+    if bad.kind == "set":
+        sets = " ".join(f"--set {shlex.quote(o)}" for o in bad.value)
+        return f"`contour run {bad.scenario} {sets}`"
+    if bad.kind == "yaml":
+        text = bad.value.replace("\n", r"\n")
+        return f"`contour run scenario.yaml`, the file `{text}`"
+    return f"`contour run {bad.value}`"
+
+
+def _cell(text: str) -> str:
+    return text.replace("|", r"\|")
+
+
+def render_catalogue(outcomes: list[Outcome]) -> str:
+    """docs/bad_inputs.md: a row per bad input with the message it got."""
+    clear = sum(o.clear for o in outcomes)
+    lines = [
+        "# Bad inputs and the messages they get",
+        "",
+        "Generated by `contour catalogue-errors` from `BAD_INPUTS` in",
+        "`diagrams/catalogue.py`; do not edit by hand. Each input is given to `contour run`;",
+        "the message is what it printed on stderr, the exit code what it returned (2 = bad",
+        "input). In YAML files `\\n` marks a line break. What is checked and why is in the",
+        "docstring of `diagrams/validation.py`.",
+        "",
+        f"{len(outcomes)} bad inputs tried, {clear} gave the clear error (one line",
+        "`error: ...` naming the field, exit code 2, no traceback).",
+        "",
+        "| # | what is wrong | input | message | exit code |",
+        "|---|---|---|---|---|",
+    ]
+    for i, o in enumerate(outcomes, 1):
+        message = " ".join(o.message.split())
+        lines.append(
+            f"| {i} | {_cell(o.bad.description)} | {_cell(_shown_input(o.bad))} "
+            f"| `{_cell(message)}` | {'–' if o.exit_code is None else o.exit_code} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
+def main(run, out: str = "docs") -> int:
+    """`contour catalogue-errors`: try every bad input through `run` (the CLI's main),
+    write out/bad_inputs.md."""
+    outcomes = [try_bad_input(bad, run) for bad in BAD_INPUTS]
+    out_dir = Path(out)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    (out_dir / "bad_inputs.md").write_text(render_catalogue(outcomes))
+    unclear = [o for o in outcomes if not o.clear]
+    for o in unclear:
+        print(f"not clear: {o.bad.description}: {o.message.strip()}", file=sys.stderr)
+    print(f"{len(outcomes)} bad inputs tried, {len(outcomes) - len(unclear)} gave the clear error")
+    print(f"  wrote {out_dir / 'bad_inputs.md'}")
+    return 1 if unclear else 0
