@@ -20,7 +20,7 @@ from functools import partial
 
 import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
-from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.framework import Diagram, DiagramBuilder, System
 from pydrake.systems.primitives import (
     ConstantVectorSource,
     LogVectorOutput,
@@ -28,6 +28,7 @@ from pydrake.systems.primitives import (
     VectorLogSink,
 )
 
+from diagrams.log_schema import check_logs
 from diagrams.scenario import (
     AnalyticPlant,
     ConstantGains,
@@ -39,8 +40,9 @@ from diagrams.scenario import (
 )
 from systems.analytic_arm import AnalyticScaraArm
 from systems.chattering import chattering_of_samples
+from systems.controller_contract import ControllerContractError, check_controller, feeds_through
 from systems.fuzzy_tuner import FuzzyFeedforwardTuner, FuzzyTunerParameters
-from systems.hybrid_controller import HybridController
+from systems.hybrid_controller import HybridController, HybridControllerParameters
 from systems.joint_friction import CoulombFrictionParameters
 from systems.kinematics import inverse_kinematics, tool_tip_position
 from systems.references import ContactReferences
@@ -93,8 +95,16 @@ class BuiltDiagram:
 
 
 def _add_feedforward(builder: DiagramBuilder, scenario: Scenario, controller):
-    """The feedforward-gains source on the controller's `feedforward_gains` port."""
+    """The feedforward-gains source on the controller's `feedforward_gains` port; None
+    for a controller without that input (the scenario must then say NoFeedforward)."""
     choice = scenario.feedforward
+    if not controller.HasInputPort("feedforward_gains"):
+        if not isinstance(choice, NoFeedforward):
+            raise ControllerContractError(
+                f"controller {controller.get_name()}: no feedforward_gains input, but "
+                f"feedforward is !{type(choice).__name__}; set feedforward=!NoFeedforward {{}}"
+            )
+        return None
     if isinstance(choice, ConstantGains):
         source = builder.AddNamedSystem(
             "feedforward", ConstantVectorSource([choice.k_V, choice.k_F])
@@ -111,6 +121,43 @@ def _add_feedforward(builder: DiagramBuilder, scenario: Scenario, controller):
         raise TypeError(f"feedforward: unsupported choice {type(choice).__name__}")
     builder.Connect(source.get_output_port(0), controller.GetInputPort("feedforward_gains"))
     return source
+
+
+# The built-in controllers: the parameter type of the scenario's `controller` choice →
+# how to build it. A new controller adds its parameters to Scenario.controller's union
+# and an entry here; a user's own comes through build_diagram's `controller`.
+CONTROLLERS = {
+    HybridControllerParameters: lambda scenario, line: HybridController(
+        l1=scenario.arm.l1, l2=scenario.arm.l2, wall=line, params=scenario.controller
+    ),
+}
+
+
+def _add_controller(builder: DiagramBuilder, scenario: Scenario, controller):
+    """The controller, named "controller", held to the contract
+    (systems/controller_contract.py): the scenario's choice, or `controller`, a
+    LeafSystem or a factory scenario → LeafSystem."""
+    if controller is None:
+        make = CONTROLLERS.get(type(scenario.controller))
+        if make is None:
+            raise TypeError(f"controller: unsupported choice {type(scenario.controller).__name__}")
+        system = make(scenario, scenario.wall.line.geometry())
+    elif isinstance(controller, System):
+        system = controller
+    elif callable(controller):
+        system = controller(scenario)
+    else:
+        raise TypeError(
+            f"controller must be a LeafSystem or a factory scenario → LeafSystem, got "
+            f"{type(controller).__name__}"
+        )
+    system.set_name("controller")
+    check_controller(
+        system,
+        period=scenario.controller.period,
+        tuned=isinstance(scenario.feedforward, FuzzyTunerParameters),
+    )
+    return builder.AddSystem(system)
 
 
 def _friction(scenario: Scenario) -> CoulombFrictionParameters | None:
@@ -145,7 +192,10 @@ def start_positions(scenario: Scenario) -> tuple[float, float]:
     return inverse_kinematics(start.tip[0], start.tip[1], arm.l1, arm.l2, start.elbow_sign)
 
 
-def build_diagram(scenario: Scenario) -> BuiltDiagram:
+def build_diagram(scenario: Scenario, controller=None) -> BuiltDiagram:
+    """The closed loop of `scenario`. `controller` replaces the scenario's controller:
+    a LeafSystem, or a factory called with the scenario, that keeps the contract of
+    systems/controller_contract.py."""
     builder = DiagramBuilder()
     arm = scenario.arm
     plant = _add_plant(builder, scenario)
@@ -164,16 +214,15 @@ def build_diagram(scenario: Scenario) -> BuiltDiagram:
         "references",
         ContactReferences(params=scenario.references, start_tangential_position=tx * x0 + ty * y0),
     )
-    controller = builder.AddNamedSystem(
-        "controller",
-        HybridController(l1=arm.l1, l2=arm.l2, wall=line, params=scenario.controller),
-    )
-    builder.Connect(state, controller.GetInputPort("arm_state"))
-    builder.Connect(
-        wall.GetOutputPort("normal_force_measured"),
-        controller.GetInputPort("normal_force_measured"),
-    )
-    builder.Connect(references.GetOutputPort("references"), controller.GetInputPort("references"))
+    controller = _add_controller(builder, scenario, controller)
+    sources = {
+        "arm_state": state,
+        "normal_force_measured": wall.GetOutputPort("normal_force_measured"),
+        "references": references.GetOutputPort("references"),
+    }
+    for name, source in sources.items():
+        if controller.HasInputPort(name):
+            builder.Connect(source, controller.GetInputPort(name))
     torque = controller.GetOutputPort("joint_torque_command")
     builder.Connect(torque, plant.GetInputPort("actuation"))
     feedforward = _add_feedforward(builder, scenario, controller)
@@ -182,13 +231,21 @@ def build_diagram(scenario: Scenario) -> BuiltDiagram:
         "arm_state": (state, 0),
         "F_N": (wall.GetOutputPort("normal_force_measured"), 0),
         "references": (references.GetOutputPort("references"), 0),  # ref_n, ref_t, s_ref
-        "tau_cmd": (torque, 1),
-        "u_pid": (controller.GetOutputPort("u_pid"), 1),
-        "tracking_errors": (controller.GetOutputPort("tracking_errors"), 1),
-        "gains": (feedforward.get_output_port(0), 0),  # [k_V, k_F] for the sample at t_k
     }
-    if feedforward.HasOutputPort("chattering"):
-        logged["gamma"] = (feedforward.GetOutputPort("chattering"), 1)
+    # The controller's outputs: held state shows the previous sample at t_k (lag 1),
+    # a direct-feedthrough output the present one (lag 0).
+    for name, port_name in (
+        ("tau_cmd", "joint_torque_command"),
+        ("u_pid", "u_pid"),
+        ("tracking_errors", "tracking_errors"),
+    ):
+        if controller.HasOutputPort(port_name):
+            lag = 0 if feeds_through(controller, port_name) else 1
+            logged[name] = (controller.GetOutputPort(port_name), lag)
+    if feedforward is not None:
+        logged["gains"] = (feedforward.get_output_port(0), 0)  # [k_V, k_F] of sample k
+        if feedforward.HasOutputPort("chattering"):
+            logged["gamma"] = (feedforward.GetOutputPort("chattering"), 1)
     # One logger of all the logged signals side by side: one publish event per sample
     # instead of one per signal (eight loggers cost ~6 % more of a thesis run), and a
     # run stopped mid-publish cannot leave the signals' logs different lengths.
@@ -263,18 +320,20 @@ def _logs_as_arrays(built: BuiltDiagram, context, scenario: Scenario) -> dict[st
         "F_ref": column["references"][0],
         "tau_cmd": tau_cmd,
         "tau": tau,
-        "u_pid": column["u_pid"].T,
-        "e_V": column["tracking_errors"][0],
         # Tangential position error, reference minus actual, along the wall (y for the thesis).
         "e_s": column["references"][2] - (tx * x + ty * y),
-        "k_V": column["gains"][0],
-        "k_F": column["gains"][1],
         # Γ of the applied torques (eq. 4.1, thesis figures 4.6-4.7).
         "gamma_tau": chattering_of_samples(tau),
     }
+    if "u_pid" in column:
+        logs["u_pid"] = column["u_pid"].T
+    if "tracking_errors" in column:
+        logs["e_V"] = column["tracking_errors"][0]
+    if "gains" in column:
+        logs["k_V"], logs["k_F"] = column["gains"]
     if "gamma" in column:
         logs["gamma"] = column["gamma"].T
-    return logs
+    return check_logs(logs)
 
 
 @dataclass

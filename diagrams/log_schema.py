@@ -1,0 +1,119 @@
+"""Every logged signal, defined once: name, columns, unit, meaning.
+
+Row k of every log is sample k at t_k (diagrams/build.py, LoggedSignal): the
+measurements at t_k and the controller's quantities of its sample k. build checks its
+logs against this schema, log.npz carries it (`schema`, JSON), the figures take their
+units from it, and the README's table of signals is this table (a test compares them).
+"""
+
+import json
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class LogSignal:
+    name: str
+    columns: tuple[str, ...]  # () for a single column
+    unit: str
+    meaning: str
+    present: str = "always"  # when the signal is logged
+
+
+LOG_SIGNALS = (
+    LogSignal("t", (), "s", "sample time t_k = k·T (T = controller.period)"),
+    LogSignal("q", ("q1", "q2"), "rad", "joint angles: q1 from world +x, q2 relative to link 1"),
+    LogSignal("x", (), "m", "tool-tip x in the world frame"),
+    LogSignal("y", (), "m", "tool-tip y in the world frame"),
+    LogSignal("y_ref", (), "m", "tangential position reference s_ref along the wall's tangent"),
+    LogSignal("F_N", (), "N", "the wall's normal force on the tool (> 0 in contact)"),
+    LogSignal("F_ref", (), "N", "normal force reference ref_n"),
+    LogSignal(
+        "tau_cmd",
+        ("base", "elbow"),
+        "N·m",
+        "the controller's torque command of sample k, held over [t_k, t_k+1)",
+    ),
+    LogSignal(
+        "tau", ("base", "elbow"), "N·m", "the torque the motors apply: tau_cmd clamped at 200, 40"
+    ),
+    LogSignal(
+        "u_pid",
+        ("U_PID_V", "U_PID_F"),
+        "N",
+        "the PID terms of eq. 3.2.10 at sample k",
+        "the controller has a u_pid output",
+    ),
+    LogSignal(
+        "e_V",
+        (),
+        "m/s",
+        "tangential velocity error ref_t − t·ṗ at sample k",
+        "the controller has a tracking_errors output",
+    ),
+    LogSignal("e_s", (), "m", "tangential position error s_ref − t·p"),
+    LogSignal(
+        "k_V",
+        (),
+        "N·s/m",
+        "feedforward gain on ref_t applied at sample k",
+        "the controller has a feedforward_gains input",
+    ),
+    LogSignal(
+        "k_F",
+        (),
+        "N/N",
+        "feedforward gain on ref_n applied at sample k",
+        "the controller has a feedforward_gains input",
+    ),
+    LogSignal(
+        "gamma_tau", ("base", "elbow"), "N·m", "Γ of tau (eq. 4.1, Γ(0) = 0; figures 4.6-4.7)"
+    ),
+    LogSignal(
+        "gamma",
+        ("Γ1", "Γ2"),
+        "N",
+        "the tuner's Γ(k): Γ1 of U_PID_F, Γ2 of U_PID_V (eq. 4.1)",
+        "feedforward is the fuzzy tuner",
+    ),
+)
+SIGNALS = {signal.name: signal for signal in LOG_SIGNALS}
+
+
+def check_logs(logs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """`logs`, after checking each signal is in the schema with its columns and every
+    always-present signal is there; raises ValueError naming the signal otherwise."""
+    for name, values in logs.items():
+        signal = SIGNALS.get(name)
+        if signal is None:
+            raise ValueError(f"log {name!r} is not in the log schema (diagrams/log_schema.py)")
+        columns = values.shape[1] if values.ndim == 2 else 0
+        if columns != len(signal.columns):
+            raise ValueError(
+                f"log {name!r} has {columns or 1} columns, the schema {len(signal.columns) or 1}"
+            )
+    missing = [s.name for s in LOG_SIGNALS if s.present == "always" and s.name not in logs]
+    if missing:
+        raise ValueError(f"logs lack {', '.join(missing)} (always logged, log schema)")
+    return logs
+
+
+def label(name: str) -> str:
+    """An axis label: the signal's name and unit, `F_N [N]`."""
+    return f"{name} [{SIGNALS[name].unit}]"
+
+
+def schema_json(names) -> str:
+    """The schema of the signals `names`, as JSON (what log.npz carries)."""
+    return json.dumps([asdict(SIGNALS[name]) for name in names], ensure_ascii=False)
+
+
+def markdown_table() -> str:
+    """The schema as the README's table."""
+    rows = ["| signal | columns | unit | meaning | logged |", "|---|---|---|---|---|"]
+    rows += [
+        f"| `{s.name}` | {', '.join(s.columns) or '1'} | {s.unit} | {s.meaning} | {s.present} |"
+        for s in LOG_SIGNALS
+    ]
+    return "\n".join(rows) + "\n"

@@ -1,0 +1,102 @@
+"""The controller contract (systems/controller_contract.py): every built-in controller
+keeps it, each way of breaking it gets an error naming the port, and a user's own
+controller plugs in through build_diagram, as the README's example shows."""
+
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+from pydrake.systems.framework import LeafSystem
+
+from diagrams.build import CONTROLLERS, build_diagram, simulate
+from diagrams.scenario import Scenario, load_scenario
+from systems.controller_contract import (
+    INPUTS,
+    OPTIONAL_OUTPUTS,
+    TORQUE,
+    ControllerContractError,
+    check_controller,
+)
+
+README = Path(__file__).resolve().parents[1] / "README.md"
+T = 0.002
+
+
+@pytest.mark.parametrize("params_type", list(CONTROLLERS), ids=lambda t: t.__name__)
+def test_every_built_in_controller_keeps_the_contract(params_type):
+    scenario = Scenario(controller=params_type())
+    system = CONTROLLERS[params_type](scenario, scenario.wall.line.geometry())
+    check_controller(system, period=scenario.controller.period, tuned=True)
+    names = {system.get_input_port(i).get_name() for i in range(system.num_input_ports())}
+    assert names <= {spec.name for spec in INPUTS}
+    for spec in (TORQUE, *OPTIONAL_OUTPUTS):
+        assert system.GetOutputPort(spec.name).size() == spec.size
+
+
+class _Sampled(LeafSystem):
+    """A zero-torque controller with configurable ports, for breaking the contract."""
+
+    def __init__(self, inputs=(("arm_state", 4),), torque=2, period=T, continuous=False):
+        super().__init__()
+        for name, size in inputs:
+            self.DeclareVectorInputPort(name, size)
+        if torque:
+            index = self.DeclareDiscreteState(torque)
+            self.DeclareStateOutputPort("joint_torque_command", index)
+            self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, lambda c, s: None)
+        if continuous:
+            self.DeclareContinuousState(1)
+
+
+@pytest.mark.parametrize(
+    ("system", "tuned", "message"),
+    [
+        (_Sampled(inputs=(("wrench", 3),)), False, "input 'wrench' is not in the contract"),
+        (_Sampled(inputs=(("arm_state", 6),)), False, "input 'arm_state' has size 6"),
+        (_Sampled(torque=0), False, "no output 'joint_torque_command'"),
+        (_Sampled(torque=3), False, "output 'joint_torque_command' has size 3"),
+        (_Sampled(period=0.01), False, "every controller.period = 0.002 s"),
+        (_Sampled(continuous=True), False, "has continuous state"),
+        (_Sampled(), True, "the fuzzy tuner needs output 'u_pid'"),
+    ],
+)
+def test_a_broken_contract_names_the_port(system, tuned, message):
+    with pytest.raises(ControllerContractError, match=re.escape(message)):
+        check_controller(system, period=T, tuned=tuned)
+
+
+def test_the_diagram_refuses_a_broken_controller():
+    scenario = load_scenario("thesis_ch3", ["feedforward=!NoFeedforward {}"])
+    with pytest.raises(ControllerContractError, match="input 'wrench'"):
+        build_diagram(scenario, controller=_Sampled(inputs=(("wrench", 3),)))
+
+
+def test_feedforward_without_an_input_for_it_is_refused():
+    # thesis_ch3's constant gains would be silently dropped: say so instead.
+    with pytest.raises(ControllerContractError, match=r"set feedforward=!NoFeedforward \{\}"):
+        build_diagram(load_scenario("thesis_ch3"), controller=_Sampled())
+
+
+def test_a_factory_or_a_system_is_accepted_and_logged():
+    scenario = load_scenario("thesis_ch3", ["feedforward=!NoFeedforward {}", "duration=0.1"])
+    for controller in (_Sampled(), lambda s: _Sampled(period=s.controller.period)):
+        logs = simulate(scenario, build_diagram(scenario, controller=controller)).logs
+        assert np.all(logs["tau_cmd"] == 0.0)  # the zero-torque controller's command
+        assert "u_pid" not in logs and "k_F" not in logs  # it has neither
+        assert logs["t"][-1] == pytest.approx(0.1)
+
+
+def test_the_readme_example_runs_and_presses_on_the_wall(capsys):
+    text = README.read_text().split("<!-- example: own controller -->")[1]
+    code = text.split("```python\n")[1].split("```")[0]
+    namespace = {}
+    exec(compile(code, "README example", "exec"), namespace)  # noqa: S102 (our README)
+    metrics = namespace["metrics"]
+    # The PI loop holds the 10 N reference once the impact is over: its RMS error is a
+    # small fraction of it, and the run keeps contact.
+    assert metrics["status"] == "ok"
+    assert metrics["normal_force_error"]["rms"] < 0.5
+    assert "RMS force error" in capsys.readouterr().out
+    # The hybrid controller does not run here: the PI's torque is what the plant got.
+    assert namespace["result"].logs.keys().isdisjoint({"u_pid", "k_V", "gamma"})
