@@ -99,9 +99,14 @@ def check_logs(logs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     return logs
 
 
+def unit(name: str) -> str:
+    """The signal's unit, `N·m` for tau."""
+    return SIGNALS[name].unit
+
+
 def label(name: str) -> str:
     """An axis label: the signal's name and unit, `F_N [N]`."""
-    return f"{name} [{SIGNALS[name].unit}]"
+    return f"{name} [{unit(name)}]"
 
 
 def schema_json(names) -> str:

@@ -20,6 +20,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
+from diagrams import log_schema
 from diagrams.metrics import TRANSIENT, first_contact_time
 from diagrams.outputs import atomic_write
 from diagrams.scenario import Scenario, scenario_from_yaml
@@ -124,8 +125,8 @@ def path_figure(logs: dict, wall_line: WallLine, number) -> Figure:
     s = np.array([along.min() - margin, along.max() + margin])
     wall = (px + s * tx, py + s * ty)
     _draw_path(ax, wall, x, y)
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
+    ax.set_xlabel(log_schema.label("x"))
+    ax.set_ylabel(log_schema.label("y"))
     ax.legend(loc="center left")
     contact = logs["F_N"] > 0.0
     if contact.any():
@@ -186,7 +187,7 @@ def normal_force_figure(logs: dict, number) -> Figure:
     """F_N vs F_ref over time (thesis 3.2.2)."""
     figure, (ax,) = _new_figure(_thesis_title(number, "Actual and reference normal force"))
     lines = _with_reference(logs["F_N"], logs["F_ref"])
-    _plot_time_series(ax, logs["t"], lines, "normal force F_N [N]")
+    _plot_time_series(ax, logs["t"], lines, f"normal force {log_schema.label('F_N')}")
     _focus_after_transient(ax, (logs, logs["F_N"]), (logs, logs["F_ref"]))
     return figure
 
@@ -194,21 +195,27 @@ def normal_force_figure(logs: dict, number) -> Figure:
 def y_position_figure(logs: dict, number) -> Figure:
     """Tool-tip y vs its reference over time (thesis 3.2.3)."""
     figure, (ax,) = _new_figure(_thesis_title(number, "Actual and reference y-axis position"))
-    _plot_time_series(ax, logs["t"], _with_reference(logs["y"], logs["y_ref"]), "y [m]")
+    _plot_time_series(
+        ax, logs["t"], _with_reference(logs["y"], logs["y_ref"]), log_schema.label("y")
+    )
     return figure
 
 
 def joint_angles_figure(logs: dict, number) -> Figure:
     """q1, q2 over time (thesis 3.2.4, 4.5)."""
     figure, (ax,) = _new_figure(_thesis_title(number, "Shoulder and elbow positions"))
-    _plot_time_series(ax, logs["t"], _joint_lines(logs["q"], "q"), "joint angle [rad]")
+    _plot_time_series(
+        ax, logs["t"], _joint_lines(logs["q"], "q"), f"joint angle [{log_schema.unit('q')}]"
+    )
     return figure
 
 
 def joint_torques_figure(logs: dict, number) -> Figure:
     """τ1, τ2 over time (thesis 3.2.5)."""
     figure, (ax,) = _new_figure(_thesis_title(number, "Shoulder and elbow torques"))
-    _plot_time_series(ax, logs["t"], _joint_lines(logs["tau"], "τ"), "joint torque [N·m]")
+    _plot_time_series(
+        ax, logs["t"], _joint_lines(logs["tau"], "τ"), f"joint torque [{log_schema.unit('tau')}]"
+    )
     return figure
 
 
@@ -216,9 +223,9 @@ def y_and_force_figure(logs: dict) -> Figure:
     """Thesis 4.4: y vs reference (top), F_N vs reference (bottom)."""
     figure, (top, bottom) = _new_figure(_thesis_title("4.4", ""), rows=2, size=DOUBLE)
     t = logs["t"]
-    _plot_time_series(top, t, _with_reference(logs["y"], logs["y_ref"]), "y [m]")
+    _plot_time_series(top, t, _with_reference(logs["y"], logs["y_ref"]), log_schema.label("y"))
     lines = _with_reference(logs["F_N"], logs["F_ref"])
-    _plot_time_series(bottom, t, lines, "normal force F_N [N]")
+    _plot_time_series(bottom, t, lines, f"normal force {log_schema.label('F_N')}")
     _focus_after_transient(bottom, (logs, logs["F_N"]), (logs, logs["F_ref"]))
     top.set_xlabel("")
     return figure
@@ -233,9 +240,11 @@ def torque_and_chattering_figure(logs: dict, joint: int, number) -> Figure:
     caption = f"{name.capitalize()} torque (top) and chattering (bottom)"
     figure, (top, bottom) = _new_figure(_thesis_title(number, caption), 2, DOUBLE)
     t, i = logs["t"], joint + 1
-    _plot_time_series(top, t, [(logs["tau"][:, joint], f"τ{i}", "-")], f"{name} τ{i} [N·m]")
+    _plot_time_series(
+        top, t, [(logs["tau"][:, joint], f"τ{i}", "-")], f"{name} τ{i} [{log_schema.unit('tau')}]"
+    )
     lines = [(logs["gamma_tau"][:, joint], f"Γ of τ{i}", "-")]
-    _plot_time_series(bottom, t, lines, f"chattering Γ of τ{i} [N·m]")
+    _plot_time_series(bottom, t, lines, f"chattering Γ of τ{i} [{log_schema.unit('gamma_tau')}]")
     top.set_xlabel("")
     return figure
 

@@ -1,0 +1,54 @@
+"""The log schema (diagrams/log_schema.py): the logs a run returns are the schema's
+signals with the schema's columns, bad logs are refused by name, and the README's table
+is the schema."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from diagrams.build import simulate
+from diagrams.log_schema import LOG_SIGNALS, SIGNALS, check_logs, markdown_table
+from diagrams.scenario import load_scenario
+
+README = Path(__file__).resolve().parents[1] / "README.md"
+
+
+@pytest.fixture(scope="module")
+def fuzzy_logs():
+    return simulate(load_scenario("thesis_ch4", ["duration=0.2"])).logs
+
+
+def test_a_fuzzy_run_logs_every_signal_of_the_schema(fuzzy_logs):
+    # The hybrid controller with the fuzzy tuner has every optional port.
+    assert set(fuzzy_logs) == set(SIGNALS)
+    rows = fuzzy_logs["t"].size
+    for signal in LOG_SIGNALS:
+        values = fuzzy_logs[signal.name]
+        assert values.shape == ((rows, len(signal.columns)) if signal.columns else (rows,))
+
+
+def test_constant_gains_log_no_chattering_of_a_tuner():
+    logs = simulate(load_scenario("thesis_ch3", ["duration=0.1"])).logs
+    assert "gamma" not in logs and np.all(logs["k_F"] == 1.5)
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        (lambda logs: logs.update(wrench=np.zeros(3)), "'wrench' is not in the log schema"),
+        (lambda logs: logs.update(tau=np.zeros((3, 3))), "'tau' has 3 columns, the schema 2"),
+        (lambda logs: logs.pop("F_N"), "logs lack F_N"),
+    ],
+)
+def test_logs_off_the_schema_are_refused(fuzzy_logs, change, message):
+    logs = dict(fuzzy_logs)
+    change(logs)
+    with pytest.raises(ValueError, match=message):
+        check_logs(logs)
+
+
+def test_the_readme_table_is_the_schema():
+    text = README.read_text()
+    table = text.split("<!-- log schema -->\n")[1].split("<!-- /log schema -->")[0]
+    assert table == markdown_table()
