@@ -10,6 +10,9 @@
 #   and y-error ranges lie closest to the thesis's, admissible meaning that it and its
 #   neighbouring cut-offs keep the tool on the wall and settle. The derivative study
 #   (docs/derivative_study.md) shows the raw difference failing and the stable band.
+#   The values below equal the defaults and are written out so the experiment reads
+#   whole; tests/test_calibration.py holds both to the choice the study records in
+#   docs/calibration.json (nothing reads docs/ at run time).
 # - start: the tool tip at rest 3 cm off the wall x = 0.5 m ("positioned at a distance
 #   from the wall"), at y = 0.35 m, elbow q2 < 0.
 # - duration: 10 s, beyond the 8 s at which the thesis reads a steady state.

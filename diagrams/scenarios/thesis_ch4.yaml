@@ -1,8 +1,8 @@
 # Thesis chapter 4: as chapter 3, but the feedforward gains are tuned online by the fuzzy
 # rule base (eq. 4.1-4.3, Tables 4.1-4.3), starting from k_V = k_F = 1 (figure 4.8).
 # Friction, start pose, derivative cut-off, duration and simulator are those of
-# thesis_ch3.yaml, fixed there by the chapter 3 calibration: nothing here is tuned to
-# chapter 4.
+# thesis_ch3.yaml, fixed there by the chapter 3 calibration (tests/test_calibration.py
+# holds them to its choice): nothing here is tuned to chapter 4.
 feedforward: !FuzzyTunerParameters {}
 friction:
   Fc1: 2.0

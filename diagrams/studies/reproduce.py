@@ -3,6 +3,8 @@
 Writes OUT/thesis_ch3/ and OUT/thesis_ch4/ (logs, metrics, scenario, diagram), the
 figures of both chapters in OUT/figures/, and OUT/report.md, which puts each number the
 thesis states beside ours (diagrams/studies/claims.py says how each is judged).
+Nothing under docs/ is read: the assumed values are the scenario files', and the studies
+that chose and judged them (docs/calibration.md, docs/claim_robustness.md) are named.
 """
 
 import json
@@ -15,9 +17,9 @@ from diagrams.build import build_diagram, simulate
 from diagrams.metrics import SETTLE_AFTER_BOUNCING, SETTLED_CONTACT
 from diagrams.outputs import atomic_write_text, provenance, write_diagram_picture, write_run
 from diagrams.scenario import Scenario, load_scenario
+from diagrams.studies.calibration import settings
 from diagrams.studies.claims import WINDOW_RULES, Claim, all_claims, chapter4_claims
 
-REPO_DOCS = Path(__file__).resolve().parents[2] / "docs"
 # The other reading of which error tunes k_V (FuzzyTunerParameters.velocity_gain_error).
 VELOCITY_ERROR = ["feedforward.velocity_gain_error=velocity"]
 
@@ -64,12 +66,6 @@ def _comparison_table(constant: dict, fuzzy: dict) -> str:
         )
         + "\n"
     )
-
-
-def _docs_record(name: str) -> dict | None:
-    """A study's record in docs/ (calibration.json, claim_robustness.json), if present."""
-    path = REPO_DOCS / name
-    return json.loads(path.read_text()) if path.is_file() else None
 
 
 def _contact_table(m3: dict, m4: dict) -> str:
@@ -119,35 +115,13 @@ def _window_table(logs3: dict, logs4: dict) -> str:
     return head + "\n".join(lines) + "\n"
 
 
-def _robustness_section(claims: list[Claim], robustness: dict | None) -> str:
-    from diagrams.studies.claim_robustness import held_counts, never_together, shares
-
-    if robustness is None or robustness["claims"] != [c.claim for c in claims]:
-        return (
-            "**Not available**: docs/claim_robustness.json is missing or was made for other "
-            "claims (`contour study-claims`).\n"
-        )
-    results = robustness["results"]
-    label = WINDOW_RULES[0][0]
-    share = shares(results, label)
-    counts = held_counts(results, label)
-    rows = ["| ch. | claim | here | share of admissible settings |", "|---|---|---|---|"]
-    rows += [
-        f"| {c.chapter} | {c.claim} | {'holds' if c.holds else '**fails**'} | {s:.0%} |"
-        for c, s in zip(claims, share, strict=True)
-    ]
-    pairs = never_together(results, label)
-    pair_text = "; ".join(f"“{claims[i].claim}” with “{claims[j].claim}”" for i, j in pairs)
+def _robustness_section(claims: list[Claim]) -> str:
     return (
-        f"Over the calibration's {len(results)} admissible settings (friction × start pose "
-        "× cut-off, docs/claim_robustness.md, which also gives each share under every "
-        "window rule), judged with no retuning:\n\n"
-        + "\n".join(rows)
-        + f"\n\nAt most {max(counts)} of the {len(claims)} claims hold in any one setting "
-        + "(settings by the number that hold: "
-        + ", ".join(f"{n}: {k}" for n, k in counts.items())
-        + "). "
-        + (f"Pairs that hold together in no setting: {pair_text}.\n" if pairs else "\n")
+        f"docs/claim_robustness.md (`contour study-claims`) judges the {len(claims)} claims "
+        "by the same criteria, with no retuning, at every admissible setting of the "
+        "calibration (friction × start pose × cut-off, docs/calibration.md): the share of "
+        "settings in which each holds under every window rule above, and which claims hold "
+        "together in no setting.\n"
     )
 
 
@@ -188,26 +162,15 @@ def _unknowns_section(s3: Scenario, logs3: dict, logs4: dict, velocity: tuple) -
     )
 
 
-def _calibration_section(scenario: Scenario, calibration: dict | None) -> str:
+def _calibration_section(scenario: Scenario) -> str:
     f, s, c = scenario.friction, scenario.start, scenario.controller
-    ours = {
-        "Fc1": f.Fc1,
-        "Fc2": f.Fc2,
-        "tip": list(s.tip),
-        "elbow_sign": s.elbow_sign,
-        "cutoff": c.derivative.cutoff,
-    }
-    if calibration is None:
-        how = "**not calibrated**: docs/calibration.json is missing"
-    elif all(calibration["chosen"][k] == v for k, v in ours.items()):
-        n = calibration["stability_counts"]["runs"]
-        how = (
-            f"chosen together by the calibration study ({n} runs of thesis_ch3, scored "
-            "against the chapter 3 numbers only, admissible only where the neighbouring "
-            "cut-offs are stable too; `contour calibrate`, docs/calibration.md)"
-        )
-    else:
-        how = "**differs from the calibration study's choice** (docs/calibration.md)"
+    how = (
+        f"chosen together by the calibration study ({len(settings())} runs of thesis_ch3, "
+        "scored against the chapter 3 numbers only, admissible only where the neighbouring "
+        "cut-offs are stable too; `contour calibrate`, docs/calibration.md); "
+        "tests/test_calibration.py holds both scenario files and the defaults to the "
+        "choice the study records in docs/calibration.json"
+    )
     sim = scenario.simulator
     rows = [
         "| unknown (SPEC §7) | assumed value | how it was chosen |",
@@ -228,9 +191,7 @@ def _calibration_section(scenario: Scenario, calibration: dict | None) -> str:
     return "\n".join(rows) + "\n"
 
 
-def _differences(
-    claims: list[Claim], calibration: dict | None, scenario4: Scenario, logs4: dict
-) -> str:
+def _differences(claims: list[Claim], m3: dict, scenario4: Scenario, logs4: dict) -> str:
     failed = [c for c in claims if not c.holds]
     if not failed:
         return "Every claim holds by its criterion.\n"
@@ -241,14 +202,15 @@ def _differences(
         *(f'- Chapter {c.chapter}, "{c.claim}": ours {c.ours}.' for c in failed),
         "",
     ]
-    reach = (calibration or {}).get("reach_admissible", {}).get("e_min")
-    if reach is not None and not reach["thesis_inside"]:
+    y = m3["tangential_position_error"]
+    if y["min"] is not None and y["min"] >= 0:
         lines.append(
-            "Our tangential error is one-sided: across every admissible setting of the "
-            f"calibration grid its minimum lies between {reach['grid_min']:.4f} and "
-            f"{reach['grid_max']:.4f} m, never near the thesis's −0.01 m. The tool lags the "
-            "moving reference (joint friction resists the slide until the velocity loop's "
-            "integral overcomes it) and never gets ahead of it."
+            "Our tangential error is one-sided: over chapter 3's statistics window it runs "
+            f"from {y['min']:.4f} to {y['max']:.4f} m, never below zero, let alone near the "
+            "thesis's −0.01 m. The tool lags the moving reference (joint friction resists "
+            "the slide until the velocity loop's integral overcomes it) and never gets ahead "
+            "of it. docs/calibration.md gives the range of that minimum over every "
+            "admissible setting of the calibration grid."
         )
     if any("normal force error is smaller" in c.claim for c in failed):
         tuner = scenario4.feedforward
@@ -280,7 +242,6 @@ def write_report(
     """report.md and claims.json; `velocity` is thesis_ch4 with k_V tuned from e_V."""
     (s3, logs3, m3), (s4, logs4, m4) = ch3, ch4
     claims = all_claims(logs3, logs4)
-    calibration = _docs_record("calibration.json")
     held = sum(c.holds for c in claims)
     figure_links = "\n".join(f"- [{p.name}](figures/{p.name})" for p in figures)
     text = f"""# Reproduction report
@@ -306,7 +267,7 @@ computed from the errors and Γ of sample k − 1, and Γ(0) = 0.
 {_window_table(logs3, logs4)}
 ### Over the calibration's admissible settings
 
-{_robustness_section(claims, _docs_record("claim_robustness.json"))}
+{_robustness_section(claims)}
 ## Constant gains against fuzzy tuning
 
 {_comparison_table(m3, m4)}
@@ -316,13 +277,13 @@ Final gains with fuzzy tuning: k_V = {logs4["k_V"][-1]:.4f}, k_F = {logs4["k_F"]
 
 ## Assumed values of the unknowns
 
-{_calibration_section(s3, calibration)}
+{_calibration_section(s3)}
 Two unknowns on which verdicts hang:
 
 {_unknowns_section(s3, logs3, logs4, velocity)}
 ## Differences
 
-{_differences(claims, calibration, s4, logs4)}
+{_differences(claims, m3, s4, logs4)}
 ## Figures
 
 {figure_links}
