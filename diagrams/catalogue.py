@@ -86,7 +86,7 @@ BAD_INPUTS = [
     _set(
         "degenerate thesis line, a = b = 0",
         "wall.line=!ThesisLine {a: 0, b: 0}",
-        "a and b must not both be zero",
+        "wall.line.b = 0.0: must be non-zero when wall.line.a = 0.0",
     ),
     _set(
         "solid on neither side",
@@ -96,12 +96,12 @@ BAD_INPUTS = [
     _set(
         "zero wall normal",
         "wall.line=!PointNormalLine {normal: [0, 0]}",
-        "must be finite and non-zero",
+        "wall.line.normal = [0.0, 0.0]: must be a non-zero vector",
     ),
     _set(
         "wall point with one coordinate",
         "wall.line=!PointNormalLine {point: [0.5]}",
-        "wall.line.point = [0.5]: must be two numbers",
+        "wall.line.point = [0.5]: must be two finite numbers",
     ),
     _set("NaN wall stiffness", "wall.k_wall=.nan", "wall.k_wall = nan: must be a finite number"),
     # Friction.
@@ -115,13 +115,13 @@ BAD_INPUTS = [
     _set(
         "zero control period",
         "controller.period=0",
-        "controller.period = 0.0: must be finite and > 0 s",
+        "controller.period = 0.0: must be > 0 s",
     ),
     _set("negative force gain", "controller.k_Pf=-2", "controller.k_Pf = -2.0: must be >= 0"),
     _set(
         "negative derivative cut-off",
         "controller.derivative.cutoff=-5",
-        "controller.derivative.cutoff = -5.0: must be finite and > 0 Hz",
+        "controller.derivative.cutoff = -5.0: must be > 0 Hz",
     ),
     _set(
         "a zero torque limit",
@@ -137,17 +137,17 @@ BAD_INPUTS = [
     _set(
         "zero cruise speed",
         "references.cruise_speed=0",
-        "references.cruise_speed = 0.0: must be finite and > 0",
+        "references.cruise_speed = 0.0: must be > 0 m/s",
     ),
     _set(
         "negative ramp time",
         "references.accel_time=-1",
-        "references.accel_time = -1.0: must be finite and > 0",
+        "references.accel_time = -1.0: must be > 0 s",
     ),
     _set(
         "ramps longer than the move",
         ["references.accel_time=6", "references.decel_time=6"],
-        "more than distance = 0.05 m",
+        "references.distance = 0.05: must be >= 0.06 m (what the ramps cover",
     ),
     _set(
         "a force reference that pulls",
@@ -157,43 +157,43 @@ BAD_INPUTS = [
     _set(
         "zero distance",
         "references.distance=0",
-        "references.distance = 0.0: must be finite and > 0",
+        "references.distance = 0.0: must be > 0 m",
     ),
     # The fuzzy tuner (chapter 4).
     _set(
         "Γ corners with small > big",
         "feedforward.gamma_corners.small=300",
-        "feedforward.gamma_corners: small (300.0) must be < big (200.0)",
+        "feedforward.gamma_corners.small = 300.0: must be < feedforward.gamma_corners.big = 200.0",
         _CH4,
     ),
     _set(
         "force-error corners equal",
         "feedforward.force_error_corners={small: 1, big: 1}",
-        "feedforward.force_error_corners: small (1.0) must be < big (1.0)",
+        "feedforward.force_error_corners.small = 1.0: must be < feedforward.force_error",
         _CH4,
     ),
     _set(
         "negative learning rate λ",
         "feedforward.learning_rate=-1e-4",
-        "feedforward.learning_rate = -0.0001: must be finite and >= 0",
+        "feedforward.learning_rate = -0.0001: must be >= 0",
         _CH4,
     ),
     _set(
         "negative rule strength",
         "feedforward.rules.dK_BS=-10",
-        "feedforward.rules.dK_BS = -10.0: must be finite and >= 0",
+        "feedforward.rules.dK_BS = -10.0: must be >= 0",
         _CH4,
     ),
     _set(
         "zero tuner period",
         "feedforward.period=0",
-        "feedforward.period = 0.0: must be finite and > 0 s",
+        "feedforward.period = 0.0: must be > 0 s",
         _CH4,
     ),
     _set(
         "tuner period not the controller's",
         "feedforward.period=0.004",
-        "feedforward.period = 0.004: must equal controller.period = 0.002 s",
+        "feedforward.period = 0.004: must be equal to controller.period = 0.002 s",
         _CH4,
     ),
     _set(
@@ -223,21 +223,29 @@ BAD_INPUTS = [
     _set(
         "start inside the wall",
         "start.tip=[0.52, 0.35]",
-        "start.tip = [0.52, 0.35]: is 2 cm inside the wall; the tool must start on the free",
+        "start.tip = [0.52, 0.35]: must be on the free side of the wall (it is 2 cm inside)",
     ),
-    _set("start on the wall", "start.tip=[0.5, 0.35]", "start.tip = [0.5, 0.35]: is on the wall"),
+    _set(
+        "start on the wall",
+        "start.tip=[0.5, 0.35]",
+        "start.tip = [0.5, 0.35]: must be on the free side of the wall (it is on the wall)",
+    ),
     _set(
         "start beyond the arm's reach",
         "start.tip=[0.9, 0.35]",
-        "the arm reaches only 0.1200 m to 0.6800 m",
+        "must be within the arm's reach, 0.1200 m to 0.6800 m from the base",
     ),
     _set(
         "start inside the arm's inner radius",
         "start.tip=[0.05, 0.0]",
-        "the arm reaches only 0.1200 m to 0.6800 m",
+        "must be within the arm's reach, 0.1200 m to 0.6800 m from the base",
     ),
     _set("elbow sign 0", "start.elbow_sign=0", "start.elbow_sign = 0: must be one of 1, -1"),
-    _set("tip with one coordinate", "start.tip=[0.47]", "start.tip = [0.47]: must be two numbers"),
+    _set(
+        "tip with one coordinate",
+        "start.tip=[0.47]",
+        "start.tip = [0.47]: must be two finite numbers",
+    ),
     # Duration and the simulator.
     _set("zero duration", "duration=0", "duration = 0.0: must be > 0 s"),
     _set("negative duration", "duration=-1", "duration = -1.0: must be > 0 s"),

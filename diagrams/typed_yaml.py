@@ -15,7 +15,19 @@ from pydrake.common.yaml import yaml_load_typed
 
 
 class ScenarioError(ValueError):
-    """A scenario that cannot be loaded, with the offending field's path in the message."""
+    """A scenario that cannot be loaded, with the offending field's path in the message.
+
+    `errors` holds every field out of its range (systems.parameter_checks.ParameterError,
+    from diagrams/validation.py), the message starting with the first; it is empty when
+    the file itself is wrong (an unknown key, a wrong type, malformed YAML).
+    """
+
+    def __init__(self, message: str, errors: list | tuple = ()):
+        super().__init__(message)
+        self.errors = list(errors)
+
+    def __reduce__(self):  # to and from a sweep's worker processes, errors included
+        return type(self), (str(self), self.errors)
 
 
 class _Tagged(dict):

@@ -10,11 +10,7 @@ import math
 
 from pydrake.systems.framework import ContinuousStateIndex, LeafSystem
 
-from systems.joint_friction import (
-    CoulombFrictionParameters,
-    check_friction_parameters,
-    coulomb_friction_torque,
-)
+from systems.joint_friction import CoulombFrictionParameters, coulomb_friction_torque
 from systems.scara_arm import ArmParameters
 
 
@@ -85,15 +81,12 @@ class AnalyticScaraArm(LeafSystem):
         self, *, params: ArmParameters, friction: CoulombFrictionParameters | None = None
     ):
         super().__init__()
-        if not (params.tau1_max > 0.0 and params.tau2_max > 0.0):
-            raise ValueError(
-                f"arm tau1_max, tau2_max must be > 0 N·m, got {params.tau1_max}, {params.tau2_max}"
-            )
+        params.validate()
+        if friction is not None:
+            friction.validate()
         self._inertia = _inertia_coefficients(params)
         self._damping = (float(params.B1), float(params.B2))  # N·m·s/rad
         self._tau_max = (float(params.tau1_max), float(params.tau2_max))  # N·m
-        if friction is not None:
-            check_friction_parameters(friction)
         self._coulomb = (
             (0.0, 0.0, 1.0)
             if friction is None

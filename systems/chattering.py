@@ -1,8 +1,8 @@
 """Chattering variable Γ of a sampled signal (thesis eq. 4.1)."""
 
-import math
-
 import numpy as np
+
+from systems.parameter_checks import ParameterError, raise_first, within
 
 
 def accumulate_chattering(
@@ -16,18 +16,9 @@ def accumulate_chattering(
     return forgetting * gamma_prev + abs(u - u_prev)
 
 
-def check_forgetting(forgetting: float, name: str = "forgetting") -> None:
-    """Raise ValueError unless 0 ≤ forgetting ≤ 1 (NaN rejected)."""
-    if not 0.0 <= forgetting <= 1.0:
-        raise ValueError(
-            f"{name} must be in [0, 1] (1 = the thesis's cumulative Γ), got {forgetting}"
-        )
-
-
-def check_period(period: float, name: str = "period") -> None:
-    """Raise ValueError unless period is finite and > 0."""
-    if not (period > 0.0 and math.isfinite(period)):
-        raise ValueError(f"{name} must be finite and > 0 s, got {period}")
+def forgetting_errors(path: str, forgetting: float) -> list[ParameterError]:
+    """The forgetting factor out of [0, 1], if it is."""
+    return within(path, forgetting, 0.0, 1.0, " (1 = the thesis's cumulative Γ)")
 
 
 def chattering_of_samples(samples: np.ndarray, forgetting: float = 1.0) -> np.ndarray:
@@ -39,7 +30,7 @@ def chattering_of_samples(samples: np.ndarray, forgetting: float = 1.0) -> np.nd
     log after the run, it costs the simulation nothing (as an in-diagram LeafSystem its
     update took 6.8 µs a sample, measured alone: 0.034 s of a 10 s run).
     """
-    check_forgetting(forgetting)
+    raise_first(forgetting_errors("forgetting", forgetting))
     samples = np.asarray(samples, dtype=float)
     if samples.ndim != 2:
         raise ValueError(f"samples must be 2-D (samples × elements), got shape {samples.shape}")

@@ -1,17 +1,25 @@
 """Fuzzy online tuning of the feedforward gains k_V, k_F (thesis chapter 4, eq. 4.1-4.3)."""
 
 import copy
-import math
 from dataclasses import dataclass, field
 
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
-from systems.chattering import accumulate_chattering, check_forgetting, check_period
+from systems.chattering import accumulate_chattering, forgetting_errors
+from systems.parameter_checks import (
+    Checked,
+    ParameterError,
+    finite,
+    non_negative,
+    one_of,
+    pair,
+    positive,
+)
 
 
 @dataclass
-class MembershipCorners:
+class MembershipCorners(Checked):
     """Corners of the trapezoids of figures 4.1-4.2, in the units of their input.
 
     μ_Small(x) = 1 for x ≤ small, falls linearly to 0 at x = big; μ_Big = 1 − μ_Small.
@@ -20,17 +28,16 @@ class MembershipCorners:
     small: float
     big: float
 
-    def validate(self, name: str = "corners") -> None:
-        if not (math.isfinite(self.small) and math.isfinite(self.big)):
-            raise ValueError(
-                f"{name}: small and big must be finite, got ({self.small}, {self.big})"
-            )
-        if not self.small < self.big:
-            raise ValueError(f"{name}: small ({self.small}) must be < big ({self.big})")
+    def errors(self, path: str) -> list[ParameterError]:
+        errors = [*finite(f"{path}.small", self.small), *finite(f"{path}.big", self.big)]
+        if not errors and not self.small < self.big:
+            allowed = f"< {path}.big = {self.big!r}"
+            errors.append(ParameterError(f"{path}.small", self.small, allowed))
+        return errors
 
 
 @dataclass
-class FuzzyRules:
+class FuzzyRules(Checked):
     """Rule strengths ΔK of Tables 4.1-4.2: magnitudes of the gain change per sample."""
 
     dK_SS: float = 1.0  # rule A: small E, small Γ
@@ -38,33 +45,38 @@ class FuzzyRules:
     dK_BS: float = 10.0  # rule C: big E, small Γ
     dK_BB: float = 3.0  # rule D: big E, big Γ
 
-    def validate(self) -> None:
-        for name in ("dK_SS", "dK_SB", "dK_BS", "dK_BB"):
-            value = getattr(self, name)
-            if not (value >= 0.0 and math.isfinite(value)):
-                raise ValueError(
-                    f"rules.{name} must be finite and >= 0 (a magnitude), got {value}"
-                )
+    def errors(self, path: str) -> list[ParameterError]:
+        return [
+            error
+            for name in ("dK_SS", "dK_SB", "dK_BS", "dK_BB")
+            for error in non_negative(f"{path}.{name}", getattr(self, name), note=" (a magnitude)")
+        ]
 
 
 @dataclass
-class CumulativeChattering:
+class CumulativeChattering(Checked):
     """Γ_k = Γ_{k−1} + |U_k − U_{k−1}|, as the thesis writes eq. 4.1: Γ can only grow."""
 
+    def errors(self, path: str) -> list[ParameterError]:
+        return []  # no fields
+
 
 @dataclass
-class ForgettingChattering:
+class ForgettingChattering(Checked):
     """Γ_k = factor·Γ_{k−1} + |U_k − U_{k−1}|: with 0 ≤ factor < 1, Γ measures recent
     chattering (a memory of about T / (1 − factor) seconds) rather than all of it."""
 
     factor: float = 0.999  # per 2 ms sample: a 2 s memory
+
+    def errors(self, path: str) -> list[ParameterError]:
+        return forgetting_errors(f"{path}.factor", self.factor)
 
 
 VELOCITY_GAIN_ERRORS = ("position", "velocity")
 
 
 @dataclass
-class FuzzyTunerParameters:
+class FuzzyTunerParameters(Checked):
     """Section 4, Tables 4.1-4.3 and figure 4.8."""
 
     learning_rate: float = 1e-4  # λ of eq. 4.2, gain units per unit ΔK
@@ -92,27 +104,19 @@ class FuzzyTunerParameters:
         default_factory=CumulativeChattering
     )
 
-    def validate(self) -> None:
-        """Raise ValueError naming the first field outside its allowed range."""
-        self.gamma_corners.validate("gamma_corners")
-        self.force_error_corners.validate("force_error_corners")
-        self.position_error_corners.validate("position_error_corners")
-        self.velocity_error_corners.validate("velocity_error_corners")
-        self.rules.validate()
-        if not (self.learning_rate >= 0.0 and math.isfinite(self.learning_rate)):
-            raise ValueError(f"learning_rate must be finite and >= 0, got {self.learning_rate}")
-        check_period(self.period, "period")
-        if isinstance(self.chattering, ForgettingChattering):
-            check_forgetting(self.chattering.factor, "chattering.factor")
-        if len(self.initial_gains) != 2 or not all(map(math.isfinite, self.initial_gains)):
-            raise ValueError(
-                f"initial_gains must be two finite numbers (k_V, k_F), got {self.initial_gains}"
-            )
-        if self.velocity_gain_error not in VELOCITY_GAIN_ERRORS:
-            raise ValueError(
-                f"velocity_gain_error must be one of {', '.join(VELOCITY_GAIN_ERRORS)}, "
-                f"got {self.velocity_gain_error!r}"
-            )
+    def errors(self, path: str) -> list[ParameterError]:
+        return [
+            *non_negative(f"{path}.learning_rate", self.learning_rate),
+            *self.gamma_corners.errors(f"{path}.gamma_corners"),
+            *self.force_error_corners.errors(f"{path}.force_error_corners"),
+            *self.position_error_corners.errors(f"{path}.position_error_corners"),
+            *self.velocity_error_corners.errors(f"{path}.velocity_error_corners"),
+            *one_of(f"{path}.velocity_gain_error", self.velocity_gain_error, VELOCITY_GAIN_ERRORS),
+            *self.rules.errors(f"{path}.rules"),
+            *pair(f"{path}.initial_gains", self.initial_gains, "(k_V, k_F)"),
+            *positive(f"{path}.period", self.period, "s"),
+            *self.chattering.errors(f"{path}.chattering"),
+        ]
 
 
 def mu_small(x: float, corners: MembershipCorners) -> float:

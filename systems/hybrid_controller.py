@@ -17,11 +17,12 @@ from systems.kinematics import (
     tool_tip_position_and_jacobian,
     tool_tip_velocity,
 )
+from systems.parameter_checks import Checked, ParameterError, non_negative, positive
 from systems.wall_contact import WallLine
 
 
 @dataclass
-class LowPassDerivative:
+class LowPassDerivative(Checked):
     """First-order low-pass on the one-step difference of each error (eq. 3.2.10's E')."""
 
     # Hz. The default is the calibration study's choice against chapter 3, which admits
@@ -30,15 +31,21 @@ class LowPassDerivative:
     # docs/derivative_study.md).
     cutoff: float = 3.0
 
+    def errors(self, path: str) -> list[ParameterError]:
+        return positive(f"{path}.cutoff", self.cutoff, "Hz")
+
 
 @dataclass
-class RawDifference:
+class RawDifference(Checked):
     """E' as the raw one-step difference (e_k − e_{k−1}) / T: unstable at the thesis's
     k_Df = 0.1 (SPEC section 3), kept selectable to show it."""
 
+    def errors(self, path: str) -> list[ParameterError]:
+        return []  # no fields
+
 
 @dataclass
-class HybridControllerParameters:
+class HybridControllerParameters(Checked):
     """Table 3.2.2 gains, matched to their signal by name (SPEC section 3)."""
 
     k_Pf: float = 2.0  # force P gain, N/N (dimensionless)
@@ -53,27 +60,26 @@ class HybridControllerParameters:
     # None applies no saturation.
     torque_limits: list[float] | None = None
 
-
-def check_controller_parameters(params: HybridControllerParameters) -> None:
-    if not (params.period > 0.0 and math.isfinite(params.period)):
-        raise ValueError(
-            f"HybridControllerParameters.period must be finite and > 0 s, got {params.period}"
-        )
-    if isinstance(params.derivative, LowPassDerivative):
-        cutoff = params.derivative.cutoff
-        if not (cutoff > 0.0 and math.isfinite(cutoff)):
-            raise ValueError(
-                f"HybridControllerParameters.derivative.cutoff must be finite and > 0 Hz, "
-                f"got {cutoff}"
-            )
-    limits = params.torque_limits
-    if limits is not None and (
-        len(limits) != 2 or not all(lim > 0.0 and math.isfinite(lim) for lim in limits)
-    ):
-        raise ValueError(
-            "HybridControllerParameters.torque_limits must be None (no saturation) or two "
-            f"finite values > 0 N·m (base, elbow), got {limits}"
-        )
+    def errors(self, path: str) -> list[ParameterError]:
+        gain = " (a negative gain is positive feedback)"
+        errors = [
+            *non_negative(f"{path}.k_Pf", self.k_Pf, "N/N", gain),
+            *non_negative(f"{path}.k_If", self.k_If, "1/s", gain),
+            *non_negative(f"{path}.k_Df", self.k_Df, "s", gain),
+            *non_negative(f"{path}.k_Pv", self.k_Pv, "N·s/m", gain),
+            *non_negative(f"{path}.k_Iv", self.k_Iv, "N/m", gain),
+            *non_negative(f"{path}.k_Dv", self.k_Dv, "N·s²/m", gain),
+            *positive(f"{path}.period", self.period, "s"),
+            *self.derivative.errors(f"{path}.derivative"),
+        ]
+        limits = self.torque_limits
+        if limits is not None and (
+            len(limits) != 2 or not all(lim > 0.0 and math.isfinite(lim) for lim in limits)
+        ):
+            allowed = "None (no saturation) or two finite values > 0"
+            where = f"{path}.torque_limits"
+            errors.append(ParameterError(where, limits, allowed, "N·m", " (base, elbow)"))
+        return errors
 
 
 # Layout of the memory group (index 3) of the discrete state.
@@ -116,7 +122,7 @@ class HybridController(LeafSystem):
         self, *, l1: float, l2: float, wall: WallLine, params: HybridControllerParameters
     ):
         super().__init__()
-        check_controller_parameters(params)
+        params.validate()
         self._l1, self._l2 = l1, l2
         self._params = copy.deepcopy(params)  # immune to later edits of the caller's
         self._tangent = wall.tangent

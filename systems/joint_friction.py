@@ -10,9 +10,11 @@ from dataclasses import dataclass
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import DoorHinge, DoorHingeConfig
 
+from systems.parameter_checks import Checked, ParameterError, non_negative, positive
+
 
 @dataclass
-class CoulombFrictionParameters:
+class CoulombFrictionParameters(Checked):
     """The thesis names F_c1, F_c2 but gives no values. The defaults are the calibration
     study's choice against the chapter 3 numbers (docs/calibration.md)."""
 
@@ -20,15 +22,12 @@ class CoulombFrictionParameters:
     Fc2: float = 0.2  # N·m, elbow joint
     velocity_scale: float = 1e-3  # rad/s; tanh(q̇/scale) reaches 0.76 at q̇ = scale
 
-
-def check_friction_parameters(params: CoulombFrictionParameters) -> None:
-    """Raise ValueError, naming the field, unless F_c ≥ 0 and the scale is > 0."""
-    if not (params.Fc1 >= 0 and params.Fc2 >= 0):
-        raise ValueError(f"friction Fc1, Fc2 must be >= 0 N·m, got {params.Fc1}, {params.Fc2}")
-    if not (params.velocity_scale > 0 and math.isfinite(params.velocity_scale)):
-        raise ValueError(
-            f"friction velocity_scale must be finite and > 0 rad/s, got {params.velocity_scale}"
-        )
+    def errors(self, path: str) -> list[ParameterError]:
+        return [
+            *non_negative(f"{path}.Fc1", self.Fc1, "N·m"),
+            *non_negative(f"{path}.Fc2", self.Fc2, "N·m"),
+            *positive(f"{path}.velocity_scale", self.velocity_scale, "rad/s"),
+        ]
 
 
 def coulomb_friction_torque(Fc: float, velocity: float, velocity_scale: float) -> float:
@@ -51,7 +50,7 @@ def AddCoulombFriction(
     0.75 s → 0.62 s for 10 s, against a Python LeafSystem evaluated at each of the
     ~22 000 derivative evaluations.
     """
-    check_friction_parameters(params)
+    params.validate()
     for name, Fc in zip(joints, (params.Fc1, params.Fc2), strict=True):
         config = DoorHingeConfig(
             spring_zero_angle_rad=0.0,

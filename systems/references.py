@@ -9,7 +9,6 @@ sample reads them, in 0.7 µs; as a Python LeafSystem of three outputs they took
 a sample (measured alone), 0.02 s of a 10 s run.
 """
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -18,9 +17,18 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
+from systems.parameter_checks import (
+    Checked,
+    ParameterError,
+    at_least,
+    finite,
+    non_negative,
+    positive,
+)
+
 
 @dataclass
-class ReferenceParameters:
+class ReferenceParameters(Checked):
     """Section 3.2: 10 N into the wall, 5 cm along it at 1 cm/s with 1 s ramps."""
 
     normal_force: float = 10.0  # N, ref_n
@@ -30,30 +38,30 @@ class ReferenceParameters:
     distance: float = 0.05  # m, travelled along the wall tangent
     start_time: float = 0.0  # s, when both references begin
 
-
-def check_reference_parameters(p: ReferenceParameters) -> None:
-    """Raise ValueError, naming the field, unless the trapezoid is well formed."""
-    for name in ("cruise_speed", "accel_time", "decel_time", "distance"):
-        value = getattr(p, name)
-        if not (value > 0.0 and math.isfinite(value)):
-            raise ValueError(f"ReferenceParameters.{name} must be finite and > 0, got {value}")
-    for name in ("normal_force", "start_time"):
-        value = getattr(p, name)
-        if not math.isfinite(value):
-            raise ValueError(f"ReferenceParameters.{name} must be finite, got {value}")
-    ramp_distance = 0.5 * p.cruise_speed * (p.accel_time + p.decel_time)
-    if ramp_distance > p.distance:
-        raise ValueError(
-            f"ReferenceParameters: the ramps (accel_time = {p.accel_time} s, decel_time = "
-            f"{p.decel_time} s at cruise_speed = {p.cruise_speed} m/s) cover "
-            f"{ramp_distance} m, more than distance = {p.distance} m; they must cover "
-            f"at most distance"
+    def errors(self, path: str) -> list[ParameterError]:
+        push = " (the wall can only push)"
+        errors = [
+            *non_negative(f"{path}.normal_force", self.normal_force, "N", push),
+            *positive(f"{path}.cruise_speed", self.cruise_speed, "m/s"),
+            *positive(f"{path}.accel_time", self.accel_time, "s"),
+            *positive(f"{path}.decel_time", self.decel_time, "s"),
+            *positive(f"{path}.distance", self.distance, "m"),
+            *finite(f"{path}.start_time", self.start_time),
+        ]
+        if errors:  # the ramps' distance below needs every field in range
+            return errors
+        speed, accel, decel = self.cruise_speed, self.accel_time, self.decel_time
+        ramps = 0.5 * speed * (accel + decel)
+        why = (
+            " (what the ramps cover, cruise_speed·(accel_time + decel_time)/2 = "
+            f"{speed!r}·({accel!r} + {decel!r})/2)"
         )
+        return at_least(f"{path}.distance", self.distance, ramps, "m", why)
 
 
 def _phases(p: ReferenceParameters) -> tuple[float, float]:
     """(cruise_end, move_end) [s], measured from start_time."""
-    check_reference_parameters(p)
+    p.validate()
     ramp_distance = 0.5 * p.cruise_speed * (p.accel_time + p.decel_time)
     cruise_end = p.accel_time + (p.distance - ramp_distance) / p.cruise_speed
     return cruise_end, cruise_end + p.decel_time

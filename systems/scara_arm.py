@@ -12,12 +12,14 @@ from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
 from pydrake.systems.framework import DiagramBuilder
 
 from systems.joint_friction import AddCoulombFriction, CoulombFrictionParameters
+from systems.parameter_checks import Checked, ParameterError, finite, non_negative, positive
 from urdf import SCARA_ARM_URDF
 
 
 @dataclass
-class ArmParameters:
-    """Table 3.1.1 and the motor capacities of section 3.1."""
+class ArmParameters(Checked):
+    """Table 3.1.1 and the motor capacities of section 3.1. Its checks, and why lc1, lc2
+    are only finite: diagrams/validation.py."""
 
     m1: float = 17.9  # kg, link 1 including the elbow motor
     m2: float = 3.25  # kg, link 2
@@ -33,6 +35,26 @@ class ArmParameters:
     B2: float = 0.6  # N·m·s/rad, elbow viscous friction
     tau1_max: float = 200.0  # N·m, base motor capacity
     tau2_max: float = 40.0  # N·m, elbow motor capacity
+
+    def errors(self, path: str) -> list[ParameterError]:
+        link = " (link inertia about its centre of mass)"
+        rotor = " (rotor inertia; 0 = no rotor)"
+        return [
+            *positive(f"{path}.m1", self.m1, "kg"),
+            *positive(f"{path}.m2", self.m2, "kg"),
+            *positive(f"{path}.I1", self.I1, "kg·m²", link),
+            *positive(f"{path}.I2", self.I2, "kg·m²", link),
+            *non_negative(f"{path}.J1", self.J1, "kg·m²", rotor),
+            *non_negative(f"{path}.J2", self.J2, "kg·m²", rotor),
+            *positive(f"{path}.l1", self.l1, "m"),
+            *positive(f"{path}.l2", self.l2, "m"),
+            *finite(f"{path}.lc1", self.lc1),
+            *finite(f"{path}.lc2", self.lc2),
+            *non_negative(f"{path}.B1", self.B1, "N·m·s/rad"),
+            *non_negative(f"{path}.B2", self.B2, "N·m·s/rad"),
+            *positive(f"{path}.tau1_max", self.tau1_max, "N·m"),
+            *positive(f"{path}.tau2_max", self.tau2_max, "N·m"),
+        ]
 
 
 def _link(name, mass, com, izz, length, width, rgba):
@@ -121,6 +143,8 @@ def AddScaraArm(
     simulation does not need it (the wall is a LeafSystem, not geometry), and without
     it a thesis run is ~4 % faster (benchmarks/bench.py).
     """
+    if params is not None:
+        params.validate()
     if scene_graph:
         plant, _ = AddMultibodyPlantSceneGraph(builder, time_step=time_step)
     else:

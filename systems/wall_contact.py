@@ -12,6 +12,14 @@ from systems.kinematics import (
     tool_tip_position_and_jacobian,
     tool_tip_velocity,
 )
+from systems.parameter_checks import (
+    Checked,
+    ParameterError,
+    finite,
+    non_negative,
+    one_of,
+    pair,
+)
 
 
 @dataclass(frozen=True)
@@ -29,13 +37,7 @@ class WallLine:
     @staticmethod
     def from_point_normal(point, normal) -> "WallLine":
         """Any line, from a point on it and a normal (of any non-zero length) out of the solid."""
-        nx, ny = float(normal[0]), float(normal[1])
-        length = math.hypot(nx, ny)
-        if not length > 0.0 or not math.isfinite(length):
-            raise ValueError(f"wall normal {tuple(normal)} must be finite and non-zero")
-        return WallLine(
-            point=(float(point[0]), float(point[1])), outward_normal=(nx / length, ny / length)
-        )
+        return PointNormalLine(list(point), list(normal)).geometry()
 
     @staticmethod
     def from_thesis(a: float, b: float, c: float, d: float, solid_side: int = 1) -> "WallLine":
@@ -45,12 +47,7 @@ class WallLine:
         Table 3.2.3 (a, b, c, d) = (0, −2, 0.5, 0.5) with solid_side = +1 is x = 0.5 m,
         solid at x > 0.5.
         """
-        if a == 0.0 and b == 0.0:
-            raise ValueError("wall line: a and b must not both be zero")
-        if solid_side not in (1, -1):
-            raise ValueError(f"wall solid_side must be +1 or -1, got {solid_side}")
-        # Gradient of a·(y−d) − b·(x−c) is (−b, a); it points into the solid side +1.
-        return WallLine.from_point_normal((c, d), (solid_side * b, -solid_side * a))
+        return ThesisLine(a, b, c, d, solid_side).geometry()
 
     @property
     def tangent(self) -> tuple[float, float]:
@@ -64,7 +61,7 @@ class WallLine:
 
 
 @dataclass
-class ThesisLine:
+class ThesisLine(Checked):
     """The wall line in the thesis's form a·(y − d) = b·(x − c) (eq. 3.2.14, Table 3.2.3).
 
     solid_side = +1 puts the solid where a·(y − d) − b·(x − c) > 0 (the thesis: x > 0.5).
@@ -76,28 +73,61 @@ class ThesisLine:
     d: float = 0.5  # m
     solid_side: int = 1
 
+    def errors(self, path: str) -> list[ParameterError]:
+        errors = [e for name in "abcd" for e in finite(f"{path}.{name}", getattr(self, name))]
+        if self.a == 0.0 and self.b == 0.0:
+            why = " (a·(y − d) = b·(x − c) is a line only if a or b is non-zero)"
+            allowed = f"non-zero when {path}.a = {self.a!r}"
+            errors.append(ParameterError(f"{path}.b", self.b, allowed, note=why))
+        side = " (the side of the line the solid is on)"
+        return errors + one_of(f"{path}.solid_side", self.solid_side, (1, -1), side)
+
     def geometry(self) -> WallLine:
-        return WallLine.from_thesis(self.a, self.b, self.c, self.d, self.solid_side)
+        self.validate()
+        # Gradient of a·(y−d) − b·(x−c) is (−b, a); it points into the solid side +1.
+        side = self.solid_side
+        return PointNormalLine([self.c, self.d], [side * self.b, -side * self.a]).geometry()
 
 
 @dataclass
-class PointNormalLine:
+class PointNormalLine(Checked):
     """The wall line through `point` with `normal` pointing out of the solid."""
 
     point: list[float] = field(default_factory=lambda: [0.5, 0.5])  # m
     normal: list[float] = field(default_factory=lambda: [-1.0, 0.0])  # any non-zero length
 
+    def errors(self, path: str) -> list[ParameterError]:
+        normal = pair(f"{path}.normal", self.normal, "(n_x, n_y)")
+        if not normal and not 0.0 < math.hypot(*self.normal) < math.inf:
+            allowed = "a non-zero vector of finite length"
+            why = " (pointing out of the solid)"
+            normal = [ParameterError(f"{path}.normal", self.normal, allowed, note=why)]
+        return pair(f"{path}.point", self.point, "(x, y) in m") + normal
+
     def geometry(self) -> WallLine:
-        return WallLine.from_point_normal(self.point, self.normal)
+        self.validate()
+        nx, ny = float(self.normal[0]), float(self.normal[1])
+        length = math.hypot(nx, ny)
+        return WallLine(
+            point=(float(self.point[0]), float(self.point[1])),
+            outward_normal=(nx / length, ny / length),
+        )
 
 
 @dataclass
-class WallParameters:
+class WallParameters(Checked):
     """Table 3.2.3: where the wall is and how stiff."""
 
     line: ThesisLine | PointNormalLine = field(default_factory=ThesisLine)
     k_wall: float = 1e5  # N/m, spring on penetration depth
     k_b_wall: float = 200.0  # N·s/m, damper on penetration velocity
+
+    def errors(self, path: str) -> list[ParameterError]:
+        return [
+            *self.line.errors(f"{path}.line"),
+            *non_negative(f"{path}.k_wall", self.k_wall, "N/m"),
+            *non_negative(f"{path}.k_b_wall", self.k_b_wall, "N·s/m"),
+        ]
 
 
 def wall_normal_force(
@@ -150,10 +180,7 @@ class WallContact(Diagram):
     def __init__(self, *, l1: float, l2: float, params: WallParameters | None = None):
         super().__init__()
         params = params or WallParameters()
-        if not (params.k_wall >= 0 and params.k_b_wall >= 0):
-            raise ValueError(
-                f"wall k_wall, k_b_wall must be >= 0, got {params.k_wall}, {params.k_b_wall}"
-            )
+        params.validate()
         line = params.line.geometry()
         arm_state = symbolic.MakeVectorContinuousVariable(4, "arm_state")
         q1, q2, v1, v2 = (symbolic.Expression(v) for v in arm_state)

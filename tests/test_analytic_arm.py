@@ -246,5 +246,5 @@ def test_parameters_are_copied_at_construction():
 
 
 def test_non_positive_torque_capacity_is_refused():
-    with pytest.raises(ValueError, match="tau1_max, tau2_max must be > 0"):
+    with pytest.raises(ValueError, match=r"^ArmParameters\.tau2_max = 0\.0: must be > 0 N·m$"):
         AnalyticScaraArm(params=dataclasses.replace(ArmParameters(), tau2_max=0.0))

@@ -44,8 +44,8 @@ def test_cumulative_samples_equal_the_total_variation():
 @pytest.mark.parametrize(
     ("samples", "forgetting", "message"),
     [
-        ([[1.0]], 1.5, "forgetting must be in"),
-        ([[1.0]], -0.1, "forgetting must be in"),
+        ([[1.0]], 1.5, r"^forgetting = 1\.5: must be in \[0, 1\]"),
+        ([[1.0]], -0.1, r"^forgetting = -0\.1: must be in \[0, 1\]"),
         ([1.0, 2.0], 1.0, "samples must be 2-D"),
     ],
 )

@@ -329,15 +329,15 @@ def test_parameter_validation(kwargs, field):
     [
         (
             dict(gamma_corners=MembershipCorners(1.0, 1.0)),
-            r"gamma_corners: small .* must be < big",
+            r"gamma_corners\.small = 1\.0: must be < FuzzyTunerParameters\.gamma_corners\.big",
         ),
         (
             dict(force_error_corners=MembershipCorners(1.0, 0.1)),
-            r"force_error_corners: small .* must be < big",
+            r"force_error_corners\.small = 1\.0: must be < .*force_error_corners\.big = 0\.1",
         ),
         (
             dict(position_error_corners=MembershipCorners(200.0, 3.0)),
-            r"position_error_corners: small .* must be < big",
+            r"position_error_corners\.small = 200\.0: must be < .*position_error_corners\.big",
         ),
         (dict(rules=FuzzyRules(dK_BS=-10.0)), r"rules\.dK_BS"),
     ],

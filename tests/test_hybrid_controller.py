@@ -254,8 +254,10 @@ def test_no_output_has_direct_feedthrough():
         ("derivative", LowPassDerivative(-20.0)),
         ("torque_limits", (200.0, 0.0)),
         ("torque_limits", (-200.0, 40.0)),
+        ("k_Pf", -2.0),
+        ("k_Dv", float("inf")),
     ],
 )
 def test_parameter_validation_names_the_field(field, value):
-    with pytest.raises(ValueError, match=field):
+    with pytest.raises(ValueError, match=rf"^HybridControllerParameters\.{field}[.\w]* = "):
         make(**{field: value})

@@ -80,8 +80,8 @@ def test_both_plants_apply_minus_fc_tanh_of_joint_velocity(plant_friction):
 @pytest.mark.parametrize(
     ("params", "message"),
     [
-        (CoulombFrictionParameters(Fc1=-1.0), "Fc1, Fc2 must be >= 0"),
-        (CoulombFrictionParameters(velocity_scale=0.0), "velocity_scale must be finite and > 0"),
+        (CoulombFrictionParameters(Fc1=-1.0), r"\.Fc1 = -1\.0: must be >= 0 N·m$"),
+        (CoulombFrictionParameters(velocity_scale=0.0), r"\.velocity_scale = 0\.0: must be > 0"),
     ],
 )
 def test_bad_friction_is_refused_with_the_field_named(params, message):

@@ -1,6 +1,7 @@
 """Properties over random inputs: fuzzy inference, wall force, scenario validation."""
 
 import copy
+import dataclasses
 import functools
 import math
 import re
@@ -8,17 +9,10 @@ import re
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from pydrake.systems.analysis import GetIntegrationSchemes
 
 from diagrams.scenario import ScenarioError, load_scenario
-from diagrams.validation import (
-    ABSENT,
-    RULES,
-    Bound,
-    Choice,
-    Pair,
-    field_value,
-    validate_scenario,
-)
+from diagrams.validation import validate_scenario
 from systems.fuzzy_tuner import FuzzyRules, MembershipCorners, fuzzy_gain_change, mu_big, mu_small
 from systems.wall_contact import WallLine, wall_normal_force
 
@@ -147,92 +141,136 @@ def test_wall_force_does_not_fall_with_depth(wall, along, d1, d2, vx, vy):
 THESIS_CH3 = load_scenario("thesis_ch3")
 THESIS_CH4 = load_scenario("thesis_ch4")
 POINT_NORMAL_WALL = load_scenario("thesis_ch3", ["wall.line=!PointNormalLine {}"])
+BASES = [THESIS_CH3, THESIS_CH4, POINT_NORMAL_WALL]
+MISSING = object()
 
 
-def with_value(bases, path: str, value):
-    """A copy of the first scenario in `bases` that has the field `path`, set to `value`."""
-    base = next(b for b in bases if field_value(b, path) is not ABSENT)
-    scenario = copy.deepcopy(base)
+def has_field(scenario, path: str) -> bool:
+    obj = scenario
+    for name in path.split("."):
+        obj = getattr(obj, name, MISSING)
+    return obj is not MISSING
+
+
+def with_value(path: str, value):
+    """A copy of the first of BASES that has the field `path`, set to `value`."""
+    scenario = copy.deepcopy(next(b for b in BASES if has_field(b, path)))
     *parents, name = path.split(".")
-    obj = functools.reduce(getattr, parents, scenario)
-    setattr(obj, name, value)
+    setattr(functools.reduce(getattr, parents, scenario), name, value)
     return scenario
 
 
-def out_of_range(rule):
-    """Values `rule` must refuse."""
-    if isinstance(rule, Bound):
-        below = finite(min_value=-1e12, max_value=rule.lower).filter(
-            lambda v: not (v > rule.lower if rule.strict else v >= rule.lower)
-        )
-        return below | st.sampled_from([math.nan, -math.inf])
-    if isinstance(rule, Choice):
-        if all(isinstance(o, int) for o in rule.options):
-            return st.integers(-(10**6), 10**6).filter(lambda v: v not in rule.options)
-        return st.text(max_size=12).filter(lambda v: v not in rule.options)
-    if isinstance(rule, Pair):
-        return st.lists(finite(min_value=0.0, max_value=1.0), max_size=5).filter(
-            lambda v: len(v) != 2
-        )
-    raise TypeError(rule)
-
-
-@st.composite
-def bad_field(draw):
-    rule = draw(st.sampled_from(RULES))
-    return rule.path, draw(out_of_range(rule))
-
-
-@PROPERTY
-@given(bad_field())
-def test_an_out_of_range_field_gives_the_validation_error_naming_it(bad):
-    path, value = bad
-    scenario = with_value([THESIS_CH3, POINT_NORMAL_WALL], path, value)
-    with pytest.raises(ScenarioError) as error:  # any other exception fails the test
+def reported(scenario) -> list[str]:
+    """The paths of the errors validate_scenario reports, [] if it accepts `scenario`."""
+    try:
         validate_scenario(scenario)
-    assert str(error.value).startswith(f"{path} = ")
+    except ScenarioError as error:  # any other exception fails the test
+        assert str(error).startswith(str(error.errors[0]))
+        return [e.path for e in error.errors]
+    return []
 
 
-# Fields whose range the systems' own validators check (diagrams/validation.py, step 3):
-# (field, values out of its range, the path the message starts with).
-negative = finite(min_value=-1e12, max_value=-1e-12)
-non_positive = finite(min_value=-1e12, max_value=0.0)
-DELEGATED = [
-    ("controller.period", non_positive, "controller.period = "),
-    ("controller.derivative.cutoff", non_positive, "controller.derivative.cutoff = "),
-    ("references.cruise_speed", non_positive, "references.cruise_speed = "),
-    ("references.accel_time", non_positive, "references.accel_time = "),
-    ("references.distance", non_positive, "references.distance = "),
-    ("feedforward.learning_rate", negative, "feedforward.learning_rate = "),
-    ("feedforward.period", non_positive, "feedforward.period = "),
-    ("feedforward.rules.dK_SS", negative, "feedforward.rules.dK_SS = "),
-    ("feedforward.rules.dK_BB", negative, "feedforward.rules.dK_BB = "),
-    (
-        "feedforward.gamma_corners.small",
-        finite(min_value=200.0, max_value=1e12),
-        "feedforward.gamma_corners: ",
-    ),
+non_finite = st.sampled_from([math.nan, math.inf, -math.inf])
+below_zero = finite(min_value=-1e12, max_value=-1e-12) | non_finite
+zero_or_below = finite(min_value=-1e12, max_value=0.0) | non_finite
+not_a_pair = st.lists(finite(min_value=0.0, max_value=1.0), max_size=5).filter(
+    lambda v: len(v) != 2
+)
+not_a_side = st.integers(-(10**6), 10**6).filter(lambda v: v not in (1, -1))
+# (field, values out of its range, the field the error names): the ranges of the
+# docstring of diagrams/validation.py.
+OUT_OF_RANGE = [
+    *[(f"arm.{n}", zero_or_below, None) for n in ("m1", "m2", "I1", "I2", "l1", "l2")],
+    *[(f"arm.{n}", zero_or_below, None) for n in ("tau1_max", "tau2_max")],
+    *[(f"arm.{n}", below_zero, None) for n in ("J1", "J2", "B1", "B2")],
+    ("plant.time_step", below_zero, None),
+    ("wall.k_wall", below_zero, None),
+    ("wall.k_b_wall", below_zero, None),
+    ("wall.line.solid_side", not_a_side, None),
+    ("wall.line.point", not_a_pair, None),
+    ("wall.line.normal", not_a_pair, None),
+    ("friction.Fc1", below_zero, None),
+    ("friction.Fc2", below_zero, None),
+    ("friction.velocity_scale", zero_or_below, None),
+    *[(f"controller.k_{n}", below_zero, None) for n in ("Pf", "If", "Df", "Pv", "Iv", "Dv")],
+    ("controller.period", zero_or_below, None),
+    ("controller.derivative.cutoff", zero_or_below, None),
+    ("references.normal_force", below_zero, None),
+    *[(f"references.{n}", zero_or_below, None) for n in ("cruise_speed", "accel_time")],
+    *[(f"references.{n}", zero_or_below, None) for n in ("decel_time", "distance")],
+    ("feedforward.learning_rate", below_zero, None),
+    ("feedforward.period", zero_or_below, None),
+    *[(f"feedforward.rules.dK_{n}", below_zero, None) for n in ("SS", "SB", "BS", "BB")],
+    ("feedforward.initial_gains", not_a_pair, None),
+    ("feedforward.velocity_gain_error", st.text(max_size=12), None),
+    ("feedforward.gamma_corners.small", finite(min_value=200.0, max_value=1e12), None),
     (
         "feedforward.force_error_corners.big",
         finite(min_value=-1e12, max_value=0.1),
-        "feedforward.force_error_corners: ",
+        "feedforward.force_error_corners.small",
+    ),
+    ("start.tip", not_a_pair, None),
+    ("start.elbow_sign", not_a_side, None),
+    ("duration", zero_or_below, None),
+    ("simulator.accuracy", zero_or_below, None),
+    ("simulator.max_step_size", zero_or_below, None),
+    ("simulator.target_realtime_rate", below_zero, None),
+    (
+        "simulator.integration_scheme",
+        st.text(max_size=12).filter(lambda v: v not in GetIntegrationSchemes()),
+        None,
     ),
 ]
 
 
 @PROPERTY
-@given(st.sampled_from(DELEGATED).flatmap(lambda d: st.tuples(st.just(d[0]), d[1], st.just(d[2]))))
-def test_a_field_checked_by_its_system_is_reported_with_its_scenario_path(bad):
-    path, value, reported = bad
-    scenario = with_value([THESIS_CH4], path, value)
-    with pytest.raises(ScenarioError) as error:
-        validate_scenario(scenario)
-    assert str(error.value).startswith(reported)
+@given(st.sampled_from(OUT_OF_RANGE).flatmap(lambda f: st.tuples(st.just(f), f[1])))
+def test_a_field_out_of_range_is_the_one_error_reported(bad):
+    (path, _, named), value = bad
+    if path == "feedforward.velocity_gain_error" and value in ("position", "velocity"):
+        return
+    assert reported(with_value(path, value)) == [named or path]
 
 
 @PROPERTY
-@given(bad_field().filter(lambda bad: isinstance(bad[1], float) and math.isfinite(bad[1])))
+@given(
+    st.sampled_from(OUT_OF_RANGE)
+    .flatmap(lambda f: st.tuples(st.just(f), f[1]))
+    .filter(lambda bad: isinstance(bad[1], float) and math.isfinite(bad[1]))
+)
 def test_an_out_of_range_override_fails_on_load(bad):
-    path, value = bad
-    with pytest.raises(ScenarioError, match=f"^{re.escape(path)} = "):
-        load_scenario("thesis_ch3", [f"{path}={value!r}"])
+    (path, _, named), value = bad
+    name = "thesis_ch4" if path.startswith("feedforward.") else "thesis_ch3"
+    with pytest.raises(ScenarioError, match=f"^{re.escape(named or path)} = "):
+        load_scenario(name, [f"{path}={value!r}"])
+
+
+def float_paths(obj, path=""):
+    """The path of every float in `obj` (dataclasses, Drake's structs, lists)."""
+    if dataclasses.is_dataclass(obj) or hasattr(type(obj), "__fields__"):
+        fields = dataclasses.fields(obj) if dataclasses.is_dataclass(obj) else obj.__fields__
+        for name in (f.name for f in fields):
+            yield from float_paths(getattr(obj, name), f"{path}.{name}" if path else name)
+    elif isinstance(obj, list):
+        for i, item in enumerate(obj):
+            yield from float_paths(item, f"{path}[{i}]")
+    elif isinstance(obj, float):
+        yield path
+
+
+@pytest.mark.parametrize("base", BASES, ids=["thesis_ch3", "thesis_ch4", "point_normal_wall"])
+@pytest.mark.parametrize("value", [math.nan, math.inf])
+def test_every_number_of_a_scenario_must_be_finite(base, value):
+    wrong = {}
+    for path in float_paths(base):
+        scenario = copy.deepcopy(base)
+        *parents, name = path.split(".")
+        owner = functools.reduce(getattr, parents, scenario)
+        field, _, index = name.partition("[")
+        if index:  # a list item, reported by its list: "start.tip = [nan, 0.35]: ..."
+            getattr(owner, field)[int(index.rstrip("]"))] = value
+        else:
+            setattr(owner, field, value)
+        if reported(scenario) != [path.partition("[")[0]]:
+            wrong[path] = reported(scenario)
+    assert not wrong

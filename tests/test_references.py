@@ -86,7 +86,8 @@ def test_triangular_profile_is_allowed():
 def test_ramps_that_do_not_fit_raise():
     # 0.01·(5 + 6)/2 = 0.055 m of ramps > 0.05 m.
     p = ReferenceParameters(accel_time=5.0, decel_time=6.0)
-    with pytest.raises(ValueError, match="distance") as info:
+    too_short = r"^ReferenceParameters\.distance = 0\.05: must be >= 0\.055 m"
+    with pytest.raises(ValueError, match=too_short) as info:
         reference_trajectory(p)
     assert "accel_time" in str(info.value) and "decel_time" in str(info.value)
     with pytest.raises(ValueError, match="distance"):
@@ -97,9 +98,10 @@ def test_ramps_that_do_not_fit_raise():
 @pytest.mark.parametrize("value", [0.0, -1.0])
 def test_non_positive_values_raise(field, value):
     p = ReferenceParameters(**{field: value})
-    with pytest.raises(ValueError, match=field):
+    message = rf"^ReferenceParameters\.{field} = {value}: must be > 0 "
+    with pytest.raises(ValueError, match=message):
         reference_trajectory(p)
-    with pytest.raises(ValueError, match=field):
+    with pytest.raises(ValueError, match=message):
         ContactReferences(params=p, start_tangential_position=0.0)
 
 

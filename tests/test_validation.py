@@ -1,6 +1,7 @@
 """Scenario validation: each catalogued bad input gets one clear line and exit code 2."""
 
 import functools
+import pickle
 from pathlib import Path
 
 import pytest
@@ -9,9 +10,15 @@ from diagrams import catalogue
 from diagrams.catalogue import BAD_INPUTS, BadInput, render_catalogue, try_bad_input
 from diagrams.cli import main
 from diagrams.outputs import EXIT_BAD_INPUT
-from diagrams.scenario import ScenarioError, known_scenarios, load_scenario
+from diagrams.scenario import ScenarioError, apply_override, known_scenarios, load_scenario
 from diagrams.studies.sweep import Sweep, SweepError, check_scenarios
-from diagrams.validation import field_value, validate_scenario
+from diagrams.validation import validate_scenario
+from systems.analytic_arm import AnalyticScaraArm
+from systems.fuzzy_tuner import FuzzyFeedforwardTuner
+from systems.hybrid_controller import HybridController
+from systems.parameter_checks import ParameterError
+from systems.references import ContactReferences
+from systems.wall_contact import WallContact, WallLine
 
 CATALOGUE = Path(__file__).resolve().parents[1] / "docs" / "bad_inputs.md"
 
@@ -60,9 +67,10 @@ def test_overrides_are_validated_together_not_one_by_one():
 
 
 def test_a_choice_not_made_is_not_checked():
-    # friction.Fc1 has a rule, but !NoFriction has no Fc1 to check.
-    load_scenario("thesis_ch3", ["friction=!NoFriction {}"])
-    assert field_value(load_scenario("thesis_ch3"), "friction.Fc1") == 2.0
+    # The bad Fc1 goes with the Coulomb friction that the next override replaces.
+    with pytest.raises(ScenarioError, match=r"^friction\.Fc1 = -1\.0: must be >= 0 N·m$"):
+        load_scenario("thesis_ch3", ["friction.Fc1=-1"])
+    load_scenario("thesis_ch3", ["friction.Fc1=-1", "friction=!NoFriction {}"])
 
 
 def test_a_sweep_reports_a_bad_grid_value_before_running():
@@ -72,7 +80,8 @@ def test_a_sweep_reports_a_bad_grid_value_before_running():
 
 
 def test_system_validators_keep_their_field_in_the_path():
-    with pytest.raises(ScenarioError, match=r"^feedforward\.position_error_corners: small"):
+    c = r"feedforward\.position_error_corners"
+    with pytest.raises(ScenarioError, match=rf"^{c}\.small = 0\.1: must be < {c}\.big = 0\.01$"):
         load_scenario("thesis_ch4", ["feedforward.position_error_corners.big=0.01"])
 
 
@@ -85,3 +94,72 @@ def test_catalogue_command_counts_and_fails_on_an_accepted_input(tmp_path, monke
     assert "not clear: not bad at all: accepted" in out.err
     table = (tmp_path / "bad_inputs.md").read_text()
     assert "`error: arm.m1 = 0.0: must be > 0 kg`" in table
+
+
+def test_every_field_out_of_range_is_reported_not_only_the_first():
+    with pytest.raises(ScenarioError) as info:
+        load_scenario("thesis_ch3", ["arm.m1=0", "wall.k_wall=-5", "start.tip=[0.52, 0.35]"])
+    assert [e.path for e in info.value.errors] == ["arm.m1", "wall.k_wall", "start.tip"]
+    assert str(info.value) == (
+        "arm.m1 = 0.0: must be > 0 kg (and 2 more: wall.k_wall = -5.0: must be >= 0 N/m; "
+        "start.tip = [0.52, 0.35]: must be on the free side of the wall (it is 2 cm inside))"
+    )
+    # Through the CLI, still one line.
+    both = BadInput("two bad fields", "set", ("arm.m1=0", "duration=0"), "(and 1 more: duration")
+    assert try_bad_input(both, main).clear
+
+
+def test_a_check_across_fields_waits_for_the_fields_it_reads():
+    # With l1 out of range the reach of the arm means nothing: only l1 is reported.
+    with pytest.raises(ScenarioError) as info:
+        load_scenario("thesis_ch3", ["arm.l1=-0.4", "start.tip=[0.9, 0.35]"])
+    assert [e.path for e in info.value.errors] == ["arm.l1"]
+
+
+BUILDERS = {  # the system a field's parameters go to, from a scenario
+    "arm": lambda s: AnalyticScaraArm(params=s.arm),
+    "wall": lambda s: WallContact(l1=s.arm.l1, l2=s.arm.l2, params=s.wall),
+    "friction": lambda s: AnalyticScaraArm(params=s.arm, friction=s.friction),
+    "controller": lambda s: HybridController(
+        l1=s.arm.l1, l2=s.arm.l2, wall=WallLine(), params=s.controller
+    ),
+    "references": lambda s: ContactReferences(params=s.references, start_tangential_position=0),
+    "feedforward": lambda s: FuzzyFeedforwardTuner(params=s.feedforward),
+}
+
+
+@pytest.mark.parametrize(
+    "override",
+    [
+        "arm.I2=-0.04",
+        "wall.k_wall=-5",
+        "wall.line=!ThesisLine {a: 0, b: 0}",
+        "friction.velocity_scale=0",
+        "controller.derivative.cutoff=.nan",
+        "controller.torque_limits=[200]",
+        "references.accel_time=10",
+        "feedforward.gamma_corners.small=300",
+        "feedforward.chattering=!ForgettingChattering {factor: 1.5}",
+    ],
+)
+def test_a_system_and_the_scenario_check_say_the_same(override):
+    field = override.split(".")[0]
+    scenario = apply_override(load_scenario("thesis_ch4"), override)  # not validated
+    with pytest.raises(ScenarioError) as in_scenario:
+        validate_scenario(scenario)
+    with pytest.raises(ParameterError) as in_system:
+        BUILDERS[field](scenario)
+    own_name = type(getattr(scenario, field)).__name__  # e.g. HybridControllerParameters
+    assert str(in_system.value).startswith(f"{own_name}.")
+    assert str(in_system.value).replace(own_name, field) == str(in_scenario.value)
+
+
+def test_errors_survive_a_trip_to_a_worker_process():
+    with pytest.raises(ScenarioError) as info:
+        load_scenario("thesis_ch3", ["arm.m1=0", "duration=0"])
+    back = pickle.loads(pickle.dumps(info.value))
+    assert str(back) == str(info.value)
+    assert [(e.path, e.value, str(e)) for e in back.errors] == [
+        ("arm.m1", 0.0, "arm.m1 = 0.0: must be > 0 kg"),
+        ("duration", 0.0, "duration = 0.0: must be > 0 s"),
+    ]

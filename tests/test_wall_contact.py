@@ -81,10 +81,12 @@ def test_inclined_wall():
 
 
 def test_degenerate_lines_are_refused():
-    with pytest.raises(ValueError, match="a and b must not both be zero"):
+    with pytest.raises(ValueError, match=r"^ThesisLine\.b = 0\.0: must be non-zero when"):
         WallLine.from_thesis(0.0, 0.0, 0.5, 0.5)
-    with pytest.raises(ValueError, match="non-zero"):
+    with pytest.raises(ValueError, match=r"^PointNormalLine\.normal = \[0\.0, 0\.0\]: must be"):
         WallLine.from_point_normal((0.5, 0.5), (0.0, 0.0))
+    with pytest.raises(ValueError, match=r"^ThesisLine\.solid_side = 0: must be one of 1, -1"):
+        WallLine.from_thesis(0.0, -2.0, 0.5, 0.5, solid_side=0)
 
 
 def wall_outputs(q, v):
@@ -122,8 +124,10 @@ def test_outputs_depend_on_the_arm_state_input():
 
 
 def test_negative_stiffness_is_refused_with_the_field_named():
-    with pytest.raises(ValueError, match="k_wall, k_b_wall must be >= 0"):
+    with pytest.raises(ValueError, match=r"^WallParameters\.k_wall = -1\.0: must be >= 0 N/m$"):
         WallContact(l1=L1, l2=L2, params=WallParameters(k_wall=-1.0))
+    with pytest.raises(ValueError, match=r"^WallParameters\.k_b_wall = -1\.0: must be >= 0"):
+        WallContact(l1=L1, l2=L2, params=WallParameters(k_b_wall=-1.0))
 
 
 def test_outputs_match_an_independent_multibody_computation_on_an_inclined_wall():
