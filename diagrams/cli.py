@@ -37,43 +37,15 @@ def run_scenario(name: str, overrides: list[str], out_dir: Path, figures: bool =
     return metrics
 
 
-def _contact_line(metrics: dict) -> str:
-    """The run's contact in one line; a warning when it is not `ok`."""
-    status = metrics["status"]
-    if status == "never_touched":
-        return "  warning: the tool never touched the wall (status never_touched)"
-    text = (
-        f"{metrics['lift_offs']} lift-offs after first contact, "
-        f"{metrics['time_off_wall']:.3f} s off the wall, impact peak "
-        f"{metrics['impact_peak_force']:.1f} N"
-    )
-    if metrics["bouncing_end_time"] is None:
-        return f"  warning: the first-contact bouncing never ends ({text}; status {status})"
-    text = f"bouncing over at t = {metrics['bouncing_end_time']:.3f} s; {text}"
-    if status == "lost_contact":
-        return (
-            f"  warning: the tool left the wall {metrics['lift_offs_after_bouncing']} times "
-            f"after the bouncing ({text}; status lost_contact)"
-        )
-    return f"  {text}; status {status}"
-
-
 def _summary(name: str, metrics: dict) -> str:
-    force, position = metrics["normal_force"], metrics["tangential_position_error"]
-    contact = metrics["first_contact_time"]
-    lines = [
-        f"{name}: first contact at t = {contact:.3f} s"
-        if contact is not None
-        else f"{name}: no contact",
-        _contact_line(metrics),
-    ]
-    if force["min"] is not None:
-        lines.append(
-            f"  after t = {metrics['window'][0]:.3f} s: F_N in [{force['min']:.2f}, "
-            f"{force['max']:.2f}] N, force error RMS {metrics['normal_force_error']['rms']:.3f} N"
-            f"; tangential error in [{position['min']:.4f}, {position['max']:.4f}] m, "
-            f"RMS {position['rms']:.4f} m"
-        )
+    """The run's row (metrics.json `row`), named as in every table, and what is not ok."""
+    from diagrams.studies.runner import status_message
+
+    row = metrics["row"]
+    cells = [f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}" for k, v in row.items()]
+    lines = [f"{name}: " + ", ".join(cells[:7]), "  " + ", ".join(cells[7:])]
+    if status_message(metrics) or row["status"] != "ok":
+        lines.append(f"  warning: status {row['status']}: {status_message(metrics)}")
     saturation = metrics["torque_saturation"]
     if any(saturation):
         lines.append(
@@ -81,8 +53,8 @@ def _summary(name: str, metrics: dict) -> str:
             f"{saturation[1]:.1%} (elbow) of the samples"
         )
     lines.append(
-        f"  {metrics['simulated_time']:.1f} s simulated in {metrics['wall_clock_time']:.2f} s "
-        f"({metrics['real_time_factor']:.1f}x real time)"
+        f"  {metrics['simulated_time']:.1f} s simulated ({metrics['real_time_factor']:.1f}x "
+        "real time)"
     )
     return "\n".join(lines)
 
@@ -98,10 +70,30 @@ def _cmd_run(args) -> int:
     return 0
 
 
+def _runner_options(args) -> dict:
+    """The runner's flags (_add_runner_flags) as runner.run_jobs' keyword arguments."""
+    scheduler = args.scheduler or (f"local:{args.dask_local}" if args.dask_local else None)
+    return {"workers": args.workers, "scheduler": scheduler, "retry_failed": args.retry_failed}
+
+
+def _add_runner_flags(parser, out_help: str) -> None:
+    """--out, --workers, --scheduler / --dask-local, --retry-failed: every study's."""
+    parser.add_argument("--out", help=out_help)
+    parser.add_argument("--workers", type=int, default=2, help="local worker processes")
+    on_dask = parser.add_mutually_exclusive_group()
+    on_dask.add_argument("--scheduler", metavar="ADDRESS", help="run on this Dask scheduler")
+    on_dask.add_argument(
+        "--dask-local", type=int, metavar="N", help="run on a local Dask cluster of N processes"
+    )
+    parser.add_argument(
+        "--retry-failed", action="store_true", help="rerun the runs recorded as failed"
+    )
+
+
 def _cmd_ablate(args) -> int:
     from diagrams.studies.ablation import main as ablation_main
 
-    return ablation_main(args.plan, args.out, args.workers)
+    return ablation_main(args.plan, args.out, **_runner_options(args))
 
 
 def _cmd_figures(args) -> int:
@@ -121,26 +113,25 @@ def _cmd_reproduce(args) -> int:
 def _cmd_study_derivative(args) -> int:
     from diagrams.studies.derivative_study import main as study_main
 
-    return study_main(args.out)
+    return study_main(args.out, **_runner_options(args))
 
 
 def _cmd_calibrate(args) -> int:
     from diagrams.studies.calibration import main as calibration_main
 
-    return calibration_main(args.out)
+    return calibration_main(args.out, **_runner_options(args))
 
 
 def _cmd_study_claims(args) -> int:
     from diagrams.studies.claim_robustness import main as claims_main
 
-    return claims_main(args.out, args.workers, args.calibration)
+    return claims_main(args.out, args.calibration, **_runner_options(args))
 
 
 def _cmd_sweep(args) -> int:
     from diagrams.studies.sweep import main as sweep_main
 
-    scheduler = args.scheduler or (f"local:{args.dask_local}" if args.dask_local else None)
-    return sweep_main(args.file, args.out, args.workers, scheduler, args.retry_failed)
+    return sweep_main(args.file, args.out, **_runner_options(args))
 
 
 def _cmd_catalogue_errors(args) -> int:
@@ -166,8 +157,7 @@ def main(argv=None) -> int:
     run.set_defaults(handler=_cmd_run)
     ablate = commands.add_parser("ablate", help="run named variants of a scenario, compared")
     ablate.add_argument("plan", help="an ablation YAML file (e.g. ablations/feedforward.yaml)")
-    ablate.add_argument("--out", help="output folder (default: out/<file stem>)")
-    ablate.add_argument("--workers", type=int, default=2, help="worker processes")
+    _add_runner_flags(ablate, "output folder (default: out/<file stem>)")
     ablate.set_defaults(handler=_cmd_ablate)
     figures = commands.add_parser(
         "figures", help="regenerate a run folder's figures from its log.npz and scenario.yaml"
@@ -179,23 +169,20 @@ def main(argv=None) -> int:
     )
     reproduce.add_argument("--out", default="out/reproduce", help="output folder")
     reproduce.set_defaults(handler=_cmd_reproduce)
-    study = commands.add_parser(
-        "study-derivative", help="the derivative-filter stability study (docs/)"
-    )
-    study.add_argument("--out", default="docs", help="folder for the table and figure")
+    study = commands.add_parser("study-derivative", help="the derivative-filter stability study")
+    _add_runner_flags(study, "folder for the table and figure (default: out; docs to regenerate)")
     study.set_defaults(handler=_cmd_study_derivative)
     calibrate = commands.add_parser(
         "calibrate",
-        help="calibrate friction, start pose and derivative cut-off against chapter 3 (docs/)",
+        help="calibrate friction, start pose and derivative cut-off against chapter 3",
     )
-    calibrate.add_argument("--out", default="docs", help="folder for the table, JSON and figure")
+    _add_runner_flags(calibrate, "folder for the table, JSON and figure (default: out)")
     calibrate.set_defaults(handler=_cmd_calibrate)
     claims = commands.add_parser(
         "study-claims",
-        help="judge the thesis claims at every admissible calibration setting (docs/)",
+        help="judge the thesis claims at every admissible calibration setting",
     )
-    claims.add_argument("--out", default="docs", help="folder for the table and JSON")
-    claims.add_argument("--workers", type=int, default=2, help="worker processes")
+    _add_runner_flags(claims, "folder for the table and JSON (default: out)")
     claims.add_argument(
         "--calibration", help="a calibration.json (default: docs/calibration.json)"
     )
@@ -204,16 +191,7 @@ def main(argv=None) -> int:
         "sweep", help="run a parameter sweep into a results table and a figure"
     )
     sweep.add_argument("file", help="a sweep YAML file (e.g. sweeps/fuzzy_advantage.yaml)")
-    sweep.add_argument("--out", help="output folder (default: out/<file stem>)")
-    sweep.add_argument("--workers", type=int, default=2, help="local worker processes")
-    on_dask = sweep.add_mutually_exclusive_group()
-    on_dask.add_argument("--scheduler", metavar="ADDRESS", help="run on this Dask scheduler")
-    on_dask.add_argument(
-        "--dask-local", type=int, metavar="N", help="run on a local Dask cluster of N processes"
-    )
-    sweep.add_argument(
-        "--retry-failed", action="store_true", help="rerun the runs recorded as failed"
-    )
+    _add_runner_flags(sweep, "output folder (default: out/<file stem>)")
     sweep.set_defaults(handler=_cmd_sweep)
     catalogue = commands.add_parser(
         "catalogue-errors", help="try every catalogued bad input; write docs/bad_inputs.md"
@@ -228,6 +206,8 @@ def main(argv=None) -> int:
         return EXIT_BAD_INPUT
     except SimulationInterrupted as interrupted:
         print(f"stopped: {interrupted}; the logs up to then are written", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except KeyboardInterrupt:  # a study: the runner has said what its table keeps
         return EXIT_INTERRUPTED
 
 

@@ -1,5 +1,7 @@
 """Numbers that summarise a run: contact events and status, force and tangential
-tracking errors, torque saturation."""
+tracking errors, torque saturation; and ROW, the flat row every table uses."""
+
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -182,3 +184,65 @@ def torque_smoothness(logs: dict[str, np.ndarray], metrics: dict) -> dict:
         "torque_gamma_late": late.tolist(),
         "smooth_torques": bool(np.all(late < SMOOTH_GROWTH * early)),
     }
+
+
+# ---------------------------------------------------------------------------------------
+# The row: one flat name per number, its unit in the name. metrics.json (`row`), the CLI
+# summary and every study's CSV and markdown table use these names and no others.
+
+
+@dataclass(frozen=True)
+class Column:
+    name: str  # e.g. "F_N_min [N]": the unit in brackets, none for a count or a word
+    meaning: str  # what it is, for axis labels and the tables' notes
+    path: tuple = ()  # where compute_metrics keeps it (empty: not from compute_metrics)
+
+
+ROW = (
+    Column("status", "ok, never_touched, lost_contact or diverged", ("status",)),
+    Column("first_contact [s]", "first contact", ("first_contact_time",)),
+    Column("lift_offs", "lift-offs after first contact", ("lift_offs",)),
+    Column("time_off_wall [s]", "time off the wall after first contact", ("time_off_wall",)),
+    Column("bouncing_end [s]", "end of the first-contact bouncing", ("bouncing_end_time",)),
+    Column("impact_peak [N]", "impact peak force", ("impact_peak_force",)),
+    Column("window_start [s]", "start of the statistics window", ("window", 0)),
+    Column(
+        "force_error_rms [N]", "RMS normal-force error F_ref − F_N", ("normal_force_error", "rms")
+    ),
+    Column("F_N_min [N]", "minimum normal force", ("normal_force", "min")),
+    Column("F_N_max [N]", "maximum normal force", ("normal_force", "max")),
+    Column(
+        "tangential_error_rms [m]",
+        "RMS tangential position error",
+        ("tangential_position_error", "rms"),
+    ),
+    Column(
+        "tangential_error_min [m]",
+        "minimum tangential position error",
+        ("tangential_position_error", "min"),
+    ),
+    Column(
+        "tangential_error_max [m]",
+        "maximum tangential position error",
+        ("tangential_position_error", "max"),
+    ),
+)
+WALL_TIME = "wall_time [s]"  # simulation only (SimulationResult.wall_time): after ROW
+# Beside the row where a study judges stability (stability(), the derivative study and
+# the calibration).
+STABILITY_ROW = (
+    Column("F_N_std_last_2s [N]", "F_N's standard deviation, last 2 s", ("force_std_last_2s",)),
+    Column("stable", "settled contact (stability())", ("stable",)),
+)
+
+
+def _at(value, path: tuple):
+    for key in path:
+        value = value[key]
+    return value
+
+
+def metrics_row(metrics: dict, columns=ROW) -> dict:
+    """compute_metrics' numbers (or stability's, with columns=STABILITY_ROW) as one flat
+    row named by `columns`."""
+    return {c.name: _at(metrics, c.path) for c in columns}

@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from diagrams.build import SimulationResult
-from diagrams.metrics import compute_metrics
+from diagrams.metrics import WALL_TIME, compute_metrics, metrics_row
 from diagrams.scenario import Scenario, scenario_to_yaml
 
 # Exit codes of the `contour` commands: bad input, and a run that diverged (its logs kept).
@@ -79,7 +79,8 @@ def write_diagram_picture(dot_text: str, out_dir: Path) -> list[Path]:
 
 
 def write_run(result: SimulationResult, scenario: Scenario, out_dir: Path) -> dict:
-    """log.npz, metrics.json and scenario.yaml; returns the metrics."""
+    """log.npz, metrics.json and scenario.yaml; returns the metrics. metrics.json's `row`
+    is the run's row as every study's table names it (diagrams.metrics.ROW)."""
     out_dir = Path(out_dir)
     atomic_write(out_dir / "log.npz", lambda tmp: np.savez(tmp, **result.logs))
     metrics = compute_metrics(result.logs, diverged=result.diverged is not None)
@@ -92,6 +93,7 @@ def write_run(result: SimulationResult, scenario: Scenario, out_dir: Path) -> di
         wall_clock_time=result.wall_time,
         real_time_factor=simulated / result.wall_time if result.wall_time > 0 else None,
         provenance=provenance(),
+        row={**metrics_row(metrics), WALL_TIME: result.wall_time},
     )
     atomic_write_text(out_dir / "metrics.json", json.dumps(metrics, indent=2) + "\n")
     atomic_write_text(out_dir / "scenario.yaml", scenario_to_yaml(scenario))

@@ -17,4 +17,4 @@ variants:
 grid:
   wall.k_wall: [1e4, 3e4, 1e5, 3e5, 1e6]  # N/m
   friction.Fc1: [0, 0.5, 2]  # N·m
-plot: {x: wall.k_wall, y: force_rms_error, log_x: true, log_y: true}
+plot: {x: wall.k_wall, y: "force_error_rms [N]", log_x: true, log_y: true}

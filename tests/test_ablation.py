@@ -25,7 +25,7 @@ def ablation(tmp_path_factory):
     plan_file = out / "plan.yaml"
     plan_file.write_text(PLAN)
     plan = load_plan(plan_file)
-    return plan, run_ablation(plan, out / "result", workers=2), out / "result"
+    return plan, run_ablation(plan, out / "result", progress=False), out / "result"
 
 
 def test_one_folder_per_variant_and_both_comparison_files(ablation):
@@ -44,7 +44,7 @@ def test_comparison_csv_matches_each_variants_metrics_and_a_fresh_run(ablation):
     for name, overrides in plan.variants.items():
         metrics = json.loads((out / name / "metrics.json").read_text())
         rms = metrics["normal_force_error"]["rms"]
-        assert float(table[name]["force error RMS [N]"]) == rms
+        assert float(table[name]["force_error_rms [N]"]) == rms
         # The worker's run is the same deterministic simulation as one in this process.
         fresh = simulate(load_scenario(plan.scenario, plan.common + overrides))
         assert compute_metrics(fresh.logs)["normal_force_error"]["rms"] == rms

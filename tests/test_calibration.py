@@ -10,42 +10,49 @@ import pytest
 
 from diagrams.build import simulate
 from diagrams.metrics import compute_metrics, stability, torque_smoothness
-from diagrams.scenario import load_scenario
+from diagrams.scenario import Scenario, apply_override, load_scenario, scenario_to_yaml
 from diagrams.studies import calibration
 from systems.hybrid_controller import LowPassDerivative
 
 # Chapter 3's text: F_N in [7.8, 12.9] N, y error in [−0.01, 0.01] m.
-THESIS_NUMBERS = dict(F_min=7.8, F_max=12.9, e_min=-0.01, e_max=0.01)
+F_MIN, F_MAX, E_MIN, E_MAX = (
+    "F_N_min [N]",
+    "F_N_max [N]",
+    "tangential_error_min [m]",
+    ("tangential_error_max [m]"),
+)
+THESIS_NUMBERS = {F_MIN: 7.8, F_MAX: 12.9, E_MIN: -0.01, E_MAX: 0.01}
 
 
 def test_the_thesis_numbers_themselves_score_zero():
-    terms = calibration.score(**THESIS_NUMBERS)
+    terms = calibration.score(THESIS_NUMBERS)
     assert terms["mismatch"] == pytest.approx(0.0, abs=1e-12)
-    assert all(terms[f"term_{k}"] == pytest.approx(0.0, abs=1e-12) for k in THESIS_NUMBERS)
+    for k in THESIS_NUMBERS:
+        assert terms[calibration.TERMS[k]] == pytest.approx(0.0, abs=1e-12)
 
 
 def test_f_max_off_by_one_thesis_force_range_scores_one():
     # 12.9 + 5.1 N: one whole force range (12.9 − 7.8 N) too high, nothing else off.
-    terms = calibration.score(**{**THESIS_NUMBERS, "F_max": 18.0})
-    assert terms["term_F_max"] == pytest.approx(1.0)
+    terms = calibration.score({**THESIS_NUMBERS, F_MAX: 18.0})
+    assert terms["term_F_N_max"] == pytest.approx(1.0)
     assert terms["mismatch"] == pytest.approx(1.0)
 
 
 def test_terms_are_squared_deviations_in_range_units():
     # F_min 2.55 N low (half of 5.1 N): 0.25; e_min 0.01 m high (half of 0.02 m): 0.25;
     # e_max 0.02 m high (one range): 1.
-    terms = calibration.score(F_min=5.25, F_max=12.9, e_min=0.0, e_max=0.03)
-    assert terms["term_F_min"] == pytest.approx(0.25)
-    assert terms["term_F_max"] == pytest.approx(0.0, abs=1e-12)
-    assert terms["term_e_min"] == pytest.approx(0.25)
-    assert terms["term_e_max"] == pytest.approx(1.0)
+    terms = calibration.score({F_MIN: 5.25, F_MAX: 12.9, E_MIN: 0.0, E_MAX: 0.03})
+    assert terms["term_F_N_min"] == pytest.approx(0.25)
+    assert terms["term_F_N_max"] == pytest.approx(0.0, abs=1e-12)
+    assert terms["term_tangential_error_min"] == pytest.approx(0.25)
+    assert terms["term_tangential_error_max"] == pytest.approx(1.0)
     assert terms["mismatch"] == pytest.approx(1.5)
 
 
 def test_a_diverged_run_or_one_without_a_window_scores_inf():
-    diverged = calibration.score(**THESIS_NUMBERS, diverged="simulation diverged at t = 1 s")
+    diverged = calibration.score(THESIS_NUMBERS, diverged=True)
     assert diverged["mismatch"] == math.inf
-    never_touched = calibration.score(F_min=None, F_max=None, e_min=None, e_max=None)
+    never_touched = calibration.score(dict.fromkeys(THESIS_NUMBERS))
     assert never_touched["mismatch"] == math.inf
 
 
@@ -232,20 +239,19 @@ def test_a_diverged_run_is_not_stable_however_its_logs_look():
 
 def test_worker_returns_the_metrics_of_the_same_run():
     overrides = ["friction.Fc1=0", "friction.Fc2=0", "start.tip=[0.47, 0.2]"]
-    row = calibration.run_job(("thesis_ch3", overrides))
+    row = calibration.calibration_row(load_scenario("thesis_ch3", overrides))
     logs = simulate(load_scenario("thesis_ch3", overrides)).logs
     metrics = compute_metrics(logs)
     force, error = metrics["normal_force"], metrics["tangential_position_error"]
-    assert row["diverged"] is None
+    assert row["status"] == metrics["status"] != "diverged"
     # The row's stability verdict is the shared criterion on the same logs.
     verdict = stability(logs, metrics)
-    assert row["lost_contact"] == verdict["lost_contact"]
     assert row["stable"] == verdict["stable"]
-    assert row["force_std_last_2s"] == pytest.approx(verdict["force_std_last_2s"], rel=1e-9)
-    assert row["F_min"] == pytest.approx(force["min"], rel=1e-9)
-    assert row["F_max"] == pytest.approx(force["max"], rel=1e-9)
-    assert row["e_min"] == pytest.approx(error["min"], rel=1e-9)
-    assert row["e_max"] == pytest.approx(error["max"], rel=1e-9)
+    assert row["F_N_std_last_2s [N]"] == pytest.approx(verdict["force_std_last_2s"], rel=1e-9)
+    assert row[F_MIN] == pytest.approx(force["min"], rel=1e-9)
+    assert row[F_MAX] == pytest.approx(force["max"], rel=1e-9)
+    assert row[E_MIN] == pytest.approx(error["min"], rel=1e-9)
+    assert row[E_MAX] == pytest.approx(error["max"], rel=1e-9)
     # The score is the formula on those numbers, each term in units of the thesis range.
     expected = (
         ((force["min"] - 7.8) / 5.1) ** 2
@@ -256,17 +262,31 @@ def test_worker_returns_the_metrics_of_the_same_run():
     assert row["mismatch"] == pytest.approx(expected, rel=1e-9)
 
 
-def test_the_thesis_scenarios_use_the_calibrations_choice():
-    # The defaults trace to the study: rerunning it with another outcome fails here
-    # until the scenario files follow.
-    chosen = json.loads((Path(__file__).parent.parent / "docs/calibration.json").read_text())
-    for name in ("thesis_ch3", "thesis_ch4"):
-        s = load_scenario(name)
-        assert s.friction.Fc1 == chosen["chosen"]["Fc1"]
-        assert s.friction.Fc2 == chosen["chosen"]["Fc2"]
-        assert s.start.tip == chosen["chosen"]["tip"]
-        assert s.start.elbow_sign == chosen["chosen"]["elbow_sign"]
-        assert s.controller.derivative.cutoff == chosen["chosen"]["cutoff"]
+def test_the_scenario_files_and_the_defaults_are_the_calibrations_choice():
+    # The calibrated values live in the defaults and the thesis scenario files, and the
+    # run-time tools read nothing under docs/: rerunning the study with another outcome
+    # fails here until both follow the choice it records.
+    record = json.loads((Path(__file__).parent.parent / "docs/calibration.json").read_text())
+    chosen = record["chosen"]
+    # The study recorded is the grid in the code (the report states its size).
+    assert record["stability_counts"]["runs"] == len(calibration.settings())
+    # Scenario(): the defaults of diagrams/scenario.py and of the systems' parameters.
+    scenarios = [("defaults", Scenario())]
+    scenarios += [(name, load_scenario(name)) for name in ("thesis_ch3", "thesis_ch4")]
+    for name, s in scenarios:
+        ours = {
+            "Fc1": s.friction.Fc1,
+            "Fc2": s.friction.Fc2,
+            "tip": s.start.tip,
+            "elbow_sign": s.start.elbow_sign,
+            "cutoff": s.controller.derivative.cutoff,
+        }
+        assert ours == {k: chosen[k] for k in ours}, name
+        # The choice as the study states it, applied on top, changes no field.
+        rerun = s
+        for override in record["overrides"]:
+            rerun = apply_override(rerun, override)
+        assert scenario_to_yaml(rerun) == scenario_to_yaml(s), name
 
 
 def test_a_point_whose_torques_chatter_is_refused():

@@ -47,8 +47,9 @@ def test_admissible_settings_are_the_admissible_rows():
 
 def test_a_setting_is_judged_as_the_report_judges_it():
     setting = {"Fc1": 0.5, "Fc2": 0.2, "tip": [0.47, 0.35], "elbow_sign": -1, "cutoff": 3.0}
-    judged = cr.judge_setting(setting)
-    runs = [simulate(load_scenario(n, overrides(setting))).logs for n in cr.CHAPTERS]
+    scenarios = [load_scenario(n, overrides(setting)) for n in cr.CHAPTERS]
+    row = cr.judge_setting(*scenarios)
+    runs = [simulate(s).logs for s in scenarios]
     for label, rule in WINDOW_RULES:
-        assert judged["verdicts"][label] == [c.holds for c in all_claims(*runs, rule)], label
-    assert judged["diverged"] is None
+        assert row[f"holds from {label}"] == [c.holds for c in all_claims(*runs, rule)], label
+    assert row["status"] == "ok" and row["message"] == ""

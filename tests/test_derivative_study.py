@@ -76,14 +76,14 @@ def test_the_reported_band_is_the_band_of_the_reported_table():
     text, band = reported()
     lines = [line for line in text.splitlines() if line.startswith("| ")]
     head = [c.strip() for c in lines[0].strip("|").split("|")]
-    column = {name: head.index(name) for name in ("scenario", "derivative", "stable")}
+    column = {name: head.index(name) for name in ("scenario", "variant", "stable")}
     table = []
     for line in lines[2:]:
         cells = [c.strip() for c in line.split("|")[1 : len(head) + 1]]
         table.append(
             {
                 "scenario": cells[column["scenario"]],
-                "variant": cells[column["derivative"]],
+                "variant": cells[column["variant"]],
                 "stable": cells[column["stable"]] == "yes",
             }
         )

@@ -19,12 +19,14 @@ import pytest
 from diagrams.build import simulate
 from diagrams.metrics import compute_metrics
 from diagrams.scenario import load_scenario, scenario_to_yaml
+from diagrams.studies import runner
 from diagrams.studies import sweep as sw
+from systems.fuzzy_tuner import FuzzyTunerParameters
 
 CONSTANT = "feedforward=!ConstantGains {k_V: 1.5, k_F: 1.5}"
 FUZZY = "feedforward=!FuzzyTunerParameters {}"
 STIFFNESSES = [1e4, 3e4, 1e5, 2e5]  # N/m; 3e5 still bounces at 1 s
-COMPARED = [m for m in sw.METRICS if m not in ("wall_time", "run_time")]  # not timings
+COMPARED = [m for m in sw.METRICS if m not in (runner.WALL_TIME, runner.RUN_TIME)]  # not timings
 
 SWEEP_TEXT = f"""\
 scenario: thesis_ch4
@@ -34,7 +36,7 @@ variants:
   fuzzy: ["{FUZZY}"]
 grid:
   wall.k_wall: [{", ".join(repr(k) for k in STIFFNESSES)}]
-plot: {{x: wall.k_wall, y: force_rms_error, log_x: true}}
+plot: {{x: wall.k_wall, y: "force_error_rms [N]", log_x: true}}
 """
 COUNTER = "CONTOUR_TEST_SWEEP_COUNTER"  # a file each counting worker appends a line to
 
@@ -44,7 +46,7 @@ def eight_runs() -> sw.Sweep:
 
 
 def rows_of(out: Path) -> list[dict]:
-    with open(out / sw.RESULTS, newline="") as f:
+    with open(out / runner.RESULTS, newline="") as f:
         return list(csv.DictReader(f))
 
 
@@ -57,22 +59,22 @@ def by_id(rows: list[dict]) -> dict[str, dict]:
 # Workers for the tests: module level, so that the pool's processes find them by name.
 
 
-def counting_worker(scenario: str, overrides: list[str]) -> dict:
+def counting_worker(scenario) -> dict:
     with open(os.environ[COUNTER], "a") as f:
-        f.write(" ".join(overrides) + "\n")
-    return sw.run_one(scenario, overrides)
+        f.write(f"{scenario.wall.k_wall}\n")
+    return runner.simulation_row(scenario)
 
 
-def raising_worker(scenario: str, overrides: list[str]) -> dict:
-    if "wall.k_wall=30000" in overrides:
+def raising_worker(scenario) -> dict:
+    if scenario.wall.k_wall == 3e4:
         raise ValueError("refusing k_wall = 3e4 on purpose")
-    return sw.run_one(scenario, overrides)
+    return runner.simulation_row(scenario)
 
 
-def dying_worker(scenario: str, overrides: list[str]) -> dict:
-    if "wall.k_wall=30000" in overrides and FUZZY in overrides:
+def dying_worker(scenario) -> dict:
+    if scenario.wall.k_wall == 3e4 and isinstance(scenario.feedforward, FuzzyTunerParameters):
         os._exit(7)  # the process dies without a word, as a segfault or the OOM killer does
-    return sw.run_one(scenario, overrides)
+    return runner.simulation_row(scenario)
 
 
 def executed(counter: Path) -> int:
@@ -92,17 +94,17 @@ def test_the_series_rows_are_real_runs(in_series):
     assert {r["status"] for r in in_series.values()} == {"ok"}
     # Different stiffnesses and feedforwards give different force errors (not one number
     # copied into every row).
-    assert len({r["force_rms_error"] for r in in_series.values()}) == 8
+    assert len({r["force_error_rms [N]"] for r in in_series.values()}) == 8
     # One row against the run simulated here directly.
     row = next(
         r for r in in_series.values() if r["variant"] == "fuzzy" and r["wall.k_wall"] == "100000"
     )
     logs = simulate(load_scenario("thesis_ch4", ["duration=1", FUZZY, "wall.k_wall=1e5"])).logs
     metrics = compute_metrics(logs)
-    assert float(row["force_rms_error"]) == metrics["normal_force_error"]["rms"]
-    assert float(row["force_min"]) == metrics["normal_force"]["min"]
-    assert float(row["tangential_max"]) == metrics["tangential_position_error"]["max"]
-    assert float(row["first_contact_time"]) == metrics["first_contact_time"]
+    assert float(row["force_error_rms [N]"]) == metrics["normal_force_error"]["rms"]
+    assert float(row["F_N_min [N]"]) == metrics["normal_force"]["min"]
+    assert float(row["tangential_error_max [m]"]) == metrics["tangential_position_error"]["max"]
+    assert float(row["first_contact [s]"]) == metrics["first_contact_time"]
 
 
 def test_eight_runs_on_two_workers_equal_the_same_runs_in_series(in_series, tmp_path):
@@ -123,10 +125,10 @@ def test_an_invalid_value_fails_its_run_only(tmp_path):
     )
     summary = sw.run_sweep(sweep, tmp_path, workers=2, progress=False)
     rows = {r["start.elbow_sign"]: r for r in rows_of(tmp_path)}
-    assert rows["-1"]["status"] == "ok" and rows["-1"]["force_rms_error"] != ""
+    assert rows["-1"]["status"] == "ok" and rows["-1"]["force_error_rms [N]"] != ""
     assert rows["1.5"]["status"] == "failed"
     assert "start.elbow_sign" in rows["1.5"]["message"]
-    assert rows["1.5"]["force_rms_error"] == ""
+    assert rows["1.5"]["force_error_rms [N]"] == ""
     assert summary.counts == {
         "ok": 1,
         "never_touched": 0,
@@ -189,7 +191,7 @@ def test_a_rerun_runs_nothing_and_after_truncation_only_the_missing_runs(tmp_pat
     assert executed(counter) == 8 and len(rows_of(out)) == 8
     assert again.executed == 0 and again.skipped == 8
 
-    path = out / sw.RESULTS
+    path = out / runner.RESULTS
     lines = path.read_text().splitlines(keepends=True)
     kept = lines[: 1 + 4]  # the header and half the rows
     path.write_text("".join(kept))
@@ -198,14 +200,14 @@ def test_a_rerun_runs_nothing_and_after_truncation_only_the_missing_runs(tmp_pat
     assert after.executed == 4 and executed(counter) == 12
     rows = by_id(rows_of(out))
     assert len(rows) == 8 and missing <= rows.keys()
-    assert {r.run_id for r in sw.plan_runs(eight_runs())} == rows.keys()
+    assert {r.key for r in sw.plan_runs(eight_runs())} == rows.keys()
 
 
 def test_a_row_cut_short_by_an_interruption_is_run_again(tmp_path, monkeypatch):
     counter = tmp_path / "counter.txt"
     monkeypatch.setenv(COUNTER, str(counter))
     sw.run_sweep(eight_runs(), tmp_path, workers=2, worker=counting_worker, progress=False)
-    path = tmp_path / sw.RESULTS
+    path = tmp_path / runner.RESULTS
     text = path.read_text()
     path.write_text(text[: len(text) - 40])  # the last row loses its end and its newline
     summary = sw.run_sweep(
@@ -239,7 +241,7 @@ def test_a_table_made_with_another_scenario_is_not_reused(tmp_path):
     assert sw.run_sweep(sw.sweep_from_yaml(text), out, progress=False).executed == 2
     # Same name, same overrides, same run ids: but the file now says something else.
     scenario.write_text("friction: {Fc1: 2.0, Fc2: 0.4}\n")
-    with pytest.raises(sw.SweepError, match="Fc1"):
+    with pytest.raises(runner.RunnerError, match="Fc1"):
         sw.run_sweep(sw.sweep_from_yaml(text), out, progress=False)
     assert len(rows_of(out)) == 2
     fresh = sw.run_sweep(sw.sweep_from_yaml(text), tmp_path / "fresh", progress=False)
@@ -247,13 +249,13 @@ def test_a_table_made_with_another_scenario_is_not_reused(tmp_path):
 
 
 def test_run_ids_follow_the_runs_not_their_order():
-    ids = {r.run_id for r in sw.plan_runs(eight_runs())}
-    assert len(ids) == 8 and ids == {r.run_id for r in sw.plan_runs(eight_runs())}
+    ids = {r.key for r in sw.plan_runs(eight_runs())}
+    assert len(ids) == 8 and ids == {r.key for r in sw.plan_runs(eight_runs())}
     longer = sw.sweep_from_yaml(SWEEP_TEXT.replace("[10000.0,", "[3000.0, 10000.0,"))
-    longer_ids = {r.run_id for r in sw.plan_runs(longer)}
+    longer_ids = {r.key for r in sw.plan_runs(longer)}
     assert ids < longer_ids and len(longer_ids) == 10  # old runs keep their ids
     changed = sw.sweep_from_yaml(SWEEP_TEXT.replace("duration=1", "duration=2"))
-    assert not ids & {r.run_id for r in sw.plan_runs(changed)}
+    assert not ids & {r.key for r in sw.plan_runs(changed)}
 
 
 def test_a_random_sweep_is_reproducible_and_log_uniform():
@@ -280,15 +282,16 @@ def test_the_figure_leaves_a_failed_run_out():
     sweep = eight_runs()
     rows = []
     for run in sw.plan_runs(sweep):
-        k = dict(run.point)["wall.k_wall"]
-        failed = run.variant == "fuzzy" and k == "30000"
+        labels = dict(run.labels)
+        k = labels["wall.k_wall"]
+        failed = labels["variant"] == "fuzzy" and k == "30000"
         rows.append(
             {
-                "run_id": run.run_id,
-                "variant": run.variant,
+                "run_id": run.key,
+                "variant": labels["variant"],
                 "wall.k_wall": k,
                 "status": "failed" if failed else "ok",
-                "force_rms_error": "" if failed else str(float(k) / 1e4),
+                "force_error_rms [N]": None if failed else float(k) / 1e4,
             }
         )
     ax = sw.plot_figure(rows, sweep).axes[0]
@@ -302,7 +305,7 @@ def test_progress_prints_every_five_percent_off_a_terminal():
     import io
 
     stream = io.StringIO()
-    bar = sw.Progress(40, stream=stream)
+    bar = runner.Progress(40, stream=stream)
     for _ in range(40):
         bar.update("ok")
     lines = stream.getvalue().splitlines()
@@ -399,7 +402,7 @@ def test_ctrl_c_stops_a_sweep_keeping_finished_rows_and_a_rerun_completes_it(tmp
         "1",
     ]
     process = subprocess.Popen(command, start_new_session=True, stderr=subprocess.PIPE)
-    results = out / "results.csv"
+    results = out / runner.RESULTS
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline and (not results.is_file() or len(rows_of(out)) < 1):
         time.sleep(0.05)
@@ -421,7 +424,7 @@ def test_the_folder_records_the_scenario_and_the_versions(tmp_path):
         progress=False,
         plot=False,
     )
-    saved = (tmp_path / "scenario.yaml").read_text()
+    saved = (tmp_path / "scenarios" / "thesis_ch3.yaml").read_text()
     assert saved == scenario_to_yaml(load_scenario("thesis_ch3"))
     versions = json.loads((tmp_path / "provenance.json").read_text())
     assert versions["drake_version"].startswith("1.") and versions["project_version"]
@@ -443,4 +446,4 @@ def test_runs_that_leave_or_never_reach_the_wall_say_so(tmp_path):
     assert status[(3e5, 0.002)]["message"] == "the first-contact bouncing never ends"
     assert int(status[(3e5, 0.002)]["lift_offs"]) > 5
     assert status[(1e5, 0.01)]["status"] == "never_touched"
-    assert status[(1e5, 0.01)]["first_contact_time"] == ""
+    assert status[(1e5, 0.01)]["first_contact [s]"] == ""

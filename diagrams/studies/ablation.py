@@ -13,17 +13,15 @@ run` does), and the comparison: comparison.md and comparison.csv (the metrics si
 side) and overlaid plots of the normal force error and the tangential error.
 """
 
-import csv
-import io
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from diagrams.build import SimulationResult, simulate_jobs
 from diagrams.metrics import SETTLE_AFTER_BOUNCING
 from diagrams.outputs import EXIT_DIVERGED, atomic_write, atomic_write_text, write_run
-from diagrams.scenario import ScenarioError, load_scenario
+from diagrams.scenario import ScenarioError
+from diagrams.studies.runner import SIMULATION_ROW, job, result_row, run_jobs, write_table
 from diagrams.typed_yaml import typed_from_file
 
 
@@ -34,21 +32,6 @@ class AblationPlan:
     variants: dict[str, list[str]] = field(default_factory=dict)  # name → overrides
 
 
-COLUMNS = [  # (column, metrics path, unit)
-    ("status", ("status",), ""),
-    ("first contact", ("first_contact_time",), "s"),
-    ("lift-offs", ("lift_offs",), ""),
-    ("impact peak", ("impact_peak_force",), "N"),
-    ("bouncing over", ("bouncing_end_time",), "s"),
-    ("force error RMS", ("normal_force_error", "rms"), "N"),
-    ("F_N min", ("normal_force", "min"), "N"),
-    ("F_N max", ("normal_force", "max"), "N"),
-    ("tangential error RMS", ("tangential_position_error", "rms"), "m"),
-    ("tangential error max", ("tangential_position_error", "max"), "m"),
-    ("wall time", ("wall_clock_time",), "s"),
-]
-
-
 def load_plan(path) -> AblationPlan:
     plan = typed_from_file(path, AblationPlan)
     if not plan.variants:
@@ -56,24 +39,12 @@ def load_plan(path) -> AblationPlan:
     return plan
 
 
-def _same(result: SimulationResult) -> SimulationResult:
-    return result  # the worker sends the whole result (logs included) back
+def run_variant(scenario, folder: str) -> dict:
+    """One variant in its worker: simulate, write its folder, return its row."""
+    from diagrams.build import simulate
 
-
-def _lookup(metrics: dict, path: tuple[str, ...]):
-    value = metrics
-    for key in path:
-        value = value.get(key) if isinstance(value, dict) else None
-    return value
-
-
-def comparison_rows(metrics_by_variant: dict[str, dict]) -> list[dict]:
-    rows = []
-    for name, metrics in metrics_by_variant.items():
-        row = {"variant": name, "complete": metrics["complete"]}
-        row.update({f"{c} [{u}]" if u else c: _lookup(metrics, p) for c, p, u in COLUMNS})
-        rows.append(row)
-    return rows
+    result = simulate(scenario)
+    return result_row(result, write_run(result, scenario, Path(folder)))
 
 
 def _markdown(rows: list[dict], plan: AblationPlan) -> str:
@@ -88,7 +59,8 @@ def _markdown(rows: list[dict], plan: AblationPlan) -> str:
         f"# Ablation of {plan.scenario}",
         "",
         f"Statistics from {SETTLE_AFTER_BOUNCING:g} s after the first-contact bouncing "
-        "ends; status, lift-offs and impact peak from first contact (diagrams/metrics.py).",
+        "ends; status, lift_offs and impact_peak from first contact (diagrams/metrics.py "
+        "ROW).",
         "",
         "| " + " | ".join(keys) + " |",
         "|" + "---|" * len(keys),
@@ -99,14 +71,6 @@ def _markdown(rows: list[dict], plan: AblationPlan) -> str:
         f"| {n} | `{'; '.join(plan.common + o) or '(none)'}` |" for n, o in plan.variants.items()
     ]
     return "\n".join(lines) + "\n"
-
-
-def _csv(rows: list[dict]) -> str:
-    buffer = io.StringIO()
-    writer = csv.DictWriter(buffer, fieldnames=list(rows[0]))
-    writer.writeheader()
-    writer.writerows(rows)
-    return buffer.getvalue()
 
 
 def _overlay(logs_by_variant: dict[str, dict], error: str, path: Path) -> None:
@@ -144,30 +108,29 @@ def _overlay(logs_by_variant: dict[str, dict], error: str, path: Path) -> None:
     figure.savefig(path, dpi=110)
 
 
-def run_ablation(plan: AblationPlan, out_dir: Path, workers: int = 2) -> list[dict]:
+def run_ablation(plan: AblationPlan, out_dir: Path, **options) -> list[dict]:
+    """One folder per variant, comparison.md and .csv, overlaid error plots; `options`
+    go to runner.run_jobs (workers, scheduler, retry_failed, progress)."""
     out_dir = Path(out_dir)
-    scenarios = {
-        n: load_scenario(plan.scenario, plan.common + o) for n, o in plan.variants.items()
-    }
-    jobs = [(plan.scenario, plan.common + o) for o in plan.variants.values()]
-    results = dict(zip(plan.variants, simulate_jobs(_same, jobs, workers), strict=True))
-    metrics = {
-        name: write_run(result, scenarios[name], out_dir / name)
-        for name, result in results.items()
-    }
-    rows = comparison_rows(metrics)
+    jobs = [
+        job({"variant": name}, (plan.scenario, plan.common + o), args=(str(out_dir / name),))
+        for name, o in plan.variants.items()
+    ]
+    outcome = run_jobs(jobs, out_dir, worker=run_variant, **options)
+    outcome.require_no_failures()
+    rows = [{k: r[k] for k in ("variant", *SIMULATION_ROW)} for r in outcome.rows]
     atomic_write_text(out_dir / "comparison.md", _markdown(rows, plan))
-    atomic_write_text(out_dir / "comparison.csv", _csv(rows))
-    logs = {name: result.logs for name, result in results.items()}
+    write_table(out_dir / "comparison.csv", list(rows[0]), rows)
+    logs = {name: dict(np.load(out_dir / name / "log.npz")) for name in plan.variants}
     for error in ("force", "tangential"):
         atomic_write(out_dir / f"{error}_error.png", lambda tmp, e=error: _overlay(logs, e, tmp))
     return rows
 
 
-def main(plan_path: str, out_dir: str | None = None, workers: int = 2) -> int:
+def main(plan_path: str, out_dir: str | None = None, **options) -> int:
     plan = load_plan(plan_path)
     out = Path(out_dir or Path("out") / Path(plan_path).stem)
-    rows = run_ablation(plan, out, workers)
+    rows = run_ablation(plan, out, **options)
     print((out / "comparison.md").read_text())
     print(f"wrote {out}/")
-    return 0 if all(r["complete"] for r in rows) else EXIT_DIVERGED
+    return EXIT_DIVERGED if any(r["status"] == "diverged" for r in rows) else 0

@@ -13,8 +13,10 @@ not looked at: it is predicted afterwards with the chosen values and no further 
 
 Writes `calibration.md` (method, top settings, the unconstrained best, what no setting
 matches), `calibration.json` (every row and the chosen setting) and `calibration.png`
-(the score over Fc1 × Fc2 at the chosen start pose and cut-off). Regenerate with
-`contour calibrate`.
+(the score over Fc1 × Fc2 at the chosen start pose and cut-off); the runs go through
+the runner (diagrams/studies/runner.py) into calibration/results.csv beside them, so a
+rerun runs only what the table lacks. `contour calibrate` writes out/; regenerate the
+copy in docs/ with `contour calibrate --out docs`.
 """
 
 import itertools
@@ -22,6 +24,9 @@ import json
 import math
 import time
 from pathlib import Path
+
+from diagrams.metrics import STABILITY_ROW
+from diagrams.studies.runner import SIMULATION_ROW, job, judged_row, run_jobs
 
 SCENARIO = "thesis_ch3"
 GRID = {
@@ -33,31 +38,42 @@ GRID = {
 }
 # Chapter 3's text: "the actual normal force varies between 7.8 and 12.9" N, and the y
 # "error varies between −0.01 and 0.01 meters".
-THESIS = {"F_min": 7.8, "F_max": 12.9, "e_min": -0.01, "e_max": 0.01}
+F_MIN, F_MAX = "F_N_min [N]", "F_N_max [N]"  # diagrams.metrics.ROW's names
+E_MIN, E_MAX = "tangential_error_min [m]", "tangential_error_max [m]"
+THESIS = {F_MIN: 7.8, F_MAX: 12.9, E_MIN: -0.01, E_MAX: 0.01}
 # Each deviation is measured in units of the thesis's own range of that quantity.
 SCALE = {
-    "F_min": THESIS["F_max"] - THESIS["F_min"],  # 5.1 N
-    "F_max": THESIS["F_max"] - THESIS["F_min"],
-    "e_min": THESIS["e_max"] - THESIS["e_min"],  # 0.02 m
-    "e_max": THESIS["e_max"] - THESIS["e_min"],
+    F_MIN: THESIS[F_MAX] - THESIS[F_MIN],  # 5.1 N
+    F_MAX: THESIS[F_MAX] - THESIS[F_MIN],
+    E_MIN: THESIS[E_MAX] - THESIS[E_MIN],  # 0.02 m
+    E_MAX: THESIS[E_MAX] - THESIS[E_MIN],
 }
 QUANTITIES = list(THESIS)
-UNITS = {"F_min": "N", "F_max": "N", "e_min": "m", "e_max": "m"}
+UNITS = {k: k.split("[")[1].rstrip("]") for k in QUANTITIES}
+TERMS = {k: "term_" + k.split(" ")[0] for k in QUANTITIES}  # dimensionless: no unit
+STD = STABILITY_ROW[0].name  # F_N's standard deviation over the last 2 s
+SMOOTHNESS = {  # torque_smoothness' keys → row names
+    "smooth_torques": "smooth_torques",
+    "torque_gamma_early": "torque_gamma_early [N·m]",
+    "torque_gamma_late": "torque_gamma_late [N·m]",
+}
+COLUMNS = (*SIMULATION_ROW, *(c.name for c in STABILITY_ROW), *SMOOTHNESS.values())
+COLUMNS += (*TERMS.values(), "mismatch")
 TOP = 10  # rows in the markdown table
 OTHERS = ("Fc1", "Fc2", "tip", "elbow_sign")  # the unknowns besides the cut-off
 
 
-def score(F_min, F_max, e_min, e_max, diverged=None) -> dict[str, float]:
-    """The mismatch's terms ((ours − thesis)/range)², one per thesis number, and their sum.
+def score(ours: dict, diverged: bool = False) -> dict[str, float]:
+    """The mismatch's terms ((ours − thesis)/range)², one per thesis number (QUANTITIES,
+    the keys of `ours`), and their sum.
 
     A diverged run, or one that never reaches the metrics window (a number is None),
     scores inf in every term.
     """
-    ours = {"F_min": F_min, "F_max": F_max, "e_min": e_min, "e_max": e_max}
-    if diverged is not None or any(v is None for v in ours.values()):
-        terms = {f"term_{k}": math.inf for k in QUANTITIES}
+    if diverged or any(ours[k] is None for k in QUANTITIES):
+        terms = {TERMS[k]: math.inf for k in QUANTITIES}
     else:
-        terms = {f"term_{k}": ((ours[k] - THESIS[k]) / SCALE[k]) ** 2 for k in QUANTITIES}
+        terms = {TERMS[k]: ((ours[k] - THESIS[k]) / SCALE[k]) ** 2 for k in QUANTITIES}
     return {**terms, "mismatch": sum(terms.values())}
 
 
@@ -83,49 +99,30 @@ def overrides(setting: dict) -> list[str]:
     ]
 
 
-def _summarise(result) -> dict:
-    """One run's numbers over the metrics window, scored, in the worker: plain numbers out."""
-    from diagrams.metrics import compute_metrics, stability, torque_smoothness
+def calibration_row(scenario) -> dict:
+    """One run's row, stability, torque smoothness and score, in the worker."""
+    from diagrams.build import simulate
+    from diagrams.metrics import compute_metrics, torque_smoothness
 
+    result = simulate(scenario)
     metrics = compute_metrics(result.logs, diverged=result.diverged is not None)
-    force, error = metrics["normal_force"], metrics["tangential_position_error"]
-    diverged = None if result.diverged is None else str(result.diverged)
-    numbers = {
-        "F_min": force["min"],
-        "F_max": force["max"],
-        "e_min": error["min"],
-        "e_max": error["max"],
-    }
+    row = judged_row(result, metrics)
+    smooth = torque_smoothness(result.logs, metrics)
     return {
-        **numbers,
-        **score(**numbers, diverged=diverged),
-        **stability(result.logs, metrics, diverged=diverged is not None),
-        **torque_smoothness(result.logs, metrics),
-        "status": metrics["status"],
-        "first_contact_time": metrics["first_contact_time"],
-        "lift_offs": metrics["lift_offs"],
-        "bouncing_end_time": metrics["bouncing_end_time"],
-        "impact_peak_force": metrics["impact_peak_force"],
-        "window": metrics["window"],
-        "diverged": diverged,
-        "run_wall_time": result.wall_time,
+        **row,
+        **{name: smooth[key] for key, name in SMOOTHNESS.items()},
+        **score(row, diverged=row["status"] == "diverged"),
     }
 
 
-def run_job(job: tuple[str, list[str]]) -> dict:
-    """One (scenario, overrides) job: simulate and summarise (what each worker runs)."""
-    from diagrams.build import simulate_job
-
-    return simulate_job(_summarise, job)
-
-
-def run_study(workers: int = 2) -> list[dict]:
-    """Every grid point run and summarised, marked admissible or not."""
-    from diagrams.build import simulate_jobs
-
+def run_study(out_dir, **options) -> list[dict]:
+    """Every grid point run into OUT/results.csv and scored, marked admissible or not;
+    `options` go to runner.run_jobs (workers, scheduler, retry_failed, progress)."""
     grid = settings()
-    numbers = simulate_jobs(_summarise, [(SCENARIO, overrides(s)) for s in grid], workers)
-    rows = [{**s, "tip": list(s["tip"]), **row} for s, row in zip(grid, numbers, strict=True)]
+    jobs = [job(s, (SCENARIO, overrides(s))) for s in grid]
+    outcome = run_jobs(jobs, out_dir, worker=calibration_row, columns=COLUMNS, **options)
+    outcome.require_no_failures()
+    rows = [{**row, **s, "tip": list(s["tip"])} for s, row in zip(grid, outcome.rows, strict=True)]
     return mark_admissible(rows)
 
 
@@ -190,23 +187,23 @@ def _cell(value, fmt):
 
 def _table(rows: list[dict]) -> str:
     head = (
-        "| rank | Fc1 [N·m] | Fc2 [N·m] | start tip [m] | elbow | cut-off [Hz] | F_min [N] "
-        "| F_max [N] | e_min [m] | e_max [m] | F_min term | F_max term | e_min term "
-        "| e_max term | mismatch | F_N std, last 2 s [N] | status | lift-offs | admissible |\n"
+        "| rank | Fc1 [N·m] | Fc2 [N·m] | start tip [m] | elbow | cut-off [Hz] | "
+        + " | ".join([*QUANTITIES, *TERMS.values(), "mismatch", STD])
+        + " | status | lift_offs | admissible |\n"
         + "|---" * 19
         + "|\n"
     )
     lines = [
         f"| {i} | {r['Fc1']:g} | {r['Fc2']:g} | ({r['tip'][0]:g}, {r['tip'][1]:g}) "
-        f"| {r['elbow_sign']:+d} | {r['cutoff']:g} | {_cell(r['F_min'], '.2f')} "
-        f"| {_cell(r['F_max'], '.2f')} | {_cell(r['e_min'], '.4f')} "
-        f"| {_cell(r['e_max'], '.4f')} | "
-        + " | ".join(f"{r[f'term_{k}']:.3f}" for k in QUANTITIES)
-        + f" | {r['mismatch']:.3f} | {r['force_std_last_2s']:.3f} | {r['status']} "
+        f"| {r['elbow_sign']:+d} | {r['cutoff']:g} | {_cell(r[F_MIN], '.2f')} "
+        f"| {_cell(r[F_MAX], '.2f')} | {_cell(r[E_MIN], '.4f')} "
+        f"| {_cell(r[E_MAX], '.4f')} | "
+        + " | ".join(f"{r[TERMS[k]]:.3f}" for k in QUANTITIES)
+        + f" | {r['mismatch']:.3f} | {r[STD]:.3f} | {r['status']} "
         + f"| {r['lift_offs']} | "
         + ("yes" if r["admissible"] else f"no ({r['refused']})")
         + " |"
-        + (f" diverged: {r['diverged']}" if r["diverged"] else "")
+        + (f" {r['message']}" if r["status"] == "diverged" else "")
         for i, r in enumerate(rows, start=1)
     ]
     return head + "\n".join(lines) + "\n"
@@ -222,10 +219,10 @@ def _numbers_table(chosen: dict, other: dict | None = None, other_name: str = ""
         fmt = ".2f" if UNITS[k] == "N" else ".4f"
         line = (
             f"| {k} [{UNITS[k]}] | {THESIS[k]:g} | {_cell(chosen[k], fmt)} "
-            f"| {chosen[f'term_{k}']:.3f} |"
+            f"| {chosen[TERMS[k]]:.3f} |"
         )
         if other:
-            line += f" {_cell(other[k], fmt)} | {other[f'term_{k}']:.3f} |"
+            line += f" {_cell(other[k], fmt)} | {other[TERMS[k]]:.3f} |"
         lines.append(line)
     total = f"| mismatch | 0 | | {chosen['mismatch']:.3f} |"
     if other:
@@ -245,7 +242,7 @@ def reach(rows: list[dict]) -> dict[str, dict]:
             "grid_min": low,
             "grid_max": high,
             "thesis_inside": bool(values) and low <= THESIS[k] <= high,
-            "best_term": min((r[f"term_{k}"] for r in finite), default=math.inf),
+            "best_term": min((r[TERMS[k]] for r in finite), default=math.inf),
         }
     return out
 
@@ -295,9 +292,9 @@ def stability_counts(rows: list[dict]) -> dict:
         "runs": len(rows),
         "stable": len(rows) - len(unstable),
         "unstable": len(unstable),
-        "diverged": sum(r["diverged"] is not None for r in unstable),
-        "lost_contact": sum(r["diverged"] is None and r["lost_contact"] for r in unstable),
-        "oscillating": sum(r["diverged"] is None and not r["lost_contact"] for r in unstable),
+        "diverged": sum(r["status"] == "diverged" for r in unstable),
+        "lost_contact": sum(r["status"] in ("never_touched", "lost_contact") for r in unstable),
+        "oscillating": sum(r["status"] == "ok" for r in unstable),
         "admissible": sum(r["admissible"] for r in rows),
     }
 
@@ -334,8 +331,11 @@ def _best_per_pose(rows: list[dict]) -> str:
     """The lowest admissible mismatch at each start pose and elbow sign, so the reader
     sees how decisive the start pose is."""
     head = (
-        "| start tip [m] | elbow | best Fc1 [N·m] | best Fc2 [N·m] | cut-off [Hz] | F_min [N] "
-        "| F_max [N] | e_min [m] | e_max [m] | mismatch |\n" + "|---" * 10 + "|\n"
+        "| start tip [m] | elbow | best Fc1 [N·m] | best Fc2 [N·m] | cut-off [Hz] | "
+        + " | ".join(QUANTITIES)
+        + " | mismatch |\n"
+        + "|---" * 10
+        + "|\n"
     )
     lines = []
     for tip, elbow in itertools.product(GRID["tip"], GRID["elbow_sign"]):
@@ -349,8 +349,8 @@ def _best_per_pose(rows: list[dict]) -> str:
             continue
         lines.append(
             f"| ({tip[0]:g}, {tip[1]:g}) | {elbow:+d} | {best['Fc1']:g} | {best['Fc2']:g} "
-            f"| {best['cutoff']:g} | {best['F_min']:.2f} | {best['F_max']:.2f} "
-            f"| {best['e_min']:.4f} | {best['e_max']:.4f} | {best['mismatch']:.3f} |"
+            f"| {best['cutoff']:g} | {best[F_MIN]:.2f} | {best[F_MAX]:.2f} "
+            f"| {best[E_MIN]:.4f} | {best[E_MAX]:.4f} | {best['mismatch']:.3f} |"
         )
     return head + "\n".join(lines) + "\n"
 
@@ -478,8 +478,8 @@ def _difference_text(best: dict, chosen: dict) -> str:
     return (
         f"The unconstrained best (lowest mismatch over all {len(GRID['cutoff'])}-cut-off "
         f"grid points, stable or not) is **{_setting_text(best)}**, mismatch "
-        f"{best['mismatch']:.3f}, F_N {_cell(best['F_min'], '.2f')}-"
-        f"{_cell(best['F_max'], '.2f')} N. It is refused: {best['refused']}. From it to "
+        f"{best['mismatch']:.3f}, F_N {_cell(best[F_MIN], '.2f')}-"
+        f"{_cell(best[F_MAX], '.2f')} N. It is refused: {best['refused']}. From it to "
         f"the chosen setting: {'; '.join(changed)}; the mismatch rises by "
         f"{chosen['mismatch'] - best['mismatch']:.3f} (to {chosen['mismatch']:.3f}), which "
         "is what the robustness requirement costs.\n\n"
@@ -487,7 +487,7 @@ def _difference_text(best: dict, chosen: dict) -> str:
     )
 
 
-WIDE_BAND = SCALE["F_min"] / 2  # N, half the thesis's force band: a "wide" band
+WIDE_BAND = SCALE[F_MIN] / 2  # N, half the thesis's force band: a "wide" band
 
 
 def band_widths(rows: list[dict]) -> dict[str, dict]:
@@ -505,7 +505,7 @@ def band_widths(rows: list[dict]) -> dict[str, dict]:
     }
     out = {}
     for name, group in groups.items():
-        widths = [r["F_max"] - r["F_min"] for r in group if math.isfinite(r["mismatch"])]
+        widths = [r[F_MAX] - r[F_MIN] for r in group if math.isfinite(r["mismatch"])]
         out[name] = {
             "runs": len(widths),
             "mean": statistics.mean(widths) if widths else None,
@@ -541,13 +541,16 @@ def _across_cutoffs(rows: list[dict], chosen: dict) -> str:
     """The chosen friction and start pose at every cut-off of the grid."""
     mine = sorted((r for r in rows if _others(r) == _others(chosen)), key=lambda r: r["cutoff"])
     head = (
-        "| cut-off [Hz] | F_min [N] | F_max [N] | e_min [m] | e_max [m] | mismatch "
-        "| F_N std, last 2 s [N] | stable | admissible |\n" + "|---" * 9 + "|\n"
+        "| cut-off [Hz] | "
+        + " | ".join([*QUANTITIES, "mismatch", STD])
+        + " | stable | admissible |\n"
+        + "|---" * 9
+        + "|\n"
     )
     lines = [
-        f"| {r['cutoff']:g} | {_cell(r['F_min'], '.2f')} | {_cell(r['F_max'], '.2f')} "
-        f"| {_cell(r['e_min'], '.4f')} | {_cell(r['e_max'], '.4f')} | {r['mismatch']:.3f} "
-        f"| {r['force_std_last_2s']:.3f} | {'yes' if r['stable'] else '**no**'} | "
+        f"| {r['cutoff']:g} | {_cell(r[F_MIN], '.2f')} | {_cell(r[F_MAX], '.2f')} "
+        f"| {_cell(r[E_MIN], '.4f')} | {_cell(r[E_MAX], '.4f')} | {r['mismatch']:.3f} "
+        f"| {r[STD]:.3f} | {'yes' if r['stable'] else '**no**'} | "
         + ("yes" if r["admissible"] else f"no ({r['refused']})")
         + " |"
         for r in mine
@@ -562,9 +565,9 @@ def _flank_text(rows: list[dict], chosen: dict) -> str:
     cutoffs = sorted(GRID["cutoff"])
     i = cutoffs.index(chosen["cutoff"])
     near = [by_cutoff.get(c) for c in cutoffs[max(i - 1, 0) : i + 2]]
-    if any(r is None or r["F_min"] is None for r in near):
+    if any(r is None or r[F_MIN] is None for r in near):
         return ""
-    parts = ", ".join(f"{r['F_max'] - r['F_min']:.2f} N at {r['cutoff']:g} Hz" for r in near)
+    parts = ", ".join(f"{r[F_MAX] - r[F_MIN]:.2f} N at {r['cutoff']:g} Hz" for r in near)
     return (
         f"\nThe F_N band at this friction and pose is {parts}. The admissibility rule "
         "guarantees a stable run one grid step (1 Hz) either side of the chosen cut-off, "
@@ -604,7 +607,7 @@ def _markdown(rows: list[dict], chosen: dict | None, wall_time: float, workers: 
         verdict = (
             f"\n## Chosen setting\n\n**{_setting_text(chosen)}**, mismatch "
             f"{chosen['mismatch']:.3f} (F_N std over the last {STABILITY_TAIL:g} s "
-            f"{chosen['force_std_last_2s']:.3f} N).\n\n"
+            f"{chosen[STD]:.3f} N).\n\n"
             + _numbers_table(chosen)
             + "\nThe same friction and start pose at every cut-off of the grid:\n\n"
             + _across_cutoffs(rows, chosen)
@@ -638,10 +641,11 @@ def _markdown(rows: list[dict], chosen: dict | None, wall_time: float, workers: 
         '12.9" N, and the y "error varies between −0.01 and 0.01 meters". Each run is '
         "measured over the metrics window, from "
         f"{SETTLE_AFTER_BOUNCING:g} s after the first-contact bouncing ends (the landing "
-        f"that begins a contact of at least {SETTLED_CONTACT:g} s) to the end: F_min, "
-        "F_max of F_N and e_min, e_max of e = y_ref − y. The score is\n\n"
-        "    mismatch = ((F_min − 7.8)/5.1)² + ((F_max − 12.9)/5.1)²\n"
-        "             + ((e_min − (−0.01))/0.02)² + ((e_max − 0.01)/0.02)²\n\n"
+        f"that begins a contact of at least {SETTLED_CONTACT:g} s) to the end: F_N_min, "
+        "F_N_max of F_N and tangential_error_min, _max of e = y_ref − y. The score is\n\n"
+        "    mismatch = ((F_N_min − 7.8)/5.1)² + ((F_N_max − 12.9)/5.1)²\n"
+        "             + ((tangential_error_min − (−0.01))/0.02)²\n"
+        "             + ((tangential_error_max − 0.01)/0.02)²\n\n"
         "5.1 N and 0.02 m are the widths of the thesis's own two ranges, so each term is a "
         "squared deviation in units of the range it belongs to: force and position count "
         "on a common scale, each of the four numbers the text gives counts equally, and a "
@@ -696,13 +700,14 @@ def _markdown(rows: list[dict], chosen: dict | None, wall_time: float, workers: 
     )
 
 
-def main(out_dir: str = "docs", workers: int = 2) -> int:
+def main(out_dir: str | None = None, **options) -> int:
     from diagrams.metrics import STABILITY_TAIL, STABLE_FORCE_STD
     from diagrams.outputs import atomic_write, atomic_write_text
 
-    out = Path(out_dir)
+    out = Path(out_dir or "out")
+    workers = options.get("workers", 2)
     start = time.perf_counter()
-    rows = run_study(workers)
+    rows = run_study(out / "calibration", **options)
     wall_time = time.perf_counter() - start
     chosen = choose_admissible(rows)
     best = choose(rows)
@@ -714,7 +719,7 @@ def main(out_dir: str = "docs", workers: int = 2) -> int:
         },
         "thesis": THESIS,
         "scale": SCALE,
-        "score": "sum over F_min, F_max, e_min, e_max of ((ours - thesis)/scale)^2 over "
+        "score": f"sum over {', '.join(QUANTITIES)} of ((ours - thesis)/scale)^2 over "
         "the metrics window; null = inf (diverged or no contact)",
         "stability": f"not diverged, contact kept after the first-contact transient "
         f"(never touching counts as lost), F_N std over the last {STABILITY_TAIL:g} s "

@@ -11,16 +11,18 @@ chapter 4 is judged at each setting as predicted.
 
 Writes `claim_robustness.md` (each claim's share of settings, per window rule; how many
 claims hold together; the pairs of claims that hold together nowhere) and
-`claim_robustness.json` (every setting's verdicts). Regenerate with `contour
-study-claims` after `contour calibrate`.
+`claim_robustness.json` (every setting's verdicts). Each setting is one runner job
+(diagrams/studies/runner.py) whose row is the verdict columns, in claim_robustness/
+results.csv beside them, so a rerun runs only what the table lacks. `contour
+study-claims` writes out/; regenerate the copy in docs/ with `--out docs`.
 """
 
 import itertools
 import json
-import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
+
+from diagrams.studies.runner import job, run_jobs
 
 DEFAULT_CALIBRATION = Path(__file__).resolve().parents[2] / "docs" / "calibration.json"
 CHAPTERS = ("thesis_ch3", "thesis_ch4")
@@ -32,35 +34,49 @@ def admissible_settings(calibration: dict) -> list[dict]:
     return [{k: row[k] for k in keys} for row in calibration["rows"] if row["admissible"]]
 
 
-def judge_setting(setting: dict) -> dict:
-    """Both thesis experiments at one setting, every claim under every window rule (what
-    each worker runs): {"setting", "verdicts": {rule label: [holds, ...]}, "error"}."""
+def _column(label: str) -> str:
+    return f"holds from {label}"  # the nine verdicts, in claim order
+
+
+def judge_setting(constant, fuzzy) -> dict:
+    """Both thesis experiments (loaded scenarios) at one setting, every claim under every
+    window rule (what each worker runs): a row of one verdict column per window rule;
+    status diverged when either run did (its claims judged on the logs up to then)."""
     from diagrams.build import simulate
-    from diagrams.scenario import load_scenario
-    from diagrams.studies.calibration import overrides
     from diagrams.studies.claims import WINDOW_RULES, all_claims
 
-    runs = {name: simulate(load_scenario(name, overrides(setting))) for name in CHAPTERS}
+    runs = dict(zip(CHAPTERS, (simulate(constant), simulate(fuzzy)), strict=True))
     diverged = [f"{n}: {r.diverged}" for n, r in runs.items() if r.diverged is not None]
-    constant, fuzzy = runs["thesis_ch3"].logs, runs["thesis_ch4"].logs
-    verdicts = {
-        label: [bool(c.holds) for c in all_claims(constant, fuzzy, rule)]
-        for label, rule in WINDOW_RULES
+    logs = [r.logs for r in runs.values()]
+    return {
+        "status": "diverged" if diverged else "ok",
+        "message": "; ".join(diverged),
+        **{
+            _column(label): [bool(c.holds) for c in all_claims(*logs, rule)]
+            for label, rule in WINDOW_RULES
+        },
     }
-    return {"setting": setting, "verdicts": verdicts, "diverged": diverged or None}
 
 
-def run_study(settings: list[dict], workers: int = 2, progress=sys.stderr) -> list[dict]:
-    """judge_setting at every setting on `workers` processes, in setting order."""
-    results, start = [], time.perf_counter()
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        for i, result in enumerate(pool.map(judge_setting, settings), start=1):
-            results.append(result)
-            if progress is not None and (i % max(len(settings) // 20, 1) == 0):
-                elapsed = time.perf_counter() - start
-                left = elapsed / i * (len(settings) - i)
-                print(f"{i}/{len(settings)} settings, ~{left:.0f} s left", file=progress)
-    return results
+def run_study(settings: list[dict], out_dir, **options) -> list[dict]:
+    """judge_setting at every setting into OUT/results.csv (`options` go to
+    runner.run_jobs); {"setting", "verdicts": {rule label: [holds, ...]}, "diverged"} in
+    setting order."""
+    from diagrams.studies.calibration import overrides
+    from diagrams.studies.claims import WINDOW_RULES
+
+    jobs = [job(s, *((name, overrides(s)) for name in CHAPTERS)) for s in settings]
+    columns = [_column(label) for label, _ in WINDOW_RULES]
+    outcome = run_jobs(jobs, out_dir, worker=judge_setting, columns=columns, **options)
+    outcome.require_no_failures()
+    return [
+        {
+            "setting": setting,
+            "verdicts": {label: row[_column(label)] for label, _ in WINDOW_RULES},
+            "diverged": row["message"] or None,  # which run diverged, and when
+        }
+        for setting, row in zip(settings, outcome.rows, strict=True)
+    ]
 
 
 def shares(results: list[dict], label: str) -> list[float]:
@@ -182,19 +198,21 @@ def write_outputs(
     return text
 
 
-def main(out_dir: str = "docs", workers: int = 2, calibration_path: str | None = None) -> int:
+def main(out_dir: str | None = None, calibration_path: str | None = None, **options) -> int:
     from diagrams.build import simulate
     from diagrams.scenario import load_scenario
     from diagrams.studies.claims import all_claims
 
     calibration = json.loads(Path(calibration_path or DEFAULT_CALIBRATION).read_text())
     settings = admissible_settings(calibration)
+    out = Path(out_dir or "out")
+    workers = options.get("workers", 2)
     start = time.perf_counter()
-    results = run_study(settings, workers)
+    results = run_study(settings, out / "claim_robustness", **options)
     wall_time = time.perf_counter() - start
     # The claims' wording, from the calibrated point's own runs.
     claims = all_claims(
         simulate(load_scenario("thesis_ch3")).logs, simulate(load_scenario("thesis_ch4")).logs
     )
-    print(write_outputs(Path(out_dir), results, claims, calibration["chosen"], wall_time, workers))
+    print(write_outputs(out, results, claims, calibration["chosen"], wall_time, workers))
     return 0

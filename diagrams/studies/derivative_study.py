@@ -7,7 +7,10 @@ reference, and writes `derivative_study.md` (a table) and `derivative_study.png`
 A run counts as stable when its first-contact bouncing ends and the tool never leaves
 the wall after it, and the normal force's standard deviation over the last 2 s is below
 STABLE_FORCE_STD (diagrams.metrics.stability, the criterion the calibration's
-admissibility rule uses too). Regenerate with `contour study-derivative`.
+admissibility rule uses too). The runs go through the runner (diagrams/studies/runner.py):
+`contour study-derivative` writes out/derivative_study.md and .png, the runs' table in
+out/derivative_study/ (results.csv: a rerun runs only what it lacks); docs/ only with
+`--out docs`.
 """
 
 import math
@@ -15,8 +18,9 @@ from pathlib import Path
 
 import numpy as np
 
-from diagrams.metrics import SETTLED_CONTACT, STABLE_FORCE_STD
+from diagrams.metrics import SETTLED_CONTACT, STABILITY_ROW, STABLE_FORCE_STD
 from diagrams.scenario import load_scenario
+from diagrams.studies.runner import RESULTS, SIMULATION_ROW, job, judged_row, run_jobs
 
 CUTOFFS = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 10.0, 15.0, 20.0, 50.0, 100.0, 200.0]  # Hz
 SCENARIOS = ["thesis_ch3", "thesis_ch4"]
@@ -32,35 +36,30 @@ def _variants() -> list[tuple[str, list[str]]]:
     return variants
 
 
-def _summarise(result) -> dict:
-    """One run's numbers, in the worker: plain numbers out."""
-    from diagrams.metrics import compute_metrics, stability
-
-    metrics = compute_metrics(result.logs, diverged=result.diverged is not None)
-    return {
-        "diverged": None if result.diverged is None else str(result.diverged),
-        "status": metrics["status"],
-        "lift_offs": metrics["lift_offs"],
-        "impact_peak_force": metrics["impact_peak_force"],
-        "F_min": metrics["normal_force"]["min"],
-        "F_max": metrics["normal_force"]["max"],
-        "force_rms_error": metrics["normal_force_error"]["rms"],
-        **stability(result.logs, metrics, diverged=result.diverged is not None),
-    }
+COLUMNS = (*SIMULATION_ROW, *(c.name for c in STABILITY_ROW))
 
 
-def run_study(workers: int = 2, overrides: list[str] | tuple = ()) -> list[dict]:
-    """Every scenario × variant; `overrides` (e.g. a candidate friction and start pose)
-    are applied to every run before the variant's own."""
-    from diagrams.build import simulate_jobs
+def derivative_row(scenario) -> dict:
+    """One run's row and its stability verdict, in the worker."""
+    from diagrams.build import simulate
+    from diagrams.metrics import compute_metrics
 
-    labelled = [(s, label, ov) for s in SCENARIOS for label, ov in _variants()]
-    jobs = [(s, [*overrides, *ov]) for s, _, ov in labelled]
-    numbers = simulate_jobs(_summarise, jobs, workers)
-    return [
-        {"scenario": s, "variant": label, **row}
-        for (s, label, _), row in zip(labelled, numbers, strict=True)
+    result = simulate(scenario)
+    return judged_row(result, compute_metrics(result.logs, diverged=result.diverged is not None))
+
+
+def run_study(out_dir, overrides: list[str] | tuple = (), **options) -> list[dict]:
+    """Every scenario × variant into OUT/results.csv; `overrides` (e.g. a candidate
+    friction and start pose) are applied to every run before the variant's own.
+    `options` go to runner.run_jobs (workers, scheduler, retry_failed, progress)."""
+    jobs = [
+        job({"scenario": s, "variant": label}, (s, [*overrides, *ov]))
+        for s in SCENARIOS
+        for label, ov in _variants()
     ]
+    outcome = run_jobs(jobs, out_dir, worker=derivative_row, columns=COLUMNS, **options)
+    outcome.require_no_failures()
+    return outcome.rows
 
 
 def stable_band(rows: list[dict]) -> tuple[float, float] | None:
@@ -79,10 +78,18 @@ def stable_band(rows: list[dict]) -> tuple[float, float] | None:
 
 
 def _table(rows: list[dict]) -> str:
+    shown = {  # column → format
+        "impact_peak [N]": ".1f",
+        "F_N_min [N]": ".2f",
+        "F_N_max [N]": ".2f",
+        "force_error_rms [N]": ".3f",
+        "F_N_std_last_2s [N]": ".3f",
+    }
     head = (
-        "| scenario | derivative | status | lift-offs | impact peak [N] | F_N min [N] "
-        "| F_N max [N] | force RMS error [N] | F_N std, last 2 s [N] | stable |\n"
-        + "|---" * 10
+        "| scenario | variant | status | lift_offs | "
+        + " | ".join(shown)
+        + " | stable |\n"
+        + "|---" * (5 + len(shown))
         + "|\n"
     )
 
@@ -91,11 +98,9 @@ def _table(rows: list[dict]) -> str:
 
     lines = [
         f"| {r['scenario']} | {r['variant']} | {r['status']} | {r['lift_offs']} | "
-        f"{num(r['impact_peak_force'], '.1f')} | {num(r['F_min'], '.2f')} | "
-        f"{num(r['F_max'], '.2f')} | {num(r['force_rms_error'], '.3f')} | "
-        f"{num(r['force_std_last_2s'], '.3f')} | "
-        f"{'yes' if r['stable'] else '**no**'} |"
-        + (f" diverged: {r['diverged']}" if r["diverged"] else "")
+        + " | ".join(num(r[k], fmt) for k, fmt in shown.items())
+        + f" | {'yes' if r['stable'] else '**no**'} |"
+        + (f" {r['message']}" if r["status"] == "diverged" else "")
         for r in rows
     ]
     return head + "\n".join(lines) + "\n"
@@ -110,11 +115,11 @@ def _figure(rows: list[dict], path: Path) -> None:
     fig, ax = plt.subplots(figsize=(7, 4))
     for scenario, marker in zip(SCENARIOS, "os", strict=True):
         mine = {r["variant"]: r for r in rows if r["scenario"] == scenario}
-        errors = [mine[f"{c:g} Hz"]["force_rms_error"] for c in CUTOFFS]
+        errors = [mine[f"{c:g} Hz"]["force_error_rms [N]"] for c in CUTOFFS]
         errors = [np.nan if e is None else e for e in errors]  # no contact in the window
         (line,) = ax.plot(CUTOFFS, errors, marker=marker, label=f"{scenario}, low-pass")
         ax.axhline(
-            mine["raw difference"]["force_rms_error"] or np.nan,
+            mine["raw difference"]["force_error_rms [N]"] or np.nan,
             color=line.get_color(),
             ls="--",
             label=f"{scenario}, raw difference",
@@ -131,11 +136,11 @@ def _figure(rows: list[dict], path: Path) -> None:
     plt.close(fig)
 
 
-def main(out_dir: str = "docs") -> int:
+def main(out_dir: str | None = None, **options) -> int:
     from diagrams.outputs import atomic_write, atomic_write_text
 
-    out = Path(out_dir)
-    rows = run_study()
+    out = Path(out_dir or "out")
+    rows = run_study(out / "derivative_study", **options)
     band = stable_band(rows)
     default = load_scenario(SCENARIOS[0]).controller.derivative
     cutoff = getattr(default, "cutoff", None)
@@ -160,4 +165,5 @@ def main(out_dir: str = "docs") -> int:
     atomic_write_text(out / "derivative_study.md", text)
     atomic_write(out / "derivative_study.png", lambda tmp: _figure(rows, tmp))
     print(text)
+    print(f"wrote {out}/derivative_study.md, .png and derivative_study/{RESULTS}")
     return 0

@@ -1,0 +1,688 @@
+"""One runner for every many-run study: sweep, ablation, calibration, derivative study,
+claim robustness (and `simulate_scenarios` for a handful of runs whose logs are wanted).
+
+A study is a list of `Job`s: the columns that name it in the table (`labels`) and the
+scenarios it runs (`specs`: scenario name or file, override strings). The parent loads
+each job's scenarios (a bad override fails that job only, with its one-line message)
+and sends the loaded `Scenario`s, structured, to a worker function that returns one
+flat row: `status` (diagrams.metrics.STATUSES, or failed), `message`, and named numbers
+with their units in the names (diagrams.metrics.ROW for a simulation).
+
+`run_jobs` appends each row to OUT/results.csv as it finishes, flushed before the next,
+so an interrupted study loses nothing and a rerun runs only what the table lacks (a
+job's `key` is a hash of its labels and specs; OUT/scenarios/ keeps each base scenario
+with every field, and a rerun after one changed is refused). Runs go to local worker
+processes, at most one in flight per process; a process that dies fails only its job;
+or to Dask distributed (`scheduler="tcp://HOST:PORT"` or `"local:N"`, the `dask` extra).
+A progress bar with the time left goes to stderr.
+"""
+
+import contextlib
+import copyreg
+import csv
+import difflib
+import hashlib
+import io
+import json
+import math
+import os
+import sys
+import time
+from collections import deque
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from diagrams.metrics import (
+    ROW,
+    STABILITY_ROW,
+    WALL_TIME,
+    compute_metrics,
+    metrics_row,
+    stability,
+)
+from diagrams.metrics import STATUSES as RUN_STATUSES
+from diagrams.scenario import ScenarioError, load_scenario, scenario_to_yaml
+
+RESULTS = "results.csv"
+SCENARIOS = "scenarios"  # OUT/scenarios/<stem>.yaml: each base scenario, every field
+STATUSES = (*RUN_STATUSES, "failed")  # failed: the job raised, or its process died
+RUN_TIME = "run_time [s]"  # the whole job in its worker
+SIMULATION_ROW = (*(c.name for c in ROW), WALL_TIME)  # what simulation_row returns
+
+
+def _simulator_config(fields: dict):
+    from pydrake.systems.analysis import SimulatorConfig
+
+    return SimulatorConfig(**fields)
+
+
+def _reduce_simulator_config(config):
+    return _simulator_config, ({f.name: getattr(config, f.name) for f in config.__fields__},)
+
+
+def _send_scenarios_whole() -> None:
+    """A Scenario crosses to the workers as it is, but for its Drake SimulatorConfig,
+    which does not pickle: it goes as its fields."""
+    from pydrake.systems.analysis import SimulatorConfig
+
+    copyreg.pickle(SimulatorConfig, _reduce_simulator_config)
+
+
+_send_scenarios_whole()
+
+
+class RunnerError(ScenarioError):
+    """A study that cannot run or finish, with the file or field in the message."""
+
+
+@dataclass(frozen=True)
+class Job:
+    key: str  # stable across processes and sessions: what a rerun recognises
+    labels: tuple[tuple[str, str], ...]  # (column, text): what names the job in the table
+    specs: tuple[tuple[str, tuple[str, ...]], ...]  # (scenario, overrides) per scenario
+    args: tuple = ()  # plain values passed to the worker after the scenarios
+
+
+def job(labels: dict, *specs: tuple[str, list[str]], args: tuple = ()) -> Job:
+    """A Job whose key hashes its labels and specs."""
+    labels = tuple((str(k), str(v)) for k, v in labels.items())
+    specs = tuple((str(name), tuple(overrides)) for name, overrides in specs)
+    text = json.dumps([labels, specs], separators=(",", ":"))
+    return Job(hashlib.sha256(text.encode()).hexdigest()[:12], labels, specs, args)
+
+
+# ---------------------------------------------------------------------------------------
+# Rows
+
+
+def _one_line(text) -> str:
+    return " ".join(str(text or "").split())
+
+
+def failed_row(error: BaseException | str) -> dict:
+    text = error if isinstance(error, str) else f"{type(error).__name__}: {error}"
+    return {"status": "failed", "message": _one_line(text)}
+
+
+def status_message(metrics: dict) -> str:
+    """Why a run is not `ok`, in a few words ("" when it is and has a window)."""
+    status = metrics["status"]
+    if status == "never_touched":
+        return "never touched the wall"
+    if status == "lost_contact":
+        if metrics["bouncing_end_time"] is None:
+            return "the first-contact bouncing never ends"
+        return (
+            f"{metrics['lift_offs_after_bouncing']} lift-offs after the bouncing, "
+            f"{metrics['time_off_wall']:.3f} s off the wall"
+        )
+    if status == "ok" and metrics["normal_force"]["min"] is None:
+        return "no samples after the first-contact bouncing"
+    return ""
+
+
+def result_row(result, metrics: dict | None = None) -> dict:
+    """A SimulationResult as SIMULATION_ROW, with its status's message."""
+    diverged = result.diverged is not None
+    if metrics is None:
+        metrics = compute_metrics(result.logs, diverged=diverged)
+    return {
+        **metrics_row(metrics),
+        "message": str(result.diverged) if diverged else status_message(metrics),
+        WALL_TIME: result.wall_time,
+    }
+
+
+def simulation_row(scenario) -> dict:
+    """The default worker: simulate one scenario, return its row (no logs)."""
+    from diagrams.build import simulate
+
+    return result_row(simulate(scenario))
+
+
+def _call(worker, scenarios: tuple, args: tuple) -> dict:
+    """What runs in the worker process: never raises, always says how long it took."""
+    start = time.perf_counter()
+    try:
+        row = worker(*scenarios, *args)
+    except Exception as error:  # a study records every failure and goes on
+        row = failed_row(error)
+    if not isinstance(row, dict) or row.get("status") not in STATUSES:
+        row = failed_row(f"the worker returned {_one_line(repr(row))[:200]}, not a row")
+    return {**row, RUN_TIME: time.perf_counter() - start}
+
+
+def _load(job: Job):
+    """The job's scenarios, loaded; a failed row when one does not load."""
+    try:
+        return _load_or_raise(job)
+    except ScenarioError as error:
+        return failed_row(error)
+
+
+# ---------------------------------------------------------------------------------------
+# The results table: one line per job; cells are JSON (every float's digits), empty for
+# None, text as it is.
+
+
+def header(label_columns: list[str], columns) -> list[str]:
+    return ["run_id", *label_columns, "status", "message", *columns, RUN_TIME, "scenarios"]
+
+
+def _cell(value) -> str:
+    if value is None:
+        return ""
+    return value if isinstance(value, str) else json.dumps(value)
+
+
+def _value(text: str):
+    if text == "":
+        return None
+    try:
+        return json.loads(text)
+    except ValueError:
+        return text
+
+
+def read_results(path: Path) -> tuple[list[str] | None, list[dict[str, str]], bool]:
+    """(header, complete rows as text, whether some lines were dropped) of a table.
+
+    A row cut short by an interruption (the last line without its newline, a wrong
+    number of cells, an unknown status, unreadable scenarios) is dropped.
+    """
+    path = Path(path)
+    if not path.is_file():
+        return None, [], False
+    with open(path, newline="") as f:
+        text = f.read()
+    if not text:
+        return None, [], False
+    lines = list(csv.reader(io.StringIO(text)))
+    head, body = lines[0], lines[1:]
+    dropped = not text.endswith("\n")
+    if dropped and body:
+        body = body[:-1]
+    rows = []
+    for cells in body:
+        row = dict(zip(head, cells, strict=False))
+        try:
+            complete = (
+                len(cells) == len(head)
+                and row["run_id"]
+                and row["status"] in STATUSES
+                and isinstance(json.loads(row["scenarios"]), list)
+            )
+        except (KeyError, ValueError):
+            complete = False
+        if complete:
+            rows.append(row)
+        else:
+            dropped = True
+    return head, rows, dropped
+
+
+def decoded(row: dict[str, str], label_columns: list[str]) -> dict:
+    """A table row with its numbers back as numbers (labels, status, message as text)."""
+    text = {*label_columns, "run_id", "status", "message"}
+    return {k: v if k in text else _value(v) for k, v in row.items()}
+
+
+def write_table(path: Path, head: list[str], rows: list[dict]) -> None:
+    from diagrams.outputs import atomic_write
+
+    def write(tmp: Path):
+        with open(tmp, "w", newline="") as f:
+            writer = csv.DictWriter(f, fieldnames=head)
+            writer.writeheader()
+            writer.writerows(rows)
+
+    atomic_write(path, write)
+
+
+class _ResultsWriter:
+    """Appends one row at a time to results.csv, each on disk before the call returns."""
+
+    def __init__(self, path: Path, head: list[str]):
+        new = not path.is_file() or path.stat().st_size == 0
+        self._file = open(path, "a", newline="")  # noqa: SIM115 (closed in close())
+        self._writer = csv.writer(self._file)
+        self._header = head
+        if new:
+            self._append(head)
+
+    def _append(self, cells: list[str]) -> None:
+        self._writer.writerow(cells)
+        self._file.flush()
+        os.fsync(self._file.fileno())
+
+    def write(self, job: Job, row: dict) -> None:
+        values = {
+            **row,
+            "run_id": job.key,
+            **dict(job.labels),
+            "message": _one_line(row.get("message")),
+            "scenarios": json.dumps([[n, list(o)] for n, o in job.specs]),
+        }
+        self._append([_cell(values.get(name)) for name in self._header])
+
+    def close(self) -> None:
+        self._file.close()
+
+
+# ---------------------------------------------------------------------------------------
+# Progress
+
+
+def duration_text(seconds: float) -> str:
+    if not math.isfinite(seconds):
+        return "?"
+    seconds = int(round(seconds))
+    if seconds >= 3600:
+        return f"{seconds // 3600}h{seconds % 3600 // 60:02d}m"
+    if seconds >= 60:
+        return f"{seconds // 60}m{seconds % 60:02d}s"
+    return f"{seconds}s"
+
+
+class Progress:
+    """done/total, failures, runs per minute and time left on one line of `stream`,
+    redrawn in place on a terminal; elsewhere a line at every 5 % and at the end."""
+
+    WIDTH = 24  # characters of bar
+
+    def __init__(self, total: int, stream=None, enabled: bool = True):
+        self.total, self.done, self.not_ok = total, 0, 0
+        self.stream = stream or sys.stderr
+        self.enabled = enabled and total > 0
+        self.tty = self.enabled and hasattr(self.stream, "isatty") and self.stream.isatty()
+        self.start = time.perf_counter()
+        self._printed_step = -1
+        if self.enabled:
+            self._draw()
+
+    def line(self) -> str:
+        elapsed = time.perf_counter() - self.start
+        rate = 60.0 * self.done / elapsed if self.done and elapsed > 0 else float("nan")
+        left = (self.total - self.done) * 60.0 / rate if self.done else float("nan")
+        filled = int(self.WIDTH * self.done / self.total) if self.total else self.WIDTH
+        bar = "#" * filled + "." * (self.WIDTH - filled)
+        rate_text = f"{rate:.1f}" if math.isfinite(rate) else "?"
+        return (
+            f"[{bar}] {self.done}/{self.total} runs, {self.not_ok} not ok, "
+            f"{rate_text} runs/min, {duration_text(elapsed)} elapsed, "
+            f"ETA {duration_text(left)}"
+        )
+
+    def _draw(self) -> None:
+        if self.tty:
+            self.stream.write("\r" + self.line() + "\x1b[K")
+            self.stream.flush()
+            return
+        step = 20 * self.done // self.total
+        if step != self._printed_step:
+            self._printed_step = step
+            print(self.line(), file=self.stream, flush=True)
+
+    def update(self, status: str) -> None:
+        self.done += 1
+        self.not_ok += status != "ok"
+        if self.enabled:
+            self._draw()
+
+    def close(self) -> None:
+        if self.tty:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+# ---------------------------------------------------------------------------------------
+# Executing jobs: local processes, or Dask. `task(job)` is (function, *arguments) to
+# submit, or a row when the job failed before it could be sent; `record(job, value)`
+# takes what came back (a row dict, or whatever the function returns).
+
+
+def _died_row(error: BaseException) -> dict:
+    return failed_row(f"worker process died during this run ({type(error).__name__}: {error})")
+
+
+def _run_local(jobs: list[Job], task, workers: int, record) -> None:
+    """Jobs on `workers` processes, at most one in flight per process.
+
+    When a process dies, the jobs in flight are suspects: a lone suspect is the one that
+    killed it and is recorded as failed; several are rerun one at a time in a fresh
+    pool, so that only the job that kills its process again is recorded as failed.
+    """
+    queue = deque(jobs)
+    while queue:
+        suspects = _run_pool(queue, task, workers, record)
+        if len(suspects) == 1:
+            record(suspects[0][0], _died_row(suspects[0][1]))
+            continue
+        for job, _ in suspects:
+            with ProcessPoolExecutor(max_workers=1) as alone:
+                try:
+                    value = alone.submit(*task(job)).result()
+                except BrokenProcessPool as error:
+                    value = _died_row(error)
+                except Exception as error:
+                    value = failed_row(error)
+            record(job, value)
+
+
+def _run_pool(queue: deque, task, workers: int, record) -> list:
+    """Takes jobs from `queue` until it is empty or a process dies; returns the jobs in
+    flight when one died, with the error (empty if none did)."""
+    pool = ProcessPoolExecutor(max_workers=workers)
+    in_flight = {}
+    try:
+        while queue or in_flight:
+            broken = False
+            while queue and len(in_flight) < workers and not broken:
+                job = queue.popleft()
+                submission = task(job)
+                if isinstance(submission, dict):  # it failed before it could be sent
+                    record(job, submission)
+                    continue
+                try:
+                    in_flight[pool.submit(*submission)] = job
+                except BrokenProcessPool:  # it broke since the last job came back
+                    queue.appendleft(job)
+                    broken = True
+            suspects = []
+            if not broken and in_flight:
+                done, _ = wait(in_flight, return_when=FIRST_COMPLETED)
+                for future in done:
+                    _sort_out(future, in_flight.pop(future), suspects, record)
+                broken = bool(suspects)
+            if broken:
+                for future, job in in_flight.items():  # a broken pool ends every future
+                    _sort_out(future, job, suspects, record)
+                return suspects
+        return []
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _sort_out(future, job: Job, suspects: list, record) -> None:
+    """Records a finished future's value, or adds its job to `suspects` if its process died."""
+    error = future.exception()
+    if isinstance(error, BrokenProcessPool):
+        suspects.append((job, error))
+    else:
+        record(job, future.result() if error is None else failed_row(error))
+
+
+def _dask_client(scheduler: str, stack: contextlib.ExitStack):
+    try:
+        from dask.distributed import Client, LocalCluster
+    except ImportError:
+        raise RunnerError(
+            "a Dask scheduler was asked for but Dask is not installed; "
+            "install with pip install -e '.[dask]'"
+        ) from None
+    if scheduler.startswith("local:"):
+        try:
+            n = int(scheduler.removeprefix("local:"))
+        except ValueError:
+            n = 0
+        if n < 1:
+            raise RunnerError(f"--dask-local: expected N >= 1, got {scheduler!r}")
+        import logging
+
+        cluster = stack.enter_context(
+            LocalCluster(
+                n_workers=n,
+                threads_per_worker=1,
+                processes=True,
+                dashboard_address=None,
+                silence_logs=logging.ERROR,
+            )
+        )
+        return stack.enter_context(Client(cluster))
+    try:
+        return stack.enter_context(Client(scheduler))
+    except OSError as error:
+        raise RunnerError(f"--scheduler {scheduler!r}: cannot connect ({error})") from None
+
+
+def _run_dask(jobs: list[Job], task, scheduler: str, record) -> str:
+    """Jobs as Dask tasks on `scheduler` ("local:N" starts a local cluster of N
+    single-threaded worker processes). Dask retries a task whose worker died (up to
+    its `distributed.scheduler.allowed-failures`), then reports it; that is a failed
+    row. Returns a description of the workers."""
+    from dask.distributed import as_completed
+
+    with contextlib.ExitStack() as stack:
+        client = _dask_client(scheduler, stack)
+        threads = sum(client.nthreads().values())
+        futures = {}
+        for job in jobs:
+            submission = task(job)
+            if isinstance(submission, dict):
+                record(job, submission)
+            else:
+                futures[client.submit(*submission, pure=False)] = job
+        try:
+            for future in as_completed(futures):
+                job = futures.pop(future)
+                try:
+                    value = future.result()
+                except Exception as error:
+                    value = failed_row(error)
+                record(job, value)
+                future.release()
+        finally:
+            client.cancel(list(futures))
+        return f"Dask at {client.scheduler.address} ({threads} worker threads)"
+
+
+def _execute(jobs: list[Job], task, workers: int, scheduler: str | None, record) -> str:
+    """Every job, locally or on Dask; returns where they ran."""
+    if workers < 1:
+        raise RunnerError(f"--workers: expected at least 1, got {workers}")
+    if scheduler:
+        return _run_dask(jobs, task, scheduler, record)
+    _run_local(jobs, task, workers, record)
+    return f"{workers} local process{'es' if workers != 1 else ''}"
+
+
+# ---------------------------------------------------------------------------------------
+# A study's jobs into its table
+
+
+@dataclass
+class Outcome:
+    rows: list[dict]  # one per job, in job order, numbers as numbers
+    skipped: int  # already in the table
+    executed_counts: dict[str, int]  # status → jobs run by this call
+    elapsed: float  # s, this call's jobs (0 when there were none)
+    workers: str  # where they ran
+    path: Path  # the table
+    counts: dict[str, int] = field(init=False)  # status → the study's rows
+
+    def __post_init__(self):
+        self.counts = {s: sum(r["status"] == s for r in self.rows) for s in STATUSES}
+
+    @property
+    def executed(self) -> int:
+        return sum(self.executed_counts.values())
+
+    @property
+    def runs_per_minute(self) -> float | None:
+        return 60.0 * self.executed / self.elapsed if self.executed and self.elapsed else None
+
+    def text(self) -> str:
+        def plural(n):
+            return f"{n} run{'s' if n != 1 else ''}"
+
+        table = ", ".join(f"{self.counts[s]} {s}" for s in STATUSES)
+        ran = ", ".join(f"{self.executed_counts[s]} {s}" for s in STATUSES)
+        lines = [f"{plural(len(self.rows))} in {self.path} ({table})"]
+        if self.executed:
+            lines.append(
+                f"  this call: {plural(self.executed)} ({ran}) in "
+                f"{duration_text(self.elapsed)} on {self.workers}: "
+                f"{self.runs_per_minute:.1f} runs/min"
+            )
+        if self.skipped:
+            lines.append(f"  {self.skipped} already in {RESULTS}, not rerun")
+        return "\n".join(lines)
+
+    def require_no_failures(self) -> None:
+        """Raises RunnerError naming the first failed job, for studies that need every row."""
+        failed = [r for r in self.rows if r["status"] == "failed"]
+        if failed:
+            raise RunnerError(
+                f"{len(failed)} of {len(self.rows)} runs failed (first: {failed[0]['message']}); "
+                f"see {self.path}; rerun with --retry-failed"
+            )
+
+
+def _check_scenarios(jobs: list[Job], out: Path, has_rows: bool) -> None:
+    """Keeps OUT/scenarios/<stem>.yaml, each base scenario with every field before the
+    jobs' overrides; refuses to add rows to a table made with a different one.
+
+    Job keys hash the scenario's name and the overrides, not what the name stands for:
+    after thesis_ch4.yaml (or a default in the code) changes, the old rows would pass for
+    done. This catches every change visible in the scenario's fields (not a change in
+    the systems' code).
+    """
+    from diagrams.outputs import atomic_write_text, provenance
+
+    for name in dict.fromkeys(name for j in jobs for name, _ in j.specs):
+        try:
+            base = scenario_to_yaml(load_scenario(name))
+        except ScenarioError as error:
+            raise RunnerError(f"scenario: {error}") from None
+        recorded = out / SCENARIOS / f"{Path(name).stem}.yaml"
+        if has_rows and recorded.is_file() and recorded.read_text() != base:
+            changed = [
+                line.strip()
+                for line in difflib.unified_diff(
+                    recorded.read_text().splitlines(), base.splitlines(), lineterm="", n=0
+                )
+                if line[:1] in "+-" and not line.startswith(("+++", "---"))
+            ]
+            raise RunnerError(
+                f"{out / RESULTS} was made with a different {name} "
+                f"({'; '.join(changed[:6])}); use another output folder, or remove the "
+                "folder to rerun everything"
+            )
+        atomic_write_text(recorded, base)
+    # The versions that made the rows, so the tables can be regenerated from the folder.
+    atomic_write_text(out / "provenance.json", json.dumps(provenance(), indent=2) + "\n")
+
+
+def run_jobs(
+    jobs: list[Job],
+    out_dir: str | Path,
+    *,
+    worker=simulation_row,
+    columns=SIMULATION_ROW,
+    workers: int = 2,
+    scheduler: str | None = None,
+    retry_failed: bool = False,
+    progress: bool = True,
+) -> Outcome:
+    """Runs the jobs OUT/results.csv lacks, appending each row as it finishes; returns
+    every job's row.
+
+    worker(*scenarios, *job.args) -> row dict with `status`, `message` and `columns`; it
+    must be importable by the workers (a module-level function). Every job has the same
+    label columns. workers: local processes (ignored with `scheduler`, a Dask scheduler
+    address or "local:N"). retry_failed: rerun the jobs whose row says failed (usually
+    deterministic, e.g. an invalid value; a worker killed from outside is not).
+    """
+    if len({j.key for j in jobs}) != len(jobs):
+        raise RunnerError("two jobs have the same labels and scenarios")
+    labels = [name for name, _ in jobs[0].labels] if jobs else []
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / RESULTS
+    head = header(labels, columns)
+    existing, rows, dropped = read_results(path)
+    if existing is not None and existing != head:
+        raise RunnerError(
+            f"{path}: its columns ({', '.join(existing)}) are not this study's "
+            f"({', '.join(head)}); use another output folder or move the file"
+        )
+    if retry_failed and any(r["status"] == "failed" for r in rows):
+        rows, dropped = [r for r in rows if r["status"] != "failed"], True
+    _check_scenarios(jobs, out, has_rows=bool(rows))
+    if dropped:
+        write_table(path, head, rows)
+    done = {r["run_id"] for r in rows}
+    todo = [j for j in jobs if j.key not in done]
+    executed = dict.fromkeys(STATUSES, 0)
+    bar = Progress(len(todo), enabled=progress)
+    writer = _ResultsWriter(path, head)
+
+    def task(job: Job):
+        scenarios = _load(job)
+        return scenarios if isinstance(scenarios, dict) else (_call, worker, scenarios, job.args)
+
+    def record(job: Job, row: dict) -> None:
+        writer.write(job, row)
+        executed[row["status"]] += 1
+        bar.update(row["status"])
+
+    where, start = "", time.perf_counter()
+    try:
+        if todo:
+            where = _execute(todo, task, workers, scheduler, record)
+    except KeyboardInterrupt:
+        print(
+            f"\ninterrupted: {len(done) + sum(executed.values())} rows are in {path}; "
+            "the same command runs the rest",
+            file=sys.stderr,
+        )
+        raise
+    finally:
+        elapsed = time.perf_counter() - start if todo else 0.0
+        writer.close()
+        bar.close()
+    by_key = {r["run_id"]: r for r in read_results(path)[1]}
+    return Outcome(
+        rows=[decoded(by_key[j.key], labels) for j in jobs if j.key in by_key],
+        skipped=len(jobs) - len(todo),
+        executed_counts=executed,
+        elapsed=elapsed,
+        workers=where,
+        path=path,
+    )
+
+
+def simulate_scenarios(specs: list[tuple[str, list[str]]], workers: int = 1) -> list:
+    """SimulationResults (logs included) of a handful of (scenario, overrides), in order:
+    in this process with workers=1, else on the runner's worker processes. No table; a
+    bad override raises ScenarioError, a run that raises or kills its process
+    RunnerError."""
+    from diagrams.build import simulate
+
+    jobs = [job({"index": i}, spec) for i, spec in enumerate(specs)]
+    if workers == 1:
+        return [simulate(*_load_or_raise(j)) for j in jobs]
+    results = {}
+
+    def record(j: Job, value) -> None:
+        results[j.key] = value
+
+    _execute(jobs, lambda j: (simulate, *_load_or_raise(j)), workers, None, record)
+    for j, spec in zip(jobs, specs, strict=True):
+        if isinstance(results[j.key], dict):
+            raise RunnerError(f"{spec[0]} {list(spec[1])}: {results[j.key]['message']}")
+    return [results[j.key] for j in jobs]
+
+
+def _load_or_raise(job: Job) -> tuple:
+    return tuple(load_scenario(name, list(overrides)) for name, overrides in job.specs)
+
+
+def judged_row(result, metrics: dict) -> dict:
+    """result_row and the stability verdict (STABILITY_ROW), for the derivative study and
+    the calibration."""
+    diverged = result.diverged is not None
+    judged = stability(result.logs, metrics, diverged=diverged)
+    return {**result_row(result, metrics), **metrics_row(judged, STABILITY_ROW)}
