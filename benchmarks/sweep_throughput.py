@@ -13,15 +13,16 @@ run_time). One measurement each, no median: these machines are noisy, so run it 
 """
 
 import argparse
-import csv
 import statistics
 import tempfile
 import time
-from pathlib import Path
 
 import numpy as np
 
-from diagrams.studies.sweep import RESULTS, Sweep, plan_runs, run_one, run_sweep
+from diagrams.metrics import WALL_TIME
+from diagrams.scenario import load_scenario
+from diagrams.studies.runner import RUN_TIME, simulation_row
+from diagrams.studies.sweep import Sweep, plan_runs, run_sweep
 
 
 def make_sweep(duration: float, points: int) -> Sweep:
@@ -37,26 +38,29 @@ def make_sweep(duration: float, points: int) -> Sweep:
 
 
 def time_in_process(sweep: Sweep) -> tuple[float, list[dict]]:
-    start = time.perf_counter()
-    rows = [run_one(sweep.scenario, list(run.overrides)) for run in plan_runs(sweep)]
+    """The same runs in a plain loop in this process: no runner, no table."""
+    rows, start = [], time.perf_counter()
+    for run in plan_runs(sweep):
+        for name, overrides in run.specs:
+            begun = time.perf_counter()
+            row = simulation_row(load_scenario(name, list(overrides)))
+            rows.append({**row, RUN_TIME: time.perf_counter() - begun})
     return time.perf_counter() - start, rows
 
 
 def time_sweep(sweep: Sweep, **how) -> tuple[float, list[dict]]:
     with tempfile.TemporaryDirectory() as out:
         start = time.perf_counter()
-        summary = run_sweep(sweep, out, progress=False, plot=False, **how)
+        outcome = run_sweep(sweep, out, progress=False, plot=False, **how)
         elapsed = time.perf_counter() - start
-        assert summary.executed == summary.total, summary
-        with open(Path(out) / RESULTS, newline="") as f:
-            rows = list(csv.DictReader(f))
-    return elapsed, rows
+    assert outcome.executed == len(outcome.rows), outcome.text()
+    return elapsed, outcome.rows
 
 
 def report(name: str, elapsed: float, rows: list[dict], workers: int) -> dict:
     n = len(rows)
-    run_time = [float(r["run_time"]) for r in rows]
-    wall_time = [float(r["wall_time"]) for r in rows]
+    run_time = [float(r[RUN_TIME]) for r in rows]
+    wall_time = [float(r[WALL_TIME]) for r in rows]
     not_ok = sum(r["status"] != "ok" for r in rows)
     line = {
         "runs": n,

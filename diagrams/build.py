@@ -14,9 +14,7 @@ the diagram picture use the same names:
 
 import math
 import time
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
-from functools import partial
 
 import numpy as np
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
@@ -36,7 +34,6 @@ from diagrams.scenario import (
     NoFriction,
     Scenario,
     UrdfPlant,
-    load_scenario,
 )
 from systems.analytic_arm import AnalyticScaraArm
 from systems.chattering import chattering_of_samples
@@ -415,19 +412,3 @@ def simulate(scenario: Scenario, built: BuiltDiagram | None = None) -> Simulatio
     if interrupted:
         raise SimulationInterrupted(result) from None
     return result
-
-
-def simulate_job(summarise, job: tuple[str, list[str]]):
-    """summarise(simulate(load_scenario(name, overrides))) for job = (name, overrides)."""
-    name, overrides = job
-    return summarise(simulate(load_scenario(name, overrides)))
-
-
-def simulate_jobs(summarise, jobs: list[tuple[str, list[str]]], workers: int = 2) -> list:
-    """simulate_job for each (name, overrides) job on `workers` processes, in job order.
-
-    `summarise` runs in the worker and must be a module-level function (it is sent by
-    name) from a SimulationResult to plain data, so only numbers cross back, not logs.
-    """
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        return list(pool.map(partial(simulate_job, summarise), jobs))

@@ -107,7 +107,7 @@ def _cmd_figures(args) -> int:
 def _cmd_reproduce(args) -> int:
     from diagrams.studies.reproduce import main as reproduce_main
 
-    return reproduce_main(args.out)
+    return reproduce_main(args.out, args.workers, args.claim_robustness)
 
 
 def _cmd_study_derivative(args) -> int:
@@ -168,6 +168,12 @@ def main(argv=None) -> int:
         "reproduce", help="both thesis experiments, every figure, and report.md"
     )
     reproduce.add_argument("--out", default="out/reproduce", help="output folder")
+    reproduce.add_argument("--workers", type=int, default=2, help="worker processes")
+    reproduce.add_argument(
+        "--claim-robustness",
+        metavar="FILE",
+        help="a claim study's claim_robustness.json: the report shows its shares",
+    )
     reproduce.set_defaults(handler=_cmd_reproduce)
     study = commands.add_parser("study-derivative", help="the derivative-filter stability study")
     _add_runner_flags(study, "folder for the table and figure (default: out; docs to regenerate)")
@@ -184,7 +190,7 @@ def main(argv=None) -> int:
     )
     _add_runner_flags(claims, "folder for the table and JSON (default: out)")
     claims.add_argument(
-        "--calibration", help="a calibration.json (default: docs/calibration.json)"
+        "--calibration", help="a calibration.json (default: out/calibration.json)"
     )
     claims.set_defaults(handler=_cmd_study_claims)
     sweep = commands.add_parser(

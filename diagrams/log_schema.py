@@ -2,7 +2,8 @@
 
 Row k of every log is sample k at t_k (diagrams/build.py, LoggedSignal): the
 measurements at t_k and the controller's quantities of its sample k. build checks its
-logs against this schema, log.npz carries it (`schema`, JSON), the figures take their
+logs against this schema, log.npz carries it (`schema`, JSON: write_log, read_log),
+the figures take their
 units from it, and the README's table of signals is this table (a test compares them).
 """
 
@@ -109,9 +110,19 @@ def label(name: str) -> str:
     return f"{name} [{unit(name)}]"
 
 
-def schema_json(names) -> str:
-    """The schema of the signals `names`, as JSON (what log.npz carries)."""
-    return json.dumps([asdict(SIGNALS[name]) for name in names], ensure_ascii=False)
+SCHEMA_KEY = "schema"  # the entry of log.npz that holds the schema of its signals, JSON
+
+
+def write_log(path, logs: dict[str, np.ndarray]) -> None:
+    """log.npz: every signal, and under SCHEMA_KEY their schema entries as JSON."""
+    schema = json.dumps([asdict(SIGNALS[name]) for name in logs], ensure_ascii=False)
+    np.savez(path, **logs, **{SCHEMA_KEY: np.array(schema)})
+
+
+def read_log(path) -> dict[str, np.ndarray]:
+    """The signals of a log.npz (without its schema entry), checked against the schema."""
+    with np.load(path) as log:
+        return check_logs({key: log[key] for key in log.files if key != SCHEMA_KEY})
 
 
 def markdown_table() -> str:

@@ -12,9 +12,8 @@ import tempfile
 from importlib.metadata import version
 from pathlib import Path
 
-import numpy as np
-
 from diagrams.build import SimulationResult
+from diagrams.log_schema import write_log
 from diagrams.metrics import WALL_TIME, compute_metrics, metrics_row
 from diagrams.scenario import Scenario, scenario_to_yaml
 
@@ -82,7 +81,7 @@ def write_run(result: SimulationResult, scenario: Scenario, out_dir: Path) -> di
     """log.npz, metrics.json and scenario.yaml; returns the metrics. metrics.json's `row`
     is the run's row as every study's table names it (diagrams.metrics.ROW)."""
     out_dir = Path(out_dir)
-    atomic_write(out_dir / "log.npz", lambda tmp: np.savez(tmp, **result.logs))
+    atomic_write(out_dir / "log.npz", lambda tmp: write_log(tmp, result.logs))
     metrics = compute_metrics(result.logs, diverged=result.diverged is not None)
     simulated = float(result.logs["t"][-1]) if result.logs["t"].size else 0.0
     metrics.update(

@@ -2,13 +2,22 @@
 signals with the schema's columns, bad logs are refused by name, and the README's table
 is the schema."""
 
+import json
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from diagrams.build import simulate
-from diagrams.log_schema import LOG_SIGNALS, SIGNALS, check_logs, markdown_table
+from diagrams.log_schema import (
+    LOG_SIGNALS,
+    SCHEMA_KEY,
+    SIGNALS,
+    check_logs,
+    markdown_table,
+    read_log,
+    write_log,
+)
 from diagrams.scenario import load_scenario
 
 README = Path(__file__).resolve().parents[1] / "README.md"
@@ -52,3 +61,16 @@ def test_the_readme_table_is_the_schema():
     text = README.read_text()
     table = text.split("<!-- log schema -->\n")[1].split("<!-- /log schema -->")[0]
     assert table == markdown_table()
+
+
+def test_log_npz_carries_the_schema_of_its_signals(fuzzy_logs, tmp_path):
+    path = tmp_path / "log.npz"
+    write_log(path, fuzzy_logs)
+    with np.load(path) as raw:
+        carried = json.loads(str(raw[SCHEMA_KEY]))
+    assert [entry["name"] for entry in carried] == list(fuzzy_logs)
+    assert {entry["name"]: entry["unit"] for entry in carried}["F_N"] == "N"
+    back = read_log(path)
+    assert back.keys() == fuzzy_logs.keys()
+    for name in fuzzy_logs:
+        np.testing.assert_array_equal(back[name], fuzzy_logs[name])

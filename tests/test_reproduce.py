@@ -158,3 +158,24 @@ def test_every_figure_listed_exists_and_every_thesis_figure_is_there(report, out
     numbers = {name.split("_")[1] for name in listed}
     thesis = {f"3.2.{i}" for i in range(1, 6)} | {f"4.{i}" for i in range(1, 11)}
     assert thesis <= numbers, thesis - numbers
+
+
+def test_a_claim_study_given_explicitly_puts_its_shares_in_the_report(logs):
+    # Two settings, by hand: claims 0, 2 and 3 hold in one each, claim 1 in both, the
+    # rest in none; claim 3 never holds together with claim 0 or 2.
+    claims = all_claims(logs["thesis_ch3"], logs["thesis_ch4"])
+    label = WINDOW_RULES[0][0]
+    first = [True, True, True, False] + [False] * 5
+    second = [False, True, False, True] + [False] * 5
+    record = {
+        "claims": [c.claim for c in claims],
+        "results": [{"verdicts": {label: first}}, {"verdicts": {label: second}}],
+    }
+    text = reproduce._robustness_section(claims, record)
+    shares = [row[-1] for row in table_rows(text)]
+    assert shares == ["50%", "100%", "50%", "50%"] + ["0%"] * 5
+    assert "At most 3 of the 9 claims hold in any one setting" in text
+    assert f"“{claims[0].claim}” with “{claims[3].claim}”" in text
+    assert f"“{claims[2].claim}” with “{claims[3].claim}”" in text
+    with pytest.raises(ValueError, match="other claims"):
+        reproduce._robustness_section(claims[:8], record)

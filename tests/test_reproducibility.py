@@ -10,23 +10,21 @@ import threading
 import numpy as np
 import pytest
 
-from diagrams.build import simulate, simulate_jobs
+from diagrams.build import simulate
 from diagrams.cli import main
 from diagrams.outputs import EXIT_INTERRUPTED
 from diagrams.scenario import load_scenario, scenario_from_yaml, scenario_to_yaml
 from diagrams.studies.figures import regenerate
+from diagrams.studies.runner import simulate_scenarios
 
 SHORT = ["duration=2.0"]
-
-
-def _logs(result):
-    return result.logs
 
 
 def test_rerun_in_series_and_in_a_worker_process_is_bit_identical():
     first = simulate(load_scenario("thesis_ch4", SHORT)).logs
     second = simulate(load_scenario("thesis_ch4", SHORT)).logs
-    (in_worker,) = simulate_jobs(_logs, [("thesis_ch4", SHORT)], workers=1)
+    (in_worker,) = simulate_scenarios([("thesis_ch4", SHORT)], workers=2)  # a process
+    in_worker = in_worker.logs
     for key in first:
         np.testing.assert_array_equal(second[key], first[key], err_msg=key)
         np.testing.assert_array_equal(in_worker[key], first[key], err_msg=key)

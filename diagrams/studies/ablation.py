@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
+from diagrams.log_schema import read_log
 from diagrams.metrics import SETTLE_AFTER_BOUNCING
 from diagrams.outputs import EXIT_DIVERGED, atomic_write, atomic_write_text, write_run
 from diagrams.scenario import ScenarioError
@@ -121,7 +122,7 @@ def run_ablation(plan: AblationPlan, out_dir: Path, **options) -> list[dict]:
     rows = [{k: r[k] for k in ("variant", *SIMULATION_ROW)} for r in outcome.rows]
     atomic_write_text(out_dir / "comparison.md", _markdown(rows, plan))
     write_table(out_dir / "comparison.csv", list(rows[0]), rows)
-    logs = {name: dict(np.load(out_dir / name / "log.npz")) for name in plan.variants}
+    logs = {name: read_log(out_dir / name / "log.npz") for name in plan.variants}
     for error in ("force", "tangential"):
         atomic_write(out_dir / f"{error}_error.png", lambda tmp, e=error: _overlay(logs, e, tmp))
     return rows

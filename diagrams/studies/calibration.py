@@ -26,7 +26,7 @@ import time
 from pathlib import Path
 
 from diagrams.metrics import STABILITY_ROW
-from diagrams.studies.runner import SIMULATION_ROW, job, judged_row, run_jobs
+from diagrams.studies.runner import RUN_TIME, SIMULATION_ROW, job, judged_row, run_jobs
 
 SCENARIO = "thesis_ch3"
 GRID = {
@@ -414,12 +414,10 @@ def _figure(rows: list[dict], chosen: dict | None, path: Path) -> None:
     """Left: the mismatch over Fc1 × Fc2 at the chosen start pose and cut-off. Right: at
     the same pose, each cell's lowest mismatch over all cut-offs (unconstrained), so the
     reader sees where the admissibility rule bites."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     import numpy as np
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.colors import LogNorm
+    from matplotlib.figure import Figure
 
     where, cells = _slice(rows, chosen)
     pose = [r for r in rows if r["tip"] == where["tip"] and r["elbow_sign"] == where["elbow_sign"]]
@@ -431,7 +429,9 @@ def _figure(rows: list[dict], chosen: dict | None, path: Path) -> None:
     values = np.array([r["mismatch"] for r in [*cells, *best]], dtype=float)
     positive = values[np.isfinite(values) & (values > 0)]
     norm = LogNorm(positive.min(), positive.max()) if positive.size else None
-    fig, (left, right) = plt.subplots(1, 2, figsize=(14.5, 5.6))
+    fig = Figure(figsize=(14.5, 5.6))  # on its own Agg canvas: no pyplot state
+    FigureCanvasAgg(fig)
+    left, right = fig.subplots(1, 2)
     image = _panel(left, cells, norm, chosen, with_cutoff=False)
     _panel(right, best, norm, chosen, with_cutoff=True)
     tip = where["tip"]
@@ -445,7 +445,6 @@ def _figure(rows: list[dict], chosen: dict | None, path: Path) -> None:
     )
     fig.colorbar(image, ax=[left, right], label="mismatch (sum of squared range-units) [–]")
     fig.savefig(path, dpi=110, bbox_inches="tight")
-    plt.close(fig)
 
 
 def _plain(value):
@@ -692,8 +691,10 @@ def _markdown(rows: list[dict], chosen: dict | None, wall_time: float, workers: 
         + _reach_text(rows)
         + "\n## Stability over the grid\n\n"
         + _stability_text(rows)
-        + f"\nThe study took {wall_time:.0f} s of wall time on {workers} worker processes "
-        f"({len(rows)} runs). Every row is in calibration.json; calibration.png shows the "
+        + f"\nThe {len(rows)} runs took {sum(r[RUN_TIME] for r in rows):.0f} s of worker "
+        f"time in all (this call: {wall_time:.0f} s of wall time on {workers} worker "
+        "processes, running what the table lacked). Every row is in calibration.json; "
+        "calibration.png shows the "
         "mismatch over Fc1 × Fc2 at the chosen start pose and cut-off (left) and, at that "
         "pose, each cell's lowest mismatch over the cut-offs (right), inadmissible cells "
         "hatched grey.\n"

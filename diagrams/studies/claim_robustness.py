@@ -22,9 +22,10 @@ import json
 import time
 from pathlib import Path
 
-from diagrams.studies.runner import job, run_jobs
+from diagrams.studies.runner import RUN_TIME, RunnerError, job, run_jobs
 
-DEFAULT_CALIBRATION = Path(__file__).resolve().parents[2] / "docs" / "calibration.json"
+# What `contour calibrate` writes by default; the repo's record is docs/calibration.json.
+DEFAULT_CALIBRATION = Path("out") / "calibration.json"
 CHAPTERS = ("thesis_ch3", "thesis_ch4")
 
 
@@ -74,6 +75,7 @@ def run_study(settings: list[dict], out_dir, **options) -> list[dict]:
             "setting": setting,
             "verdicts": {label: row[_column(label)] for label, _ in WINDOW_RULES},
             "diverged": row["message"] or None,  # which run diverged, and when
+            "run_time": row[RUN_TIME],  # s in its worker, both runs
         }
         for setting, row in zip(settings, outcome.rows, strict=True)
     ]
@@ -165,7 +167,9 @@ def _markdown(results: list[dict], claims, chosen: dict, wall_time: float) -> st
         "holds. The first window rule is the report's; the others move only where the "
         "statistics start, so a claim whose share moves with them hangs on the window. "
         f"{len(diverged)} settings had a run that diverged; their claims are judged on "
-        f"the logs up to then. {wall_time:.0f} s.\n\n"
+        f"the logs up to then. The {2 * len(results)} runs took "
+        f"{sum(r['run_time'] for r in results):.0f} s of worker time in all (this call: "
+        f"{wall_time:.0f} s of wall time, running what its table lacked).\n\n"
         + head
         + "\n".join(lines)
         + "\n\n"
@@ -203,7 +207,13 @@ def main(out_dir: str | None = None, calibration_path: str | None = None, **opti
     from diagrams.scenario import load_scenario
     from diagrams.studies.claims import all_claims
 
-    calibration = json.loads(Path(calibration_path or DEFAULT_CALIBRATION).read_text())
+    path = Path(calibration_path or DEFAULT_CALIBRATION)
+    if not path.is_file():
+        raise RunnerError(
+            f"no calibration at {str(path)!r}: run `contour calibrate` first, or give "
+            "--calibration FILE (the repo's is docs/calibration.json)"
+        )
+    calibration = json.loads(path.read_text())
     settings = admissible_settings(calibration)
     out = Path(out_dir or "out")
     workers = options.get("workers", 2)

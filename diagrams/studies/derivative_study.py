@@ -107,12 +107,12 @@ def _table(rows: list[dict]) -> str:
 
 
 def _figure(rows: list[dict], path: Path) -> None:
-    import matplotlib
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(7, 4))
+    fig = Figure(figsize=(7, 4))  # on its own Agg canvas: no pyplot state
+    FigureCanvasAgg(fig)
+    ax = fig.subplots()
     for scenario, marker in zip(SCENARIOS, "os", strict=True):
         mine = {r["variant"]: r for r in rows if r["scenario"] == scenario}
         errors = [mine[f"{c:g} Hz"]["force_error_rms [N]"] for c in CUTOFFS]
@@ -133,7 +133,6 @@ def _figure(rows: list[dict], path: Path) -> None:
     ax.grid(True, which="both", alpha=0.3)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
 
 
 def main(out_dir: str | None = None, **options) -> int:

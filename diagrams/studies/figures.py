@@ -403,8 +403,7 @@ def write_chapter4_figures(
 
 
 def _read_run(folder: Path) -> tuple[dict, Scenario]:
-    with np.load(folder / "log.npz") as log:
-        logs = {key: log[key] for key in log.files}
+    logs = log_schema.read_log(folder / "log.npz")
     scenario = scenario_from_yaml((folder / "scenario.yaml").read_text(), str(folder))
     return logs, scenario
 

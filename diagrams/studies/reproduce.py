@@ -13,27 +13,39 @@ from pathlib import Path
 
 import numpy as np
 
-from diagrams.build import build_diagram, simulate
+from diagrams.build import build_diagram
 from diagrams.metrics import SETTLE_AFTER_BOUNCING, SETTLED_CONTACT
 from diagrams.outputs import atomic_write_text, provenance, write_diagram_picture, write_run
 from diagrams.scenario import Scenario, load_scenario
 from diagrams.studies.calibration import settings
 from diagrams.studies.claims import WINDOW_RULES, Claim, all_claims, chapter4_claims
+from diagrams.studies.runner import simulate_scenarios
 
 # The other reading of which error tunes k_V (FuzzyTunerParameters.velocity_gain_error).
 VELOCITY_ERROR = ["feedforward.velocity_gain_error=velocity"]
 
 
-def _run(name: str, out: Path, overrides=(), folder: str | None = None):
-    """(scenario, logs, metrics) of one run, its folder written under `out`."""
-    scenario = load_scenario(name, list(overrides))
-    built = build_diagram(scenario)
-    result = simulate(scenario, built)
-    if result.diverged is not None:
-        raise RuntimeError(f"{name}: {result.diverged}")
-    metrics = write_run(result, scenario, out / (folder or name))
-    write_diagram_picture(built.diagram.GetGraphvizString(), out / (folder or name))
-    return scenario, result.logs, metrics
+# The runs of the report: (folder, scenario, overrides).
+RUNS = [
+    ("thesis_ch3", "thesis_ch3", []),
+    ("thesis_ch4", "thesis_ch4", []),
+    ("thesis_ch4_velocity_error", "thesis_ch4", VELOCITY_ERROR),
+]
+
+
+def _runs(out: Path, workers: int) -> list[tuple[Scenario, dict, dict]]:
+    """(scenario, logs, metrics) of each of RUNS, through the study runner, each folder
+    written under `out`."""
+    results = simulate_scenarios([(name, ov) for _, name, ov in RUNS], workers=workers)
+    runs = []
+    for (folder, name, overrides), result in zip(RUNS, results, strict=True):
+        if result.diverged is not None:
+            raise RuntimeError(f"{name}: {result.diverged}")
+        scenario = load_scenario(name, overrides)
+        metrics = write_run(result, scenario, out / folder)
+        write_diagram_picture(build_diagram(scenario).diagram.GetGraphvizString(), out / folder)
+        runs.append((scenario, result.logs, metrics))
+    return runs
 
 
 def _claims_table(claims: list[Claim]) -> str:
@@ -115,13 +127,51 @@ def _window_table(logs3: dict, logs4: dict) -> str:
     return head + "\n".join(lines) + "\n"
 
 
-def _robustness_section(claims: list[Claim]) -> str:
+def _robustness_section(claims: list[Claim], robustness: dict | None) -> str:
+    """Each claim's share of the calibration's admissible settings, from the claim
+    study's record when one is given (`--claim-robustness FILE`), else where to find it."""
+    if robustness is not None:
+        return _shares_table(claims, robustness)
     return (
         f"docs/claim_robustness.md (`contour study-claims`) judges the {len(claims)} claims "
         "by the same criteria, with no retuning, at every admissible setting of the "
         "calibration (friction × start pose × cut-off, docs/calibration.md): the share of "
         "settings in which each holds under every window rule above, and which claims hold "
         "together in no setting.\n"
+    )
+
+
+def _shares_table(claims: list[Claim], robustness: dict) -> str:
+    from diagrams.studies.claim_robustness import (
+        held_counts,
+        never_holding,
+        never_together,
+        shares,
+    )
+
+    if robustness["claims"] != [c.claim for c in claims]:
+        raise ValueError("the claim study's record was made for other claims")
+    results, label = robustness["results"], WINDOW_RULES[0][0]
+    rows = ["| ch. | claim | here | share of admissible settings |", "|---|---|---|---|"]
+    rows += [
+        f"| {c.chapter} | {c.claim} | {'holds' if c.holds else '**fails**'} | {s:.0%} |"
+        for c, s in zip(claims, shares(results, label), strict=True)
+    ]
+    counts = held_counts(results, label)
+    nowhere = "; ".join(f"“{claims[i].claim}”" for i in never_holding(results, label))
+    pairs = "; ".join(
+        f"“{claims[i].claim}” with “{claims[j].claim}”"
+        for i, j in never_together(results, label)
+    )
+    return (
+        f"Over the calibration's {len(results)} admissible settings (docs/calibration.md; "
+        "docs/claim_robustness.md gives each share under every window rule), judged with "
+        "no retuning:\n\n"
+        + "\n".join(rows)
+        + f"\n\nAt most {max(counts)} of the {len(claims)} claims hold in any one setting. "
+        + (f"Hold in no setting: {nowhere}. " if nowhere else "")
+        + (f"Each holds somewhere, but never together: {pairs}." if pairs else "")
+        + "\n"
     )
 
 
@@ -237,9 +287,16 @@ def _differences(claims: list[Claim], m3: dict, scenario4: Scenario, logs4: dict
 
 
 def write_report(
-    out: Path, ch3: tuple, ch4: tuple, velocity: tuple, figures: list[Path], seconds: float
+    out: Path,
+    ch3: tuple,
+    ch4: tuple,
+    velocity: tuple,
+    figures: list[Path],
+    seconds: float,
+    robustness: dict | None = None,
 ) -> str:
-    """report.md and claims.json; `velocity` is thesis_ch4 with k_V tuned from e_V."""
+    """report.md and claims.json; `velocity` is thesis_ch4 with k_V tuned from e_V,
+    `robustness` the claim study's record (claim_robustness.json) if one is given."""
     (s3, logs3, m3), (s4, logs4, m4) = ch3, ch4
     claims = all_claims(logs3, logs4)
     held = sum(c.holds for c in claims)
@@ -267,7 +324,7 @@ computed from the errors and Γ of sample k − 1, and Γ(0) = 0.
 {_window_table(logs3, logs4)}
 ### Over the calibration's admissible settings
 
-{_robustness_section(claims)}
+{_robustness_section(claims, robustness)}
 ## Constant gains against fuzzy tuning
 
 {_comparison_table(m3, m4)}
@@ -295,18 +352,22 @@ Two unknowns on which verdicts hang:
     return text
 
 
-def main(out_dir: str = "out/reproduce") -> int:
+def main(
+    out_dir: str = "out/reproduce", workers: int = 2, claim_robustness: str | None = None
+) -> int:
+    """`contour reproduce`: the runs on `workers` processes, the figures, the report;
+    `claim_robustness` a claim study's JSON whose shares the report then shows."""
     from diagrams.studies.figures import write_chapter3_figures, write_chapter4_figures
 
+    robustness = json.loads(Path(claim_robustness).read_text()) if claim_robustness else None
     start = time.perf_counter()
     out = Path(out_dir)
-    ch3 = _run("thesis_ch3", out)
-    ch4 = _run("thesis_ch4", out)
-    velocity = _run("thesis_ch4", out, VELOCITY_ERROR, folder="thesis_ch4_velocity_error")
+    ch3, ch4, velocity = _runs(out, workers)
     wall = ch3[0].wall.line.geometry()
     figures = write_chapter3_figures(ch3[1], wall, out / "figures")
     figures += write_chapter4_figures(ch4[1], ch3[1], wall, ch4[0].feedforward, out / "figures")
-    text = write_report(out, ch3, ch4, velocity, figures, time.perf_counter() - start)
+    seconds = time.perf_counter() - start
+    text = write_report(out, ch3, ch4, velocity, figures, seconds, robustness)
     print(text.split("## Assumed")[0])
     print(f"wrote {out}/report.md, {len(figures)} figures, the runs' folders")
     return 0
