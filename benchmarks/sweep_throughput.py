@@ -21,7 +21,8 @@ import numpy as np
 
 from diagrams.metrics import WALL_TIME
 from diagrams.scenario import load_scenario
-from diagrams.studies.runner import RUN_TIME, simulation_row
+from diagrams.studies.results_table import RUN_TIME
+from diagrams.studies.runner import simulation_row
 from diagrams.studies.sweep import Sweep, plan_runs, run_sweep
 
 

@@ -17,16 +17,18 @@ from pathlib import Path
 import pytest
 
 from diagrams.build import simulate
-from diagrams.metrics import compute_metrics
+from diagrams.metrics import WALL_TIME, compute_metrics
 from diagrams.scenario import load_scenario, scenario_to_yaml
 from diagrams.studies import runner
 from diagrams.studies import sweep as sw
+from diagrams.studies.progress import Progress
+from diagrams.studies.results_table import RESULTS, RUN_TIME
 from systems.fuzzy_tuner import FuzzyTunerParameters
 
 CONSTANT = "feedforward=!ConstantGains {k_V: 1.5, k_F: 1.5}"
 FUZZY = "feedforward=!FuzzyTunerParameters {}"
 STIFFNESSES = [1e4, 3e4, 1e5, 2e5]  # N/m; 3e5 still bounces at 1 s
-COMPARED = [m for m in sw.METRICS if m not in (runner.WALL_TIME, runner.RUN_TIME)]  # not timings
+COMPARED = [m for m in sw.METRICS if m not in (WALL_TIME, RUN_TIME)]  # not timings
 
 SWEEP_TEXT = f"""\
 scenario: thesis_ch4
@@ -46,7 +48,7 @@ def eight_runs() -> sw.Sweep:
 
 
 def rows_of(out: Path) -> list[dict]:
-    with open(out / runner.RESULTS, newline="") as f:
+    with open(out / RESULTS, newline="") as f:
         return list(csv.DictReader(f))
 
 
@@ -191,7 +193,7 @@ def test_a_rerun_runs_nothing_and_after_truncation_only_the_missing_runs(tmp_pat
     assert executed(counter) == 8 and len(rows_of(out)) == 8
     assert again.executed == 0 and again.skipped == 8
 
-    path = out / runner.RESULTS
+    path = out / RESULTS
     lines = path.read_text().splitlines(keepends=True)
     kept = lines[: 1 + 4]  # the header and half the rows
     path.write_text("".join(kept))
@@ -207,7 +209,7 @@ def test_a_row_cut_short_by_an_interruption_is_run_again(tmp_path, monkeypatch):
     counter = tmp_path / "counter.txt"
     monkeypatch.setenv(COUNTER, str(counter))
     sw.run_sweep(eight_runs(), tmp_path, workers=2, worker=counting_worker, progress=False)
-    path = tmp_path / runner.RESULTS
+    path = tmp_path / RESULTS
     text = path.read_text()
     path.write_text(text[: len(text) - 40])  # the last row loses its end and its newline
     summary = sw.run_sweep(
@@ -305,7 +307,7 @@ def test_progress_prints_every_five_percent_off_a_terminal():
     import io
 
     stream = io.StringIO()
-    bar = runner.Progress(40, stream=stream)
+    bar = Progress(40, stream=stream)
     for _ in range(40):
         bar.update("ok")
     lines = stream.getvalue().splitlines()
@@ -402,7 +404,7 @@ def test_ctrl_c_stops_a_sweep_keeping_finished_rows_and_a_rerun_completes_it(tmp
         "1",
     ]
     process = subprocess.Popen(command, start_new_session=True, stderr=subprocess.PIPE)
-    results = out / runner.RESULTS
+    results = out / RESULTS
     deadline = time.monotonic() + 60
     while time.monotonic() < deadline and (not results.is_file() or len(rows_of(out)) < 1):
         time.sleep(0.05)

@@ -22,7 +22,8 @@ from diagrams.log_schema import read_log
 from diagrams.metrics import SETTLE_AFTER_BOUNCING
 from diagrams.outputs import EXIT_DIVERGED, atomic_write, atomic_write_text, write_run
 from diagrams.scenario import ScenarioError
-from diagrams.studies.runner import SIMULATION_ROW, job, result_row, run_jobs, write_table
+from diagrams.studies.results_table import write_table
+from diagrams.studies.runner import SIMULATION_ROW, job, result_row, run_jobs
 from diagrams.typed_yaml import typed_from_file
 
 

@@ -26,7 +26,8 @@ import time
 from pathlib import Path
 
 from diagrams.metrics import STABILITY_ROW
-from diagrams.studies.runner import RUN_TIME, SIMULATION_ROW, job, judged_row, run_jobs
+from diagrams.studies.results_table import RUN_TIME
+from diagrams.studies.runner import SIMULATION_ROW, job, judged_row, run_jobs
 
 SCENARIO = "thesis_ch3"
 GRID = {

@@ -22,7 +22,8 @@ import json
 import time
 from pathlib import Path
 
-from diagrams.studies.runner import RUN_TIME, RunnerError, job, run_jobs
+from diagrams.studies.results_table import RUN_TIME
+from diagrams.studies.runner import RunnerError, job, run_jobs
 
 # What `contour calibrate` writes by default; the repo's record is docs/calibration.json.
 DEFAULT_CALIBRATION = Path("out") / "calibration.json"

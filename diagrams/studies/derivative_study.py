@@ -20,7 +20,8 @@ import numpy as np
 
 from diagrams.metrics import SETTLED_CONTACT, STABILITY_ROW, STABLE_FORCE_STD
 from diagrams.scenario import load_scenario
-from diagrams.studies.runner import RESULTS, SIMULATION_ROW, job, judged_row, run_jobs
+from diagrams.studies.results_table import RESULTS
+from diagrams.studies.runner import SIMULATION_ROW, job, judged_row, run_jobs
 
 CUTOFFS = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 10.0, 15.0, 20.0, 50.0, 100.0, 200.0]  # Hz
 SCENARIOS = ["thesis_ch3", "thesis_ch4"]

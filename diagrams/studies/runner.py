@@ -19,13 +19,9 @@ A progress bar with the time left goes to stderr.
 
 import contextlib
 import copyreg
-import csv
 import difflib
 import hashlib
-import io
 import json
-import math
-import os
 import sys
 import time
 from collections import deque
@@ -42,13 +38,21 @@ from diagrams.metrics import (
     metrics_row,
     stability,
 )
-from diagrams.metrics import STATUSES as RUN_STATUSES
 from diagrams.scenario import ScenarioError, load_scenario, scenario_to_yaml
+from diagrams.studies.progress import Progress, duration_text
+from diagrams.studies.results_table import (
+    RESULTS,
+    RUN_TIME,
+    STATUSES,
+    ResultsWriter,
+    decoded,
+    header,
+    one_line,
+    read_results,
+    write_table,
+)
 
-RESULTS = "results.csv"
 SCENARIOS = "scenarios"  # OUT/scenarios/<stem>.yaml: each base scenario, every field
-STATUSES = (*RUN_STATUSES, "failed")  # failed: the job raised, or its process died
-RUN_TIME = "run_time [s]"  # the whole job in its worker
 SIMULATION_ROW = (*(c.name for c in ROW), WALL_TIME)  # what simulation_row returns
 
 
@@ -97,13 +101,9 @@ def job(labels: dict, *specs: tuple[str, list[str]], args: tuple = ()) -> Job:
 # Rows
 
 
-def _one_line(text) -> str:
-    return " ".join(str(text or "").split())
-
-
 def failed_row(error: BaseException | str) -> dict:
     text = error if isinstance(error, str) else f"{type(error).__name__}: {error}"
-    return {"status": "failed", "message": _one_line(text)}
+    return {"status": "failed", "message": one_line(text)}
 
 
 def status_message(metrics: dict) -> str:
@@ -150,7 +150,7 @@ def _call(worker, scenarios: tuple, args: tuple) -> dict:
     except Exception as error:  # a study records every failure and goes on
         row = failed_row(error)
     if not isinstance(row, dict) or row.get("status") not in STATUSES:
-        row = failed_row(f"the worker returned {_one_line(repr(row))[:200]}, not a row")
+        row = failed_row(f"the worker returned {one_line(repr(row))[:200]}, not a row")
     return {**row, RUN_TIME: time.perf_counter() - start}
 
 
@@ -160,181 +160,6 @@ def _load(job: Job):
         return _load_or_raise(job)
     except ScenarioError as error:
         return failed_row(error)
-
-
-# ---------------------------------------------------------------------------------------
-# The results table: one line per job; cells are JSON (every float's digits), empty for
-# None, text as it is.
-
-
-def header(label_columns: list[str], columns) -> list[str]:
-    return ["run_id", *label_columns, "status", "message", *columns, RUN_TIME, "scenarios"]
-
-
-def _cell(value) -> str:
-    if value is None:
-        return ""
-    return value if isinstance(value, str) else json.dumps(value)
-
-
-def _value(text: str):
-    if text == "":
-        return None
-    try:
-        return json.loads(text)
-    except ValueError:
-        return text
-
-
-def read_results(path: Path) -> tuple[list[str] | None, list[dict[str, str]], bool]:
-    """(header, complete rows as text, whether some lines were dropped) of a table.
-
-    A row cut short by an interruption (the last line without its newline, a wrong
-    number of cells, an unknown status, unreadable scenarios) is dropped.
-    """
-    path = Path(path)
-    if not path.is_file():
-        return None, [], False
-    with open(path, newline="") as f:
-        text = f.read()
-    if not text:
-        return None, [], False
-    lines = list(csv.reader(io.StringIO(text)))
-    head, body = lines[0], lines[1:]
-    dropped = not text.endswith("\n")
-    if dropped and body:
-        body = body[:-1]
-    rows = []
-    for cells in body:
-        row = dict(zip(head, cells, strict=False))
-        try:
-            complete = (
-                len(cells) == len(head)
-                and row["run_id"]
-                and row["status"] in STATUSES
-                and isinstance(json.loads(row["scenarios"]), list)
-            )
-        except (KeyError, ValueError):
-            complete = False
-        if complete:
-            rows.append(row)
-        else:
-            dropped = True
-    return head, rows, dropped
-
-
-def decoded(row: dict[str, str], label_columns: list[str]) -> dict:
-    """A table row with its numbers back as numbers (labels, status, message as text)."""
-    text = {*label_columns, "run_id", "status", "message"}
-    return {k: v if k in text else _value(v) for k, v in row.items()}
-
-
-def write_table(path: Path, head: list[str], rows: list[dict]) -> None:
-    from diagrams.outputs import atomic_write
-
-    def write(tmp: Path):
-        with open(tmp, "w", newline="") as f:
-            writer = csv.DictWriter(f, fieldnames=head)
-            writer.writeheader()
-            writer.writerows(rows)
-
-    atomic_write(path, write)
-
-
-class _ResultsWriter:
-    """Appends one row at a time to results.csv, each on disk before the call returns."""
-
-    def __init__(self, path: Path, head: list[str]):
-        new = not path.is_file() or path.stat().st_size == 0
-        self._file = open(path, "a", newline="")  # noqa: SIM115 (closed in close())
-        self._writer = csv.writer(self._file)
-        self._header = head
-        if new:
-            self._append(head)
-
-    def _append(self, cells: list[str]) -> None:
-        self._writer.writerow(cells)
-        self._file.flush()
-        os.fsync(self._file.fileno())
-
-    def write(self, job: Job, row: dict) -> None:
-        values = {
-            **row,
-            "run_id": job.key,
-            **dict(job.labels),
-            "message": _one_line(row.get("message")),
-            "scenarios": json.dumps([[n, list(o)] for n, o in job.specs]),
-        }
-        self._append([_cell(values.get(name)) for name in self._header])
-
-    def close(self) -> None:
-        self._file.close()
-
-
-# ---------------------------------------------------------------------------------------
-# Progress
-
-
-def duration_text(seconds: float) -> str:
-    if not math.isfinite(seconds):
-        return "?"
-    seconds = int(round(seconds))
-    if seconds >= 3600:
-        return f"{seconds // 3600}h{seconds % 3600 // 60:02d}m"
-    if seconds >= 60:
-        return f"{seconds // 60}m{seconds % 60:02d}s"
-    return f"{seconds}s"
-
-
-class Progress:
-    """done/total, failures, runs per minute and time left on one line of `stream`,
-    redrawn in place on a terminal; elsewhere a line at every 5 % and at the end."""
-
-    WIDTH = 24  # characters of bar
-
-    def __init__(self, total: int, stream=None, enabled: bool = True):
-        self.total, self.done, self.not_ok = total, 0, 0
-        self.stream = stream or sys.stderr
-        self.enabled = enabled and total > 0
-        self.tty = self.enabled and hasattr(self.stream, "isatty") and self.stream.isatty()
-        self.start = time.perf_counter()
-        self._printed_step = -1
-        if self.enabled:
-            self._draw()
-
-    def line(self) -> str:
-        elapsed = time.perf_counter() - self.start
-        rate = 60.0 * self.done / elapsed if self.done and elapsed > 0 else float("nan")
-        left = (self.total - self.done) * 60.0 / rate if self.done else float("nan")
-        filled = int(self.WIDTH * self.done / self.total) if self.total else self.WIDTH
-        bar = "#" * filled + "." * (self.WIDTH - filled)
-        rate_text = f"{rate:.1f}" if math.isfinite(rate) else "?"
-        return (
-            f"[{bar}] {self.done}/{self.total} runs, {self.not_ok} not ok, "
-            f"{rate_text} runs/min, {duration_text(elapsed)} elapsed, "
-            f"ETA {duration_text(left)}"
-        )
-
-    def _draw(self) -> None:
-        if self.tty:
-            self.stream.write("\r" + self.line() + "\x1b[K")
-            self.stream.flush()
-            return
-        step = 20 * self.done // self.total
-        if step != self._printed_step:
-            self._printed_step = step
-            print(self.line(), file=self.stream, flush=True)
-
-    def update(self, status: str) -> None:
-        self.done += 1
-        self.not_ok += status != "ok"
-        if self.enabled:
-            self._draw()
-
-    def close(self) -> None:
-        if self.tty:
-            self.stream.write("\n")
-            self.stream.flush()
 
 
 # ---------------------------------------------------------------------------------------
@@ -617,7 +442,7 @@ def run_jobs(
     todo = [j for j in jobs if j.key not in done]
     executed = dict.fromkeys(STATUSES, 0)
     bar = Progress(len(todo), enabled=progress)
-    writer = _ResultsWriter(path, head)
+    writer = ResultsWriter(path, head)
 
     def task(job: Job):
         scenarios = _load(job)

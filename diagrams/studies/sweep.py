@@ -30,13 +30,11 @@ from pathlib import Path
 
 import numpy as np
 
-from diagrams.metrics import ROW
+from diagrams.metrics import ROW, WALL_TIME
 from diagrams.scenario import ScenarioError, load_scenario
+from diagrams.studies.results_table import RESULTS, RUN_TIME
 from diagrams.studies.runner import (
-    RESULTS,
-    RUN_TIME,
     SIMULATION_ROW,
-    WALL_TIME,
     Job,
     Outcome,
     job,
