@@ -1,0 +1,138 @@
+"""Contour models: the solid the tool slides on, beyond the thesis's straight wall (SPEC §8).
+
+Each shape's parameters dataclass (Checked, plain fields for the tagged YAML) has
+`geometry()`, a ContourGeometry whose `frame(x, y)` gives ContourFrame(penetration δ,
+normal n, tangent t, curvature κ, s) for floats, numpy arrays or symbolic Expressions;
+systems/contour_frame.py states the conventions (t = n turned clockwise, κ > 0 where the
+solid is convex, s increasing along t). The straight wall keeps its two forms from
+systems/wall_contact.py (ThesisLine, PointNormalLine): `contour_geometry(params)` takes
+those too.
+
+- Line: s = (p − point)·t from the line's point; κ = 0.
+- Circle: a solid disc (convex) or a hole in the solid (concave); s from start_angle.
+- FilletedPolyline (systems/contour_polyline.py): segments joined by fillet arcs.
+- SineWall, PolynomialWall (systems/contour_graph.py): a graph wall x = g(y), first order.
+"""
+
+import math
+from dataclasses import dataclass, field
+
+from systems.contour_frame import ContourFrame, ContourGeometry, like, numbers, wrap_turns
+from systems.contour_graph import GraphWallGeometry, PolynomialWall, SineWall
+from systems.contour_polyline import FilletedPolyline, PolylineGeometry
+from systems.parameter_checks import Checked, ParameterError, finite, one_of, pair, positive
+from systems.wall_contact import PointNormalLine, ThesisLine, WallLine
+
+__all__ = [
+    "Circle",
+    "CircleGeometry",
+    "ContourFrame",
+    "ContourGeometry",
+    "ContourParameters",
+    "FilletedPolyline",
+    "GraphWallGeometry",
+    "LineGeometry",
+    "PolylineGeometry",
+    "PolynomialWall",
+    "SineWall",
+    "contour_geometry",
+]
+
+
+class LineGeometry(ContourGeometry):
+    """A straight wall (a WallLine); s is measured along t from the line's point."""
+
+    def __init__(self, line: WallLine):
+        self.line = line
+
+    def frame(self, x, y) -> ContourFrame:
+        _, x, y = numbers(x, y)
+        (px, py), (nx, ny), (tx, ty) = self.line.point, self.line.outward_normal, self.line.tangent
+        depth = (px - x) * nx + (py - y) * ny
+        s = (x - px) * tx + (y - py) * ty
+        return ContourFrame(
+            depth, (like(nx, depth), like(ny, depth)), (like(tx, s), like(ty, s)), like(0.0, s), s
+        )
+
+    def point_at(self, s: float) -> tuple[float, float]:
+        (px, py), (tx, ty) = self.line.point, self.line.tangent
+        return (px + s * tx, py + s * ty)
+
+    def frame_at(self, s: float) -> ContourFrame:
+        return ContourFrame(0.0, self.line.outward_normal, self.line.tangent, 0.0, s)
+
+
+class CircleGeometry(ContourGeometry):
+    """A circle of the solid's boundary; side +1 a solid disc, −1 a hole in the solid.
+
+    Disc (tool outside): δ = R − |p − o|, n = (p − o)/|p − o|, κ = +1/R, t clockwise.
+    Hole (tool inside): δ = |p − o| − R, n = (o − p)/|p − o|, κ = −1/R, t counter-clockwise.
+    s = R·(angle turned along t from start_angle), in [0, 2πR] (at the start, either end by
+    rounding); all undefined at p = o.
+    """
+
+    def __init__(self, centre: tuple[float, float], radius: float, side: int, start_angle: float):
+        self.centre, self.radius, self.side, self.start_angle = centre, radius, side, start_angle
+        self.length = 2.0 * math.pi * radius
+
+    def frame(self, x, y) -> ContourFrame:
+        ops, x, y = numbers(x, y)
+        R, side = self.radius, self.side
+        dx, dy = x - self.centre[0], y - self.centre[1]
+        rho = ops.sqrt(dx * dx + dy * dy)
+        nx, ny = side * dx / rho, side * dy / rho
+        s = R * wrap_turns(ops, side * (self.start_angle - ops.atan2(dy, dx)))
+        return ContourFrame(side * (R - rho), (nx, ny), (ny, -nx), like(side / R, rho), s)
+
+    def _angle(self, s: float) -> float:
+        return self.start_angle - self.side * s / self.radius
+
+    def point_at(self, s: float) -> tuple[float, float]:
+        angle = self._angle(s)
+        R = self.radius
+        return (self.centre[0] + R * math.cos(angle), self.centre[1] + R * math.sin(angle))
+
+    def frame_at(self, s: float) -> ContourFrame:
+        angle, side = self._angle(s), self.side
+        nx, ny = side * math.cos(angle), side * math.sin(angle)
+        return ContourFrame(0.0, (nx, ny), (ny, -nx), side / self.radius, s % self.length)
+
+
+@dataclass
+class Circle(Checked):
+    """A circular contour: solid "disc" (the tool presses from outside, convex) or "hole"
+    (the solid surrounds it, the tool inside, concave). start_angle [rad] is where s = 0,
+    seen from the centre; the defaults start at (0.5, 0.5) with n = (−1, 0), t = (0, 1),
+    as the thesis wall does.
+    """
+
+    centre: list[float] = field(default_factory=lambda: [0.6, 0.5])  # m
+    radius: float = 0.1  # m
+    solid: str = "disc"
+    start_angle: float = math.pi  # rad
+
+    def errors(self, path: str) -> list[ParameterError]:
+        return [
+            *pair(f"{path}.centre", self.centre, "(x, y) in m"),
+            *positive(f"{path}.radius", self.radius, "m"),
+            *one_of(f"{path}.solid", self.solid, ("disc", "hole"), " (which side is solid)"),
+            *finite(f"{path}.start_angle", self.start_angle),
+        ]
+
+    def geometry(self) -> CircleGeometry:
+        self.validate()
+        centre = (float(self.centre[0]), float(self.centre[1]))
+        side = 1 if self.solid == "disc" else -1
+        return CircleGeometry(centre, float(self.radius), side, float(self.start_angle))
+
+
+ContourParameters = (
+    ThesisLine | PointNormalLine | Circle | FilletedPolyline | SineWall | PolynomialWall
+)
+
+
+def contour_geometry(params: ContourParameters) -> ContourGeometry:
+    """The geometry of any contour's parameters (validated), the two line forms included."""
+    if isinstance(params, ThesisLine | PointNormalLine):
+        return LineGeometry(params.geometry())
+    return params.geometry()
