@@ -74,9 +74,10 @@ class LoggedSignal:
     The logger publishes at each sample instant t_k *before* the discrete updates there
     (Drake handles a step's publish events at its end, the next step's updates at its
     start). A signal of the continuous state, or computed for the sample about to be
-    taken (the tuner's gains), is seen at t_k: lag 0. A discrete state (the controller's
-    τ, U_PID; the tuner's Γ of the latest controller sample) still holds sample k − 1 at
-    t_k: lag 1, so its row k is read from the publish at t_{k+1}.
+    taken (constant gains), is seen at t_k: lag 0. A discrete state still holds sample
+    k − 1 at t_k (the controller's τ, U_PID; the tuner's K): lag 1, its row k read from
+    the publish at t_{k+1}. The tuner's Γ(k) is in its state only after its update at
+    t_{k+1}: lag 2.
     """
 
     rows: slice
@@ -89,6 +90,12 @@ class BuiltDiagram:
     logger: VectorLogSink  # every logged signal, stacked
     layout: dict[str, LoggedSignal] = field(default_factory=dict)  # log name → rows, lag
     period: float = 0.002  # s, the log's (and the controller's) sampling period
+
+    @property
+    def max_lag(self) -> int:
+        """Publishes past a row needed to complete it: the run goes that many periods
+        past its duration."""
+        return max(signal.lag for signal in self.layout.values())
 
 
 def _add_feedforward(builder: DiagramBuilder, scenario: Scenario, controller):
@@ -239,10 +246,13 @@ def build_diagram(scenario: Scenario, controller=None) -> BuiltDiagram:
         if controller.HasOutputPort(port_name):
             lag = 0 if feeds_through(controller, port_name) else 1
             logged[name] = (controller.GetOutputPort(port_name), lag)
-    if feedforward is not None:
+    if feedforward is not None and feedforward.HasOutputPort("tuner_state"):
+        # The tuner's state after its update at sample k holds Γ(k−1) and K(k): K(k) is
+        # read a publish later (lag 1), Γ(k) two (lag 2). A state output is read in C++;
+        # its feedthrough outputs would cost two Python calls a sample.
+        logged["tuner_state"] = (feedforward.GetOutputPort("tuner_state"), 0)
+    elif feedforward is not None:
         logged["gains"] = (feedforward.get_output_port(0), 0)  # [k_V, k_F] of sample k
-        if feedforward.HasOutputPort("chattering"):
-            logged["gamma"] = (feedforward.GetOutputPort("chattering"), 1)
     # One logger of all the logged signals side by side: one publish event per sample
     # instead of one per signal (eight loggers cost ~6 % more of a thesis run), and a
     # run stopped mid-publish cannot leave the signals' logs different lengths.
@@ -253,6 +263,10 @@ def build_diagram(scenario: Scenario, controller=None) -> BuiltDiagram:
         builder.Connect(port, bundle.get_input_port(i))
         layout[name] = LoggedSignal(slice(row, row + sizes[i]), lag)
         row += sizes[i]
+    if "tuner_state" in layout:
+        start = layout.pop("tuner_state").rows.start  # [Γ1, Γ2, k_V, k_F, ...]
+        layout["gains"] = LoggedSignal(slice(start + 2, start + 4), 1)
+        layout["gamma"] = LoggedSignal(slice(start, start + 2), 2)
     period = scenario.controller.period
     logger = LogVectorOutput(bundle.get_output_port(), builder, period)
     logger.set_name("log")
@@ -289,11 +303,11 @@ def _first_violation(states: np.ndarray, line, arm) -> tuple[int, str] | None:
 
 def _logs_as_arrays(built: BuiltDiagram, context, scenario: Scenario) -> dict[str, np.ndarray]:
     """Row k of every log is sample k at t_k: the measurements at t_k and the controller's
-    sample-k quantities (see LoggedSignal); the last publish only completes the row
-    before it."""
+    sample-k quantities (see LoggedSignal); the last max_lag publishes only complete
+    the rows before them."""
     log = built.logger.FindLog(context)
     t, data = log.sample_times(), log.data()
-    rows = max(t.size - 1, 0)
+    rows = max(t.size - built.max_lag, 0)
     column = {
         name: data[signal.rows, signal.lag : signal.lag + rows]
         for name, signal in built.layout.items()
@@ -359,8 +373,8 @@ def simulate(scenario: Scenario, built: BuiltDiagram | None = None) -> Simulatio
     """Runs the scenario (on `built`, its diagram, when given); returns the logs, one row
     per controller sample from t = 0 to the duration.
 
-    The simulation runs one period past the duration: the publish there completes the
-    last row (LoggedSignal).
+    The simulation runs max_lag periods (1, or 2 with the fuzzy tuner) past the duration:
+    the publishes there complete the last rows (LoggedSignal).
 
     A diverging run stops within CHECK_PERIOD of the first logged state outside the
     physical range (non-finite, joint speed or penetration beyond the bounds above),
@@ -383,7 +397,7 @@ def simulate(scenario: Scenario, built: BuiltDiagram | None = None) -> Simulatio
         # checked, rather than every integrator step with a per-step monitor (a Python
         # call per step, ~10 % of the run time). data() copies the whole log, so checking
         # every 0.05 s cost another ~4 %; every 0.5 s costs nothing measurable.
-        end = scenario.duration + built.period
+        end = scenario.duration + built.max_lag * built.period
         checked, chunks = 0, math.ceil(round(end / CHECK_PERIOD, 9))
         for k in range(1, chunks + 1):
             simulator.AdvanceTo(min(end, k * CHECK_PERIOD))

@@ -179,6 +179,7 @@ class FuzzyFeedforwardTuner(LeafSystem):
         output_ports:
         - feedforward_gains
         - chattering
+        - tuner_state
 
     u_pid is [U_PID_V, U_PID_F] [N]; tracking_errors is [e_V (m/s), e_F (N), e_s (m)]:
     the hybrid controller's state outputs, so at the sample instant t_k, before the
@@ -198,7 +199,8 @@ class FuzzyFeedforwardTuner(LeafSystem):
     Γ(k)). The periodic update (params.period, offset 0) stores the same step.
 
     Discrete state, one vector: [Γ1, Γ2, k_V, k_F, U_PID_V, U_PID_F, samples seen];
-    Γ1 is from U_PID_F, Γ2 from U_PID_V.
+    Γ1 is from U_PID_F, Γ2 from U_PID_V. tuner_state outputs it as it is: after the update
+    at sample k it holds Γ(k−1) and K(k).
     """
 
     def __init__(self, *, params: FuzzyTunerParameters | None = None):
@@ -241,6 +243,8 @@ class FuzzyFeedforwardTuner(LeafSystem):
             2,
             lambda context, out: out.SetFromVector(self._next_state.Eval(context)[_GAMMA]),
         )
+        # The state itself, for a logger: read in C++, no Python call per sample.
+        self.DeclareStateOutputPort("tuner_state", self._state_index)
 
     def _step(self, context) -> list[float]:
         """The state after the update at this sample k, from the state before it and the
