@@ -21,7 +21,7 @@ from systems.contour_frame import ContourFrame, ContourGeometry, like, numbers, 
 from systems.contour_graph import GraphWallGeometry, PolynomialWall, SineWall
 from systems.contour_polyline import FilletedPolyline, PolylineGeometry
 from systems.parameter_checks import Checked, ParameterError, finite, one_of, pair, positive
-from systems.wall_contact import PointNormalLine, ThesisLine, WallLine
+from systems.wall_line import PointNormalLine, ThesisLine, WallLine
 
 __all__ = [
     "Circle",

@@ -18,7 +18,7 @@ from systems.kinematics import (
     tool_tip_velocity,
 )
 from systems.parameter_checks import Checked, ParameterError, non_negative, positive
-from systems.wall_contact import WallLine
+from systems.wall_line import WallLine
 
 
 @dataclass

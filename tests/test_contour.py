@@ -24,7 +24,7 @@ from systems.contour import (
     SineWall,
     contour_geometry,
 )
-from systems.wall_contact import PointNormalLine, ThesisLine
+from systems.wall_line import PointNormalLine, ThesisLine
 
 RNG_SEED = 2013
 

@@ -7,7 +7,7 @@ from matplotlib.contour import ContourSet
 
 from diagrams.studies import figures
 from systems.fuzzy_tuner import FuzzyTunerParameters, MembershipCorners
-from systems.wall_contact import WallLine
+from systems.wall_line import WallLine
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 WALL = WallLine()  # the thesis wall x = 0.5 m, solid at x > 0.5

@@ -15,7 +15,7 @@ from systems.hybrid_controller import (
     LowPassDerivative,
     RawDifference,
 )
-from systems.wall_contact import WallLine
+from systems.wall_line import WallLine
 
 L1, L2 = 0.4, 0.28  # m, Table 3.1.1
 T = 0.002  # s, sampling period

@@ -14,7 +14,8 @@ from pydrake.systems.analysis import GetIntegrationSchemes
 from diagrams.scenario import ScenarioError, load_scenario
 from diagrams.validation import validate_scenario
 from systems.fuzzy_tuner import FuzzyRules, MembershipCorners, fuzzy_gain_change, mu_big, mu_small
-from systems.wall_contact import WallLine, wall_normal_force
+from systems.wall_contact import wall_normal_force
+from systems.wall_line import WallLine
 
 # Few examples, no deadline (the machine may be busy), no example database on disk.
 PROPERTY = settings(max_examples=60, deadline=None, database=None)

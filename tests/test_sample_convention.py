@@ -13,7 +13,7 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from systems.fuzzy_tuner import FuzzyFeedforwardTuner, FuzzyTunerParameters, fuzzy_gain_change
 from systems.hybrid_controller import HybridController, HybridControllerParameters
-from systems.wall_contact import WallLine
+from systems.wall_line import WallLine
 
 L1, L2 = 0.4, 0.28  # m
 T = 0.002  # s

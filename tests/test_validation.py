@@ -18,7 +18,8 @@ from systems.fuzzy_tuner import FuzzyFeedforwardTuner
 from systems.hybrid_controller import HybridController
 from systems.parameter_checks import ParameterError
 from systems.references import ContactReferences
-from systems.wall_contact import WallContact, WallLine
+from systems.wall_contact import WallContact
+from systems.wall_line import WallLine
 
 CATALOGUE = Path(__file__).resolve().parents[1] / "docs" / "bad_inputs.md"
 

@@ -10,13 +10,8 @@ from pydrake.systems.primitives import SymbolicVectorSystem
 
 from systems.kinematics import inverse_kinematics
 from systems.scara_arm import AddScaraArm
-from systems.wall_contact import (
-    PointNormalLine,
-    WallContact,
-    WallLine,
-    WallParameters,
-    wall_normal_force,
-)
+from systems.wall_contact import WallContact, WallParameters, wall_normal_force
+from systems.wall_line import PointNormalLine, WallLine
 
 L1, L2 = 0.4, 0.28  # m, Table 3.1.1
 THESIS_WALL = WallLine.from_thesis(0.0, -2.0, 0.5, 0.5)  # Table 3.2.3: x = 0.5 m

@@ -31,7 +31,7 @@ from systems.fuzzy_tuner import (
     mu_big,
     mu_small,
 )
-from systems.wall_contact import WallLine
+from systems.wall_line import WallLine
 
 DPI = 110
 SINGLE = (7.0, 4.2)  # in, one panel
