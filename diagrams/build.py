@@ -131,8 +131,8 @@ def _add_feedforward(builder: DiagramBuilder, scenario: Scenario, controller):
 # how to build it. A new controller adds its parameters to Scenario.controller's union
 # and an entry here; a user's own comes through build_diagram's `controller`.
 CONTROLLERS = {
-    HybridControllerParameters: lambda scenario, line: HybridController(
-        l1=scenario.arm.l1, l2=scenario.arm.l2, wall=line, params=scenario.controller
+    HybridControllerParameters: lambda scenario, surface: HybridController(
+        l1=scenario.arm.l1, l2=scenario.arm.l2, wall=surface, params=scenario.controller
     ),
 }
 
@@ -145,7 +145,7 @@ def _add_controller(builder: DiagramBuilder, scenario: Scenario, controller):
         make = CONTROLLERS.get(type(scenario.controller))
         if make is None:
             raise TypeError(f"controller: unsupported choice {type(scenario.controller).__name__}")
-        system = make(scenario, scenario.wall.line.geometry())
+        system = make(scenario, scenario.wall.geometry())
     elif isinstance(controller, System):
         system = controller
     elif callable(controller):
@@ -203,7 +203,7 @@ def build_diagram(scenario: Scenario, controller=None) -> BuiltDiagram:
     builder = DiagramBuilder()
     arm = scenario.arm
     plant = _add_plant(builder, scenario)
-    line = scenario.wall.line.geometry()
+    surface = scenario.wall.geometry()
     wall = builder.AddNamedSystem("wall", WallContact(l1=arm.l1, l2=arm.l2, params=scenario.wall))
     state = plant.GetOutputPort("state")
     builder.Connect(state, wall.GetInputPort("arm_state"))
@@ -213,10 +213,11 @@ def build_diagram(scenario: Scenario, controller=None) -> BuiltDiagram:
     )
 
     x0, y0 = tool_tip_position(*start_positions(scenario), arm.l1, arm.l2)
-    tx, ty = line.tangent
     references = builder.AddNamedSystem(
         "references",
-        ContactReferences(params=scenario.references, start_tangential_position=tx * x0 + ty * y0),
+        ContactReferences(
+            params=scenario.references, start_tangential_position=surface.frame(x0, y0).s
+        ),
     )
     controller = _add_controller(builder, scenario, controller)
     sources = {
@@ -275,14 +276,14 @@ def build_diagram(scenario: Scenario, controller=None) -> BuiltDiagram:
     return BuiltDiagram(diagram=diagram, logger=logger, layout=layout, period=period)
 
 
-def _first_violation(states: np.ndarray, line, arm) -> tuple[int, str] | None:
+def _first_violation(states: np.ndarray, surface, arm) -> tuple[int, str] | None:
     """(index, cause) of the first logged arm state (columns q1, q2, q̇1, q̇2) outside
     the physical range, or None. Vectorised: it runs on each new stretch of the log."""
     q1, q2, v1, v2 = states
     speed = np.maximum(np.abs(v1), np.abs(v2))
     x, y = tool_tip_position(q1, q2, arm.l1, arm.l2)
-    (px, py), (nx, ny) = line.point, line.outward_normal
-    depth = (px - x) * nx + (py - y) * ny
+    with np.errstate(invalid="ignore", divide="ignore"):  # a non-finite state: below
+        depth = np.nan_to_num(surface.frame(x, y).penetration)
     checks = [
         (~np.all(np.isfinite(states), axis=0), lambda i: "non-finite arm state"),
         (
@@ -314,7 +315,7 @@ def _logs_as_arrays(built: BuiltDiagram, context, scenario: Scenario) -> dict[st
     }
     q = column["arm_state"][:2].T
     x, y = tool_tip_position(q[:, 0], q[:, 1], scenario.arm.l1, scenario.arm.l2)
-    tx, ty = scenario.wall.line.geometry().tangent
+    s = scenario.wall.geometry().frame(x, y).s  # arc length of the closest contour point
     tau_cmd = column["tau_cmd"].T
     arm = scenario.arm
     # What the motors apply: the command clamped at their capacities (the URDF's effort
@@ -331,8 +332,8 @@ def _logs_as_arrays(built: BuiltDiagram, context, scenario: Scenario) -> dict[st
         "F_ref": column["references"][0],
         "tau_cmd": tau_cmd,
         "tau": tau,
-        # Tangential position error, reference minus actual, along the wall (y for the thesis).
-        "e_s": column["references"][2] - (tx * x + ty * y),
+        # Tangential position error along the contour, s_ref − s (y_ref − y on the thesis wall).
+        "e_s": column["references"][2] - s,
         # Γ of the applied torques (eq. 4.1, thesis figures 4.6-4.7).
         "gamma_tau": chattering_of_samples(tau),
     }
@@ -388,7 +389,7 @@ def simulate(scenario: Scenario, built: BuiltDiagram | None = None) -> Simulatio
     context = simulator.get_mutable_context()
     plant = built.diagram.GetSubsystemByName("arm")
     plant.SetPositions(plant.GetMyMutableContextFromRoot(context), start_positions(scenario))
-    line = scenario.wall.line.geometry()
+    surface = scenario.wall.geometry()
     log, state_rows = built.logger.FindLog(context), built.layout["arm_state"].rows
     diverged, interrupted = None, False
     start = time.perf_counter()
@@ -401,7 +402,7 @@ def simulate(scenario: Scenario, built: BuiltDiagram | None = None) -> Simulatio
         checked, chunks = 0, math.ceil(round(end / CHECK_PERIOD, 9))
         for k in range(1, chunks + 1):
             simulator.AdvanceTo(min(end, k * CHECK_PERIOD))
-            violation = _first_violation(log.data()[state_rows, checked:], line, scenario.arm)
+            violation = _first_violation(log.data()[state_rows, checked:], surface, scenario.arm)
             if violation is not None:
                 index, cause = violation
                 t = float(log.sample_times()[checked + index])

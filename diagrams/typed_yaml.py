@@ -98,6 +98,8 @@ def _check(value, schema, path: str) -> None:
     """
     where = path or "the scenario"
     structs = union_structs(schema)
+    if value is None and type(None) in typing.get_args(schema):
+        return  # an optional choice left out (`contour: null`)
     if structs:
         tag = getattr(value, "tag", None)
         chosen = next((o for o in structs if o.__name__ == tag), None if tag else structs[0])

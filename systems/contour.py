@@ -8,7 +8,8 @@ solid is convex, s increasing along t). The straight wall keeps its two forms fr
 systems/wall_contact.py (ThesisLine, PointNormalLine): `contour_geometry(params)` takes
 those too.
 
-- Line: s = (p − point)·t from the line's point; κ = 0.
+- Line: s = p·t, from the foot of the world origin on the line (on the thesis wall
+  x = 0.5 m, s is y, as the thesis's references and figures have it); κ = 0.
 - Circle: a solid disc (convex) or a hole in the solid (concave); s from start_angle.
 - FilletedPolyline (systems/contour_polyline.py): segments joined by fillet arcs.
 - SineWall, PolynomialWall (systems/contour_graph.py): a graph wall x = g(y), first order.
@@ -40,7 +41,7 @@ __all__ = [
 
 
 class LineGeometry(ContourGeometry):
-    """A straight wall (a WallLine); s is measured along t from the line's point."""
+    """A straight wall (a WallLine); s = p·t, measured along t."""
 
     def __init__(self, line: WallLine):
         self.line = line
@@ -49,14 +50,15 @@ class LineGeometry(ContourGeometry):
         _, x, y = numbers(x, y)
         (px, py), (nx, ny), (tx, ty) = self.line.point, self.line.outward_normal, self.line.tangent
         depth = (px - x) * nx + (py - y) * ny
-        s = (x - px) * tx + (y - py) * ty
+        s = tx * x + ty * y  # the tangential position the thesis's references use
         return ContourFrame(
             depth, (like(nx, depth), like(ny, depth)), (like(tx, s), like(ty, s)), like(0.0, s), s
         )
 
     def point_at(self, s: float) -> tuple[float, float]:
         (px, py), (tx, ty) = self.line.point, self.line.tangent
-        return (px + s * tx, py + s * ty)
+        along = s - (px * tx + py * ty)  # from the line's point to where p·t = s
+        return (px + along * tx, py + along * ty)
 
     def frame_at(self, s: float) -> ContourFrame:
         return ContourFrame(0.0, self.line.outward_normal, self.line.tangent, 0.0, s)

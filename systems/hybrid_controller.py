@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 
 from pydrake.systems.framework import LeafSystem
 
+from systems.contour import ContourGeometry, LineGeometry
 from systems.kinematics import (
     jacobian_transpose_times,
     tool_tip_position_and_jacobian,
@@ -111,7 +112,8 @@ class HybridController(LeafSystem):
     from this controller's sample k − 1, eq. 4.2).
     joint_torque_command is τ [N·m] (saturated when torque_limits is set), u_pid is
     (U_PID_V, U_PID_F) [N], tracking_errors is (e_V [m/s], e_F [N], e_s [m]) with
-    e_s = s_ref − t·p at the tool tip p.
+    e_s = s_ref − s, s the arc length of the contour point closest to the tip (t·p on a
+    straight wall). The normal n and tangent t are the wall's at the measured tip.
 
     Every output is a discrete state group updated each period, so none has direct
     feedthrough. Discrete state groups: 0 τ (2), 1 U_PID (2), 2 errors (3; e_V, e_F also
@@ -119,15 +121,20 @@ class HybridController(LeafSystem):
     """
 
     def __init__(
-        self, *, l1: float, l2: float, wall: WallLine, params: HybridControllerParameters
+        self,
+        *,
+        l1: float,
+        l2: float,
+        wall: ContourGeometry | WallLine,
+        params: HybridControllerParameters,
     ):
         super().__init__()
         params.validate()
         self._l1, self._l2 = l1, l2
         self._params = copy.deepcopy(params)  # immune to later edits of the caller's
-        self._tangent = wall.tangent
-        nx, ny = wall.outward_normal
-        self._into_wall = (-nx, -ny)  # −n: the normal command pushes into the solid
+        # The task frame: the wall's normal and tangent at the measured tip, each sample
+        # (SPEC §8, the `known` frame); on a straight wall they are constants.
+        self._surface = LineGeometry(wall) if isinstance(wall, WallLine) else wall
         # α = exp(−2π f_c T): pole of the first-order low-pass; α = 0 is the raw difference.
         self._alpha = (
             math.exp(-2.0 * math.pi * params.derivative.cutoff * params.period)
@@ -171,13 +178,13 @@ class HybridController(LeafSystem):
         F_N = self._normal_force.Eval(context).item()
         ref_n, ref_t, ref_s = self._references.Eval(context).tolist()
         k_V, k_F = self._feedforward.Eval(context).tolist()
-        tx, ty = self._tangent
 
         (x, y), J = tool_tip_position_and_jacobian(q1, q2, self._l1, self._l2)
+        _, (nx, ny), (tx, ty), _, s = self._surface.frame(x, y)
         vx, vy = tool_tip_velocity(J, v1, v2)
         e_V = ref_t - (tx * vx + ty * vy)  # eq. 3.2.7, tangential component of J_M q̇
         e_F = ref_n - F_N  # eq. 3.2.8
-        e_s = ref_s - (tx * x + ty * y)
+        e_s = ref_s - s  # along the contour: s_ref − s
 
         state = context.get_discrete_state()
         e_V_prev, e_F_prev, _ = state.get_value(self._errors_index).tolist()
@@ -194,9 +201,8 @@ class HybridController(LeafSystem):
 
         # eq. 3.2.3: U_PID + K_R·R along (t, −n), then τ = J_Mᵀ F.
         f_t = u_V + k_V * ref_t
-        f_n = u_F + k_F * ref_n
-        nx, ny = self._into_wall
-        tau1, tau2 = jacobian_transpose_times(J, f_t * tx + f_n * nx, f_t * ty + f_n * ny)
+        f_n = u_F + k_F * ref_n  # pushes into the solid, along −n
+        tau1, tau2 = jacobian_transpose_times(J, f_t * tx - f_n * nx, f_t * ty - f_n * ny)
         if p.torque_limits is not None:
             lim1, lim2 = p.torque_limits
             tau1 = min(max(tau1, -lim1), lim1)

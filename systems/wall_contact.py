@@ -6,47 +6,76 @@ from pydrake import symbolic
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import MatrixGain, SymbolicVectorSystem
 
+from systems.contour import (
+    Circle,
+    ContourGeometry,
+    FilletedPolyline,
+    LineGeometry,
+    PolynomialWall,
+    SineWall,
+    contour_geometry,
+)
 from systems.kinematics import (
     jacobian_transpose_times,
     tool_tip_position_and_jacobian,
     tool_tip_velocity,
 )
 from systems.parameter_checks import Checked, ParameterError, non_negative
-from systems.wall_line import PointNormalLine, ThesisLine, WallLine
+from systems.wall_line import PointNormalLine, ThesisLine
 
 
 @dataclass
 class WallParameters(Checked):
-    """Table 3.2.3: where the wall is and how stiff."""
+    """Table 3.2.3: where the wall is and how stiff; `contour`, when given, a curved
+    solid instead of the straight `line` (systems/contour.py, SPEC §8)."""
 
     line: ThesisLine | PointNormalLine = field(default_factory=ThesisLine)
+    contour: Circle | FilletedPolyline | SineWall | PolynomialWall | None = None
     k_wall: float = 1e5  # N/m, spring on penetration depth
     k_b_wall: float = 200.0  # N·s/m, damper on penetration velocity
 
+    def geometry(self) -> ContourGeometry:
+        """The wall's surface: the contour if one is given, else the line."""
+        return contour_geometry(self.line if self.contour is None else self.contour)
+
     def errors(self, path: str) -> list[ParameterError]:
+        shape = (
+            self.line.errors(f"{path}.line")
+            if self.contour is None
+            else self.contour.errors(f"{path}.contour")
+        )
         return [
-            *self.line.errors(f"{path}.line"),
+            *shape,
             *non_negative(f"{path}.k_wall", self.k_wall, "N/m"),
             *non_negative(f"{path}.k_b_wall", self.k_b_wall, "N·s/m"),
         ]
 
 
 def wall_normal_force(
-    line: WallLine, k_wall: float, k_b_wall: float, x, y, vx, vy
+    surface: ContourGeometry, k_wall: float, k_b_wall: float, x, y, vx, vy
 ) -> symbolic.Expression:
     """F_N = F_k + F_b [N] (eq. 3.2.15-3.2.17) as a symbolic Expression; zero out of contact.
 
     The tip position (x, y) [m] and velocity (vx, vy) [m/s] may be symbolic (the wall's
-    law below) or floats (a constant Expression: .Evaluate() gives F_N). The damper
+    law below) or floats (a constant Expression: .Evaluate() gives F_N). δ and the
+    outward normal n come from the surface at the tip (SPEC §8), δ̇ = −ṗ·n. The damper
     acts only while penetrating and moving inward, so the wall never pulls.
     """
-    depth = line.penetration(x, y)
+    depth, (nx, ny) = surface_at(surface, x, y)
     if not isinstance(depth, symbolic.Expression):
         depth = symbolic.Expression(depth)  # floats: a constant, so depth > 0 is a Formula
-    nx, ny = line.outward_normal
     depth_rate = -(vx * nx + vy * ny)
     force = k_wall * depth + k_b_wall * symbolic.max(depth_rate, 0.0)  # eq. 3.2.16-3.2.17
     return symbolic.if_then_else(depth > 0.0, force, 0.0)
+
+
+def surface_at(surface: ContourGeometry, x, y):
+    """(δ, n) of the surface at the tip; a straight wall's n stays the constant it is."""
+    if isinstance(surface, LineGeometry):
+        line = surface.line
+        return line.penetration(x, y), line.outward_normal
+    frame = surface.frame(x, y)
+    return frame.penetration, frame.normal
 
 
 class WallContact(Diagram):
@@ -70,7 +99,7 @@ class WallContact(Diagram):
     The law is Drake SymbolicVectorSystems (LeafSystems evaluated in C++) of the
     kinematics and wall_normal_force written symbolically: "torque_law" gives τ =
     J_Mᵀ n F_N at each of the ~22 000 integrator stages of a thesis run, "force_law" gives
-    F_N where it is read (the controller's samples and the log); a MatrixGain makes F_N·n.
+    (F_N, F_N·n) where they are read (the controller's samples and the log).
     Measured on thesis_ch4 (benchmarks/bench.py): 0.45 s for 10 s with the law as a
     Python LeafSystem, 0.40 s as one SymbolicVectorSystem of (τ, F_N), 0.39 s split in
     two. Drake evaluates a SymbolicVectorSystem's derivatives whenever it is
@@ -82,13 +111,13 @@ class WallContact(Diagram):
         super().__init__()
         params = params or WallParameters()
         params.validate()
-        line = params.line.geometry()
+        surface = params.geometry()
         arm_state = symbolic.MakeVectorContinuousVariable(4, "arm_state")
         q1, q2, v1, v2 = (symbolic.Expression(v) for v in arm_state)
         (x, y), J = tool_tip_position_and_jacobian(q1, q2, l1, l2)
         vx, vy = tool_tip_velocity(J, v1, v2)
-        F_N = wall_normal_force(line, params.k_wall, params.k_b_wall, x, y, vx, vy)
-        nx, ny = line.outward_normal
+        F_N = wall_normal_force(surface, params.k_wall, params.k_b_wall, x, y, vx, vy)
+        _, (nx, ny) = surface_at(surface, x, y)
         tau1, tau2 = jacobian_transpose_times(J, F_N * nx, F_N * ny)
         builder = DiagramBuilder()
 
@@ -105,12 +134,17 @@ class WallContact(Diagram):
             )
 
         torque = add_law("torque_law", [tau1, tau2])
-        force = add_law("force_law", [F_N])
-        along_normal = builder.AddNamedSystem("tool_tip_force", MatrixGain([[nx], [ny]]))
-        builder.Connect(force.get_output_port(), along_normal.get_input_port())
+        force = add_law("force_law", [F_N, F_N * nx, F_N * ny])
+        # Selections of the force law's (F_N, F_N·n): matrix gains, no state.
+        magnitude = builder.AddNamedSystem("normal_force", MatrixGain([[1.0, 0.0, 0.0]]))
+        vector = builder.AddNamedSystem(
+            "tool_tip_force", MatrixGain([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
+        )
+        builder.Connect(force.get_output_port(), magnitude.get_input_port())
+        builder.Connect(force.get_output_port(), vector.get_input_port())
         builder.ExportInput(torque.get_input_port(), "arm_state")
         builder.ConnectInput("arm_state", force.get_input_port())
         builder.ExportOutput(torque.get_output_port(), "contact_joint_torque")
-        builder.ExportOutput(along_normal.get_output_port(), "tool_tip_force")
-        builder.ExportOutput(force.get_output_port(), "normal_force_measured")
+        builder.ExportOutput(vector.get_output_port(), "tool_tip_force")
+        builder.ExportOutput(magnitude.get_output_port(), "normal_force_measured")
         builder.BuildInto(self)

@@ -171,8 +171,10 @@ def circle_pieces(params):
 
 
 def line_pieces(point, normal):
+    """The line through `point`, s = p·t: at `point`, s is point·t."""
     n = np.asarray(normal, float) / np.linalg.norm(normal)
-    return [line_piece(point, (n[1], -n[0]), -0.5, 0.5)]
+    t = np.array([n[1], -n[0]])
+    return [line_piece(point, t, -0.5, 0.5, s_start=float(np.dot(point, t)))]
 
 
 EXACT_SHAPES = {
@@ -190,7 +192,7 @@ EXACT_SHAPES = {
     ),
     "two-point polyline": (
         FilletedPolyline(points=[[0.5, 0.3], [0.7, 0.6]]),
-        line_pieces([0.5, 0.3], [-0.3, 0.2]),
+        [line_piece([0.5, 0.3], [0.2, 0.3], -0.5, 0.5)],  # s from the first point
     ),
 }
 
@@ -250,7 +252,7 @@ def test_thesis_line_frame():
     assert frame.penetration == pytest.approx(0.01, abs=1e-15)
     assert frame.normal == (-1.0, 0.0) and frame.tangent == (0.0, 1.0)
     assert frame.curvature == 0.0
-    assert frame.s == pytest.approx(0.3, abs=1e-15)  # y − 0.5: from the line's point along t
+    assert frame.s == pytest.approx(0.8, abs=1e-15)  # s = p·t: on the thesis wall, y
 
 
 # --- Graph walls: first order, within the bounds systems/contour_graph.py documents ---------

@@ -13,6 +13,7 @@ from pydrake.systems.analysis import GetIntegrationSchemes
 
 from diagrams.scenario import ScenarioError, load_scenario
 from diagrams.validation import validate_scenario
+from systems.contour import LineGeometry
 from systems.fuzzy_tuner import FuzzyRules, MembershipCorners, fuzzy_gain_change, mu_big, mu_small
 from systems.wall_contact import wall_normal_force
 from systems.wall_line import WallLine
@@ -110,7 +111,7 @@ speed = finite(min_value=-10.0, max_value=10.0)  # m/s
 @given(walls(), coordinate, coordinate, speed, speed)
 def test_wall_never_pulls_and_is_silent_off_the_wall(wall, x, y, vx, vy):
     line, k_wall, k_b_wall = wall
-    force = wall_normal_force(line, k_wall, k_b_wall, x, y, vx, vy).Evaluate()
+    force = wall_normal_force(LineGeometry(line), k_wall, k_b_wall, x, y, vx, vy).Evaluate()
     assert force >= 0.0
     if line.penetration(x, y) <= 0.0:
         assert force == 0.0
@@ -132,7 +133,7 @@ def test_wall_force_does_not_fall_with_depth(wall, along, d1, d2, vx, vy):
 
     def force(depth):  # at `depth` [m] inside the solid, same place along the wall
         x, y = px + along * tx - depth * nx, py + along * ty - depth * ny
-        return wall_normal_force(line, k_wall, k_b_wall, x, y, vx, vy).Evaluate()
+        return wall_normal_force(LineGeometry(line), k_wall, k_b_wall, x, y, vx, vy).Evaluate()
 
     assert force(shallow) <= force(deep) + 1e-9 * (1.0 + force(deep))
 

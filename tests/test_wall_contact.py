@@ -8,6 +8,7 @@ from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import SymbolicVectorSystem
 
+from systems.contour import LineGeometry
 from systems.kinematics import inverse_kinematics
 from systems.scara_arm import AddScaraArm
 from systems.wall_contact import WallContact, WallParameters, wall_normal_force
@@ -48,14 +49,13 @@ def test_opposite_solid_side_flips_the_normal():
     ],
 )
 def test_normal_force_on_the_thesis_wall(x, vx, expected):
-    F_N = wall_normal_force(THESIS_WALL, K, KB, x, 0.2, vx, 0.3).Evaluate()
+    F_N = wall_normal_force(LineGeometry(THESIS_WALL), K, KB, x, 0.2, vx, 0.3).Evaluate()
     assert F_N == pytest.approx(expected, rel=1e-9, abs=1e-12)
 
 
 def test_tangential_velocity_adds_no_damping():
-    assert wall_normal_force(THESIS_WALL, K, KB, 0.501, 0.0, 0.0, 5.0).Evaluate() == pytest.approx(
-        100.0
-    )
+    wall = LineGeometry(THESIS_WALL)
+    assert wall_normal_force(wall, K, KB, 0.501, 0.0, 0.0, 5.0).Evaluate() == pytest.approx(100.0)
 
 
 def test_inclined_wall():
@@ -66,7 +66,7 @@ def test_inclined_wall():
     depth = 0.002  # m
     x, y = 0.5 - depth * n[0], 0.0 - depth * n[1]
     v_in = 0.01  # m/s along −n
-    F_N = wall_normal_force(line, K, KB, x, y, -v_in * n[0], -v_in * n[1]).Evaluate()
+    F_N = wall_normal_force(LineGeometry(line), K, KB, x, y, -v_in * n[0], -v_in * n[1]).Evaluate()
     assert F_N == pytest.approx(K * depth + KB * v_in)
     # The thesis (a, b, c, d) form of the same line: as for Table 3.2.3, whose direction
     # (a, b) = (0, −2) is against the tangent (0, 1), direction (a, b) = −t and side +1.
