@@ -33,7 +33,7 @@ def run_scenario(name: str, overrides: list[str], out_dir: Path, figures: bool =
     metrics = write_run(result, scenario, out_dir)
     write_diagram_picture(built.diagram.GetGraphvizString(), out_dir)
     if figures:
-        write_chapter3_figures(result.logs, scenario.wall.line.geometry(), out_dir)
+        write_chapter3_figures(result.logs, scenario.wall.geometry(), out_dir)
     return metrics
 
 

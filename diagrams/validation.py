@@ -30,7 +30,8 @@ It walks the scenario's fields (dataclasses, the union choices made, lists):
    (`GetIntegrationSchemes()`). Any other number (the constant gains k_V, k_F, ...)
    must be finite.
 3. Across fields, each once the fields it reads are in range: the start tip within the
-   arm's reach, |l1 − l2| ≤ r ≤ l1 + l2, and on the free side of the wall (penetration
+   arm's reach, |l1 − l2| ≤ r ≤ l1 + l2, within START_DISTANCE of the wall, and on the
+   free side of the wall or contour (penetration
    < 0); the tuner's period equal to the controller's (each tuner update takes exactly
    one controller sample); with a discrete plant, the controller's period a whole
    multiple of its step (to 1e-9 relative), since a sample between plant steps reads a
@@ -110,6 +111,9 @@ def _field_errors(obj, path: str) -> list[ParameterError]:
     return finite(path, obj) if isinstance(obj, float) else []
 
 
+START_DISTANCE = 0.1  # m, how far off the wall a run may start (the thesis's: 3 cm)
+
+
 def _start_errors(scenario) -> list[ParameterError]:
     arm, start = scenario.arm, scenario.start
     x, y = start.tip
@@ -119,11 +123,15 @@ def _start_errors(scenario) -> list[ParameterError]:
         reach = f"within the arm's reach, {abs(arm.l1 - arm.l2):.4f} m to {arm.l1 + arm.l2:.4f} m"
         note = f" from the base (it is {math.hypot(x, y):.4f} m)"
         return [ParameterError("start.tip", start.tip, reach, note=note)]
-    depth = scenario.wall.line.geometry().penetration(x, y)
-    if depth < 0.0:
-        return []
-    where = f" (it is {100 * depth:.3g} cm inside)" if depth > 0 else " (it is on the wall)"
-    return [ParameterError("start.tip", start.tip, "on the free side of the wall", note=where)]
+    depth = scenario.wall.geometry().frame(x, y).penetration
+    if depth >= 0.0:
+        where = f" (it is {100 * depth:.3g} cm inside)" if depth > 0 else " (it is on the wall)"
+        return [ParameterError("start.tip", start.tip, "on the free side of the wall", note=where)]
+    if -depth > START_DISTANCE:
+        allowed = f"within {START_DISTANCE:g} m of the wall"
+        note = f" (it is {-depth:.3g} m away; the tool approaches along the wall's normal)"
+        return [ParameterError("start.tip", start.tip, allowed, note=note)]
+    return []
 
 
 def _tuner_period_errors(scenario) -> list[ParameterError]:
@@ -161,7 +169,7 @@ def _duration_errors(scenario) -> list[ParameterError]:
 
 # Checks across fields, each with the fields it reads: it runs only when they are in range.
 _ACROSS = [
-    (("arm.l1", "arm.l2", "start", "wall.line"), _start_errors),
+    (("arm.l1", "arm.l2", "start", "wall.line", "wall.contour"), _start_errors),
     (("feedforward.period", "controller.period"), _tuner_period_errors),
     (("controller.period", "plant.time_step"), _plant_step_errors),
     (("duration", "simulator.start_time"), _duration_errors),

@@ -33,6 +33,7 @@ __all__ = [
     "FilletedPolyline",
     "GraphWallGeometry",
     "LineGeometry",
+    "as_surface",
     "PolylineGeometry",
     "PolynomialWall",
     "SineWall",
@@ -126,6 +127,11 @@ class Circle(Checked):
         centre = (float(self.centre[0]), float(self.centre[1]))
         side = 1 if self.solid == "disc" else -1
         return CircleGeometry(centre, float(self.radius), side, float(self.start_angle))
+
+
+def as_surface(wall) -> ContourGeometry:
+    """A ContourGeometry as it is, a WallLine as the straight contour it is."""
+    return LineGeometry(wall) if isinstance(wall, WallLine) else wall
 
 
 ContourParameters = (

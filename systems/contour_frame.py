@@ -90,13 +90,17 @@ SYMBOLIC = Ops(
 )
 
 
+def _expression(value) -> symbolic.Expression:
+    return value if isinstance(value, symbolic.Expression) else symbolic.Expression(value)
+
+
 def numbers(x, y):
     """(ops, x, y): Variables become Expressions, lists and arrays float arrays."""
     if isinstance(x, float | int) and isinstance(y, float | int):
         return MATH, x, y
     symbolic_types = (symbolic.Expression, symbolic.Variable)
     if isinstance(x, symbolic_types) or isinstance(y, symbolic_types):
-        return SYMBOLIC, symbolic.Expression(x), symbolic.Expression(y)
+        return SYMBOLIC, _expression(x), _expression(y)
     return NUMPY, np.asarray(x, dtype=float), np.asarray(y, dtype=float)
 
 

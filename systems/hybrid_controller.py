@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 from pydrake.systems.framework import LeafSystem
 
-from systems.contour import ContourGeometry, LineGeometry
+from systems.contour import ContourGeometry, as_surface
 from systems.kinematics import (
     jacobian_transpose_times,
     tool_tip_position_and_jacobian,
@@ -134,7 +134,7 @@ class HybridController(LeafSystem):
         self._params = copy.deepcopy(params)  # immune to later edits of the caller's
         # The task frame: the wall's normal and tangent at the measured tip, each sample
         # (SPEC §8, the `known` frame); on a straight wall they are constants.
-        self._surface = LineGeometry(wall) if isinstance(wall, WallLine) else wall
+        self._surface = as_surface(wall)
         # α = exp(−2π f_c T): pole of the first-order low-pass; α = 0 is the raw difference.
         self._alpha = (
             math.exp(-2.0 * math.pi * params.derivative.cutoff * params.period)

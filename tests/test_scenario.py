@@ -49,7 +49,10 @@ def test_dumped_scenario_loads_back_identically():
 @pytest.mark.parametrize(
     ("yaml_text", "message"),
     [
-        ("wall: {k_wal: 1.0}", r"wall\.k_wal: unknown key; wall has: line, contour, k_wall, k_b_wall"),
+        (
+            "wall: {k_wal: 1.0}",
+            r"wall\.k_wal: unknown key; wall has: line, contour, k_wall, k_b_wall",
+        ),
         ("walls: {}", r"walls: unknown key"),
         ("wall: {k_wall: stiff}", r"wall\.k_wall: expected float, got 'stiff'"),
         ("start: {elbow_sign: 0.5}", r"start\.elbow_sign: expected int, got 0\.5"),

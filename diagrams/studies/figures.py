@@ -24,6 +24,7 @@ from diagrams import log_schema
 from diagrams.metrics import TRANSIENT, first_contact_time
 from diagrams.outputs import atomic_write
 from diagrams.scenario import Scenario, scenario_from_yaml
+from systems.contour import ContourGeometry, as_surface
 from systems.fuzzy_tuner import (
     FuzzyTunerParameters,
     MembershipCorners,
@@ -110,20 +111,21 @@ def _joint_lines(values: np.ndarray, symbol: str) -> list[Line]:
 # --- chapter 3 and 4 time series ---
 
 
-def path_figure(logs: dict, wall_line: WallLine, number) -> Figure:
-    """Wall line and tool-tip path in x–y (thesis 3.2.1, 4.3), with an inset on the contact.
+def path_figure(logs: dict, wall: ContourGeometry | WallLine, number) -> Figure:
+    """Wall and tool-tip path in x–y (thesis 3.2.1, 4.3), with an inset on the contact.
 
-    The wall is drawn along its tangent over the extent of the path; the inset zooms on
-    the samples in contact (F_N > 0), where the path lies within millimetres of the wall.
+    The wall (any contour) is drawn over the arc length the path covers; the inset zooms
+    on the samples in contact (F_N > 0), where the path lies within millimetres of it.
     """
     figure, (ax,) = _new_figure(_thesis_title(number, CAPTIONS["3.2.1"]))
     x, y = logs["x"], logs["y"]
-    px, py = wall_line.point
-    tx, ty = wall_line.tangent
-    along = (x - px) * tx + (y - py) * ty  # m, path projected on the wall
+    surface = as_surface(wall)
+    along = surface.frame(x, y).s  # m, the path's closest points on the wall
     margin = 0.1 * max(np.ptp(along), 1e-3)
-    s = np.array([along.min() - margin, along.max() + margin])
-    wall = (px + s * tx, py + s * ty)
+    points = np.array(
+        [surface.point_at(s) for s in np.linspace(along.min() - margin, along.max() + margin, 200)]
+    )
+    wall = (points[:, 0], points[:, 1])
     _draw_path(ax, wall, x, y)
     ax.set_xlabel(log_schema.label("x"))
     ax.set_ylabel(log_schema.label("y"))
@@ -415,9 +417,9 @@ def regenerate(folder) -> list[Path]:
     if (folder / "thesis_ch3").is_dir() and (folder / "thesis_ch4").is_dir():
         logs3, s3 = _read_run(folder / "thesis_ch3")
         logs4, s4 = _read_run(folder / "thesis_ch4")
-        wall = s3.wall.line.geometry()
+        wall = s3.wall.geometry()
         return write_chapter3_figures(logs3, wall, folder / "figures") + write_chapter4_figures(
             logs4, logs3, wall, s4.feedforward, folder / "figures"
         )
     logs, scenario = _read_run(folder)
-    return write_chapter3_figures(logs, scenario.wall.line.geometry(), folder)
+    return write_chapter3_figures(logs, scenario.wall.geometry(), folder)

@@ -363,7 +363,7 @@ def main(
     start = time.perf_counter()
     out = Path(out_dir)
     ch3, ch4, velocity = _runs(out, workers)
-    wall = ch3[0].wall.line.geometry()
+    wall = ch3[0].wall.geometry()
     figures = write_chapter3_figures(ch3[1], wall, out / "figures")
     figures += write_chapter4_figures(ch4[1], ch3[1], wall, ch4[0].feedforward, out / "figures")
     seconds = time.perf_counter() - start

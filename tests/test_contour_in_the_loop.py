@@ -1,0 +1,80 @@
+"""A curved wall in the closed loop: the hybrid controller takes the contour's frame at
+the measured tip (the known frame), the wall law presses along the contour's normal, and
+circle_convex keeps contact along the disc. (The thesis line's numbers are held
+unchanged by tests/test_reproduction_unchanged.py.)"""
+
+import math
+
+import numpy as np
+import pytest
+
+from diagrams.build import simulate
+from diagrams.metrics import compute_metrics
+from diagrams.scenario import load_scenario
+from systems.contour import Circle
+from systems.hybrid_controller import HybridController, HybridControllerParameters
+
+L1, L2 = 0.4, 0.28  # m
+CENTRE, R = (0.6, 0.3), 0.1  # m, circle_convex's disc
+
+
+def test_the_controller_takes_the_discs_frame_at_the_measured_tip():
+    disc = Circle(centre=list(CENTRE), radius=R, solid="disc", start_angle=math.pi)
+    system = HybridController(
+        l1=L1, l2=L2, wall=disc.geometry(), params=HybridControllerParameters()
+    )
+    context = system.CreateDefaultContext()
+    q = (0.45, -0.9)  # rad, at rest; the tip is then off the disc, up and to the left
+    system.GetInputPort("arm_state").FixValue(context, [*q, 0.0, 0.0])
+    system.GetInputPort("normal_force_measured").FixValue(context, [4.0])
+    system.GetInputPort("references").FixValue(context, [10.0, 0.0, 0.02])
+    system.GetInputPort("feedforward_gains").FixValue(context, [1.5, 1.5])
+    context.SetDiscreteState(system.EvalUniquePeriodicDiscreteUpdate(context))
+    # By hand: the tip, the disc's outward normal there, the tangent n turned clockwise,
+    # and the arc length from the start angle π, turned clockwise (along t = n turned
+    # clockwise).
+    s1, c1 = math.sin(q[0]), math.cos(q[0])
+    s12, c12 = math.sin(q[0] + q[1]), math.cos(q[0] + q[1])
+    x, y = L1 * c1 + L2 * c12, L1 * s1 + L2 * s12
+    J = np.array([[-L1 * s1 - L2 * s12, -L2 * s12], [L1 * c1 + L2 * c12, L2 * c12]])
+    n = np.array([x - CENTRE[0], y - CENTRE[1]]) / math.hypot(x - CENTRE[0], y - CENTRE[1])
+    s = R * (math.pi - math.atan2(n[1], n[0]))
+    e_F, e_s = 10.0 - 4.0, 0.02 - s
+    u_F = 2.0 * e_F  # k_Pf, no derivative at the first sample
+    f_n = u_F + 1.5 * 10.0  # into the solid, along −n
+    errors = system.GetOutputPort("tracking_errors").Eval(context)
+    assert errors[2] == pytest.approx(e_s, abs=1e-12)
+    torque = system.GetOutputPort("joint_torque_command").Eval(context)
+    assert torque == pytest.approx(J.T @ (-f_n * n), abs=1e-9)  # ref_t = 0, at rest: f_t = 0
+    assert abs(n @ np.array([-1.0, 0.0])) < 0.99  # not the thesis wall's normal
+
+
+@pytest.fixture(scope="module")
+def circle_run():
+    scenario = load_scenario("circle_convex")
+    return scenario, simulate(scenario).logs
+
+
+def test_circle_convex_keeps_contact_along_the_disc(circle_run):
+    scenario, logs = circle_run
+    metrics = compute_metrics(logs)
+    assert metrics["status"] == "ok"
+    after = logs["t"] >= metrics["window"][0]
+    # On the disc: pressed in by about F_N / k_wall = 0.1 mm, never lifted off.
+    depth = R - np.hypot(logs["x"] - CENTRE[0], logs["y"] - CENTRE[1])
+    assert np.all(depth[after] > 0.0) and np.all(depth[after] < 1e-3)
+    # The force loop holds the 10 N reference as on the thesis wall.
+    assert 8.0 < metrics["normal_force"]["min"] and metrics["normal_force"]["max"] < 14.0
+
+
+def test_the_tool_slides_the_references_arc_length_round_the_disc(circle_run):
+    _, logs = circle_run
+    # The arc length from the start angle, computed here from the tip's angle on the disc.
+    angle = np.arctan2(logs["y"] - CENTRE[1], logs["x"] - CENTRE[0])
+    s = R * (math.pi - angle)
+    end = logs["t"] >= 8.0
+    assert logs["y_ref"][-1] == pytest.approx(0.05)  # the 5 cm move, done by t = 6 s
+    assert np.all(np.abs(s[end] - logs["y_ref"][end]) < 0.012)  # within the thesis's band
+    np.testing.assert_allclose(logs["e_s"], logs["y_ref"] - s, atol=1e-12)
+    # The reference's 29° of arc, less the ~1 cm lag: the tip went round the disc.
+    assert np.degrees(math.pi - angle[-1]) > 20.0
