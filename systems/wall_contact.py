@@ -20,7 +20,7 @@ from systems.kinematics import (
     tool_tip_position_and_jacobian,
     tool_tip_velocity,
 )
-from systems.parameter_checks import Checked, ParameterError, non_negative
+from systems.parameter_checks import Checked, ParameterError, non_negative, positive
 from systems.wall_line import PointNormalLine, ThesisLine
 
 
@@ -33,6 +33,10 @@ class WallParameters(Checked):
     contour: Circle | FilletedPolyline | SineWall | PolynomialWall | None = None
     k_wall: float = 1e5  # N/m, spring on penetration depth
     k_b_wall: float = 200.0  # N·s/m, damper on penetration velocity
+    # Coulomb friction along the tangent, F_t = −μ·F_N·tanh(v_t / v_s) (SPEC §8);
+    # μ = 0, the thesis model, leaves the law as it was.
+    friction_coefficient: float = 0.0  # μ [–]
+    friction_velocity_scale: float = 1e-3  # v_s [m/s], where tanh replaces sgn
 
     def geometry(self) -> ContourGeometry:
         """The wall's surface: the contour if one is given, else the line."""
@@ -48,6 +52,8 @@ class WallParameters(Checked):
             *shape,
             *non_negative(f"{path}.k_wall", self.k_wall, "N/m"),
             *non_negative(f"{path}.k_b_wall", self.k_b_wall, "N·s/m"),
+            *non_negative(f"{path}.friction_coefficient", self.friction_coefficient),
+            *positive(f"{path}.friction_velocity_scale", self.friction_velocity_scale, "m/s"),
         ]
 
 
@@ -67,6 +73,12 @@ def wall_normal_force(
     depth_rate = -(vx * nx + vy * ny)
     force = k_wall * depth + k_b_wall * symbolic.max(depth_rate, 0.0)  # eq. 3.2.16-3.2.17
     return symbolic.if_then_else(depth > 0.0, force, 0.0)
+
+
+def contact_friction(mu: float, velocity_scale: float, F_N, v_t):
+    """F_t = −μ·F_N·tanh(v_t / v_s) [N] along the tangent (SPEC §8): Coulomb friction
+    against the sliding, smooth as the joints' is."""
+    return -mu * F_N * symbolic.tanh(v_t / velocity_scale)
 
 
 def surface_at(surface: ContourGeometry, x, y):
@@ -91,7 +103,8 @@ class WallContact(Diagram):
         - normal_force_measured
 
     arm_state is (q1, q2, q̇1, q̇2). tool_tip_force is the wall's force on the tool tip
-    (F_N along the outward normal) [N]; contact_joint_torque is J_Mᵀ of it [N·m], the
+    in the world frame [N]: F_N along the outward normal, plus contact friction along the
+    tangent when μ > 0; contact_joint_torque is J_Mᵀ of it [N·m], the
     generalized force that the plant's applied_generalized_force input takes, i.e. the
     −J_Mᵀ F_e term of eq. 3.1.1 moved to the right-hand side. normal_force_measured is
     F_N [N], what the force sensor reads.
@@ -99,7 +112,8 @@ class WallContact(Diagram):
     The law is Drake SymbolicVectorSystems (LeafSystems evaluated in C++) of the
     kinematics and wall_normal_force written symbolically: "torque_law" gives τ =
     J_Mᵀ n F_N at each of the ~22 000 integrator stages of a thesis run, "force_law" gives
-    (F_N, F_N·n) where they are read (the controller's samples and the log).
+    (F_N, F) where they are read (the controller's samples and the log); F = F_N·n, plus
+    the contact friction F_t·t when friction_coefficient > 0.
     Measured on thesis_ch4 (benchmarks/bench.py): 0.45 s for 10 s with the law as a
     Python LeafSystem, 0.40 s as one SymbolicVectorSystem of (τ, F_N), 0.39 s split in
     two. Drake evaluates a SymbolicVectorSystem's derivatives whenever it is
@@ -118,7 +132,18 @@ class WallContact(Diagram):
         vx, vy = tool_tip_velocity(J, v1, v2)
         F_N = wall_normal_force(surface, params.k_wall, params.k_b_wall, x, y, vx, vy)
         _, (nx, ny) = surface_at(surface, x, y)
-        tau1, tau2 = jacobian_transpose_times(J, F_N * nx, F_N * ny)
+        # The environment's force on the tool: F_N·n, plus friction F_t·t when μ > 0.
+        Fx, Fy = F_N * nx, F_N * ny
+        if params.friction_coefficient > 0.0:
+            tx, ty = ny, -nx  # the tangent: n turned clockwise
+            F_t = contact_friction(
+                params.friction_coefficient,
+                params.friction_velocity_scale,
+                F_N,
+                vx * tx + vy * ty,
+            )
+            Fx, Fy = Fx + F_t * tx, Fy + F_t * ty
+        tau1, tau2 = jacobian_transpose_times(J, Fx, Fy)
         builder = DiagramBuilder()
 
         def add_law(name, output):
@@ -134,8 +159,8 @@ class WallContact(Diagram):
             )
 
         torque = add_law("torque_law", [tau1, tau2])
-        force = add_law("force_law", [F_N, F_N * nx, F_N * ny])
-        # Selections of the force law's (F_N, F_N·n): matrix gains, no state.
+        force = add_law("force_law", [F_N, Fx, Fy])
+        # Selections of the force law's (F_N, F): matrix gains, no state.
         magnitude = builder.AddNamedSystem("normal_force", MatrixGain([[1.0, 0.0, 0.0]]))
         vector = builder.AddNamedSystem(
             "tool_tip_force", MatrixGain([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])

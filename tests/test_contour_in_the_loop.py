@@ -78,3 +78,26 @@ def test_the_tool_slides_the_references_arc_length_round_the_disc(circle_run):
     np.testing.assert_allclose(logs["e_s"], logs["y_ref"] - s, atol=1e-12)
     # The reference's 29° of arc, less the ~1 cm lag: the tip went round the disc.
     assert np.degrees(math.pi - angle[-1]) > 20.0
+
+
+@pytest.mark.parametrize(
+    ("name", "depth_of"),
+    [
+        # the hole's solid is outside it: penetration = |p − o| − R
+        ("circle_concave", lambda x, y: np.hypot(x - 0.4, y - 0.3) - 0.1),
+        # the 30° line: penetration = (point − p)·n
+        (
+            "inclined_line",
+            lambda x, y: (0.5 - x) * -math.cos(math.pi / 6) + (0.35 - y) * math.sin(math.pi / 6),
+        ),
+    ],
+)
+def test_the_other_shipped_contours_keep_contact(name, depth_of):
+    logs = simulate(load_scenario(name)).logs
+    metrics = compute_metrics(logs)
+    assert metrics["status"] == "ok"
+    after = logs["t"] >= metrics["window"][0]
+    depth = depth_of(logs["x"], logs["y"])
+    assert np.all(depth[after] > 0.0) and np.all(depth[after] < 1e-3)
+    assert logs["y_ref"][-1] == pytest.approx(logs["y_ref"][0] + 0.05)  # the 5 cm move
+    assert abs(logs["e_s"][-1]) < 0.03  # the tool got there, along the contour

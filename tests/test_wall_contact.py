@@ -175,3 +175,33 @@ def test_the_law_is_symbolic_leaf_systems_whose_only_state_is_constant():
     wall.GetInputPort("arm_state").FixValue(context, [*q, 0.3, -0.2])
     assert wall.num_continuous_states() == 2
     np.testing.assert_array_equal(wall.EvalTimeDerivatives(context).CopyToVector(), [0, 0])
+
+
+def _wall_at(params, q, qdot):
+    wall = WallContact(l1=L1, l2=L2, params=params)
+    context = wall.CreateDefaultContext()
+    wall.GetInputPort("arm_state").FixValue(context, [*q, *qdot])
+    return wall, context
+
+
+def test_contact_friction_opposes_the_sliding_along_the_tangent():
+    # The thesis wall, the tip 1 mm in and sliding +y (along t) at 2 cm/s, μ = 0.3.
+    q = inverse_kinematics(0.501, 0.3, L1, L2, -1)
+    s1, c1 = np.sin(q[0]), np.cos(q[0])
+    s12, c12 = np.sin(q[0] + q[1]), np.cos(q[0] + q[1])
+    J = np.array([[-L1 * s1 - L2 * s12, -L2 * s12], [L1 * c1 + L2 * c12, L2 * c12]])
+    qdot = np.linalg.solve(J, [0.0, 0.02])
+    mu, v_s = 0.3, 1e-3
+    params = WallParameters(friction_coefficient=mu, friction_velocity_scale=v_s)
+    wall, context = _wall_at(params, q, qdot)
+    F_N = K * 0.001  # no damping: the tip moves along the wall, not into it
+    F_t = -mu * F_N * np.tanh(0.02 / v_s)  # against the motion, along t = (0, 1)
+    force = wall.GetOutputPort("tool_tip_force").Eval(context)
+    np.testing.assert_allclose(force, [-F_N, F_t], rtol=1e-9)
+    np.testing.assert_allclose(
+        wall.GetOutputPort("contact_joint_torque").Eval(context), J.T @ force, rtol=1e-9
+    )
+    assert wall.GetOutputPort("normal_force_measured").Eval(context)[0] == pytest.approx(F_N)
+    # μ = 0, the default: no tangential force at all.
+    frictionless, context = _wall_at(WallParameters(), q, qdot)
+    assert frictionless.GetOutputPort("tool_tip_force").Eval(context)[1] == 0.0
