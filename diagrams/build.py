@@ -17,6 +17,7 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
+from pydrake.common import RandomGenerator
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder, System
 from pydrake.systems.primitives import (
@@ -38,6 +39,7 @@ from diagrams.scenario import (
 from systems.analytic_arm import AnalyticScaraArm
 from systems.chattering import chattering_of_samples
 from systems.controller_contract import ControllerContractError, check_controller, feeds_through
+from systems.force_sensor import ForceSensor
 from systems.fuzzy_tuner import FuzzyFeedforwardTuner, FuzzyTunerParameters
 from systems.hybrid_controller import HybridController, HybridControllerParameters
 from systems.joint_friction import CoulombFrictionParameters
@@ -190,6 +192,18 @@ def _add_plant(builder: DiagramBuilder, scenario: Scenario):
     raise TypeError(f"plant: unsupported choice {type(choice).__name__}")
 
 
+def _add_sensor(builder: DiagramBuilder, scenario: Scenario, contact_force):
+    """The force sensor's reading of `contact_force`: the force itself when the sensor is
+    ideal (no system in the loop), else a ForceSensor's output."""
+    if scenario.sensor.ideal:
+        return contact_force
+    sensor = builder.AddNamedSystem(
+        "sensor", ForceSensor(params=scenario.sensor, period=scenario.controller.period)
+    )
+    builder.Connect(contact_force, sensor.get_input_port())
+    return sensor.get_output_port()
+
+
 def start_positions(scenario: Scenario) -> tuple[float, float]:
     """Joint angles [rad] of the start pose."""
     arm, start = scenario.arm, scenario.start
@@ -220,9 +234,11 @@ def build_diagram(scenario: Scenario, controller=None) -> BuiltDiagram:
         ),
     )
     controller = _add_controller(builder, scenario, controller)
+    force_measured = _add_sensor(builder, scenario, wall.GetOutputPort("tool_tip_force"))
     sources = {
         "arm_state": state,
         "normal_force_measured": wall.GetOutputPort("normal_force_measured"),
+        "force_measured": force_measured,
         "references": references.GetOutputPort("references"),
     }
     for name, source in sources.items():
@@ -235,6 +251,8 @@ def build_diagram(scenario: Scenario, controller=None) -> BuiltDiagram:
     logged = {  # name: (port, lag), see LoggedSignal
         "arm_state": (state, 0),
         "F_N": (wall.GetOutputPort("normal_force_measured"), 0),
+        # The sensor's reading at t_k: its noise is the sample's, drawn at t_{k−1}.
+        "force_measured": (force_measured, 0),
         "references": (references.GetOutputPort("references"), 0),  # ref_n, ref_t, s_ref
     }
     # The controller's outputs: held state shows the previous sample at t_k (lag 1),
@@ -329,6 +347,7 @@ def _logs_as_arrays(built: BuiltDiagram, context, scenario: Scenario) -> dict[st
         "y": y,
         "y_ref": column["references"][2],
         "F_N": column["F_N"][0],
+        "F_measured": column["force_measured"].T,
         "F_ref": column["references"][0],
         "tau_cmd": tau_cmd,
         "tau": tau,
@@ -387,6 +406,8 @@ def simulate(scenario: Scenario, built: BuiltDiagram | None = None) -> Simulatio
     simulator = Simulator(built.diagram)
     ApplySimulatorConfig(scenario.simulator, simulator)
     context = simulator.get_mutable_context()
+    if scenario.sensor.noise_std > 0.0:  # the sensor's noise, from the scenario's seed
+        built.diagram.SetRandomContext(context, RandomGenerator(scenario.sensor.seed))
     plant = built.diagram.GetSubsystemByName("arm")
     plant.SetPositions(plant.GetMyMutableContextFromRoot(context), start_positions(scenario))
     surface = scenario.wall.geometry()

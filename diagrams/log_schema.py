@@ -31,6 +31,12 @@ LOG_SIGNALS = (
     LogSignal("F_N", (), "N", "the wall's normal force on the tool (> 0 in contact)"),
     LogSignal("F_ref", (), "N", "normal force reference ref_n"),
     LogSignal(
+        "F_measured",
+        ("x", "y"),
+        "N",
+        "the force sensor's reading of the contact force, world frame (ideal: F_N·n + F_t·t)",
+    ),
+    LogSignal(
         "tau_cmd",
         ("base", "elbow"),
         "N·m",

@@ -21,6 +21,7 @@ from diagrams.typed_yaml import (
     union_structs,
 )
 from diagrams.validation import validate_scenario
+from systems.force_sensor import ForceSensorParameters
 from systems.fuzzy_tuner import FuzzyTunerParameters
 from systems.hybrid_controller import HybridControllerParameters
 from systems.joint_friction import CoulombFrictionParameters
@@ -88,6 +89,7 @@ class Scenario:
         default_factory=ConstantGains
     )
     start: StartPose = field(default_factory=StartPose)
+    sensor: ForceSensorParameters = field(default_factory=ForceSensorParameters)
     duration: float = 10.0  # s
     simulator: SimulatorConfig = field(default_factory=SimulatorConfig)
 

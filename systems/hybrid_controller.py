@@ -97,7 +97,7 @@ class HybridController(LeafSystem):
         name: HybridController
         input_ports:
         - arm_state
-        - normal_force_measured
+        - force_measured
         - references
         - feedforward_gains
         output_ports:
@@ -105,7 +105,9 @@ class HybridController(LeafSystem):
         - u_pid
         - tracking_errors
 
-    arm_state is (q1, q2, q̇1, q̇2) [rad, rad/s]; normal_force_measured is F_N [N];
+    arm_state is (q1, q2, q̇1, q̇2) [rad, rad/s]; force_measured is the sensed contact
+    force F on the tool [N], world frame, whose component along the controller's own
+    normal is its F_N = F·n (SPEC §8; on the thesis wall exactly the wall's F_N);
     references is (ref_n [N], ref_t [m/s], s_ref [m]), s_ref a position along the wall
     tangent t (systems/references.py); feedforward_gains (k_V, k_F), read at each sample
     instant t_k as the gains K(k) of that sample (the fuzzy tuner computes them at t_k
@@ -143,7 +145,7 @@ class HybridController(LeafSystem):
         )
 
         self._arm_state = self.DeclareVectorInputPort("arm_state", 4)
-        self._normal_force = self.DeclareVectorInputPort("normal_force_measured", 1)
+        self._force = self.DeclareVectorInputPort("force_measured", 2)
         self._references = self.DeclareVectorInputPort("references", 3)
         self._feedforward = self.DeclareVectorInputPort("feedforward_gains", 2)
 
@@ -175,12 +177,13 @@ class HybridController(LeafSystem):
         p = self._params
         T = p.period
         q1, q2, v1, v2 = self._arm_state.Eval(context).tolist()
-        F_N = self._normal_force.Eval(context).item()
+        Fx, Fy = self._force.Eval(context).tolist()
         ref_n, ref_t, ref_s = self._references.Eval(context).tolist()
         k_V, k_F = self._feedforward.Eval(context).tolist()
 
         (x, y), J = tool_tip_position_and_jacobian(q1, q2, self._l1, self._l2)
         _, (nx, ny), (tx, ty), _, s = self._surface.frame(x, y)
+        F_N = Fx * nx + Fy * ny  # the measured force along the frame's normal
         vx, vy = tool_tip_velocity(J, v1, v2)
         e_V = ref_t - (tx * vx + ty * vy)  # eq. 3.2.7, tangential component of J_M q̇
         e_F = ref_n - F_N  # eq. 3.2.8

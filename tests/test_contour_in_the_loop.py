@@ -26,10 +26,6 @@ def test_the_controller_takes_the_discs_frame_at_the_measured_tip():
     context = system.CreateDefaultContext()
     q = (0.45, -0.9)  # rad, at rest; the tip is then off the disc, up and to the left
     system.GetInputPort("arm_state").FixValue(context, [*q, 0.0, 0.0])
-    system.GetInputPort("normal_force_measured").FixValue(context, [4.0])
-    system.GetInputPort("references").FixValue(context, [10.0, 0.0, 0.02])
-    system.GetInputPort("feedforward_gains").FixValue(context, [1.5, 1.5])
-    context.SetDiscreteState(system.EvalUniquePeriodicDiscreteUpdate(context))
     # By hand: the tip, the disc's outward normal there, the tangent n turned clockwise,
     # and the arc length from the start angle π, turned clockwise (along t = n turned
     # clockwise).
@@ -38,11 +34,19 @@ def test_the_controller_takes_the_discs_frame_at_the_measured_tip():
     x, y = L1 * c1 + L2 * c12, L1 * s1 + L2 * s12
     J = np.array([[-L1 * s1 - L2 * s12, -L2 * s12], [L1 * c1 + L2 * c12, L2 * c12]])
     n = np.array([x - CENTRE[0], y - CENTRE[1]]) / math.hypot(x - CENTRE[0], y - CENTRE[1])
+    # The sensed force: 4 N along that normal, and 1 N along the tangent, which the
+    # controller's F_N = F·n must not see.
+    t = np.array([n[1], -n[0]])
+    system.GetInputPort("force_measured").FixValue(context, 4.0 * n + 1.0 * t)
+    system.GetInputPort("references").FixValue(context, [10.0, 0.0, 0.02])
+    system.GetInputPort("feedforward_gains").FixValue(context, [1.5, 1.5])
+    context.SetDiscreteState(system.EvalUniquePeriodicDiscreteUpdate(context))
     s = R * (math.pi - math.atan2(n[1], n[0]))
     e_F, e_s = 10.0 - 4.0, 0.02 - s
     u_F = 2.0 * e_F  # k_Pf, no derivative at the first sample
     f_n = u_F + 1.5 * 10.0  # into the solid, along −n
     errors = system.GetOutputPort("tracking_errors").Eval(context)
+    assert errors[1] == pytest.approx(e_F, abs=1e-12)
     assert errors[2] == pytest.approx(e_s, abs=1e-12)
     torque = system.GetOutputPort("joint_torque_command").Eval(context)
     assert torque == pytest.approx(J.T @ (-f_n * n), abs=1e-9)  # ref_t = 0, at rest: f_t = 0

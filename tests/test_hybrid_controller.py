@@ -59,11 +59,17 @@ def fix(
     ref_t=REF_T,
     ref_s=REF_S,
     gains=(K_V, K_F),
+    normal=THESIS_WALL.outward_normal,
 ):
+    """The inputs; the sensed force is F_N along the wall's outward normal."""
     system.GetInputPort("arm_state").FixValue(context, [*q, *qdot])
-    system.GetInputPort("normal_force_measured").FixValue(context, [F_N])
+    force_measured(system, context, F_N, normal)
     system.GetInputPort("references").FixValue(context, [ref_n, ref_t, ref_s])
     system.GetInputPort("feedforward_gains").FixValue(context, list(gains))
+
+
+def force_measured(system, context, F_N, normal=THESIS_WALL.outward_normal):
+    system.GetInputPort("force_measured").FixValue(context, [F_N * normal[0], F_N * normal[1]])
 
 
 def step(system, context, n=1):
@@ -112,7 +118,7 @@ def test_inclined_wall_torque_by_hand():
     t = np.array([n[1], -n[0]])  # n turned 90° clockwise
     minus_n = -n
     system, context = make(wall=WallLine.from_point_normal((0.5, 0.5), n))
-    fix(system, context)
+    fix(system, context, normal=n)
     step(system, context)
     tau, u_pid, e_V, e_F = first_sample_torque(t, minus_n)
     np.testing.assert_allclose(out(system, context, "joint_torque_command"), tau, rtol=1e-12)
@@ -153,7 +159,7 @@ def test_raw_derivative_of_a_force_error_step():
     fix(system, context, qdot=(0.0, 0.0), ref_t=0.0, F_N=REF_N)  # e_V = e_F = 0
     step(system, context)
     np.testing.assert_allclose(out(system, context, "u_pid"), [0.0, 0.0], atol=1e-12)
-    system.GetInputPort("normal_force_measured").FixValue(context, [4.0])  # e_F: 0 → 6 N
+    force_measured(system, context, 4.0)  # e_F: 0 → 6 N
     step(system, context)
     # k_Pf·6 + k_Df·(6 − 0)/T = 12 + 0.1·3000 N.
     assert out(system, context, "u_pid")[1] == pytest.approx(12.0 + 300.0)
@@ -184,7 +190,7 @@ def test_filtered_derivative_step_response():
     system, context = make(derivative=LowPassDerivative(cutoff), k_Df=1.0)
     fix(system, context, qdot=(0.0, 0.0), ref_t=0.0, F_N=REF_N)
     step(system, context)
-    system.GetInputPort("normal_force_measured").FixValue(context, [4.0])  # e_F: 0 → 6 N
+    force_measured(system, context, 4.0)  # e_F: 0 → 6 N
     for k in range(10):
         step(system, context)
         d = alpha**k * (1.0 - alpha) * 6.0 / T  # N/s, first-order discrete step response

@@ -33,13 +33,14 @@ def _run():
     tuner = builder.AddSystem(FuzzyFeedforwardTuner(params=FuzzyTunerParameters()))
     arm = builder.AddSystem(ConstantVectorSource([*Q, 0.0, 0.0]))
     references = builder.AddSystem(ConstantVectorSource([REF_N, 0.0, REF_S]))
-    # F(k) from (k − ½)T to (k + ½)T, so the sample at t_k sees exactly F(k).
+    # F(k) from (k − ½)T to (k + ½)T, so the sample at t_k sees exactly F(k), sensed as
+    # the force F(k)·n on the tool, n = (−1, 0) the thesis wall's outward normal.
     breaks = [-T / 2 + k * T for k in range(len(F_SCRIPT) + 1)]
-    values = np.array([[*F_SCRIPT, F_SCRIPT[-1]]])
+    values = np.array([[-f for f in [*F_SCRIPT, F_SCRIPT[-1]]], [0.0] * (len(F_SCRIPT) + 1)])
     force = builder.AddSystem(TrajectorySource(PiecewisePolynomial.ZeroOrderHold(breaks, values)))
     builder.Connect(arm.get_output_port(), controller.GetInputPort("arm_state"))
     builder.Connect(references.get_output_port(), controller.GetInputPort("references"))
-    builder.Connect(force.get_output_port(), controller.GetInputPort("normal_force_measured"))
+    builder.Connect(force.get_output_port(), controller.GetInputPort("force_measured"))
     builder.Connect(controller.GetOutputPort("u_pid"), tuner.GetInputPort("u_pid"))
     builder.Connect(
         controller.GetOutputPort("tracking_errors"), tuner.GetInputPort("tracking_errors")
