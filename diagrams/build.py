@@ -265,6 +265,8 @@ def build_diagram(scenario: Scenario, controller=None) -> BuiltDiagram:
         if controller.HasOutputPort(port_name):
             lag = 0 if feeds_through(controller, port_name) else 1
             logged[name] = (controller.GetOutputPort(port_name), lag)
+    if controller.HasOutputPort("task_frame"):  # (n̂_x, n̂_y, θ, ŝ) of the latest sample
+        logged["task_frame"] = (controller.GetOutputPort("task_frame"), 1)
     if feedforward is not None and feedforward.HasOutputPort("tuner_state"):
         # The tuner's state after its update at sample k holds Γ(k−1) and K(k): K(k) is
         # read a publish later (lag 1), Γ(k) two (lag 2). A state output is read in C++;
@@ -364,6 +366,13 @@ def _logs_as_arrays(built: BuiltDiagram, context, scenario: Scenario) -> dict[st
         logs["k_V"], logs["k_F"] = column["gains"]
     if "gamma" in column:
         logs["gamma"] = column["gamma"].T
+    if "task_frame" in column:  # the estimated normal against the contour's at the tip
+        n_hat = column["task_frame"][:2].T
+        logs["n_hat"] = n_hat
+        true_x, true_y = scenario.wall.geometry().frame(x, y).normal
+        cross = n_hat[:, 0] * true_y - n_hat[:, 1] * true_x
+        dot = n_hat[:, 0] * true_x + n_hat[:, 1] * true_y
+        logs["normal_angle_error"] = np.degrees(np.arctan2(cross, dot))
     return check_logs(logs)
 
 

@@ -78,6 +78,20 @@ LOG_SIGNALS = (
         "gamma_tau", ("base", "elbow"), "N·m", "Γ of tau (eq. 4.1, Γ(0) = 0; figures 4.6-4.7)"
     ),
     LogSignal(
+        "n_hat",
+        ("x", "y"),
+        "—",
+        "the controller's estimated normal n̂ at sample k",
+        "the controller estimates its frame",
+    ),
+    LogSignal(
+        "normal_angle_error",
+        (),
+        "deg",
+        "the angle from the contour's normal at the tip to n̂",
+        "the controller estimates its frame",
+    ),
+    LogSignal(
         "gamma",
         ("Γ1", "Γ2"),
         "N",

@@ -117,7 +117,8 @@ def compute_metrics(
     whose bouncing never ends has an empty window. normal_force_error is F_ref − F_N
     [N]; tangential_position_error is the reference minus the actual tool-tip position
     along the wall [m] (y_ref − y for the thesis). torque_saturation: per joint, the
-    fraction of samples the motors clamp.
+    fraction of samples the motors clamp. With an estimated frame, normal_angle_error
+    [deg]: from the contour's normal at the tip to the controller's n̂, over the window.
     """
     t = logs["t"]
     contact = contact_events(logs)
@@ -125,7 +126,7 @@ def compute_metrics(
         window_start = statistics_start(contact)
     end = float(t[-1]) if t.size else 0.0
     window = t >= window_start if window_start is not None else np.zeros(t.shape, bool)
-    return {
+    metrics = {
         "status": contact_status(contact, diverged),
         **contact,
         "window": [None if window_start is None else float(window_start), end],
@@ -134,6 +135,9 @@ def compute_metrics(
         "tangential_position_error": _stats(logs["e_s"][window]),
         "torque_saturation": torque_saturation(logs),
     }
+    if "normal_angle_error" in logs:
+        metrics["normal_angle_error"] = _stats(logs["normal_angle_error"][window])
+    return metrics
 
 
 STABLE_FORCE_STD = 1.0  # N, F_N's standard deviation over the last STABILITY_TAIL: below

@@ -19,6 +19,7 @@ from systems.kinematics import (
     tool_tip_velocity,
 )
 from systems.parameter_checks import Checked, ParameterError, non_negative, positive
+from systems.task_frame import EstimatedFrame, FrameEstimator, KnownFrame
 from systems.wall_line import WallLine
 
 
@@ -57,6 +58,8 @@ class HybridControllerParameters(Checked):
     k_Dv: float = 3.0  # velocity D gain, N·s²/m
     period: float = 0.002  # s, sampling period T (the thesis's DSP rate)
     derivative: LowPassDerivative | RawDifference = field(default_factory=LowPassDerivative)
+    # The task frame (n̂, t̂): the contour's at the measured tip, or estimated (SPEC §8).
+    frame: KnownFrame | EstimatedFrame = field(default_factory=KnownFrame)
     # N·m, (base, elbow) saturation, e.g. (200.0, 40.0) for the motor capacities;
     # None applies no saturation.
     torque_limits: list[float] | None = None
@@ -72,6 +75,7 @@ class HybridControllerParameters(Checked):
             *non_negative(f"{path}.k_Dv", self.k_Dv, "N·s²/m", gain),
             *positive(f"{path}.period", self.period, "s"),
             *self.derivative.errors(f"{path}.derivative"),
+            *self.frame.errors(f"{path}.frame"),
         ]
         limits = self.torque_limits
         if limits is not None and (
@@ -156,6 +160,16 @@ class HybridController(LeafSystem):
         self.DeclareStateOutputPort("joint_torque_command", self._torque_index)
         self.DeclareStateOutputPort("u_pid", self._u_pid_index)
         self.DeclareStateOutputPort("tracking_errors", self._errors_index)
+        # The estimated frame's state and output: (n̂_x, n̂_y, θ [rad, unwrapped], ŝ [m]),
+        # ŝ the arc length the controller integrates from ṗ·t̂.
+        self._estimator = (
+            FrameEstimator(params.frame, params.period)
+            if isinstance(params.frame, EstimatedFrame)
+            else None
+        )
+        if self._estimator is not None:
+            self._frame_index = self.DeclareDiscreteState(4)
+            self.DeclareStateOutputPort("task_frame", self._frame_index)
         # Offset 0: the first sample is at t = 0; τ is held until the next (ZOH).
         self.DeclarePeriodicDiscreteUpdateEvent(params.period, 0.0, self._update)
 
@@ -170,6 +184,17 @@ class HybridController(LeafSystem):
             return 0.0
         return self._alpha * d_prev + (1.0 - self._alpha) * (e - e_prev) / self._params.period
 
+    def _estimated_frame(self, state, has_previous, ref_s, Fx, Fy, vx, vy):
+        """(θ, ŝ) of this sample: θ the estimated normal's angle, ŝ the arc length
+        integrated from ṗ·t̂ (rectangle rule). At the first sample θ is the approach
+        normal's and ŝ the reference's (the references start at the tip's s)."""
+        if not has_previous:
+            return self._estimator.step(self._estimator.initial, Fx, Fy, vx, vy), ref_s
+        _, _, theta, s_hat = state.get_value(self._frame_index).tolist()
+        theta = self._estimator.step(theta, Fx, Fy, vx, vy)
+        s_hat += self._params.period * (vx * math.sin(theta) - vy * math.cos(theta))
+        return theta, s_hat
+
     def _update(self, context, discrete_state):
         # Runs every sample (5 000 times in a thesis run): Python floats (tolist, item),
         # one DiscreteValues handle and set_value of lists take 13 µs per update against
@@ -182,17 +207,22 @@ class HybridController(LeafSystem):
         k_V, k_F = self._feedforward.Eval(context).tolist()
 
         (x, y), J = tool_tip_position_and_jacobian(q1, q2, self._l1, self._l2)
-        _, (nx, ny), (tx, ty), _, s = self._surface.frame(x, y)
-        F_N = Fx * nx + Fy * ny  # the measured force along the frame's normal
         vx, vy = tool_tip_velocity(J, v1, v2)
-        e_V = ref_t - (tx * vx + ty * vy)  # eq. 3.2.7, tangential component of J_M q̇
-        e_F = ref_n - F_N  # eq. 3.2.8
-        e_s = ref_s - s  # along the contour: s_ref − s
-
         state = context.get_discrete_state()
         e_V_prev, e_F_prev, _ = state.get_value(self._errors_index).tolist()
         I_V, I_F, d_V, d_F, has_previous = state.get_value(self._memory_index).tolist()
         has_previous = has_previous > 0.5
+        if self._estimator is None:  # known: the contour's frame at the measured tip
+            _, (nx, ny), (tx, ty), _, s = self._surface.frame(x, y)
+        else:
+            theta, s = self._estimated_frame(state, has_previous, ref_s, Fx, Fy, vx, vy)
+            nx, ny = math.cos(theta), math.sin(theta)
+            tx, ty = ny, -nx  # t̂: n̂ turned clockwise
+            discrete_state.set_value(self._frame_index, [nx, ny, theta, s])
+        F_N = Fx * nx + Fy * ny  # the measured force along the frame's normal
+        e_V = ref_t - (tx * vx + ty * vy)  # eq. 3.2.7, tangential component of J_M q̇
+        e_F = ref_n - F_N  # eq. 3.2.8
+        e_s = ref_s - s  # along the contour: s_ref − s
         I_V += T * e_V
         I_F += T * e_F
         d_V = self._derivative(e_V, e_V_prev, d_V, has_previous)

@@ -25,11 +25,13 @@ README = Path(__file__).resolve().parents[1] / "README.md"
 
 @pytest.fixture(scope="module")
 def fuzzy_logs():
-    return simulate(load_scenario("thesis_ch4", ["duration=0.2"])).logs
+    overrides = ["duration=0.2", "controller.frame=!EstimatedFrame {}"]
+    return simulate(load_scenario("thesis_ch4", overrides)).logs
 
 
 def test_a_fuzzy_run_logs_every_signal_of_the_schema(fuzzy_logs):
-    # The hybrid controller with the fuzzy tuner has every optional port.
+    # The hybrid controller with the fuzzy tuner and an estimated frame has every
+    # optional port.
     assert set(fuzzy_logs) == set(SIGNALS)
     rows = fuzzy_logs["t"].size
     for signal in LOG_SIGNALS:
