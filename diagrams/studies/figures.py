@@ -11,6 +11,7 @@ no figure is kept in pyplot's global registry (a figure is freed as soon as it i
 longer referenced, so writing many of them does not grow memory).
 """
 
+import math
 import textwrap
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -65,7 +66,8 @@ TIME_LABEL = "time t [s]"
 
 # quantity of the error comparison → (thesis figure, error of the logs, y-axis label)
 ERRORS = {
-    "y": ("4.9", lambda logs: logs["y_ref"] - logs["y"], "y error y_ref − y [m]"),
+    # e_s = s_ref − s along the contour: y_ref − y on the thesis wall.
+    "y": ("4.9", lambda logs: logs["e_s"], "tangential error s_ref − s (y_ref − y) [m]"),
     "force": ("4.10", lambda logs: logs["F_ref"] - logs["F_N"], "force error F_ref − F_N [N]"),
 }
 
@@ -110,6 +112,15 @@ def _joint_lines(values: np.ndarray, symbol: str) -> list[Line]:
 
 # --- chapter 3 and 4 time series ---
 
+# The tip's position along the wall: s, the arc length of its closest contour point (on
+# the thesis wall x = 0.5 m, s is y, as the thesis plots it).
+S_LABEL = "position along the wall s (y on the thesis wall) [m]"
+
+
+def _arc_length(logs: dict) -> np.ndarray:
+    """s = s_ref − e_s [m]: the tip's arc length on the contour."""
+    return logs["y_ref"] - logs["e_s"]
+
 
 def path_figure(logs: dict, wall: ContourGeometry | WallLine, number) -> Figure:
     """Wall and tool-tip path in x–y (thesis 3.2.1, 4.3), with an inset on the contact.
@@ -121,6 +132,8 @@ def path_figure(logs: dict, wall: ContourGeometry | WallLine, number) -> Figure:
     x, y = logs["x"], logs["y"]
     surface = as_surface(wall)
     along = surface.frame(x, y).s  # m, the path's closest points on the wall
+    if math.isfinite(surface.length):  # a closed contour: s wraps at its length
+        along = np.unwrap(along, period=surface.length)
     margin = 0.1 * max(np.ptp(along), 1e-3)
     points = np.array(
         [surface.point_at(s) for s in np.linspace(along.min() - margin, along.max() + margin, 200)]
@@ -198,7 +211,7 @@ def y_position_figure(logs: dict, number) -> Figure:
     """Tool-tip y vs its reference over time (thesis 3.2.3)."""
     figure, (ax,) = _new_figure(_thesis_title(number, "Actual and reference y-axis position"))
     _plot_time_series(
-        ax, logs["t"], _with_reference(logs["y"], logs["y_ref"]), log_schema.label("y")
+        ax, logs["t"], _with_reference(_arc_length(logs), logs["y_ref"]), S_LABEL
     )
     return figure
 
@@ -225,7 +238,7 @@ def y_and_force_figure(logs: dict) -> Figure:
     """Thesis 4.4: y vs reference (top), F_N vs reference (bottom)."""
     figure, (top, bottom) = _new_figure(_thesis_title("4.4", ""), rows=2, size=DOUBLE)
     t = logs["t"]
-    _plot_time_series(top, t, _with_reference(logs["y"], logs["y_ref"]), log_schema.label("y"))
+    _plot_time_series(top, t, _with_reference(_arc_length(logs), logs["y_ref"]), S_LABEL)
     lines = _with_reference(logs["F_N"], logs["F_ref"])
     _plot_time_series(bottom, t, lines, f"normal force {log_schema.label('F_N')}")
     _focus_after_transient(bottom, (logs, logs["F_N"]), (logs, logs["F_ref"]))
