@@ -105,3 +105,27 @@ def test_the_other_shipped_contours_keep_contact(name, depth_of):
     assert np.all(depth[after] > 0.0) and np.all(depth[after] < 1e-3)
     assert logs["y_ref"][-1] == pytest.approx(logs["y_ref"][0] + 0.05)  # the 5 cm move
     assert abs(logs["e_s"][-1]) < 0.03  # the tool got there, along the contour
+
+
+def test_the_sine_wall_keeps_contact_over_its_ripple():
+    logs = simulate(load_scenario("sine_wall")).logs
+    metrics = compute_metrics(logs)
+    assert metrics["status"] == "ok"
+    after = logs["t"] >= metrics["window"][0]
+    # First-order depth into x > 0.5 + 0.005·sin(2π·y/0.2), written out here.
+    slope = 0.005 * 2 * math.pi / 0.2 * np.cos(2 * math.pi * logs["y"] / 0.2)
+    depth = (logs["x"] - 0.5 - 0.005 * np.sin(2 * math.pi * logs["y"] / 0.2)) / np.sqrt(
+        1 + slope**2
+    )
+    assert np.all(depth[after] > 0.0) and np.all(depth[after] < 1e-3)
+
+
+def test_the_tool_goes_round_the_filleted_corner():
+    logs = simulate(load_scenario("corner_fillet")).logs
+    metrics = compute_metrics(logs)
+    assert metrics["status"] == "ok"
+    # The fillet: centre (0.52, 0.33) inside the solid's corner, radius 2 cm, from
+    # (0.5, 0.33) (the first face's normal, 180°) to (0.52, 0.35) (the top face's, 90°).
+    dx, dy = logs["x"][-1] - 0.52, logs["y"][-1] - 0.33
+    assert abs(math.hypot(dx, dy) - 0.02) < 1e-3  # on the arc, pressed in a little
+    assert 180.0 - math.degrees(math.atan2(dy, dx)) > 45.0  # most of the way round it
