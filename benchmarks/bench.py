@@ -34,6 +34,14 @@ from diagrams.scenario import Scenario, load_scenario
 from systems.scara_arm import AddScaraArm
 
 REPO = Path(__file__).resolve().parent.parent
+# The shipped scenarios beyond the thesis's wall, each timed (medians of 3, 10 s runs).
+CONTOUR_SCENARIOS = [
+    "circle_convex",
+    "circle_concave",
+    "inclined_line",
+    "sine_wall",
+    "corner_fillet",
+]
 
 
 def time_bare_arm(scenario: Scenario) -> tuple[float, int]:
@@ -133,6 +141,10 @@ def main(argv=None) -> int:
     ch3_full, _, _ = _median_with_evaluations(
         lambda: time_scenario(load_scenario("thesis_ch3")), args.repeats
     )
+    contours = {
+        name: _median_with_evaluations(lambda n=name: time_scenario(load_scenario(n)), 3)[0]
+        for name in CONTOUR_SCENARIOS
+    }
     accuracy = compare_to_tight(ch4)
     reproduce, reproduce_times = _reproduce_wall_time(max(1, args.repeats // 2))
     (memory_10, logs_10), (memory_100, logs_100) = _memory_mb(10.0), _memory_mb(100.0)
@@ -150,6 +162,10 @@ def main(argv=None) -> int:
         # Linear growth: 10x the simulated time gives 10x the log (within 1 %).
         _row("log memory, 100 s / 10 s", logs_100 / logs_10, 10.1, "x", False),
         _row("sweep throughput, 2 workers / 1", sweep_ratio, 1.8, "x", True),
+        *(
+            _row(f"{name}, 10 s: real-time factor", 10.0 / seconds, 25, "x", True)
+            for name, seconds in contours.items()
+        ),
     ]
     report = {
         "machine": {"cpus": len(os.sched_getaffinity(0)), "python": sys.version},
@@ -160,6 +176,7 @@ def main(argv=None) -> int:
             "derivative_evaluations": full_evaluations,
         },
         "thesis_ch3": {"median_s": ch3_full},
+        "contours": {name: {"median_s": seconds} for name, seconds in contours.items()},
         "bare_arm": {
             "median_s": bare,
             "times_s": bare_times,
