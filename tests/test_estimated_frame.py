@@ -114,3 +114,14 @@ def test_d_a_fast_small_disc_keeps_contact_with_a_10_hz_filter():
     )
     assert metrics["status"] == "ok" and metrics["lift_offs_after_bouncing"] == 0
     assert metrics["normal_angle_error"]["rms"] < 1.0
+
+
+def test_an_estimated_run_gets_the_frame_error_figure(tmp_path):
+    from diagrams.studies.figures import frame_error_figure, write_chapter3_figures
+
+    logs, _ = _run("controller.frame=!EstimatedFrame {}", "duration=1")
+    (line,) = frame_error_figure(logs).axes[0].get_lines()
+    np.testing.assert_array_equal(line.get_ydata(), logs["normal_angle_error"])
+    scenario = load_scenario("circle_convex")
+    written = write_chapter3_figures(logs, scenario.wall.geometry(), tmp_path)
+    assert (tmp_path / "fig_frame_angle_error.png") in written

@@ -356,18 +356,29 @@ def _write(out_dir, figures: Sequence[tuple[str, Callable[[], Figure]]]) -> list
     return paths
 
 
+def frame_error_figure(logs: dict) -> Figure:
+    """The estimated normal's angle from the contour's at the tip, over time (not in the
+    thesis: a run with controller.frame = !EstimatedFrame)."""
+    figure, (ax,) = _new_figure("The estimated task frame: normal angle error")
+    lines = [(logs["normal_angle_error"], "n̂ against the contour's n", "-")]
+    _plot_time_series(ax, logs["t"], lines, log_schema.label("normal_angle_error"))
+    _focus_after_transient(ax, (logs, logs["normal_angle_error"]))
+    return figure
+
+
 def write_chapter3_figures(logs: dict, wall_line: WallLine, out_dir) -> list[Path]:
-    """Thesis figures 3.2.1-3.2.5 from the constant-gain run, as PNGs in out_dir."""
-    return _write(
-        out_dir,
-        [
-            ("fig_3.2.1_path", lambda: path_figure(logs, wall_line, "3.2.1")),
-            ("fig_3.2.2_normal_force", lambda: normal_force_figure(logs, "3.2.2")),
-            ("fig_3.2.3_y_position", lambda: y_position_figure(logs, "3.2.3")),
-            ("fig_3.2.4_joint_angles", lambda: joint_angles_figure(logs, "3.2.4")),
-            ("fig_3.2.5_joint_torques", lambda: joint_torques_figure(logs, "3.2.5")),
-        ],
-    )
+    """Thesis figures 3.2.1-3.2.5 from the constant-gain run, as PNGs in out_dir, and the
+    frame's angle error when the controller estimated its frame."""
+    figures = [
+        ("fig_3.2.1_path", lambda: path_figure(logs, wall_line, "3.2.1")),
+        ("fig_3.2.2_normal_force", lambda: normal_force_figure(logs, "3.2.2")),
+        ("fig_3.2.3_y_position", lambda: y_position_figure(logs, "3.2.3")),
+        ("fig_3.2.4_joint_angles", lambda: joint_angles_figure(logs, "3.2.4")),
+        ("fig_3.2.5_joint_torques", lambda: joint_torques_figure(logs, "3.2.5")),
+    ]
+    if "normal_angle_error" in logs:
+        figures.append(("fig_frame_angle_error", lambda: frame_error_figure(logs)))
+    return _write(out_dir, figures)
 
 
 def write_chapter4_figures(
