@@ -31,7 +31,8 @@ It walks the scenario's fields (dataclasses, the union choices made, lists):
    must be finite.
 3. Across fields, each once the fields it reads are in range: the start tip within the
    arm's reach, |l1 − l2| ≤ r ≤ l1 + l2, within START_DISTANCE of the wall, and on the
-   free side of the wall or contour (penetration
+   free side of the wall or contour; the move along the contour inside the reach too
+   (penetration
    < 0); the tuner's period equal to the controller's (each tuner update takes exactly
    one controller sample); with a discrete plant, the controller's period a whole
    multiple of its step (to 1e-9 relative), since a sample between plant steps reads a
@@ -134,6 +135,26 @@ def _start_errors(scenario) -> list[ParameterError]:
     return []
 
 
+def _travel_errors(scenario) -> list[ParameterError]:
+    """The move stays inside the arm's reach: the contour from the start's s over
+    references.distance, checked at 1 mm steps (a disc far out meets the reach limit
+    after part of its arc)."""
+    arm, surface = scenario.arm, scenario.wall.geometry()
+    inner, outer = abs(arm.l1 - arm.l2), arm.l1 + arm.l2
+    start = surface.frame(*scenario.start.tip).s
+    distance = scenario.references.distance
+    for step in range(int(distance / 1e-3) + 1):
+        x, y = surface.point_at(start + min(step * 1e-3, distance))
+        if not inner <= math.hypot(x, y) <= outer:
+            allowed = "a move that stays inside the arm's reach"
+            note = (
+                f" ({inner:.2f} m to {outer:.2f} m from the base; the contour leaves it "
+                f"{step * 1e-3:.3f} m into the move, at ({x:.3f}, {y:.3f}) m)"
+            )
+            return [ParameterError("references.distance", distance, allowed, note=note)]
+    return []
+
+
 def _tuner_period_errors(scenario) -> list[ParameterError]:
     """The tuner sampled with the controller: each of its updates sees exactly one new
     controller sample (FuzzyFeedforwardTuner)."""
@@ -170,6 +191,10 @@ def _duration_errors(scenario) -> list[ParameterError]:
 # Checks across fields, each with the fields it reads: it runs only when they are in range.
 _ACROSS = [
     (("arm.l1", "arm.l2", "start", "wall.line", "wall.contour"), _start_errors),
+    (
+        ("arm.l1", "arm.l2", "start", "wall.line", "wall.contour", "references"),
+        _travel_errors,
+    ),
     (("feedforward.period", "controller.period"), _tuner_period_errors),
     (("controller.period", "plant.time_step"), _plant_step_errors),
     (("duration", "simulator.start_time"), _duration_errors),

@@ -164,3 +164,12 @@ def test_errors_survive_a_trip_to_a_worker_process():
         ("arm.m1", 0.0, "arm.m1 = 0.0: must be > 0 kg"),
         ("duration", 0.0, "duration = 0.0: must be > 0 s"),
     ]
+
+
+def test_a_move_that_leaves_the_reach_is_refused():
+    # The disc moved 15 cm further up: its top, where the move goes, is 0.68 m out
+    # after 11 mm of arc ((0.501, 0.461) is 0.681 m from the base).
+    overrides = ["wall.contour.centre=[0.6, 0.45]", "start.tip=[0.47, 0.45]"]
+    with pytest.raises(ScenarioError, match=r"leaves it 0\.011 m into the move"):
+        load_scenario("circle_convex", overrides)
+    load_scenario("circle_convex", [*overrides, "references.distance=0.01"])  # 1 cm: inside
