@@ -22,8 +22,11 @@ wall:
     c: 0.5
     d: 0.5
     solid_side: 1
+  contour: null
   k_wall: 100000.0
   k_b_wall: 200.0
+  friction_coefficient: 0.0
+  friction_velocity_scale: 0.001
 friction:
   Fc1: 2.0
   Fc2: 0.2
@@ -38,6 +41,7 @@ controller:
   period: 0.002
   derivative:
     cutoff: 3.0
+  frame: {}
 references:
   normal_force: 10.0
   cruise_speed: 0.01
@@ -51,6 +55,11 @@ feedforward:
 start:
   tip: [0.47, 0.35]
   elbow_sign: -1
+sensor:
+  noise_std: 0.0
+  seed: 0
+  bias: [0.0, 0.0]
+  time_constant: 0.0
 duration: 10.0
 simulator:
   integration_scheme: runge_kutta3
