@@ -136,13 +136,16 @@ class WallContact(Diagram):
         Fx, Fy = F_N * nx, F_N * ny
         if params.friction_coefficient > 0.0:
             tx, ty = ny, -nx  # the tangent: n turned clockwise
-            F_t = contact_friction(
+            # F_t = slip·F_N (contact_friction with F_N = 1), so F = F_N·(n + slip·t):
+            # F_N, a large expression on a curved contour, enters each component once
+            # (written out twice, Drake's analysis of the law took ~15 s to build).
+            slip = contact_friction(
                 params.friction_coefficient,
                 params.friction_velocity_scale,
-                F_N,
+                1.0,
                 vx * tx + vy * ty,
             )
-            Fx, Fy = Fx + F_t * tx, Fy + F_t * ty
+            Fx, Fy = F_N * (nx + slip * tx), F_N * (ny + slip * ty)
         tau1, tau2 = jacobian_transpose_times(J, Fx, Fy)
         builder = DiagramBuilder()
 
