@@ -62,7 +62,7 @@ class ForceSensor(Diagram):
         super().__init__()
         params.validate()
         builder = DiagramBuilder()
-        terms = [params.bias != [0.0, 0.0], params.noise_std > 0.0]
+        terms = [any(params.bias), params.noise_std > 0.0]
         adder = builder.AddNamedSystem("sum", Adder(1 + sum(terms), 2))
         if params.time_constant > 0.0:
             lag = builder.AddNamedSystem("lag", FirstOrderLowPassFilter(params.time_constant, 2))

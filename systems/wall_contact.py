@@ -10,7 +10,6 @@ from systems.contour import (
     Circle,
     ContourGeometry,
     FilletedPolyline,
-    LineGeometry,
     PolynomialWall,
     SineWall,
     contour_geometry,
@@ -82,10 +81,7 @@ def contact_friction(mu: float, velocity_scale: float, F_N, v_t):
 
 
 def surface_at(surface: ContourGeometry, x, y):
-    """(δ, n) of the surface at the tip; a straight wall's n stays the constant it is."""
-    if isinstance(surface, LineGeometry):
-        line = surface.line
-        return line.penetration(x, y), line.outward_normal
+    """(δ, n) of the surface at the tip."""
     frame = surface.frame(x, y)
     return frame.penetration, frame.normal
 
