@@ -46,9 +46,7 @@ class EstimatedFrame(Checked):
             *one_of(f"{path}.source", self.source, SOURCES),
             *positive(f"{path}.force_threshold", self.force_threshold, "N"),
             *non_negative(f"{path}.assumed_friction", self.assumed_friction),
-            *positive(
-                f"{path}.friction_velocity_scale", self.friction_velocity_scale, "m/s"
-            ),
+            *positive(f"{path}.friction_velocity_scale", self.friction_velocity_scale, "m/s"),
             *positive(f"{path}.min_speed", self.min_speed, "m/s"),
             *positive(f"{path}.max_turn", self.max_turn, "rad"),
             *positive(f"{path}.cutoff", self.cutoff, "Hz"),

@@ -10,6 +10,7 @@ from systems.contour import (
     Circle,
     ContourGeometry,
     FilletedPolyline,
+    LineGeometry,
     PolynomialWall,
     SineWall,
     contour_geometry,
@@ -61,15 +62,21 @@ def wall_normal_force(
 ) -> symbolic.Expression:
     """F_N = F_k + F_b [N] (eq. 3.2.15-3.2.17) as a symbolic Expression; zero out of contact.
 
-    The tip position (x, y) [m] and velocity (vx, vy) [m/s] may be symbolic (the wall's
-    law below) or floats (a constant Expression: .Evaluate() gives F_N). δ and the
-    outward normal n come from the surface at the tip (SPEC §8), δ̇ = −ṗ·n. The damper
-    acts only while penetrating and moving inward, so the wall never pulls.
+    The tip position (x, y) [m] and velocity (vx, vy) [m/s] may be symbolic or floats (a
+    constant Expression: .Evaluate() gives F_N). δ and the outward normal n come from
+    the surface at the tip (SPEC §8).
     """
-    depth, (nx, ny) = surface_at(surface, x, y)
+    depth, normal = surface_at(surface, x, y)
+    return normal_force(k_wall, k_b_wall, depth, normal, (vx, vy))
+
+
+def normal_force(k_wall: float, k_b_wall: float, depth, normal, velocity):
+    """F_N [N] from the penetration δ [m], the outward normal n and the tip velocity
+    [m/s] (eq. 3.2.15-3.2.17), δ̇ = −ṗ·n. The damper acts only while penetrating and
+    moving inward, so the wall never pulls."""
     if not isinstance(depth, symbolic.Expression):
         depth = symbolic.Expression(depth)  # floats: a constant, so depth > 0 is a Formula
-    depth_rate = -(vx * nx + vy * ny)
+    depth_rate = -(velocity[0] * normal[0] + velocity[1] * normal[1])
     force = k_wall * depth + k_b_wall * symbolic.max(depth_rate, 0.0)  # eq. 3.2.16-3.2.17
     return symbolic.if_then_else(depth > 0.0, force, 0.0)
 
@@ -84,6 +91,29 @@ def surface_at(surface: ContourGeometry, x, y):
     """(δ, n) of the surface at the tip."""
     frame = surface.frame(x, y)
     return frame.penetration, frame.normal
+
+
+def contact_law(params: WallParameters, depth, normal, velocity, J):
+    """((τ1, τ2), (F_N, Fx, Fy)): the wall's force F on the tool [N] and J_Mᵀ F [N·m].
+
+    F = F_N·n, plus the contact friction F_t·t when μ > 0 (t = n turned clockwise).
+    """
+    nx, ny = normal
+    F_N = normal_force(params.k_wall, params.k_b_wall, depth, normal, velocity)
+    Fx, Fy = F_N * nx, F_N * ny
+    if params.friction_coefficient > 0.0:
+        tx, ty = ny, -nx
+        # F_t = slip·F_N (contact_friction with F_N = 1), so F = F_N·(n + slip·t):
+        # F_N enters each component once (written out twice, Drake's analysis of a curved
+        # contour's law took ~15 s to build).
+        slip = contact_friction(
+            params.friction_coefficient,
+            params.friction_velocity_scale,
+            1.0,
+            velocity[0] * tx + velocity[1] * ty,
+        )
+        Fx, Fy = F_N * (nx + slip * tx), F_N * (ny + slip * ty)
+    return jacobian_transpose_times(J, Fx, Fy), (F_N, Fx, Fy)
 
 
 class WallContact(Diagram):
@@ -106,15 +136,21 @@ class WallContact(Diagram):
     F_N [N], what the force sensor reads.
 
     The law is Drake SymbolicVectorSystems (LeafSystems evaluated in C++) of the
-    kinematics and wall_normal_force written symbolically: "torque_law" gives τ =
-    J_Mᵀ n F_N at each of the ~22 000 integrator stages of a thesis run, "force_law" gives
-    (F_N, F) where they are read (the controller's samples and the log); F = F_N·n, plus
-    the contact friction F_t·t when friction_coefficient > 0.
+    kinematics and contact_law written symbolically: "torque_law" gives τ = J_Mᵀ F at
+    each of the ~22 000 integrator stages of a thesis run, "force_law" gives (F_N, F)
+    where they are read (the controller's samples and the log). On a straight wall each
+    is one expression of the arm state. On a curved contour "tip_kinematics" (p, ṗ,
+    J_M) and "contour_frame" (δ, n) come first, so the contour is evaluated once per
+    stage: inline, Drake's tree evaluation repeats it for every use of δ and n, and
+    corner_fillet ran 3.7 times slower, sine_wall 2.1 times (medians of 3, 10 s runs).
+    Staging the straight wall's law too would change its rounding (Drake distributes a
+    constant over a sum as it builds an Expression), and the error-controlled steps with
+    it: the thesis runs' F_N would move by 3e-5 N RMS.
     Measured on thesis_ch4 (benchmarks/bench.py): 0.45 s for 10 s with the law as a
     Python LeafSystem, 0.40 s as one SymbolicVectorSystem of (τ, F_N), 0.39 s split in
     two. Drake evaluates a SymbolicVectorSystem's derivatives whenever it is
-    continuous-time, so each law carries one constant state (derivative 0) that takes no
-    part in the model.
+    continuous-time, so each stage carries one constant state (derivative 0) that takes
+    no part in the model.
     """
 
     def __init__(self, *, l1: float, l2: float, params: WallParameters | None = None):
@@ -122,43 +158,51 @@ class WallContact(Diagram):
         params = params or WallParameters()
         params.validate()
         surface = params.geometry()
-        arm_state = symbolic.MakeVectorContinuousVariable(4, "arm_state")
-        q1, q2, v1, v2 = (symbolic.Expression(v) for v in arm_state)
-        (x, y), J = tool_tip_position_and_jacobian(q1, q2, l1, l2)
-        vx, vy = tool_tip_velocity(J, v1, v2)
-        F_N = wall_normal_force(surface, params.k_wall, params.k_b_wall, x, y, vx, vy)
-        _, (nx, ny) = surface_at(surface, x, y)
-        # The environment's force on the tool: F_N·n, plus friction F_t·t when μ > 0.
-        Fx, Fy = F_N * nx, F_N * ny
-        if params.friction_coefficient > 0.0:
-            tx, ty = ny, -nx  # the tangent: n turned clockwise
-            # F_t = slip·F_N (contact_friction with F_N = 1), so F = F_N·(n + slip·t):
-            # F_N, a large expression on a curved contour, enters each component once
-            # (written out twice, Drake's analysis of the law took ~15 s to build).
-            slip = contact_friction(
-                params.friction_coefficient,
-                params.friction_velocity_scale,
-                1.0,
-                vx * tx + vy * ty,
-            )
-            Fx, Fy = F_N * (nx + slip * tx), F_N * (ny + slip * ty)
-        tau1, tau2 = jacobian_transpose_times(J, Fx, Fy)
         builder = DiagramBuilder()
 
-        def add_law(name, output):
+        def add_law(name, inputs, outputs):
             unused = symbolic.Variable(f"{name}_unused")
             return builder.AddNamedSystem(
                 name,
                 SymbolicVectorSystem(
                     state=[unused],
                     dynamics=[symbolic.Expression(0.0)],
-                    input=arm_state,
-                    output=output,
+                    input=inputs,
+                    output=outputs,
                 ),
             )
 
-        torque = add_law("torque_law", [tau1, tau2])
-        force = add_law("force_law", [F_N, Fx, Fy])
+        arm_state = symbolic.MakeVectorContinuousVariable(4, "arm_state")
+        q1, q2, v1, v2 = (symbolic.Expression(v) for v in arm_state)
+        (x, y), J = tool_tip_position_and_jacobian(q1, q2, l1, l2)
+        velocity = tool_tip_velocity(J, v1, v2)
+        if isinstance(surface, LineGeometry):
+            # A straight wall: the law is one expression of the arm state.
+            law_input = arm_state
+            depth, normal = surface_at(surface, x, y)
+            tau, force_out = contact_law(params, depth, normal, velocity, J)
+        else:
+            # A curved contour: three stages, each output evaluated once per integrator
+            # stage. Drake evaluates an Expression as a tree, so written inline the
+            # contour's frame would be recomputed for every use of δ and n (~10 times).
+            tip = symbolic.MakeVectorContinuousVariable(8, "tip")  # x, y, ṗ, J_M
+            kinematics = add_law("tip_kinematics", arm_state, [x, y, *velocity, *J[0], *J[1]])
+            tip_x, tip_y, *passed = (symbolic.Expression(v) for v in tip)
+            depth, normal = surface_at(surface, tip_x, tip_y)
+            frame = add_law("contour_frame", tip, [depth, *normal, *passed])
+            builder.Connect(kinematics.get_output_port(), frame.get_input_port())
+            law_input = symbolic.MakeVectorContinuousVariable(9, "contact")  # δ, n, ṗ, J_M
+            d, nx, ny, vx, vy, J00, J01, J10, J11 = (symbolic.Expression(v) for v in law_input)
+            tau, force_out = contact_law(params, d, (nx, ny), (vx, vy), ((J00, J01), (J10, J11)))
+        torque = add_law("torque_law", law_input, list(tau))
+        force = add_law("force_law", law_input, list(force_out))
+        if isinstance(surface, LineGeometry):
+            builder.ExportInput(torque.get_input_port(), "arm_state")
+            builder.ConnectInput("arm_state", force.get_input_port())
+        else:
+            builder.ExportInput(kinematics.get_input_port(), "arm_state")
+            builder.Connect(frame.get_output_port(), torque.get_input_port())
+            builder.Connect(frame.get_output_port(), force.get_input_port())
         # Selections of the force law's (F_N, F): matrix gains, no state.
         magnitude = builder.AddNamedSystem("normal_force", MatrixGain([[1.0, 0.0, 0.0]]))
         vector = builder.AddNamedSystem(
@@ -166,8 +210,6 @@ class WallContact(Diagram):
         )
         builder.Connect(force.get_output_port(), magnitude.get_input_port())
         builder.Connect(force.get_output_port(), vector.get_input_port())
-        builder.ExportInput(torque.get_input_port(), "arm_state")
-        builder.ConnectInput("arm_state", force.get_input_port())
         builder.ExportOutput(torque.get_output_port(), "contact_joint_torque")
         builder.ExportOutput(vector.get_output_port(), "tool_tip_force")
         builder.ExportOutput(magnitude.get_output_port(), "normal_force_measured")

@@ -8,7 +8,7 @@ from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import SymbolicVectorSystem
 
-from systems.contour import LineGeometry
+from systems.contour import Circle, FilletedPolyline, LineGeometry, SineWall
 from systems.kinematics import inverse_kinematics
 from systems.scara_arm import AddScaraArm
 from systems.wall_contact import WallContact, WallParameters, wall_normal_force
@@ -205,3 +205,62 @@ def test_contact_friction_opposes_the_sliding_along_the_tangent():
     # μ = 0, the default: no tangential force at all.
     frictionless, context = _wall_at(WallParameters(), q, qdot)
     assert frictionless.GetOutputPort("tool_tip_force").Eval(context)[1] == 0.0
+
+
+CURVED = {  # a contour and the arc-length range [m] sampled on it, inside the arm's reach
+    "disc": (Circle(centre=[0.6, 0.3], radius=0.1), (0.0, 0.06)),
+    "fillet": (  # the second half of the straight, the arc (s 0.13-0.161), the top face
+        FilletedPolyline(points=[[0.5, 0.2], [0.5, 0.35], [0.65, 0.35]], fillet_radius=0.02),
+        (0.08, 0.2),
+    ),
+    "sine": (SineWall(amplitude=0.005, wavelength=0.2, origin=[0.5, 0.2]), (0.0, 0.2)),
+}
+
+
+@pytest.mark.parametrize("name", sorted(CURVED))
+def test_a_curved_contours_staged_law_matches_its_frame_in_floats(name):
+    # The staged law (kinematics, then the contour's frame, then the force) against the
+    # frame computed in floats at the MultibodyPlant's tool tip, with contact friction.
+    mu, v_s = 0.3, 1e-3
+    contour, (s_low, s_high) = CURVED[name]
+    params = WallParameters(contour=contour, friction_coefficient=mu, friction_velocity_scale=v_s)
+    surface = params.geometry()
+    wall = WallContact(l1=L1, l2=L2, params=params)
+    names = {s.get_name() for s in wall.GetSystems()}
+    assert {"tip_kinematics", "contour_frame", "torque_law", "force_law"} <= names
+    context = wall.CreateDefaultContext()
+    plant = AddScaraArm(DiagramBuilder())
+    plant_context = plant.CreateDefaultContext()
+    tip, world = plant.GetFrameByName("tool_tip"), plant.world_frame()
+    rng = np.random.default_rng(5)
+    in_contact = 0
+    for s in rng.uniform(s_low, s_high, 30):
+        on = surface.frame_at(s)
+        point = np.array(surface.point_at(s)) - rng.uniform(-0.002, 0.004) * np.array(on.normal)
+        q = inverse_kinematics(*point, L1, L2, -1)
+        v = rng.uniform(-0.5, 0.5, 2)
+        plant.SetPositions(plant_context, q)
+        p = plant.CalcPointsPositions(plant_context, tip, [0, 0, 0], world)[:2, 0]
+        J = plant.CalcJacobianTranslationalVelocity(
+            plant_context, JacobianWrtVariable.kV, tip, [0, 0, 0], world, world
+        )[:2]
+        frame = surface.frame(float(p[0]), float(p[1]))
+        n, t, p_dot = np.array(frame.normal), np.array(frame.tangent), J @ v
+        depth = frame.penetration
+        F_N = K * depth + KB * max(-(p_dot @ n), 0.0) if depth > 0 else 0.0
+        force = F_N * n - mu * F_N * np.tanh((p_dot @ t) / v_s) * t
+        wall.GetInputPort("arm_state").FixValue(context, [*q, *v])
+        assert wall.GetOutputPort("normal_force_measured").Eval(context)[0] == pytest.approx(
+            F_N, rel=1e-9, abs=1e-9
+        )
+        np.testing.assert_allclose(
+            wall.GetOutputPort("tool_tip_force").Eval(context), force, rtol=1e-9, atol=1e-9
+        )
+        np.testing.assert_allclose(
+            wall.GetOutputPort("contact_joint_torque").Eval(context),
+            J.T @ force,
+            rtol=1e-9,
+            atol=1e-9,
+        )
+        in_contact += depth > 0
+    assert in_contact >= 10
