@@ -30,18 +30,13 @@ from sweep_throughput import report as sweep_report
 
 from diagrams.accuracy import TIGHT_ACCURACY, compare_to_tight
 from diagrams.build import build_diagram, simulate, start_positions
-from diagrams.scenario import Scenario, load_scenario
+from diagrams.scenario import Scenario, known_scenarios, load_scenario
 from systems.scara_arm import AddScaraArm
 
 REPO = Path(__file__).resolve().parent.parent
-# The shipped scenarios beyond the thesis's wall, each timed (medians of 3, 10 s runs).
-CONTOUR_SCENARIOS = [
-    "circle_convex",
-    "circle_concave",
-    "inclined_line",
-    "sine_wall",
-    "corner_fillet",
-]
+# The shipped scenarios beyond the thesis's wall, both frame modes, each timed (medians
+# of 3, 10 s runs) and compared with its tight run.
+CONTOUR_SCENARIOS = [n for n in known_scenarios() if not n.startswith("thesis_")]
 
 
 def time_bare_arm(scenario: Scenario) -> tuple[float, int]:
@@ -146,6 +141,7 @@ def main(argv=None) -> int:
         for name in CONTOUR_SCENARIOS
     }
     accuracy = compare_to_tight(ch4)
+    contour_accuracy = {name: compare_to_tight(load_scenario(name)) for name in CONTOUR_SCENARIOS}
     reproduce, reproduce_times = _reproduce_wall_time(max(1, args.repeats // 2))
     (memory_10, logs_10), (memory_100, logs_100) = _memory_mb(10.0), _memory_mb(100.0)
     sweep = make_sweep(ch4.duration, args.sweep_points)
@@ -166,6 +162,14 @@ def main(argv=None) -> int:
             _row(f"{name}, 10 s: real-time factor", 10.0 / seconds, 25, "x", True)
             for name, seconds in contours.items()
         ),
+        *(
+            _row(f"{name}: F_N vs tight run, RMS", a["F_N_rms"], 0.05, "N", False)
+            for name, a in contour_accuracy.items()
+        ),
+        *(
+            _row(f"{name}: tip y vs tight run, RMS", a["y_rms"], 1e-5, "m", False)
+            for name, a in contour_accuracy.items()
+        ),
     ]
     report = {
         "machine": {"cpus": len(os.sched_getaffinity(0)), "python": sys.version},
@@ -176,7 +180,10 @@ def main(argv=None) -> int:
             "derivative_evaluations": full_evaluations,
         },
         "thesis_ch3": {"median_s": ch3_full},
-        "contours": {name: {"median_s": seconds} for name, seconds in contours.items()},
+        "contours": {
+            name: {"median_s": seconds, "accuracy": contour_accuracy[name]}
+            for name, seconds in contours.items()
+        },
         "bare_arm": {
             "median_s": bare,
             "times_s": bare_times,
@@ -200,6 +207,11 @@ def main(argv=None) -> int:
         f"derivative evaluations: thesis_ch4 {full_evaluations}, bare arm {bare_evaluations}; "
         f"per evaluation: {full / full_evaluations * 1e6:.1f} µs and "
         f"{bare / bare_evaluations * 1e6:.1f} µs"
+    )
+    differ = [n for n, a in contour_accuracy.items() if len(set(a["verdicts"].values())) > 1]
+    print(
+        "contact verdicts (status, lift-offs) at the default and the tight accuracy: "
+        + (f"differ for {', '.join(differ)}" if differ else f"the same for all {len(contours)}")
     )
     width = max(len(r["target"]) for r in rows)
     for r in rows:

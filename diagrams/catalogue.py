@@ -296,8 +296,10 @@ BAD_INPUTS = [
         "unknown scenario name",
         "name",
         "thesis_ch9",
-        "unknown scenario 'thesis_ch9'; known: circle_concave, circle_convex, corner_fillet, "
-        "inclined_line, sine_wall, thesis_ch3, thesis_ch4",
+        "unknown scenario 'thesis_ch9'; known: circle_concave, circle_concave_estimated, "
+        "circle_convex, circle_convex_estimated, corner_fillet, corner_fillet_estimated, "
+        "inclined_line, inclined_line_estimated, sine_wall, sine_wall_estimated, thesis_ch3, "
+        "thesis_ch4",
     ),
     _set("override without =", "wall.k_wall", "override 'wall.k_wall': expected key.path=value"),
     _set("override of an unknown key", "wall.k_walll=3", "wall.k_walll: unknown key"),

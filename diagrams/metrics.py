@@ -136,7 +136,9 @@ def compute_metrics(
         "torque_saturation": torque_saturation(logs),
     }
     if "normal_angle_error" in logs:
-        metrics["normal_angle_error"] = _stats(logs["normal_angle_error"][window])
+        angle = logs["normal_angle_error"][window]
+        largest = float(np.abs(angle).max()) if angle.size else None
+        metrics["normal_angle_error"] = {**_stats(angle), "max_abs": largest}
     return metrics
 
 
@@ -200,6 +202,7 @@ class Column:
     name: str  # e.g. "F_N_min [N]": the unit in brackets, none for a count or a word
     meaning: str  # what it is, for axis labels and the tables' notes
     path: tuple = ()  # where compute_metrics keeps it (empty: not from compute_metrics)
+    optional: bool = False  # None where a run has no such quantity (e.g. a known frame)
 
 
 ROW = (
@@ -230,6 +233,18 @@ ROW = (
         "maximum tangential position error",
         ("tangential_position_error", "max"),
     ),
+    Column(
+        "normal_angle_error_rms [deg]",
+        "RMS angle from the contour's normal to the estimated n̂",
+        ("normal_angle_error", "rms"),
+        optional=True,
+    ),
+    Column(
+        "normal_angle_error_max [deg]",
+        "largest |angle| from the contour's normal to the estimated n̂",
+        ("normal_angle_error", "max_abs"),
+        optional=True,
+    ),
 )
 WALL_TIME = "wall_time [s]"  # simulation only (SimulationResult.wall_time): after ROW
 # Beside the row where a study judges stability (stability(), the derivative study and
@@ -240,8 +255,10 @@ STABILITY_ROW = (
 )
 
 
-def _at(value, path: tuple):
-    for key in path:
+def _at(value, column: Column):
+    for key in column.path:
+        if column.optional and key not in value:
+            return None
         value = value[key]
     return value
 
@@ -249,4 +266,4 @@ def _at(value, path: tuple):
 def metrics_row(metrics: dict, columns=ROW) -> dict:
     """compute_metrics' numbers (or stability's, with columns=STABILITY_ROW) as one flat
     row named by `columns`."""
-    return {c.name: _at(metrics, c.path) for c in columns}
+    return {c.name: _at(metrics, c) for c in columns}

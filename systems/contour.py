@@ -70,8 +70,9 @@ class CircleGeometry(ContourGeometry):
 
     Disc (tool outside): δ = R − |p − o|, n = (p − o)/|p − o|, κ = +1/R, t clockwise.
     Hole (tool inside): δ = |p − o| − R, n = (o − p)/|p − o|, κ = −1/R, t counter-clockwise.
-    s = R·(angle turned along t from start_angle), in [0, 2πR] (at the start, either end by
-    rounding); all undefined at p = o.
+    s = R·(angle turned along t from start_angle), in [−πR, πR): negative behind the start
+    (the tool may land there), so s and s_ref − s stay continuous unless the travel goes
+    half way round; all undefined at p = o.
     """
 
     def __init__(self, centre: tuple[float, float], radius: float, side: int, start_angle: float):
@@ -84,7 +85,9 @@ class CircleGeometry(ContourGeometry):
         dx, dy = x - self.centre[0], y - self.centre[1]
         rho = ops.sqrt(dx * dx + dy * dy)
         nx, ny = side * dx / rho, side * dy / rho
-        s = R * wrap_turns(ops, side * (self.start_angle - ops.atan2(dy, dx)))
+        s = R * (
+            wrap_turns(ops, side * (self.start_angle - ops.atan2(dy, dx)) + math.pi) - math.pi
+        )
         return ContourFrame(side * (R - rho), (nx, ny), (ny, -nx), like(side / R, rho), s)
 
     def _angle(self, s: float) -> float:
@@ -98,7 +101,10 @@ class CircleGeometry(ContourGeometry):
     def frame_at(self, s: float) -> ContourFrame:
         angle, side = self._angle(s), self.side
         nx, ny = side * math.cos(angle), side * math.sin(angle)
-        return ContourFrame(0.0, (nx, ny), (ny, -nx), side / self.radius, s % self.length)
+        half = self.length / 2.0
+        return ContourFrame(
+            0.0, (nx, ny), (ny, -nx), side / self.radius, (s + half) % self.length - half
+        )
 
 
 @dataclass

@@ -1,7 +1,9 @@
-"""The default integrator's accuracy on the thesis run, against a tightly converged run."""
+"""The default integrator's accuracy on the shipped scenarios, against tightly converged runs."""
+
+import pytest
 
 from diagrams.accuracy import compare_to_tight
-from diagrams.scenario import load_scenario
+from diagrams.scenario import known_scenarios, load_scenario
 
 
 def test_thesis_ch4_default_integration_matches_a_tightly_converged_run():
@@ -26,3 +28,17 @@ def test_a_fixed_step_scheme_is_compared_with_a_tight_error_controlled_run():
         ],
     )
     assert compare_to_tight(coarse)["F_N_rms"] > 0.05  # N
+
+
+CONTOURS = [n for n in known_scenarios() if not n.startswith("thesis_")]
+
+
+@pytest.mark.parametrize("name", CONTOURS)
+def test_a_contours_contact_verdict_holds_at_a_tight_accuracy(name):
+    # Lift-offs and status are reported only if the integrator did not make them: the
+    # same at 1e-7 accuracy (RK3) as at the default. The trajectory within the bounds too.
+    comparison = compare_to_tight(load_scenario(name))
+    assert comparison["verdicts"]["default"] == comparison["verdicts"]["tight"]
+    assert comparison["verdicts"]["default"][0] == "ok"
+    assert comparison["F_N_rms"] < 0.05  # N
+    assert comparison["y_rms"] < 1e-5  # m

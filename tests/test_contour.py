@@ -233,8 +233,8 @@ def test_circle_against_its_closed_forms(params):
             along = (radial[1], -radial[0]) if disc else (-radial[1], radial[0])
             assert frame.tangent == pytest.approx(along, abs=1e-12)
             assert frame.curvature == pytest.approx(1 / R if disc else -1 / R, rel=1e-15)
-            # s in [0, 2πR]: at the start itself rounding may give either end
-            assert 0.0 <= frame.s <= 2 * math.pi * R
+            # s in [−πR, πR): behind the start (where a tool may land) it is negative
+            assert -math.pi * R <= frame.s < math.pi * R
             assert abs(wrapped(frame.s - R * turned, 2 * math.pi * R)) < 1e-12
     assert geometry.length == pytest.approx(2 * math.pi * R, rel=1e-15)
 
@@ -426,7 +426,8 @@ def test_point_at_and_frame_at_follow_the_contour(name):
         assert depth == pytest.approx(0.0, abs=1e-12)
         assert s_ref == pytest.approx(s, abs=1e-9)
         at = geometry.frame_at(s)
-        assert at.penetration == 0.0 and at.s == pytest.approx(s, abs=1e-12)
+        assert at.penetration == 0.0
+        assert abs(wrapped(at.s - s, geometry.length)) < 1e-12  # a circle's s: [−πR, πR)
         assert angle_between(at.normal, n) < 1e-9 and angle_between(at.tangent, t) < 1e-9
         assert at.curvature == pytest.approx(kappa, abs=1e-9)
     drawn = geometry.sample(7, 0.0, length)

@@ -41,7 +41,7 @@ def test_the_controller_takes_the_discs_frame_at_the_measured_tip():
     system.GetInputPort("references").FixValue(context, [10.0, 0.0, 0.02])
     system.GetInputPort("feedforward_gains").FixValue(context, [1.5, 1.5])
     context.SetDiscreteState(system.EvalUniquePeriodicDiscreteUpdate(context))
-    s = R * (math.pi - math.atan2(n[1], n[0]))
+    s = R * ((math.pi - math.atan2(n[1], n[0]) + math.pi) % (2 * math.pi) - math.pi)  # [−πR, πR)
     e_F, e_s = 10.0 - 4.0, 0.02 - s
     u_F = 2.0 * e_F  # k_Pf, no derivative at the first sample
     f_n = u_F + 1.5 * 10.0  # into the solid, along −n
@@ -73,9 +73,12 @@ def test_circle_convex_keeps_contact_along_the_disc(circle_run):
 
 def test_the_tool_slides_the_references_arc_length_round_the_disc(circle_run):
     _, logs = circle_run
-    # The arc length from the start angle, computed here from the tip's angle on the disc.
+    # The arc length from the start angle, computed here from the tip's angle on the disc,
+    # in [−πR, πR): the tool lands a little behind the start, at s < 0, and e_s does not
+    # jump by a turn there.
     angle = np.arctan2(logs["y"] - CENTRE[1], logs["x"] - CENTRE[0])
-    s = R * (math.pi - angle)
+    s = R * ((2 * math.pi - angle) % (2 * math.pi) - math.pi)
+    assert s.min() < 0.0
     end = logs["t"] >= 8.0
     assert logs["y_ref"][-1] == pytest.approx(0.05)  # the 5 cm move, done by t = 6 s
     assert np.all(np.abs(s[end] - logs["y_ref"][end]) < 0.012)  # within the thesis's band

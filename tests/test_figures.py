@@ -1,11 +1,18 @@
-"""Figures of the thesis from small synthetic logs (no simulation)."""
+"""Figures of the thesis from small synthetic logs; the contour figures also from one
+short simulated run on a disc."""
+
+import math
 
 import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 from matplotlib.contour import ContourSet
+from matplotlib.quiver import Quiver, QuiverKey
 
+from diagrams.build import simulate
+from diagrams.scenario import load_scenario
 from diagrams.studies import figures
+from systems.contour import Circle, as_surface
 from systems.fuzzy_tuner import FuzzyTunerParameters, MembershipCorners
 from systems.wall_line import WallLine
 
@@ -31,6 +38,11 @@ CHAPTER4_FILES = {
     "fig_4.9_y_error.png",
     "fig_4.10_force_error.png",
     "fig_rule_surface.png",
+}
+CONTOUR_FILES = {
+    "fig_contour_forces.png",
+    "fig_contour_force_vs_s.png",
+    "fig_contour_tangential_error.png",
 }
 
 
@@ -76,6 +88,13 @@ def ch3_logs():
 @pytest.fixture(scope="module")
 def ch4_logs():
     return _synthetic_logs(250, seed=2, fuzzy=True)  # another length: own time axis
+
+
+@pytest.fixture(scope="module")
+def disc_run():
+    """(logs, wall) of 3 s of chapter 3's experiment on the disc of radius 0.1 m."""
+    scenario = load_scenario("circle_convex", ["duration=3"])
+    return simulate(scenario).logs, scenario.wall.geometry()
 
 
 def _line(ax, label):
@@ -248,3 +267,121 @@ def test_rule_surface_spans_the_rule_strengths():
     # big Γ is the dead zone B (0).
     assert surface.levels.min() <= params.rules.dK_SB
     assert surface.levels.max() >= params.rules.dK_BS
+
+
+# --- contours other than the thesis wall ---
+
+
+def test_chapter3_writer_adds_the_contour_figures_off_the_thesis_wall(disc_run, tmp_path):
+    plt.close("all")
+    logs, wall = disc_run
+    paths = figures.write_chapter3_figures(logs, wall, tmp_path)
+    _assert_pngs(paths, tmp_path, CHAPTER3_FILES | CONTOUR_FILES)
+
+
+def test_chapter3_writer_on_the_thesis_scenarios_wall_writes_only_the_thesis_figures(
+    ch3_logs, tmp_path
+):
+    wall = load_scenario("thesis_ch3").wall.geometry()  # a LineGeometry, as runs pass it
+    paths = figures.write_chapter3_figures(ch3_logs, wall, tmp_path)
+    _assert_pngs(paths, tmp_path, CHAPTER3_FILES)
+
+
+@pytest.mark.parametrize(
+    "wall, thesis",
+    [
+        (WallLine(), True),
+        (as_surface(WallLine()), True),
+        (WallLine((0.5, 0.2), (-1.0, 0.0)), True),  # the same line through another point
+        (WallLine.from_point_normal((0.5, 0.35), (-math.sqrt(3) / 2, 0.5)), False),  # 30°
+        (WallLine((0.55, 0.5), (-1.0, 0.0)), False),  # shifted
+        (WallLine((0.5, 0.5), (1.0, 0.0)), False),  # solid on the other side
+        (Circle().geometry(), False),
+    ],
+)
+def test_only_the_line_x_half_solid_beyond_is_the_thesis_wall(wall, thesis):
+    assert figures.is_thesis_wall(wall) is thesis
+
+
+def _the_quiver(ax) -> Quiver:
+    (quiver,) = [c for c in ax.collections if isinstance(c, Quiver)]
+    return quiver
+
+
+def test_force_arrows_are_the_measured_force_at_samples_in_contact(disc_run):
+    logs, wall = disc_run
+    figure = figures.contour_forces_figure(logs, wall)
+    assert figure.get_suptitle() == "Tool-tip path and contact force on the contour"
+    (ax,) = figure.axes
+    quiver = _the_quiver(ax)
+    assert quiver.angles == "xy" and quiver.scale_units == "xy"  # directions in x–y
+    offsets = quiver.get_offsets()
+    assert 20 <= len(offsets) <= figures.ARROWS
+    samples = []
+    for (ox, oy), u, v in zip(offsets, quiver.U, quiver.V, strict=True):
+        (k,) = np.flatnonzero((logs["x"] == ox) & (logs["y"] == oy))
+        assert logs["F_N"][k] > 0.0
+        np.testing.assert_allclose([u, v], logs["F_measured"][k], rtol=1e-12)
+        samples.append(k)
+    # Evenly spaced over the samples in contact, from the first to the last.
+    contact = np.flatnonzero(logs["F_N"] > 0.0)
+    rank = np.searchsorted(contact, samples)
+    assert rank[0] == 0 and rank[-1] == contact.size - 1
+    assert np.ptp(np.diff(rank)) <= 1
+    # The key states its force and stands for 1/5 of the path's extent.
+    (key,) = [a for a in ax.artists if isinstance(a, QuiverKey)]
+    assert key.text.get_text() == f"{key.U:g} N"
+    extent = max(np.ptp(logs["x"]), np.ptp(logs["y"]))
+    assert key.U / quiver.scale == pytest.approx(extent / 5)
+    assert key.U == pytest.approx(np.median(logs["F_ref"][contact]), rel=0.05)
+
+
+def _after_first_contact(logs):
+    return logs["t"] >= logs["t"][np.flatnonzero(logs["F_N"] > 0.0)[0]]
+
+
+def test_force_along_a_straight_wall_is_against_s_from_first_contact(ch3_logs):
+    figure = figures.force_along_contour_figure(ch3_logs)
+    top, bottom = figure.axes
+    after = _after_first_contact(ch3_logs)
+    assert 0 < after.sum() < after.size  # the approach is left out
+    actual = _line(top, "actual")
+    np.testing.assert_array_equal(actual.get_xdata(), (ch3_logs["y_ref"] - ch3_logs["e_s"])[after])
+    np.testing.assert_array_equal(actual.get_ydata(), ch3_logs["F_N"][after])
+    np.testing.assert_array_equal(_line(top, "reference").get_ydata(), ch3_logs["F_ref"][after])
+    assert top.get_xlabel() == figures.S_LABEL
+    np.testing.assert_array_equal(_line(bottom, "actual").get_xdata(), ch3_logs["t"])
+    assert "[s]" in bottom.get_xlabel()
+
+
+def test_force_along_the_disc_is_against_a_continuous_s(disc_run):
+    logs, _ = disc_run
+    s = figures.force_along_contour_figure(logs).axes[0].get_lines()[0].get_xdata()
+    np.testing.assert_array_equal(s, (logs["y_ref"] - logs["e_s"])[_after_first_contact(logs)])
+    # The tip lands behind the disc's start, at s < 0 (a circle's s is in [−πR, πR)), and
+    # s runs on without a jump of a turn there.
+    assert s.min() < 0.0
+    assert np.max(np.abs(np.diff(s))) < 1e-3  # m per 2 ms sample
+
+
+def test_tangential_error_is_e_s_against_s_from_first_contact(ch3_logs, disc_run):
+    (ax,) = figures.tangential_error_figure(ch3_logs).axes
+    after = _after_first_contact(ch3_logs)
+    (line,) = ax.get_lines()[:1]
+    np.testing.assert_array_equal(line.get_ydata(), ch3_logs["e_s"][after])
+    np.testing.assert_array_equal(line.get_xdata(), (ch3_logs["y_ref"] - ch3_logs["e_s"])[after])
+    assert ax.get_ylabel() == "e_s [m]"
+    # On the disc: e_s as logged, within centimetres (not a turn of 2πR = 0.63 m).
+    logs, _ = disc_run
+    (line,) = figures.tangential_error_figure(logs).axes[0].get_lines()[:1]
+    np.testing.assert_array_equal(line.get_ydata(), logs["e_s"][_after_first_contact(logs)])
+    assert np.max(np.abs(line.get_ydata())) < 0.05  # m
+
+
+def test_contour_figures_of_a_run_that_never_touched(ch3_logs, tmp_path):
+    plt.close("all")
+    logs = dict(ch3_logs, F_N=np.zeros_like(ch3_logs["F_N"]))
+    logs["F_measured"] = np.zeros((logs["t"].size, 2))
+    paths = figures.write_contour_figures(logs, Circle().geometry(), tmp_path)
+    _assert_pngs(paths, tmp_path, CONTOUR_FILES)
+    assert not [c for c in figures.contour_forces_figure(logs, WALL).axes[0].collections]

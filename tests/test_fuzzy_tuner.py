@@ -289,9 +289,7 @@ def test_separate_error_corners():
     params = FuzzyTunerParameters(position_error_corners=MembershipCorners(0.01, 0.1))
     system, context = _make(params)
     gains, _ = _present(system, context, [0.0, 0.0], [0.0, 0.1, 0.1])
-    assert gains == pytest.approx(
-        [1.0 + LAMBDA * 10.0, 1.0 + LAMBDA * 1.0], abs=1e-12
-    )
+    assert gains == pytest.approx([1.0 + LAMBDA * 10.0, 1.0 + LAMBDA * 1.0], abs=1e-12)
 
 
 def test_outputs_feed_through_from_the_controllers_latest_sample():

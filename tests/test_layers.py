@@ -83,9 +83,7 @@ def test_no_private_name_of_another_module(module):
 
 
 def test_no_circle_of_imports():
-    graph = {
-        m: {i for i, _ in imports(p) if i in MODULES and i != m} for m, p in MODULES.items()
-    }
+    graph = {m: {i for i, _ in imports(p) if i in MODULES and i != m} for m, p in MODULES.items()}
     done, path = set(), []
 
     def visit(module):

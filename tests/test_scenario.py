@@ -12,6 +12,7 @@ from diagrams.scenario import (
     scenario_to_yaml,
 )
 from systems.fuzzy_tuner import FuzzyTunerParameters
+from systems.task_frame import EstimatedFrame, KnownFrame
 
 
 def test_thesis_ch3_is_the_tables_with_constant_gains():
@@ -29,6 +30,20 @@ def test_thesis_ch4_differs_from_ch3_only_in_the_feedforward():
     assert ch4.feedforward.initial_gains == [1.0, 1.0]
     ch4.feedforward = ch3.feedforward
     assert scenario_to_yaml(ch4) == scenario_to_yaml(ch3)
+
+
+@pytest.mark.parametrize(
+    "name", ["circle_convex", "circle_concave", "inclined_line", "sine_wall", "corner_fillet"]
+)
+def test_each_contour_ships_in_both_frame_modes_differing_only_in_the_frame(name):
+    known, estimated = load_scenario(name), load_scenario(f"{name}_estimated")
+    assert isinstance(known.controller.frame, KnownFrame)
+    assert isinstance(estimated.controller.frame, EstimatedFrame)
+    # Before contact the estimate holds the contour's normal at the start's closest point.
+    at_start = known.wall.geometry().frame(*known.start.tip).normal
+    assert estimated.controller.frame.approach_normal == pytest.approx(at_start, abs=1e-12)
+    estimated.controller.frame = known.controller.frame
+    assert scenario_to_yaml(estimated) == scenario_to_yaml(known)
 
 
 def test_overrides_reach_nested_fields_and_union_choices():

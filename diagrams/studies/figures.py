@@ -3,7 +3,8 @@
 Each `*_figure` function takes logs as returned by `diagrams.build.simulate` (a dict of
 numpy arrays sampled every 2 ms, see `_logs_as_arrays` there) and returns a matplotlib
 `Figure` titled "Figure N: <thesis caption>". The `write_chapter*_figures` functions save
-them as PNGs named by thesis figure number and return the paths.
+them as PNGs named by thesis figure number and return the paths; on a wall other than the
+thesis's, chapter 3's writer adds three contour figures (`write_contour_figures`).
 
 Figures are made with `matplotlib.figure.Figure` on an Agg canvas, not through pyplot:
 nothing needs a screen, importing this module does not change the caller's backend, and
@@ -25,7 +26,7 @@ from diagrams import log_schema
 from diagrams.metrics import TRANSIENT, first_contact_time
 from diagrams.outputs import atomic_write
 from diagrams.scenario import Scenario, scenario_from_yaml
-from systems.contour import ContourGeometry, as_surface
+from systems.contour import ContourGeometry, LineGeometry, as_surface
 from systems.fuzzy_tuner import (
     FuzzyTunerParameters,
     MembershipCorners,
@@ -80,11 +81,12 @@ def _thesis_title(number, default_caption: str) -> str:
     return f"Figure {number}: {CAPTIONS.get(str(number), default_caption)}"
 
 
-def _new_figure(title: str, rows: int = 1, size=SINGLE):
-    """A titled figure on an Agg canvas with `rows` stacked axes sharing their x axis."""
+def _new_figure(title: str, rows: int = 1, size=SINGLE, sharex: bool = True):
+    """A titled figure on an Agg canvas with `rows` stacked axes (sharing their x axis
+    unless sharex is False)."""
     figure = Figure(figsize=size, dpi=DPI, layout="constrained")  # savefig uses this dpi
     FigureCanvasAgg(figure)
-    axes = figure.subplots(rows, 1, sharex=True, squeeze=False)[:, 0]
+    axes = figure.subplots(rows, 1, sharex=sharex, squeeze=False)[:, 0]
     figure.suptitle("\n".join(textwrap.wrap(title, TITLE_WIDTH)), fontsize=11)
     return figure, axes
 
@@ -130,15 +132,7 @@ def path_figure(logs: dict, wall: ContourGeometry | WallLine, number) -> Figure:
     """
     figure, (ax,) = _new_figure(_thesis_title(number, CAPTIONS["3.2.1"]))
     x, y = logs["x"], logs["y"]
-    surface = as_surface(wall)
-    along = surface.frame(x, y).s  # m, the path's closest points on the wall
-    if math.isfinite(surface.length):  # a closed contour: s wraps at its length
-        along = np.unwrap(along, period=surface.length)
-    margin = 0.1 * max(np.ptp(along), 1e-3)
-    points = np.array(
-        [surface.point_at(s) for s in np.linspace(along.min() - margin, along.max() + margin, 200)]
-    )
-    wall = (points[:, 0], points[:, 1])
+    wall = _wall_points(wall, x, y)
     _draw_path(ax, wall, x, y)
     ax.set_xlabel(log_schema.label("x"))
     ax.set_ylabel(log_schema.label("y"))
@@ -154,6 +148,19 @@ def path_figure(logs: dict, wall: ContourGeometry | WallLine, number) -> Figure:
         inset.set_title("in contact", fontsize=8)
         ax.indicate_inset_zoom(inset, edgecolor="0.4")
     return figure
+
+
+def _wall_points(wall: ContourGeometry | WallLine, x: np.ndarray, y: np.ndarray):
+    """(xs, ys) of the contour over the arc length the path (x, y) covers, plus 10%."""
+    surface = as_surface(wall)
+    along = surface.frame(x, y).s  # m, the path's closest points on the wall
+    if math.isfinite(surface.length):  # a closed contour: s wraps at its length
+        along = np.unwrap(along, period=surface.length)
+    margin = 0.1 * max(np.ptp(along), 1e-3)
+    points = np.array(
+        [surface.point_at(s) for s in np.linspace(along.min() - margin, along.max() + margin, 200)]
+    )
+    return points[:, 0], points[:, 1]
 
 
 def _draw_path(ax, wall, x: np.ndarray, y: np.ndarray) -> None:
@@ -210,9 +217,7 @@ def normal_force_figure(logs: dict, number) -> Figure:
 def y_position_figure(logs: dict, number) -> Figure:
     """Tool-tip y vs its reference over time (thesis 3.2.3)."""
     figure, (ax,) = _new_figure(_thesis_title(number, "Actual and reference y-axis position"))
-    _plot_time_series(
-        ax, logs["t"], _with_reference(_arc_length(logs), logs["y_ref"]), S_LABEL
-    )
+    _plot_time_series(ax, logs["t"], _with_reference(_arc_length(logs), logs["y_ref"]), S_LABEL)
     return figure
 
 
@@ -366,9 +371,126 @@ def frame_error_figure(logs: dict) -> Figure:
     return figure
 
 
-def write_chapter3_figures(logs: dict, wall_line: WallLine, out_dir) -> list[Path]:
-    """Thesis figures 3.2.1-3.2.5 from the constant-gain run, as PNGs in out_dir, and the
-    frame's angle error when the controller estimated its frame."""
+# --- contours other than the thesis wall ---
+
+THESIS_WALL = WallLine()  # x = 0.5 m, solid at x > 0.5 (Table 3.2.3)
+ARROWS = 25  # force arrows along the path
+
+
+def is_thesis_wall(wall: ContourGeometry | WallLine) -> bool:
+    """Whether wall is the thesis's line x = 0.5 m with outward normal (−1, 0), in
+    either form (WallLine, LineGeometry) and through any of its points."""
+    surface = as_surface(wall)
+    if not isinstance(surface, LineGeometry):
+        return False
+    line = surface.line
+    same_normal = np.allclose(line.outward_normal, THESIS_WALL.outward_normal, rtol=0, atol=1e-9)
+    return same_normal and abs(THESIS_WALL.penetration(*line.point)) <= 1e-9
+
+
+def _after_contact(logs: dict) -> np.ndarray:
+    """Mask of the samples from the first contact on (none if it never touched)."""
+    contact = first_contact_time(logs)
+    if contact is None:
+        return np.zeros(logs["t"].shape, dtype=bool)
+    return logs["t"] >= contact
+
+
+def _key_force(logs: dict, contact: np.ndarray, forces: np.ndarray) -> float:
+    """The force arrows' key [N]: the reference force in contact to 2 significant digits
+    (the largest arrow if there is no positive reference)."""
+    reference = float(np.median(logs["F_ref"][contact]))
+    if reference <= 0.0:
+        reference = float(np.max(np.hypot(forces[:, 0], forces[:, 1]), initial=0.0))
+    return float(f"{reference:.2g}") if reference > 0.0 else 1.0
+
+
+def contour_forces_figure(logs: dict, wall: ContourGeometry | WallLine) -> Figure:
+    """The path figure's contour and tool-tip path with the measured contact force
+    F_measured as arrows at the tip: ARROWS of them evenly spaced over the samples in
+    contact (F_N > 0), on one scale, the key's force (the reference) as long as 1/5 of
+    the path's extent."""
+    figure, (ax,) = _new_figure("Tool-tip path and contact force on the contour")
+    x, y = logs["x"], logs["y"]
+    _draw_path(ax, _wall_points(wall, x, y), x, y)
+    contact = np.flatnonzero(logs["F_N"] > 0.0)
+    if contact.size:
+        at = contact[np.unique(np.linspace(0, contact.size - 1, ARROWS).round().astype(int))]
+        forces = logs["F_measured"][at]
+        key = _key_force(logs, contact, forces)
+        scale = key / (max(np.ptp(x), np.ptp(y), 1e-3) / 5)  # N per m of arrow
+        arrows = ax.quiver(
+            x[at],
+            y[at],
+            forces[:, 0],
+            forces[:, 1],
+            angles="xy",
+            scale_units="xy",
+            scale=scale,
+            color="C3",
+            width=0.004,
+            label="contact force F_measured",
+        )
+        ax.quiverkey(arrows, 0.75, 0.06, key, f"{key:g} N", labelpos="E", coordinates="axes")
+        # The arrows' heads inside the axes too.
+        ax.update_datalim(np.column_stack([x[at], y[at]]) + forces / scale)
+        ax.autoscale_view()
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel(log_schema.label("x"))
+    ax.set_ylabel(log_schema.label("y"))
+    ax.legend(loc="best")
+    return figure
+
+
+def force_along_contour_figure(logs: dict) -> Figure:
+    """F_N and F_ref against s from the first contact on (top) and over time (bottom)."""
+    figure, (top, bottom) = _new_figure(
+        "Normal force along the contour (top) and over time (bottom)",
+        rows=2,
+        size=DOUBLE,
+        sharex=False,
+    )
+    ylabel = f"normal force {log_schema.label('F_N')}"
+    after = _after_contact(logs)
+    lines = _with_reference(logs["F_N"][after], logs["F_ref"][after])
+    _plot_time_series(top, _arc_length(logs)[after], lines, ylabel)
+    top.set_xlabel(S_LABEL)
+    _plot_time_series(bottom, logs["t"], _with_reference(logs["F_N"], logs["F_ref"]), ylabel)
+    for ax in (top, bottom):
+        _focus_after_transient(ax, (logs, logs["F_N"]), (logs, logs["F_ref"]))
+    return figure
+
+
+def tangential_error_figure(logs: dict) -> Figure:
+    """e_s = s_ref − s against s from the first contact on."""
+    figure, (ax,) = _new_figure("Tangential error along the contour")
+    after = _after_contact(logs)
+    lines = [(logs["e_s"][after], "s_ref − s", "-")]
+    _plot_time_series(ax, _arc_length(logs)[after], lines, log_schema.label("e_s"))
+    ax.set_xlabel(S_LABEL)
+    ax.axhline(0.0, color="k", linewidth=0.6)
+    return figure
+
+
+def write_contour_figures(logs: dict, wall: ContourGeometry | WallLine, out_dir) -> list[Path]:
+    """The contact force along the path, F_N against s, e_s against s, as PNGs in out_dir."""
+    return _write(
+        out_dir,
+        [
+            ("fig_contour_forces", lambda: contour_forces_figure(logs, wall)),
+            ("fig_contour_force_vs_s", lambda: force_along_contour_figure(logs)),
+            ("fig_contour_tangential_error", lambda: tangential_error_figure(logs)),
+        ],
+    )
+
+
+def write_chapter3_figures(
+    logs: dict, wall_line: ContourGeometry | WallLine, out_dir
+) -> list[Path]:
+    """Thesis figures 3.2.1-3.2.5 from the constant-gain run, as PNGs in out_dir, the
+    frame's angle error when the controller estimated its frame, and the contour figures
+    (write_contour_figures) unless the wall is the thesis's (is_thesis_wall: a tilted or
+    shifted line gets them, as any other contour does)."""
     figures = [
         ("fig_3.2.1_path", lambda: path_figure(logs, wall_line, "3.2.1")),
         ("fig_3.2.2_normal_force", lambda: normal_force_figure(logs, "3.2.2")),
@@ -378,7 +500,10 @@ def write_chapter3_figures(logs: dict, wall_line: WallLine, out_dir) -> list[Pat
     ]
     if "normal_angle_error" in logs:
         figures.append(("fig_frame_angle_error", lambda: frame_error_figure(logs)))
-    return _write(out_dir, figures)
+    paths = _write(out_dir, figures)
+    if not is_thesis_wall(wall_line):
+        paths += write_contour_figures(logs, wall_line, out_dir)
+    return paths
 
 
 def write_chapter4_figures(

@@ -23,7 +23,10 @@ def one_line(text) -> str:
 
 
 def header(label_columns: list[str], columns) -> list[str]:
-    return ["run_id", *label_columns, "status", "message", *columns, RUN_TIME, "scenarios"]
+    """The table's columns; a study's `status` (every row has one) comes once, first."""
+    own = ("status", "message")
+    rest = [c for c in columns if c not in own]
+    return ["run_id", *label_columns, *own, *rest, RUN_TIME, "scenarios"]
 
 
 def _cell(value) -> str:

@@ -1,0 +1,17 @@
+# circle_convex.yaml with the task frame estimated from measurements only (SPEC §8,
+# systems/task_frame.py): n̂ from the measured contact force, unwrapped and low-passed
+# at 5 Hz, the approach normal [-1.0, 0.0] (the contour's at the start) until |F| > 3 N.
+# Everything else is circle_convex.yaml's (tests/test_scenario.py holds the two together).
+wall:
+  contour: !Circle
+    centre: [0.6, 0.3]
+    radius: 0.1
+    solid: disc
+    start_angle: 3.141592653589793
+start:
+  tip: [0.47, 0.3]
+  elbow_sign: -1
+controller:
+  frame: !EstimatedFrame
+    approach_normal: [-1.0, 0.0]
+duration: 10.0

@@ -1,0 +1,17 @@
+# corner_fillet.yaml with the task frame estimated from measurements only (SPEC §8,
+# systems/task_frame.py): n̂ from the measured contact force, unwrapped and low-passed
+# at 5 Hz, the approach normal [-1.0, 0.0] (the contour's at the start) until |F| > 3 N.
+# Everything else is corner_fillet.yaml's (tests/test_scenario.py holds the two together).
+wall:
+  contour: !FilletedPolyline
+    points: [[0.5, 0.2], [0.5, 0.35], [0.65, 0.35]]
+    fillet_radius: 0.02
+references:
+  distance: 0.08
+start:
+  tip: [0.47, 0.3]
+  elbow_sign: -1
+controller:
+  frame: !EstimatedFrame
+    approach_normal: [-1.0, 0.0]
+duration: 10.0
