@@ -189,9 +189,7 @@ def main(argv=None) -> int:
         help="judge the thesis claims at every admissible calibration setting",
     )
     _add_runner_flags(claims, "folder for the table and JSON (default: out)")
-    claims.add_argument(
-        "--calibration", help="a calibration.json (default: out/calibration.json)"
-    )
+    claims.add_argument("--calibration", help="a calibration.json (default: out/calibration.json)")
     claims.set_defaults(handler=_cmd_study_claims)
     sweep = commands.add_parser(
         "sweep", help="run a parameter sweep into a results table and a figure"

@@ -235,13 +235,13 @@ ROW = (
     ),
     Column(
         "normal_angle_error_rms [deg]",
-        "RMS angle from the contour's normal to the estimated n̂",
+        "RMS normal-angle error ∠(n, n̂)",
         ("normal_angle_error", "rms"),
         optional=True,
     ),
     Column(
         "normal_angle_error_max [deg]",
-        "largest |angle| from the contour's normal to the estimated n̂",
+        "largest normal-angle error |∠(n, n̂)|",
         ("normal_angle_error", "max_abs"),
         optional=True,
     ),

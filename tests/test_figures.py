@@ -10,6 +10,7 @@ from matplotlib.contour import ContourSet
 from matplotlib.quiver import Quiver, QuiverKey
 
 from diagrams.build import simulate
+from diagrams.metrics import contact_events, statistics_start
 from diagrams.scenario import load_scenario
 from diagrams.studies import figures
 from systems.contour import Circle, as_surface
@@ -323,11 +324,15 @@ def test_force_arrows_are_the_measured_force_at_samples_in_contact(disc_run):
         assert logs["F_N"][k] > 0.0
         np.testing.assert_allclose([u, v], logs["F_measured"][k], rtol=1e-12)
         samples.append(k)
-    # Evenly spaced over the samples in contact, from the first to the last.
-    contact = np.flatnonzero(logs["F_N"] > 0.0)
-    rank = np.searchsorted(contact, samples)
-    assert rank[0] == 0 and rank[-1] == contact.size - 1
-    assert np.ptp(np.diff(rank)) <= 1
+    # After the bouncing (not the impact's 70 N), evenly spread in s from end to end.
+    start = statistics_start(contact_events(logs))
+    assert all(logs["t"][k] >= start for k in samples)
+    contact = np.flatnonzero((logs["F_N"] > 0.0) & (logs["t"] >= start))
+    s_all = (logs["y_ref"] - logs["e_s"])[contact]
+    s_arrows = np.sort((logs["y_ref"] - logs["e_s"])[samples])
+    spacing = np.ptp(s_all) / (figures.ARROWS - 1)
+    assert s_arrows[0] - s_all.min() < spacing and s_all.max() - s_arrows[-1] < spacing
+    assert np.max(np.diff(s_arrows)) < 2 * spacing
     # The key states its force and stands for 1/5 of the path's extent.
     (key,) = [a for a in ax.artists if isinstance(a, QuiverKey)]
     assert key.text.get_text() == f"{key.U:g} N"

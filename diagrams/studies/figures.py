@@ -23,7 +23,7 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
 from diagrams import log_schema
-from diagrams.metrics import TRANSIENT, first_contact_time
+from diagrams.metrics import TRANSIENT, contact_events, first_contact_time, statistics_start
 from diagrams.outputs import atomic_write
 from diagrams.scenario import Scenario, scenario_from_yaml
 from systems.contour import ContourGeometry, LineGeometry, as_surface
@@ -405,17 +405,36 @@ def _key_force(logs: dict, contact: np.ndarray, forces: np.ndarray) -> float:
     return float(f"{reference:.2g}") if reference > 0.0 else 1.0
 
 
+def _arrow_samples(logs: dict) -> np.ndarray:
+    """Indices of the samples in contact after the bouncing ends (else all in contact)."""
+    touching = logs["F_N"] > 0.0
+    start = statistics_start(contact_events(logs))
+    settled = touching & (logs["t"] >= start) if start is not None else touching
+    return np.flatnonzero(settled if settled.any() else touching)
+
+
+def _spread_in_s(logs: dict, samples: np.ndarray) -> np.ndarray:
+    """Up to ARROWS of `samples`, the nearest to evenly spaced s (once each): the tool
+    rests at the end of its move, and arrows evenly spaced in time would pile up there."""
+    s = _arc_length(logs)[samples]
+    order = np.argsort(s, kind="stable")
+    targets = np.linspace(s.min(), s.max(), ARROWS)
+    nearest = np.clip(np.searchsorted(s[order], targets), 0, s.size - 1)
+    return np.unique(samples[order][nearest])
+
+
 def contour_forces_figure(logs: dict, wall: ContourGeometry | WallLine) -> Figure:
     """The path figure's contour and tool-tip path with the measured contact force
-    F_measured as arrows at the tip: ARROWS of them evenly spaced over the samples in
-    contact (F_N > 0), on one scale, the key's force (the reference) as long as 1/5 of
-    the path's extent."""
+    F_measured as arrows at the tip: up to ARROWS of them, evenly spaced in s over the
+    samples in contact (F_N > 0) after the first-contact bouncing (all samples in
+    contact if it never ends), on one scale, the key's force (the reference) as long as
+    1/5 of the path's extent."""
     figure, (ax,) = _new_figure("Tool-tip path and contact force on the contour")
     x, y = logs["x"], logs["y"]
     _draw_path(ax, _wall_points(wall, x, y), x, y)
-    contact = np.flatnonzero(logs["F_N"] > 0.0)
+    contact = _arrow_samples(logs)
     if contact.size:
-        at = contact[np.unique(np.linspace(0, contact.size - 1, ARROWS).round().astype(int))]
+        at = _spread_in_s(logs, contact)
         forces = logs["F_measured"][at]
         key = _key_force(logs, contact, forces)
         scale = key / (max(np.ptp(x), np.ptp(y), 1e-3) / 5)  # N per m of arrow

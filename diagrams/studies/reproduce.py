@@ -160,8 +160,7 @@ def _shares_table(claims: list[Claim], robustness: dict) -> str:
     counts = held_counts(results, label)
     nowhere = "; ".join(f"“{claims[i].claim}”" for i in never_holding(results, label))
     pairs = "; ".join(
-        f"“{claims[i].claim}” with “{claims[j].claim}”"
-        for i, j in never_together(results, label)
+        f"“{claims[i].claim}” with “{claims[j].claim}”" for i, j in never_together(results, label)
     )
     return (
         f"Over the calibration's {len(results)} admissible settings (docs/calibration.md; "

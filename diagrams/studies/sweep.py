@@ -57,6 +57,10 @@ FIELD_LABELS = {
     "references.cruise_speed": ("reference speed", "m/s"),
     "references.distance": ("distance along the wall", "m"),
     "duration": ("duration", "s"),
+    "wall.contour.fillet_radius": ("fillet radius", "m"),
+    "wall.contour.amplitude": ("ripple amplitude", "m"),
+    "wall.contour.radius": ("circle radius", "m"),
+    "wall.friction_coefficient": ("contact friction μ", None),
 }
 METRIC_LABELS = {
     **{c.name: c.meaning for c in ROW},
