@@ -19,7 +19,7 @@ from systems.kinematics import (
     tool_tip_velocity,
 )
 from systems.parameter_checks import Checked, ParameterError, non_negative, positive
-from systems.task_frame import EstimatedFrame, FrameEstimator, KnownFrame
+from systems.task_frame import EstimatedFrame, KnownFrame, TaskFrame
 from systems.wall_line import WallLine
 
 
@@ -138,9 +138,6 @@ class HybridController(LeafSystem):
         params.validate()
         self._l1, self._l2 = l1, l2
         self._params = copy.deepcopy(params)  # immune to later edits of the caller's
-        # The task frame: the wall's normal and tangent at the measured tip, each sample
-        # (SPEC §8, the `known` frame); on a straight wall they are constants.
-        self._surface = as_surface(wall)
         # α = exp(−2π f_c T): pole of the first-order low-pass; α = 0 is the raw difference.
         self._alpha = (
             math.exp(-2.0 * math.pi * params.derivative.cutoff * params.period)
@@ -160,16 +157,10 @@ class HybridController(LeafSystem):
         self.DeclareStateOutputPort("joint_torque_command", self._torque_index)
         self.DeclareStateOutputPort("u_pid", self._u_pid_index)
         self.DeclareStateOutputPort("tracking_errors", self._errors_index)
-        # The estimated frame's state and output: (n̂_x, n̂_y, θ [rad, unwrapped], ŝ [m]),
-        # ŝ the arc length the controller integrates from ṗ·t̂.
-        self._estimator = (
-            FrameEstimator(params.frame, params.period)
-            if isinstance(params.frame, EstimatedFrame)
-            else None
-        )
-        if self._estimator is not None:
-            self._frame_index = self.DeclareDiscreteState(4)
-            self.DeclareStateOutputPort("task_frame", self._frame_index)
+        # The task frame (SPEC §8): the contour's at the measured tip, or estimated, with
+        # its state group and `task_frame` output (systems/task_frame.py).
+        self._frame = TaskFrame(params.frame, as_surface(wall), params.period)
+        self._frame.declare(self)
         # Offset 0: the first sample is at t = 0; τ is held until the next (ZOH).
         self.DeclarePeriodicDiscreteUpdateEvent(params.period, 0.0, self._update)
 
@@ -183,17 +174,6 @@ class HybridController(LeafSystem):
         if not has_previous:
             return 0.0
         return self._alpha * d_prev + (1.0 - self._alpha) * (e - e_prev) / self._params.period
-
-    def _estimated_frame(self, state, has_previous, ref_s, Fx, Fy, vx, vy):
-        """(θ, ŝ) of this sample: θ the estimated normal's angle, ŝ the arc length
-        integrated from ṗ·t̂ (rectangle rule). At the first sample θ is the approach
-        normal's and ŝ the reference's (the references start at the tip's s)."""
-        if not has_previous:
-            return self._estimator.step(self._estimator.initial, Fx, Fy, vx, vy), ref_s
-        _, _, theta, s_hat = state.get_value(self._frame_index).tolist()
-        theta = self._estimator.step(theta, Fx, Fy, vx, vy)
-        s_hat += self._params.period * (vx * math.sin(theta) - vy * math.cos(theta))
-        return theta, s_hat
 
     def _update(self, context, discrete_state):
         # Runs every sample (5 000 times in a thesis run): Python floats (tolist, item),
@@ -212,13 +192,9 @@ class HybridController(LeafSystem):
         e_V_prev, e_F_prev, _ = state.get_value(self._errors_index).tolist()
         I_V, I_F, d_V, d_F, has_previous = state.get_value(self._memory_index).tolist()
         has_previous = has_previous > 0.5
-        if self._estimator is None:  # known: the contour's frame at the measured tip
-            _, (nx, ny), (tx, ty), _, s = self._surface.frame(x, y)
-        else:
-            theta, s = self._estimated_frame(state, has_previous, ref_s, Fx, Fy, vx, vy)
-            nx, ny = math.cos(theta), math.sin(theta)
-            tx, ty = ny, -nx  # t̂: n̂ turned clockwise
-            discrete_state.set_value(self._frame_index, [nx, ny, theta, s])
+        (nx, ny), (tx, ty), s = self._frame.sample(
+            state, discrete_state, has_previous, ref_s, x, y, Fx, Fy, vx, vy
+        )
         F_N = Fx * nx + Fy * ny  # the measured force along the frame's normal
         e_V = ref_t - (tx * vx + ty * vy)  # eq. 3.2.7, tangential component of J_M q̇
         e_F = ref_n - F_N  # eq. 3.2.8

@@ -15,6 +15,7 @@ clockwise). Three pitfalls shape it:
 import math
 from dataclasses import dataclass, field
 
+from systems.contour import ContourGeometry
 from systems.parameter_checks import Checked, ParameterError, non_negative, one_of, pair, positive
 
 SOURCES = ("force", "velocity")
@@ -95,3 +96,43 @@ class FrameEstimator:
                 return theta  # a jump, not a turn of the contour
         measured = theta + _wrap(measured - theta)  # unwrapped: within π of θ
         return self.alpha * theta + (1.0 - self.alpha) * measured
+
+
+class TaskFrame:
+    """A controller's task frame each sample: (n̂, t̂) and the arc length s it reports.
+
+    Known: the contour's frame at the measured tip. Estimated: θ from FrameEstimator and
+    ŝ integrated from ṗ·t̂ (rectangle rule), kept in a 4-element discrete state group
+    (n̂_x, n̂_y, θ [rad, unwrapped], ŝ [m]) that `declare` adds to the controller with
+    its `task_frame` output. Every controller that needs a frame takes it from here.
+    """
+
+    def __init__(self, frame: KnownFrame | EstimatedFrame, surface: ContourGeometry, period):
+        self.surface, self.period = surface, period
+        self.estimator = (
+            FrameEstimator(frame, period) if isinstance(frame, EstimatedFrame) else None
+        )
+        self.index = None
+
+    def declare(self, system) -> None:
+        """The estimated frame's state group and `task_frame` output on `system`."""
+        if self.estimator is not None:
+            self.index = system.DeclareDiscreteState(4)
+            system.DeclareStateOutputPort("task_frame", self.index)
+
+    def sample(self, state, discrete_state, has_previous, ref_s, x, y, Fx, Fy, vx, vy):
+        """((n_x, n_y), (t_x, t_y), s) of this sample; an estimated frame also stores
+        its state in discrete_state. At the first sample θ is the approach normal's and
+        ŝ the reference's (the references start at the tip's s)."""
+        if self.estimator is None:  # known: the contour's frame at the measured tip
+            _, normal, tangent, _, s = self.surface.frame(x, y)
+            return normal, tangent, s
+        if not has_previous:
+            theta, s = self.estimator.step(self.estimator.initial, Fx, Fy, vx, vy), ref_s
+        else:
+            _, _, theta, s = state.get_value(self.index).tolist()
+            theta = self.estimator.step(theta, Fx, Fy, vx, vy)
+            s += self.period * (vx * math.sin(theta) - vy * math.cos(theta))
+        nx, ny = math.cos(theta), math.sin(theta)
+        discrete_state.set_value(self.index, [nx, ny, theta, s])
+        return (nx, ny), (ny, -nx), s  # t̂: n̂ turned clockwise
