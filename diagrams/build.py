@@ -36,14 +36,17 @@ from diagrams.scenario import (
     Scenario,
     UrdfPlant,
 )
+from systems.admittance_controller import AdmittanceController, AdmittanceControllerParameters
 from systems.analytic_arm import AnalyticScaraArm
 from systems.chattering import chattering_of_samples
 from systems.controller_contract import ControllerContractError, check_controller, feeds_through
 from systems.force_sensor import ForceSensor
 from systems.fuzzy_tuner import FuzzyFeedforwardTuner, FuzzyTunerParameters
 from systems.hybrid_controller import HybridController, HybridControllerParameters
+from systems.impedance_controller import ImpedanceController, ImpedanceControllerParameters
 from systems.joint_friction import CoulombFrictionParameters
 from systems.kinematics import inverse_kinematics, tool_tip_position
+from systems.parallel_controller import ParallelController, ParallelControllerParameters
 from systems.references import ContactReferences
 from systems.scara_arm import AddScaraArm
 from systems.wall_contact import WallContact
@@ -133,9 +136,17 @@ def _add_feedforward(builder: DiagramBuilder, scenario: Scenario, controller):
 # how to build it. A new controller adds its parameters to Scenario.controller's union
 # and an entry here; a user's own comes through build_diagram's `controller`.
 CONTROLLERS = {
-    HybridControllerParameters: lambda scenario, surface: HybridController(
-        l1=scenario.arm.l1, l2=scenario.arm.l2, wall=surface, params=scenario.controller
-    ),
+    params: (
+        lambda scenario, surface, system=system: system(
+            l1=scenario.arm.l1, l2=scenario.arm.l2, wall=surface, params=scenario.controller
+        )
+    )
+    for params, system in (
+        (HybridControllerParameters, HybridController),
+        (ImpedanceControllerParameters, ImpedanceController),
+        (AdmittanceControllerParameters, AdmittanceController),
+        (ParallelControllerParameters, ParallelController),
+    )
 }
 
 
@@ -230,7 +241,9 @@ def build_diagram(scenario: Scenario, controller=None) -> BuiltDiagram:
     references = builder.AddNamedSystem(
         "references",
         ContactReferences(
-            params=scenario.references, start_tangential_position=surface.frame(x0, y0).s
+            params=scenario.references,
+            start_tangential_position=surface.frame(x0, y0).s,
+            until=scenario.duration + 1.0,  # a sine's knots cover the run and its last lags
         ),
     )
     controller = _add_controller(builder, scenario, controller)

@@ -140,9 +140,22 @@ BAD_INPUTS = [
         "references.cruise_speed = 0.0: must be > 0 m/s",
     ),
     _set(
+        "feedforward gains with a baseline controller",
+        "controller=!ImpedanceControllerParameters {}",
+        "feedforward = '!ConstantGains': must be !NoFeedforward {}",
+    ),
+    _set(
+        "a known-contour law with an estimated frame",
+        [
+            "controller=!AdmittanceControllerParameters {frame: !EstimatedFrame {}}",
+            "feedforward=!NoFeedforward {}",
+        ],
+        "controller.frame = '!EstimatedFrame': must be !KnownFrame (admittance control needs",
+    ),
+    _set(
         "negative ramp time",
         "references.accel_time=-1",
-        "references.accel_time = -1.0: must be > 0 s",
+        "references.accel_time = -1.0: must be >= 0 s",
     ),
     _set(
         "ramps longer than the move",

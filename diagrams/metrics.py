@@ -135,11 +135,27 @@ def compute_metrics(
         "tangential_position_error": _stats(logs["e_s"][window]),
         "torque_saturation": torque_saturation(logs),
     }
+    metrics.update(torque_effort(logs, window))
     if "normal_angle_error" in logs:
         angle = logs["normal_angle_error"][window]
         largest = float(np.abs(angle).max()) if angle.size else None
         metrics["normal_angle_error"] = {**_stats(angle), "max_abs": largest}
     return metrics
+
+
+def torque_effort(logs: dict[str, np.ndarray], window: np.ndarray) -> dict:
+    """Over the window, from the applied torque τ: torque_chattering [N·m], Γ of τ's
+    growth there, Σ |τ_k − τ_{k−1}| (eq. 4.1, both joints summed); torque_effort
+    [N²·m²·s], Σ_k (τ1² + τ2²)·T. None for an empty window or a log without τ."""
+    samples = np.flatnonzero(window)
+    if samples.size == 0 or "tau" not in logs:
+        return {"torque_chattering": None, "torque_effort": None}
+    tau = logs["tau"][samples]
+    period = float(logs["t"][1] - logs["t"][0])
+    return {
+        "torque_chattering": float(np.abs(np.diff(tau, axis=0)).sum()),
+        "torque_effort": float(np.sum(tau**2) * period),
+    }
 
 
 STABLE_FORCE_STD = 1.0  # N, F_N's standard deviation over the last STABILITY_TAIL: below
@@ -245,6 +261,15 @@ ROW = (
         ("normal_angle_error", "max_abs"),
         optional=True,
     ),
+)
+# Beside the row where a study compares controllers (the benchmark).
+EFFORT_ROW = (
+    Column(
+        "torque_chattering [N·m]",
+        "growth of Γ of τ over the window, both joints (eq. 4.1)",
+        ("torque_chattering",),
+    ),
+    Column("torque_effort [N²·m²·s]", "Σ τ²·Δt over the window, both joints", ("torque_effort",)),
 )
 WALL_TIME = "wall_time [s]"  # simulation only (SimulationResult.wall_time): after ROW
 # Beside the row where a study judges stability (stability(), the derivative study and

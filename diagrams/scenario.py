@@ -21,10 +21,13 @@ from diagrams.typed_yaml import (
     union_structs,
 )
 from diagrams.validation import validate_scenario
+from systems.admittance_controller import AdmittanceControllerParameters
 from systems.force_sensor import ForceSensorParameters
 from systems.fuzzy_tuner import FuzzyTunerParameters
 from systems.hybrid_controller import HybridControllerParameters
+from systems.impedance_controller import ImpedanceControllerParameters
 from systems.joint_friction import CoulombFrictionParameters
+from systems.parallel_controller import ParallelControllerParameters
 from systems.references import ReferenceParameters
 from systems.scara_arm import ArmParameters
 from systems.wall_contact import WallParameters
@@ -83,7 +86,13 @@ class Scenario:
     friction: CoulombFrictionParameters | NoFriction = field(
         default_factory=CoulombFrictionParameters
     )
-    controller: HybridControllerParameters = field(default_factory=HybridControllerParameters)
+    # The force controller (the thesis's hybrid one, or a baseline: systems/*_controller.py).
+    controller: (
+        HybridControllerParameters
+        | ImpedanceControllerParameters
+        | AdmittanceControllerParameters
+        | ParallelControllerParameters
+    ) = field(default_factory=HybridControllerParameters)
     references: ReferenceParameters = field(default_factory=ReferenceParameters)
     feedforward: ConstantGains | FuzzyTunerParameters | NoFeedforward = field(
         default_factory=ConstantGains

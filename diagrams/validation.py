@@ -20,10 +20,12 @@ It walks the scenario's fields (dataclasses, the union choices made, lists):
    PointNormalLine: an (x, y) point and a non-zero normal), stiffness and damping ≥ 0
    (WallParameters); Coulomb friction ≥ 0, its smoothing scale > 0; the PID gains ≥ 0, the
    period and the low-pass cut-off > 0, torque limits None or two values > 0
-   (HybridControllerParameters); the force reference ≥ 0, speeds and times > 0 and the
-   ramps within `distance` (ReferenceParameters); the tuner's corners small < big, λ and
-   rule strengths ≥ 0, period > 0, forgetting factor in [0, 1], two initial gains, k_V's
-   error input position or velocity (FuzzyTunerParameters). Each refuses NaN and ±inf.
+   (HybridControllerParameters); the force reference ≥ 0, the speed > 0, ramp times ≥ 0
+   (0: a jump to the speed) and the ramps within `distance`, a force profile's values ≥ 0,
+   durations and frequencies > 0, a sine's amplitude ≤ normal_force (ReferenceParameters);
+   the tuner's corners small < big, λ and rule strengths ≥ 0, period > 0, forgetting
+   factor in [0, 1], two initial gains, k_V's error input position or velocity
+   (FuzzyTunerParameters). Each refuses NaN and ±inf.
 2. The fields that are no system's, here: the plant step ≥ 0, the start tip an (x, y)
    pair, elbow_sign ±1, duration > 0; Drake's SimulatorConfig: accuracy and max step
    > 0, target real-time rate ≥ 0, the integration scheme one of Drake's
@@ -58,6 +60,7 @@ from pydrake.systems.analysis import GetIntegrationSchemes
 
 from diagrams.typed_yaml import ScenarioError, field_types, is_struct
 from systems.fuzzy_tuner import FuzzyTunerParameters
+from systems.hybrid_controller import HybridControllerParameters
 from systems.kinematics import inverse_kinematics
 from systems.parameter_checks import (
     Checked,
@@ -166,6 +169,18 @@ def _tuner_period_errors(scenario) -> list[ParameterError]:
     return [ParameterError("feedforward.period", tuner.period, allowed, "s", note)]
 
 
+def _feedforward_errors(scenario) -> list[ParameterError]:
+    """Feedforward gains (constant or tuned) only for a controller that takes them: the
+    hybrid controller's K_R·R (eq. 3.2.3); a baseline has no such term."""
+    controller, feedforward = scenario.controller, scenario.feedforward
+    gains = type(feedforward).__name__ != "NoFeedforward"  # scenario.py's, not importable here
+    if isinstance(controller, HybridControllerParameters) or not gains:
+        return []
+    allowed = "!NoFeedforward {} (only the hybrid controller takes feedforward gains)"
+    note = f" with controller !{type(controller).__name__}"
+    return [ParameterError("feedforward", f"!{type(feedforward).__name__}", allowed, note=note)]
+
+
 def _plant_step_errors(scenario) -> list[ParameterError]:
     """With a discrete plant, the controller's period (the tuner's too) a whole number
     of its steps."""
@@ -196,6 +211,7 @@ _ACROSS = [
         _travel_errors,
     ),
     (("feedforward.period", "controller.period"), _tuner_period_errors),
+    (("feedforward", "controller"), _feedforward_errors),
     (("controller.period", "plant.time_step"), _plant_step_errors),
     (("duration", "simulator.start_time"), _duration_errors),
 ]

@@ -94,3 +94,14 @@ def pair(path: str, value, meaning: str) -> list[ParameterError]:
     if len(value) == 2 and all(map(math.isfinite, value)):
         return []
     return [ParameterError(path, value, f"two finite numbers {meaning}")]
+
+
+def torque_limits(path: str, limits) -> list[ParameterError]:
+    """A controller's torque saturation: None (no saturation) or two finite values > 0
+    [N·m], (base, elbow)."""
+    if limits is None or (
+        len(limits) == 2 and all(lim > 0.0 and math.isfinite(lim) for lim in limits)
+    ):
+        return []
+    allowed = "None (no saturation) or two finite values > 0"
+    return [ParameterError(path, limits, allowed, "N·m", " (base, elbow)")]

@@ -9,6 +9,7 @@ from diagrams.metrics import (
     SETTLE_AFTER_BOUNCING,
     compute_metrics,
     contact_events,
+    torque_effort,
     torque_saturation,
 )
 from diagrams.scenario import load_scenario
@@ -117,3 +118,15 @@ def test_a_run_that_never_touches_says_so():
     metrics = compute_metrics(simulate(scenario).logs)
     assert metrics["status"] == "never_touched"
     assert metrics["first_contact_time"] is None and metrics["lift_offs"] == 0
+
+
+def test_torque_chattering_and_effort_over_the_window_by_hand():
+    t = np.arange(6) * 0.002
+    tau = np.array([[9.0, 9.0], [1.0, 0.0], [2.0, -1.0], [2.0, 1.0], [0.0, 1.0], [0.0, 0.0]])
+    window = t >= 0.002  # the first sample (an impact, say) is left out
+    effort = torque_effort({"t": t, "tau": tau}, window)
+    # |Δτ| from sample 1 on: (1 + 1) + (0 + 2) + (2 + 0) + (0 + 1) = 7 N·m
+    assert effort["torque_chattering"] == pytest.approx(7.0)
+    # Σ τ²·T from sample 1 on: (1 + 5 + 5 + 1 + 0)·0.002
+    assert effort["torque_effort"] == pytest.approx(12.0 * 0.002)
+    assert torque_effort({"t": t, "tau": tau}, np.zeros(6, bool))["torque_effort"] is None

@@ -27,11 +27,17 @@ T = 0.002
 def test_every_built_in_controller_keeps_the_contract(params_type):
     scenario = Scenario(controller=params_type())
     system = CONTROLLERS[params_type](scenario, scenario.wall.line.geometry())
-    check_controller(system, period=scenario.controller.period, tuned=True)
+    tuned = system.HasInputPort("feedforward_gains")  # the fuzzy tuner can drive it
+    check_controller(system, period=scenario.controller.period, tuned=tuned)
     names = {system.get_input_port(i).get_name() for i in range(system.num_input_ports())}
     assert names <= {spec.name for spec in INPUTS}
-    for spec in (TORQUE, *OPTIONAL_OUTPUTS):
-        assert system.GetOutputPort(spec.name).size() == spec.size
+    assert system.GetOutputPort(TORQUE.name).size() == TORQUE.size
+    for spec in OPTIONAL_OUTPUTS:
+        if tuned or system.HasOutputPort(spec.name):
+            assert system.GetOutputPort(spec.name).size() == spec.size
+    # Every output is held state: sampled with a zero-order hold, no feedthrough.
+    for i in range(system.num_output_ports()):
+        assert not system.HasDirectFeedthrough(system.get_output_port(i).get_index())
 
 
 class _Sampled(LeafSystem):

@@ -198,8 +198,8 @@ OUT_OF_RANGE = [
     ("controller.period", zero_or_below, None),
     ("controller.derivative.cutoff", zero_or_below, None),
     ("references.normal_force", below_zero, None),
-    *[(f"references.{n}", zero_or_below, None) for n in ("cruise_speed", "accel_time")],
-    *[(f"references.{n}", zero_or_below, None) for n in ("decel_time", "distance")],
+    *[(f"references.{n}", zero_or_below, None) for n in ("cruise_speed", "distance")],
+    *[(f"references.{n}", below_zero, None) for n in ("accel_time", "decel_time")],  # 0: a jump
     ("feedforward.learning_rate", below_zero, None),
     ("feedforward.period", zero_or_below, None),
     *[(f"feedforward.rules.dK_{n}", below_zero, None) for n in ("SS", "SB", "BS", "BB")],

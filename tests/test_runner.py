@@ -38,6 +38,22 @@ def test_rows_come_back_from_the_table_as_they_left_the_worker(tmp_path):
         again.require_no_failures()
 
 
+def test_a_table_resumes_across_a_new_field_but_not_a_changed_value(tmp_path):
+    jobs = [runner.job({"wall": "a"}, ("thesis_ch3", ["wall.k_wall=2e4"]))]
+    kwargs = {"worker": odd_worker, "columns": list(ODD), "workers": 1, "progress": False}
+    runner.run_jobs(jobs, tmp_path, **kwargs)
+    recorded = tmp_path / "scenarios" / "thesis_ch3.yaml"
+    text = recorded.read_text()
+    # As a table written before references.force_profile existed: the same scenario.
+    assert "  force_profile: null\n" in text
+    recorded.write_text(text.replace("  force_profile: null\n", ""))
+    assert runner.run_jobs(jobs, tmp_path, **kwargs).executed == 0
+    # A value that differs is a different scenario: refused, naming the line.
+    recorded.write_text(text.replace("k_wall: 100000.0", "k_wall: 200000.0"))
+    with pytest.raises(runner.RunnerError, match="different thesis_ch3.*k_wall: 200000.0"):
+        runner.run_jobs(jobs, tmp_path, **kwargs)
+
+
 def test_simulate_scenarios_in_process_and_on_workers_agree():
     specs = [("thesis_ch3", SHORT), ("thesis_ch4", SHORT)]
     here = runner.simulate_scenarios(specs, workers=1)

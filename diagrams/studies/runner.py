@@ -38,7 +38,7 @@ from diagrams.metrics import (
     metrics_row,
     stability,
 )
-from diagrams.scenario import ScenarioError, load_scenario, scenario_to_yaml
+from diagrams.scenario import ScenarioError, load_scenario, scenario_from_yaml, scenario_to_yaml
 from diagrams.studies.progress import Progress, duration_text
 from diagrams.studies.results_table import (
     RESULTS,
@@ -365,6 +365,15 @@ class Outcome:
             )
 
 
+def _as_now(recorded: Path) -> str | None:
+    """A recorded base scenario as this code's schema writes it: a field added since,
+    at its default, is no difference; one that no longer loads is (None)."""
+    try:
+        return scenario_to_yaml(scenario_from_yaml(recorded.read_text(), str(recorded)))
+    except ScenarioError:
+        return None
+
+
 def _check_scenarios(jobs: list[Job], out: Path, has_rows: bool) -> None:
     """Keeps OUT/scenarios/<stem>.yaml, each base scenario with every field before the
     jobs' overrides; refuses to add rows to a table made with a different one.
@@ -382,7 +391,7 @@ def _check_scenarios(jobs: list[Job], out: Path, has_rows: bool) -> None:
         except ScenarioError as error:
             raise RunnerError(f"scenario: {error}") from None
         recorded = out / SCENARIOS / f"{Path(name).stem}.yaml"
-        if has_rows and recorded.is_file() and recorded.read_text() != base:
+        if has_rows and recorded.is_file() and _as_now(recorded) != base:
             changed = [
                 line.strip()
                 for line in difflib.unified_diff(

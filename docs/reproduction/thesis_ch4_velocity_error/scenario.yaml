@@ -49,6 +49,7 @@ references:
   decel_time: 1.0
   distance: 0.05
   start_time: 0.0
+  force_profile: null
 feedforward: !FuzzyTunerParameters
   learning_rate: 0.0001
   gamma_corners:
