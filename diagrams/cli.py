@@ -134,6 +134,18 @@ def _cmd_sweep(args) -> int:
     return sweep_main(args.file, args.out, **_runner_options(args))
 
 
+def _cmd_benchmark(args) -> int:
+    from diagrams.studies.benchmark import main as benchmark_main
+
+    return benchmark_main(args.suite, args.out, **_runner_options(args))
+
+
+def _cmd_tune(args) -> int:
+    from diagrams.studies.tuning import main as tuning_main
+
+    return tuning_main(args.out, args.budget, **_runner_options(args))
+
+
 def _cmd_catalogue_errors(args) -> int:
     from diagrams.catalogue import main as catalogue_main
 
@@ -197,6 +209,20 @@ def main(argv=None) -> int:
     sweep.add_argument("file", help="a sweep YAML file (e.g. sweeps/fuzzy_advantage.yaml)")
     _add_runner_flags(sweep, "output folder (default: out/<file stem>)")
     sweep.set_defaults(handler=_cmd_sweep)
+    benchmark = commands.add_parser(
+        "benchmark", help="every controller on every case of a suite, and a leaderboard"
+    )
+    benchmark.add_argument("suite", help="a suite YAML file (e.g. benchmarks/suites/default.yaml)")
+    _add_runner_flags(benchmark, "output folder (default: out/benchmark/<file stem>)")
+    benchmark.set_defaults(handler=_cmd_benchmark)
+    tune = commands.add_parser(
+        "tune", help="choose the benchmark controllers' gains, one procedure for all"
+    )
+    tune.add_argument(
+        "--budget", type=int, default=24, help="runs per tunable controller (default: 24)"
+    )
+    _add_runner_flags(tune, "folder for the tuning's table (default: out/tuning)")
+    tune.set_defaults(handler=_cmd_tune)
     catalogue = commands.add_parser(
         "catalogue-errors", help="try every catalogued bad input; write docs/bad_inputs.md"
     )

@@ -18,7 +18,13 @@ from systems.kinematics import (
     tool_tip_position_and_jacobian,
     tool_tip_velocity,
 )
-from systems.parameter_checks import Checked, ParameterError, non_negative, positive
+from systems.parameter_checks import (
+    Checked,
+    ParameterError,
+    non_negative,
+    positive,
+    torque_limits,
+)
 from systems.task_frame import EstimatedFrame, KnownFrame, TaskFrame
 from systems.wall_line import WallLine
 
@@ -76,14 +82,8 @@ class HybridControllerParameters(Checked):
             *positive(f"{path}.period", self.period, "s"),
             *self.derivative.errors(f"{path}.derivative"),
             *self.frame.errors(f"{path}.frame"),
+            *torque_limits(f"{path}.torque_limits", self.torque_limits),
         ]
-        limits = self.torque_limits
-        if limits is not None and (
-            len(limits) != 2 or not all(lim > 0.0 and math.isfinite(lim) for lim in limits)
-        ):
-            allowed = "None (no saturation) or two finite values > 0"
-            where = f"{path}.torque_limits"
-            errors.append(ParameterError(where, limits, allowed, "N·m", " (base, elbow)"))
         return errors
 
 

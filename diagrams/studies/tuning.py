@@ -1,0 +1,177 @@
+"""`contour tune`: each benchmark controller's gains chosen by one procedure, the same
+budget for every controller, written to diagrams/controllers.yaml.
+
+The procedure (one for all): on the tuning case, the thesis line of thesis_ch3 (its
+calibrated joint friction, start pose and 10 N / 5 cm references), each tunable
+controller runs at its default gains and at BUDGET − 1 points drawn log-uniformly from
+[default/10, 10·default] for every gain it tunes (seed SEED). Its score is
+
+    score = RMS(F_ref − F_N) [N] + 100 N/m · RMS(e_s) [m]
+
+over the statistics window (1 cm of tangential error weighs as 1 N of force error); a
+run that is not `ok` scores infinity. The lowest score wins; its gains are written.
+The thesis's hybrid controller keeps Table 3.2.2's gains in its own entries
+(hybrid_fuzzy, hybrid_constant, hybrid_none) and appears re-tuned as hybrid_fuzzy_tuned.
+Every run goes through the runner (diagrams/studies/runner.py) into OUT/results.csv.
+"""
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from diagrams.outputs import atomic_write_text
+from diagrams.studies.benchmark import CONTROLLER_FILE
+from diagrams.studies.runner import job, run_jobs
+
+TUNING_CASE = "thesis_ch3"
+BUDGET = 24  # runs per tunable controller, its defaults included
+SEED = 0
+SPAN = 10.0  # each gain is searched over [default/SPAN, default·SPAN]
+TANGENTIAL_WEIGHT = 100.0  # N/m: the score's weight on RMS(e_s)
+NO_FEEDFORWARD = "feedforward=!NoFeedforward {}"
+
+
+@dataclass(frozen=True)
+class Tunable:
+    name: str
+    base: tuple[str, ...]  # the overrides that choose the controller
+    gains: dict  # override path → default gain (the search's centre); {} keeps the base
+
+
+# The benchmark's controllers, in the order the file lists them.
+CONTROLLERS = (
+    # The thesis's own: Table 3.2.2 gains, the three feedforward choices.
+    Tunable("hybrid_fuzzy", ("feedforward=!FuzzyTunerParameters {}",), {}),
+    Tunable("hybrid_constant", ("feedforward=!ConstantGains {k_V: 1.5, k_F: 1.5}",), {}),
+    Tunable("hybrid_none", (NO_FEEDFORWARD,), {}),
+    Tunable(
+        "hybrid_fuzzy_tuned",
+        ("feedforward=!FuzzyTunerParameters {}",),
+        {
+            "controller.k_Pf": 2.0,
+            "controller.k_Df": 0.1,
+            "controller.k_Pv": 1000.0,
+            "controller.k_Iv": 100.0,
+            "controller.k_Dv": 3.0,
+        },
+    ),
+    Tunable(
+        "impedance",
+        ("controller=!ImpedanceControllerParameters {}", NO_FEEDFORWARD),
+        {
+            "controller.stiffness_normal": 2000.0,
+            "controller.stiffness_tangent": 2000.0,
+            "controller.damping_normal": 100.0,
+            "controller.damping_tangent": 100.0,
+        },
+    ),
+    Tunable(
+        "admittance",
+        ("controller=!AdmittanceControllerParameters {}", NO_FEEDFORWARD),
+        {
+            "controller.stiffness": 5000.0,
+            "controller.damping": 150.0,
+            "controller.force_proportional": 1e-4,
+            "controller.force_integral": 1e-3,
+        },
+    ),
+    Tunable(
+        "parallel",
+        ("controller=!ParallelControllerParameters {}", NO_FEEDFORWARD),
+        {
+            "controller.stiffness_tangent": 2000.0,
+            "controller.stiffness_normal": 200.0,
+            "controller.damping": 100.0,
+            "controller.force_proportional": 0.5,
+            "controller.force_integral": 5.0,
+        },
+    ),
+)
+
+
+def candidates(tunable: Tunable, budget: int = BUDGET, seed: int = SEED) -> list[dict]:
+    """The defaults, then budget − 1 log-uniform draws (one generator per controller,
+    seeded by its name, so adding a controller does not move another's draws)."""
+    if not tunable.gains:
+        return [{}]
+    rng = np.random.default_rng([seed, *tunable.name.encode()])
+    points = [dict(tunable.gains)]
+    for _ in range(budget - 1):
+        u = rng.uniform(-1.0, 1.0, len(tunable.gains))
+        points.append(
+            {
+                path: float(g * SPAN**x)
+                for (path, g), x in zip(tunable.gains.items(), u, strict=True)
+            }
+        )
+    return points
+
+
+def _overrides(tunable: Tunable, point: dict) -> list[str]:
+    return [*tunable.base, *(f"{path}={value!r}" for path, value in point.items())]
+
+
+def score(row: dict) -> float:
+    """The procedure's score (module docstring); infinity for a run that is not ok."""
+    force, tangential = row.get("force_error_rms [N]"), row.get("tangential_error_rms [m]")
+    if row.get("status") != "ok" or force is None or tangential is None:
+        return math.inf
+    return force + TANGENTIAL_WEIGHT * tangential
+
+
+def controller_file(chosen: dict[str, list[str]], scores: dict[str, float]) -> str:
+    lines = [
+        "# The benchmark's controllers: name → the overrides that choose it and its gains.",
+        "# Written by `contour tune` (diagrams/studies/tuning.py); the thesis's entries keep",
+        "# Table 3.2.2's gains, the others are the tuning's winners on the thesis line",
+        f"# ({TUNING_CASE}), score = RMS force error + {TANGENTIAL_WEIGHT:g} N/m · RMS e_s.",
+        "controllers:",
+    ]
+    for name, overrides in chosen.items():
+        note = f"  # score {scores[name]:.4f}" if name in scores else ""
+        lines.append(f"  {name}:{note}")
+        lines += [f"    - {json.dumps(o)}" for o in overrides]  # a JSON string is YAML
+    return "\n".join(lines) + "\n"
+
+
+def tune(out_dir: Path, budget: int = BUDGET, controller_path: Path = CONTROLLER_FILE, **options):
+    """Runs every candidate (resuming OUT/results.csv), writes the controller file;
+    returns (chosen overrides, scores)."""
+    jobs, meta = [], {}
+    for tunable in CONTROLLERS:
+        if not tunable.gains:
+            continue
+        for i, point in enumerate(candidates(tunable, budget)):
+            j = job(
+                {"controller": tunable.name, "sample": i},
+                (TUNING_CASE, _overrides(tunable, point)),
+            )
+            jobs.append(j)
+            meta[j.key] = (tunable, point)
+    outcome = run_jobs(jobs, out_dir, **options)
+    best: dict[str, tuple[float, dict]] = {}
+    for j, row in zip(jobs, outcome.rows, strict=True):
+        tunable, point = meta[j.key]
+        value = score(row)
+        if tunable.name not in best or value < best[tunable.name][0]:
+            best[tunable.name] = (value, point)
+    chosen, scores = {}, {}
+    for tunable in CONTROLLERS:
+        if tunable.name in best:
+            scores[tunable.name], point = best[tunable.name]
+            chosen[tunable.name] = _overrides(tunable, point)
+        else:
+            chosen[tunable.name] = list(tunable.base)
+    atomic_write_text(Path(controller_path), controller_file(chosen, scores))
+    return chosen, scores
+
+
+def main(out_dir: str | None = None, budget: int = BUDGET, **options) -> int:
+    chosen, scores = tune(Path(out_dir or "out/tuning"), budget, **options)
+    for name, value in scores.items():
+        print(f"{name}: score {value:.4f}")
+    print(f"wrote {CONTROLLER_FILE}")
+    return 0
