@@ -1,0 +1,153 @@
+"""The Meshcat replay of a run (diagrams/replay.py): the file, its scene, and a headless
+Chromium that opens it, renders it and moves the arm when the recording is sought."""
+
+import base64
+import io
+import os
+import re
+import shutil
+
+import numpy as np
+import pytest
+
+from diagrams.build import simulate
+from diagrams.log_schema import write_log
+from diagrams.replay import (
+    CONTOUR_PATH,
+    FORCE_PATH,
+    TRACE_PATH,
+    VISUALIZER_PREFIX,
+    replay_folder,
+    write_replay,
+)
+from diagrams.scenario import load_scenario, scenario_to_yaml
+from diagrams.typed_yaml import ScenarioError
+
+MAX_BYTES = 10 * 1024 * 1024
+LINKS = [
+    f"/drake/{VISUALIZER_PREFIX}/scara_arm/link1",
+    f"/drake/{VISUALIZER_PREFIX}/scara_arm/link2",
+]
+CHROMIUM_ARGS = ["--no-sandbox", "--enable-unsafe-swiftshader", "--use-angle=swiftshader"]
+
+
+@pytest.fixture(scope="module")
+def run():
+    scenario = load_scenario("circle_convex", ["duration=2"])
+    result = simulate(scenario)
+    assert result.complete
+    return scenario, result.logs
+
+
+def _commands(html: str) -> list[bytes]:
+    """The page's embedded Meshcat commands (msgpack, base64 in data: URLs)."""
+    blobs = re.findall(r"data:application/octet-binary;base64,([A-Za-z0-9+/=]+)", html)
+    return [base64.b64decode(blob) for blob in blobs]
+
+
+def test_replay_file_holds_the_arm_contour_trace_and_force(run, tmp_path):
+    scenario, logs = run
+    path = write_replay(logs, scenario, tmp_path / "replay.html")
+    assert path == tmp_path / "replay.html"
+    assert 0 < path.stat().st_size < MAX_BYTES
+    assert [p.name for p in tmp_path.iterdir()] == ["replay.html"]  # no temporary left
+    commands = _commands(path.read_text())
+    objects = b"".join(c for c in commands if b"set_object" in c[:32])
+    for name in [*LINKS, CONTOUR_PATH, TRACE_PATH, f"{FORCE_PATH}/shaft", f"{FORCE_PATH}/head"]:
+        assert name.encode() in objects, f"{name} is not an object of the replay"
+    animations = [c for c in commands if b"set_animation" in c[:32]]
+    assert len(animations) == 1
+    for name in [*LINKS, FORCE_PATH, f"{FORCE_PATH}/shaft", f"{FORCE_PATH}/head"]:
+        assert name.encode() in animations[0], f"{name} is not animated"
+
+
+@pytest.mark.parametrize(
+    "present, missing", [("scenario.yaml", "log.npz"), ("log.npz", "scenario.yaml")]
+)
+def test_replay_folder_names_the_missing_file(run, tmp_path, present, missing):
+    scenario, logs = run
+    if present == "log.npz":
+        write_log(tmp_path / "log.npz", logs)
+    else:
+        (tmp_path / "scenario.yaml").write_text(scenario_to_yaml(scenario))
+    with pytest.raises(ScenarioError, match=re.escape(missing)) as error:
+        replay_folder(tmp_path)
+    assert "\n" not in str(error.value)
+    assert not (tmp_path / "replay.html").exists()
+
+
+def _chromium() -> str:
+    chromium = shutil.which("chromium")
+    if chromium is None:
+        if os.environ.get("CI"):
+            pytest.fail("CI is set but chromium is not installed (.ci/run installs it)")
+        pytest.skip("chromium is not installed (Debian: apt-get install chromium)")
+    return chromium
+
+
+def _image(png: bytes) -> np.ndarray:
+    from PIL import Image
+
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(int)
+
+
+def _blue(image: np.ndarray) -> np.ndarray:
+    """Pixels of link 1 (rgba 0.3 0.4 0.8, translucent over the grey background)."""
+    r, g, b = image[..., 0], image[..., 1], image[..., 2]
+    return (b - r > 40) & (b - g > 25)
+
+
+def test_replay_renders_and_seeking_moves_the_arm(run, tmp_path):
+    chromium = _chromium()
+    try:
+        from playwright.sync_api import sync_playwright
+    except ImportError:
+        if os.environ.get("CI"):
+            raise
+        pytest.skip("playwright is not installed")
+    scenario, logs = run
+    write_log(tmp_path / "log.npz", logs)
+    (tmp_path / "scenario.yaml").write_text(scenario_to_yaml(scenario))
+    path = replay_folder(tmp_path)
+    assert path == tmp_path / "replay.html"
+
+    with sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=chromium, args=CHROMIUM_ARGS)
+        try:
+            page = browser.new_page(viewport={"width": 800, "height": 600})
+            errors = []
+            page.on("pageerror", lambda error: errors.append(str(error)))
+            page.goto(path.as_uri())
+            # The recording is the last command the page runs: once the animator holds
+            # its actions, the scene is in.
+            page.wait_for_function(
+                "typeof viewer !== 'undefined' && viewer.animator"
+                " && viewer.animator.actions.length > 0",
+                timeout=15_000,
+            )
+            duration = page.evaluate("viewer.animator.actions[0].getClip().duration")
+            assert duration == pytest.approx(logs["t"][-1], abs=0.03)  # plays the whole run
+
+            def frame_at(time: float) -> np.ndarray:
+                page.evaluate(f"viewer.animator.pause(); viewer.animator.seek({time})")
+                page.evaluate(
+                    "new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)))"
+                )
+                return _image(page.locator("canvas").first.screenshot())
+
+            start, later = frame_at(0.0), frame_at(1.5)
+        finally:
+            browser.close()
+    assert errors == []
+
+    for image in (start, later):
+        # A canvas WebGL failed on is one colour; Meshcat's empty scene (its grey
+        # gradient, std ≈ 37) has ~100 bluish pixels, the arm's link 1 ~13 000 here.
+        assert image.std() > 10.0, "the canvas is blank"
+        assert _blue(image).sum() > 2000, "link 1 is not on the canvas"
+    # ~1.7 % of the pixels differ; the force arrow alone (the arm held still) makes 0.05 %.
+    differ = np.any(np.abs(start - later) > 30, axis=2)
+    assert differ.mean() > 0.003, f"seeking 0 → 1.5 s changed {differ.mean():.2%} of the pixels"
+    # Link 1 turns by 4.5° (q1 1.063 → 0.984 rad): its pixels move, not only the arrow's.
+    moved = _blue(start) ^ _blue(later)
+    assert moved.sum() > 0.05 * _blue(start).sum(), "link 1 did not move between the frames"
