@@ -411,9 +411,12 @@ class SimulationInterrupted(KeyboardInterrupt):
         self.result = result
 
 
-def simulate(scenario: Scenario, built: BuiltDiagram | None = None) -> SimulationResult:
+def simulate(
+    scenario: Scenario, built: BuiltDiagram | None = None, progress=None
+) -> SimulationResult:
     """Runs the scenario (on `built`, its diagram, when given); returns the logs, one row
-    per controller sample from t = 0 to the duration.
+    per controller sample from t = 0 to the duration. `progress`, when given, is called
+    with the simulated time [s] every CHECK_PERIOD of it (the CLI's progress line).
 
     The simulation runs max_lag periods (1, or 2 with the fuzzy tuner) past the duration:
     the publishes there complete the last rows (LoggedSignal).
@@ -452,6 +455,8 @@ def simulate(scenario: Scenario, built: BuiltDiagram | None = None) -> Simulatio
                 diverged = DivergenceError(f"simulation diverged at t = {t:.4f} s: {cause}", t)
                 break
             checked = log.num_samples()
+            if progress is not None:
+                progress(context.get_time())
     except RuntimeError as error:  # the integrator giving up on an exploding state
         t = context.get_time()
         diverged = DivergenceError(f"simulation diverged at t = {t:.4f} s: {error}", t)

@@ -60,7 +60,7 @@ from pydrake.systems.framework import DiagramBuilder
 from diagrams.log_schema import read_log
 from diagrams.outputs import atomic_write_text
 from diagrams.scenario import Scenario, scenario_from_yaml
-from diagrams.typed_yaml import ScenarioError
+from diagrams.typed_yaml import ScenarioError, read_text
 from systems.scara_arm import AddScaraArm
 
 FRAMES_PER_SECOND = 50.0  # frames of the replay per second of simulated time
@@ -243,5 +243,5 @@ def replay_folder(folder) -> Path:
                 f"{folder / name} does not exist: a run folder has log.npz and scenario.yaml"
             )
     scenario_path = folder / "scenario.yaml"
-    scenario = scenario_from_yaml(scenario_path.read_text(), source=str(scenario_path))
+    scenario = scenario_from_yaml(read_text(scenario_path), source=str(scenario_path))
     return write_replay(read_log(folder / "log.npz"), scenario, folder / "replay.html")

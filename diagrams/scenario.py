@@ -17,6 +17,7 @@ from diagrams.typed_yaml import (
     ScenarioError,
     field_types,
     is_struct,
+    read_text,
     typed_from_yaml,
     union_structs,
 )
@@ -123,7 +124,7 @@ def load_scenario(name_or_path: str, overrides: list[str] = ()) -> Scenario:
             )
     if not path.is_file():
         raise ScenarioError(f"scenario file {str(path)!r} does not exist")
-    scenario = scenario_from_yaml(path.read_text(), source=str(path))
+    scenario = scenario_from_yaml(read_text(path), source=str(path))
     for override in overrides:
         scenario = apply_override(scenario, override)
     validate_scenario(scenario)  # once, after every override: each field in its range
@@ -134,7 +135,7 @@ def apply_override(scenario: Scenario, override: str) -> Scenario:
     """`wall.k_wall=2e5` or `feedforward=!ConstantGains {k_V: 1}`: one field, YAML value."""
     key, sep, value = override.partition("=")
     if not sep or not key.strip():
-        raise ScenarioError(f"override {override!r}: expected key.path=value")
+        raise ScenarioError(f"override {_quoted(override)}: expected key.path=value")
     # Walk down the path; where it passes through a union field (e.g. feedforward), tag
     # the mapping with the scenario's current choice, else the loader would take the
     # union's first choice.
@@ -149,7 +150,14 @@ def apply_override(scenario: Scenario, override: str) -> Scenario:
     for i in reversed(range(len(parts))):
         inner = text if i == len(parts) - 1 else tags[i] + text
         text = f"{{{parts[i]}: {inner}}}"
-    return scenario_from_yaml(text, source=f"override {override!r}", base=scenario)
+    return scenario_from_yaml(text, source=f"override {_quoted(override)}", base=scenario)
+
+
+def _quoted(override: str) -> str:
+    """The override as an error message quotes it: in full up to 80 characters."""
+    if len(override) <= 80:
+        return repr(override)
+    return repr(f"{override[:60]}… ({len(override)} characters)")
 
 
 def scenario_to_yaml(scenario: Scenario) -> str:

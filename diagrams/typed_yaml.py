@@ -148,14 +148,83 @@ def _check(value, schema, path: str) -> None:
         raise ScenarioError(f"{where}: expected {schema.__name__}, got {value!r}")
 
 
+# Bounds on what a YAML document may be before anything is built from it: a scenario or
+# study file is a few kilobytes and a few levels deep. An alias can make a small file
+# expand to gigabytes (a "billion laughs"), so anchors and aliases are refused outright.
+MAX_YAML_CHARACTERS = 1_000_000
+MAX_YAML_DEPTH = 32
+
+
+def _refuse(source: str, node, problem: str):
+    mark = node.start_mark
+    at = f" at line {mark.line + 1}, column {mark.column + 1}"
+    raise ScenarioError(f"{source}: {problem}{at}")
+
+
+def _check_nodes(root, source: str) -> None:
+    """Walks the composed document (iteratively): no aliases or merge keys, keys that
+    are plain names, at most MAX_YAML_DEPTH levels."""
+    seen, stack = set(), [(root, 1)]
+    while stack:
+        node, depth = stack.pop()
+        if id(node) in seen:  # the composer hands out one node object per alias
+            _refuse(source, node, "YAML aliases (*name) are not supported")
+        seen.add(id(node))
+        if depth > MAX_YAML_DEPTH:
+            _refuse(source, node, f"nested deeper than {MAX_YAML_DEPTH} levels")
+        if isinstance(node, yaml.MappingNode):
+            for key, value in node.value:
+                if key.tag == "tag:yaml.org,2002:merge":
+                    _refuse(source, key, "YAML merge keys (<<) are not supported")
+                if not isinstance(key, yaml.ScalarNode):
+                    _refuse(source, key, "a key must be a plain name, not a list or a mapping")
+                stack += [(key, depth + 1), (value, depth + 1)]
+        elif isinstance(node, yaml.SequenceNode):
+            stack += [(item, depth + 1) for item in node.value]
+
+
 def _parse_yaml(text: str, source: str):
+    if len(text) > MAX_YAML_CHARACTERS:
+        raise ScenarioError(
+            f"{source}: {len(text)} characters; a YAML file here holds at most "
+            f"{MAX_YAML_CHARACTERS}"
+        )
     try:
+        root = yaml.compose(text, Loader=_TagKeepingLoader)  # noqa: S506 (a SafeLoader)
+        if root is not None:
+            _check_nodes(root, source)
         return yaml.load(text, Loader=_TagKeepingLoader)  # noqa: S506 (a SafeLoader)
     except yaml.YAMLError as error:
         mark = getattr(error, "problem_mark", None)
         at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
         problem = getattr(error, "problem", None) or str(error)
         raise ScenarioError(f"{source}: malformed YAML{at}: {problem}") from None
+    except RecursionError:
+        raise ScenarioError(f"{source}: nested deeper than {MAX_YAML_DEPTH} levels") from None
+    except ScenarioError:
+        raise
+    except ValueError as error:  # Python reads no integer of more than 4300 digits
+        digits = "integer string conversion" in str(error)
+        problem = "a number of more than 4300 digits" if digits else str(error)
+        raise ScenarioError(f"{source}: a value that cannot be read: {problem}") from None
+
+
+def read_text(path) -> str:
+    """A file's text, or a ScenarioError naming it: missing, not a file, too large for
+    the YAML bounds above, or not UTF-8."""
+    path = Path(path)
+    if not path.is_file():
+        raise ScenarioError(f"file {str(path)!r} does not exist")
+    size = path.stat().st_size
+    if size > 4 * MAX_YAML_CHARACTERS:  # UTF-8 has at most 4 bytes a character
+        raise ScenarioError(f"{path}: {size} bytes; too large for a scenario or study file")
+    data = path.read_bytes()
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as error:
+        raise ScenarioError(
+            f"{path}: not UTF-8 text (byte 0x{data[error.start]:02x} at offset {error.start})"
+        ) from None
 
 
 def typed_from_yaml(text: str, schema, source: str, base=None):
@@ -163,7 +232,7 @@ def typed_from_yaml(text: str, schema, source: str, base=None):
     schema()); any error is a ScenarioError naming `source` and the field's path."""
     raw = _parse_yaml(text, source)
     if raw is None:
-        raw = {}
+        raise ScenarioError(f"{source}: empty: no YAML mapping of {_type_name(schema)} fields")
     try:
         _check(raw, schema, "")
     except ScenarioError as error:
@@ -176,7 +245,4 @@ def typed_from_yaml(text: str, schema, source: str, base=None):
 
 def typed_from_file(path, schema):
     """typed_from_yaml on a file, with a clear error when it is missing."""
-    path = Path(path)
-    if not path.is_file():
-        raise ScenarioError(f"file {str(path)!r} does not exist")
-    return typed_from_yaml(path.read_text(), schema, source=str(path))
+    return typed_from_yaml(read_text(path), schema, source=str(path))

@@ -7,12 +7,15 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 from matplotlib.contour import ContourSet
+from matplotlib.patches import Rectangle
 from matplotlib.quiver import Quiver, QuiverKey
 
-from diagrams.build import simulate
-from diagrams.metrics import contact_events, statistics_start
-from diagrams.scenario import load_scenario
-from diagrams.studies import figures
+from diagrams.build import build_diagram, simulate
+from diagrams.log_schema import write_log
+from diagrams.metrics import TRANSIENT, contact_events, first_contact_time, statistics_start
+from diagrams.outputs import diagram_dot, write_diagram_picture
+from diagrams.scenario import load_scenario, scenario_to_yaml
+from diagrams.studies import claims, figures
 from systems.contour import Circle, as_surface
 from systems.fuzzy_tuner import FuzzyTunerParameters, MembershipCorners
 from systems.wall_line import WallLine
@@ -38,8 +41,11 @@ CHAPTER4_FILES = {
     "fig_4.8_gains.png",
     "fig_4.9_y_error.png",
     "fig_4.10_force_error.png",
+    "fig_tuner_chattering.png",
     "fig_rule_surface.png",
 }
+# A fuzzy run alone: chapter 4's figures but the comparisons with a constant-gain run.
+FUZZY_RUN_FILES = CHAPTER4_FILES - {"fig_4.9_y_error.png", "fig_4.10_force_error.png"}
 CONTOUR_FILES = {
     "fig_contour_forces.png",
     "fig_contour_force_vs_s.png",
@@ -68,13 +74,17 @@ def _synthetic_logs(n: int = 300, seed: int = 0, fuzzy: bool = False) -> dict:
         "F_N": F_N,
         "F_ref": np.full(n, 10.0),
         "tau": tau,  # N·m
+        "tau_cmd": tau,
+        "F_measured": np.column_stack([-F_N, np.zeros(n)]),  # N, into the wall's normal
         "u_pid": rng.normal(0, 1, (n, 2)),  # N
         "e_s": y_ref - y,
         "k_V": np.full(n, 1.5),
         "k_F": np.full(n, 1.5),
         "gamma_tau": gamma_tau,
     }
-    if fuzzy:
+    if fuzzy:  # tracks y a little better: the two runs' errors differ
+        logs["y"] = y_ref + 0.0015 * np.sin(20 * t)
+        logs["e_s"] = y_ref - logs["y"]
         logs["k_V"] = 1.0 + 1e-4 * np.arange(n)
         logs["k_F"] = 1.0 - 5e-5 * np.arange(n)
         logs["gamma"] = np.abs(rng.normal(0, 1, (n, 2))).cumsum(axis=0)
@@ -141,7 +151,11 @@ def test_chapter4_writer_makes_exactly_its_pngs(ch4_logs, ch3_logs, tmp_path):
         (lambda logs: figures.normal_force_figure(logs, "3.2.2"), "Figure 3.2.2:", ["[N]"]),
         (lambda logs: figures.y_position_figure(logs, "3.2.3"), "Figure 3.2.3:", ["[m]"]),
         (lambda logs: figures.joint_angles_figure(logs, "4.5"), "Figure 4.5:", ["[rad]"]),
-        (lambda logs: figures.joint_torques_figure(logs, "3.2.5"), "Figure 3.2.5:", ["[N·m]"]),
+        (
+            lambda logs: figures.joint_torques_figure(logs, "3.2.5"),
+            "Figure 3.2.5:",
+            ["[N·m]", "[N·m]"],  # one axis per joint
+        ),
         (figures.y_and_force_figure, "Figure 4.4:", ["[m]", "[N]"]),
         (
             lambda logs: figures.torque_and_chattering_figure(logs, 0, "4.6"),
@@ -217,7 +231,7 @@ def test_error_comparison_plots_reference_minus_actual(
 ):
     figure = figures.error_comparison_figure(ch3_logs, ch4_logs, quantity)
     assert figure.get_suptitle().startswith(title_start)
-    (ax,) = figure.axes
+    ax, _ = figure.axes  # the two runs' errors on top, their difference below
     assert unit in ax.get_ylabel()
     if quantity == "force":
         expected_fuzzy = ch4_logs["F_ref"] - ch4_logs["F_N"]
@@ -390,3 +404,265 @@ def test_contour_figures_of_a_run_that_never_touched(ch3_logs, tmp_path):
     paths = figures.write_contour_figures(logs, Circle().geometry(), tmp_path)
     _assert_pngs(paths, tmp_path, CONTOUR_FILES)
     assert not [c for c in figures.contour_forces_figure(logs, WALL).axes[0].collections]
+
+
+# --- the thesis's bands ---
+
+
+def _band(ax, label):
+    """The artist labelled `label` on ax (a patch or a filled collection), and whether
+    the legend names it."""
+    (artist,) = [a for a in [*ax.patches, *ax.collections] if a.get_label() == label]
+    legend = ax.get_legend()
+    assert legend is not None and label in [t.get_text() for t in legend.get_texts()]
+    return artist
+
+
+def _assert_constant_band(ax, label, low, high):
+    """ax shades [low, high] (across the whole axis) and keeps it inside its y-limits."""
+    band = _band(ax, label)
+    assert isinstance(band, Rectangle)
+    assert band.get_y() == pytest.approx(low) and band.get_y() + band.get_height() == (
+        pytest.approx(high)
+    )
+    bottom, top = ax.get_ylim()
+    assert bottom <= low and top >= high
+
+
+def _assert_band_around(ax, label, x, centre, half_width):
+    """ax shades centre ± half_width over x (a polygon from fill_between)."""
+    vertices = _band(ax, label).get_paths()[0].vertices
+    offsets = vertices[:, 1] - np.interp(vertices[:, 0], x, centre)
+    np.testing.assert_allclose(np.abs(offsets), half_width, rtol=1e-9)
+    assert offsets.min() < 0 < offsets.max()  # both edges
+    assert vertices[:, 0].min() == x.min() and vertices[:, 0].max() == x.max()
+
+
+def test_the_bands_are_the_thesis_numbers_of_claims():
+    assert figures.FORCE_BAND == (7.8, 12.9)
+    assert figures.FORCE_BAND_LABEL == "thesis band 7.8–12.9 N"
+    assert figures.ERROR_BAND == claims.ERROR_BAND == 0.01
+    assert figures.ERROR_BAND_LABEL == "thesis band ±0.01 m"
+
+
+@pytest.mark.parametrize(
+    "make, panel",
+    [
+        (lambda logs: figures.normal_force_figure(logs, "3.2.2"), 0),
+        (figures.y_and_force_figure, 1),
+        (figures.force_along_contour_figure, 0),
+        (figures.force_along_contour_figure, 1),
+    ],
+)
+def test_force_figures_shade_the_thesis_force_band(impact_logs, make, panel):
+    # F_N within 9.5-10.5 N after contact (and its transient, whose end the y-limits are
+    # fitted to): the band is wider than the force's range, and still shown whole.
+    logs = impact_logs
+    F_N = np.where(logs["F_N"] > 0.0, 10.0 + 0.25 * (logs["F_N"] - 10.0), 0.0)
+    ax = make(dict(logs, F_N=F_N)).axes[panel]
+    _assert_constant_band(ax, figures.FORCE_BAND_LABEL, *figures.FORCE_BAND)
+
+
+@pytest.mark.parametrize(
+    "make, panel",
+    [(lambda logs: figures.y_position_figure(logs, "3.2.3"), 0), (figures.y_and_force_figure, 0)],
+)
+def test_position_figures_shade_the_band_around_the_reference(ch3_logs, make, panel):
+    ax = make(ch3_logs).axes[panel]
+    band = figures.ERROR_BAND
+    _assert_band_around(ax, figures.ERROR_BAND_LABEL, ch3_logs["t"], ch3_logs["y_ref"], band)
+
+
+def test_tangential_error_figures_shade_the_band_around_zero(ch3_logs, ch4_logs):
+    band = figures.ERROR_BAND
+    top = figures.error_comparison_figure(ch3_logs, ch4_logs, "y").axes[0]
+    _assert_constant_band(top, figures.ERROR_BAND_LABEL, -band, band)
+    (ax,) = figures.tangential_error_figure(ch3_logs).axes
+    _assert_constant_band(ax, figures.ERROR_BAND_LABEL, -band, band)
+
+
+# --- one axis per joint's torque ---
+
+
+@pytest.fixture(scope="module")
+def impact_logs():
+    """1.6 s of synthetic logs, a 160 N·m shoulder spike (and 40 N·m at the elbow) at
+    first contact, a few N·m after it."""
+    logs = _synthetic_logs(800, seed=3)
+    t, contact = logs["t"], first_contact_time(logs)
+    spike = (t >= contact) & (t < contact + 0.05)
+    tau = logs["tau"].copy()
+    tau[spike] += [160.0, -40.0]
+    return dict(logs, tau=tau)
+
+
+def test_each_joint_torque_has_its_own_axis_fitted_after_the_transient(impact_logs):
+    logs = impact_logs
+    figure = figures.joint_torques_figure(logs, "3.2.5")
+    shoulder, elbow = figure.axes
+    after = logs["t"] >= first_contact_time(logs) + TRANSIENT
+    for joint, (ax, name) in enumerate(((shoulder, "shoulder"), (elbow, "elbow"))):
+        assert name in ax.get_ylabel()
+        (line,) = ax.get_lines()
+        np.testing.assert_array_equal(line.get_ydata(), logs["tau"][:, joint])
+        settled = logs["tau"][after, joint]
+        low, high = ax.get_ylim()
+        assert low <= settled.min() and high >= settled.max()  # all of it shown
+        assert high - low <= 2.5 * np.ptp(settled)  # and not flattened by the spike
+    assert shoulder.get_ylim()[1] < 100.0 and elbow.get_ylim()[0] > -20.0  # spikes clipped
+
+
+# --- comparisons: the difference too ---
+
+
+@pytest.mark.parametrize("quantity", ["y", "force"])
+@pytest.mark.parametrize("fuzzy_is_longer", [False, True])
+def test_comparison_shows_fuzzy_minus_constant(ch3_logs, ch4_logs, quantity, fuzzy_is_longer):
+    constant, fuzzy = (ch4_logs, ch3_logs) if fuzzy_is_longer else (ch3_logs, ch4_logs)
+    _, bottom = figures.error_comparison_figure(constant, fuzzy, quantity).axes
+    error = figures.ERRORS[quantity][1]
+    common = min(constant["t"].size, fuzzy["t"].size)  # both start at 0, 2 ms apart
+    line = _line(bottom, figures.DIFFERENCE_LABEL)
+    np.testing.assert_array_equal(line.get_xdata(), fuzzy["t"][:common])
+    np.testing.assert_allclose(
+        line.get_ydata(), error(fuzzy)[:common] - error(constant)[:common], rtol=0, atol=1e-12
+    )
+    assert "fuzzy − constant" in bottom.get_ylabel()
+
+
+# --- a run's figures fit its scenario ---
+
+
+def _titles(figure_list):
+    return {name: make().get_suptitle() for name, make in figure_list}
+
+
+def test_a_fuzzy_run_of_the_thesis_gets_chapter_4s_figures_with_thesis_numbers(ch4_logs):
+    titles = _titles(figures.run_figures(ch4_logs, load_scenario("thesis_ch4")))
+    assert {f"{name}.png" for name in titles} == FUZZY_RUN_FILES
+    for name, title in titles.items():
+        number = name.split("_")[1]
+        if number[0].isdigit():
+            assert title.startswith(f"Figure {number}: "), name
+    assert titles["fig_4.8_gains"] == "Figure 4.8: Feedforward gain parameters"
+
+
+def test_a_constant_run_gets_no_gains_or_chattering_figures(ch3_logs):
+    names = {f"{n}.png" for n, _ in figures.run_figures(ch3_logs, load_scenario("thesis_ch3"))}
+    assert names == CHAPTER3_FILES  # k_V, k_F logged, but no tuner's gamma
+
+
+@pytest.mark.parametrize(
+    "scenario, overrides",
+    [
+        ("thesis_ch4", ["references.normal_force=15"]),  # the thesis wall, other references
+        ("circle_convex", ["feedforward=!FuzzyTunerParameters {}"]),
+    ],
+)
+def test_a_fuzzy_run_of_another_scenario_gets_plain_titles(ch4_logs, scenario, overrides):
+    chosen = load_scenario(scenario, overrides)
+    assert not figures.is_thesis_scenario(chosen)
+    titles = _titles(figures.run_figures(ch4_logs, chosen))
+    assert "fig_4.8_gains" in titles and "fig_tuner_chattering" in titles
+    assert not [t for t in titles.values() if t.startswith("Figure ")]
+    assert titles["fig_4.8_gains"] == "Feedforward gains k_V and k_F"
+
+
+def test_a_run_off_the_thesis_wall_gets_plain_titles_and_the_contour_figures(disc_run):
+    logs, _ = disc_run
+    titles = _titles(figures.run_figures(logs, load_scenario("circle_convex")))
+    assert {f"{name}.png" for name in titles} == CHAPTER3_FILES | CONTOUR_FILES
+    assert not [t for t in titles.values() if "Figure 3." in t]
+
+
+def test_tuner_chattering_figure_is_the_logged_gamma(ch4_logs):
+    corners = MembershipCorners(3.0, 200.0)
+    top, bottom = figures.tuner_chattering_figure(ch4_logs, corners).axes
+    np.testing.assert_array_equal(_line(top, "Γ1").get_ydata(), ch4_logs["gamma"][:, 0])
+    np.testing.assert_array_equal(_line(bottom, "Γ2").get_ydata(), ch4_logs["gamma"][:, 1])
+    assert "U_PID_F" in top.get_ylabel() and "U_PID_V" in bottom.get_ylabel()
+    np.testing.assert_array_equal(_line(top, "Γ big = 200").get_ydata(), 200.0)
+
+
+# --- formats ---
+
+SIGNATURES = {"png": PNG_SIGNATURE, "svg": b"<?xml", "pdf": b"%PDF"}
+
+
+@pytest.mark.parametrize("fmt", ["svg", "pdf"])
+def test_the_run_writer_writes_the_chosen_format(ch4_logs, tmp_path, fmt):
+    paths = figures.write_run_figures(ch4_logs, load_scenario("thesis_ch4"), tmp_path, fmt)
+    assert {p.name for p in paths} == {n.replace(".png", f".{fmt}") for n in FUZZY_RUN_FILES}
+    assert {p.name for p in tmp_path.iterdir()} == {p.name for p in paths}
+    for path in paths:
+        assert path.read_bytes().startswith(SIGNATURES[fmt]), path.name
+
+
+def test_every_writer_takes_the_format(ch3_logs, ch4_logs, tmp_path):
+    paths = figures.write_chapter3_figures(ch3_logs, WALL, tmp_path / "3", "svg")
+    paths += figures.write_chapter4_figures(
+        ch4_logs, ch3_logs, WALL, FuzzyTunerParameters(), tmp_path / "4", fmt="svg"
+    )
+    paths += figures.write_contour_figures(ch3_logs, WALL, tmp_path / "c", fmt="svg")
+    assert paths and all(p.suffix == ".svg" for p in paths)
+    with pytest.raises(ValueError, match="png, svg, pdf"):
+        figures.write_run_figures(ch3_logs, load_scenario("thesis_ch3"), tmp_path, "jpeg")
+
+
+def test_regenerate_writes_a_fuzzy_runs_figures_in_the_chosen_format(ch4_logs, tmp_path):
+    scenario = load_scenario("thesis_ch4")
+    write_log(tmp_path / "log.npz", ch4_logs)
+    (tmp_path / "scenario.yaml").write_text(scenario_to_yaml(scenario))
+    written = figures.regenerate(tmp_path, fmt="svg")
+    assert {p.name for p in written} == {n.replace(".png", ".svg") for n in FUZZY_RUN_FILES}
+    assert all(p.read_bytes().startswith(b"<?xml") for p in written)
+
+
+# --- the diagram picture ---
+
+
+@pytest.fixture(scope="module")
+def fuzzy_build():
+    return build_diagram(load_scenario("thesis_ch4"))
+
+
+def _logger_node(dot: str) -> str:
+    (line,) = [line for line in dot.splitlines() if "<B>logged_signals</B>" in line]
+    return line
+
+
+def test_diagram_picture_drops_unconnected_ports_and_names_the_logged_signals(fuzzy_build):
+    drake = fuzzy_build.diagram.GetGraphvizString()
+    dot = diagram_dot(fuzzy_build.diagram, fuzzy_build.layout)
+    # The plant's unconnected ports, which Drake's own picture draws.
+    for port in ("geometry_query", "WorldModelInstance_actuation", "contact_results"):
+        assert port in drake and port not in dot
+    # Its connected ones, and the logger's inputs by the logs' names.
+    for port in ("actuation", "applied_generalized_force", ">state<"):
+        assert port in dot
+    logger = _logger_node(dot)
+    for name in ("F_N", "tau_cmd", "u_pid", "gamma, gains"):  # the tuner's state holds both
+        assert f">{name}<" in logger
+    assert ">u1<" not in logger
+    # Every edge ends at a port the picture shows.
+    edges = [line.rstrip(";").split(" -> ") for line in dot.splitlines() if " -> " in line]
+    assert len(edges) == len(fuzzy_build.diagram.connection_map())
+    for end in (end for edge in edges for end in edge):
+        node, port = end.split(":")[:2]
+        (line,) = [line for line in dot.splitlines() if line.startswith(f"{node} [")]
+        assert f'PORT="{port}"' in line
+
+
+def test_diagram_picture_names_the_logger_inputs_from_a_list_or_their_sources(tmp_path):
+    built = build_diagram(load_scenario("thesis_ch3"))  # one input per layout key
+    names = list(built.layout)
+    logger = _logger_node(diagram_dot(built.diagram, names))
+    assert all(f">{name}<" in logger for name in names)
+    unnamed = _logger_node(diagram_dot(built.diagram))
+    assert ">wall.normal_force_measured<" in unnamed and ">F_N<" not in unnamed
+    with pytest.raises(ValueError, match="logged names"):
+        diagram_dot(built.diagram, names[:-1])
+    written = write_diagram_picture(built.diagram, tmp_path, built.layout)
+    assert written[0].read_text() == diagram_dot(built.diagram, built.layout)
+    if len(written) > 1:  # Graphviz installed
+        assert "F_N" in written[1].read_text() and "geometry_query" not in written[1].read_text()

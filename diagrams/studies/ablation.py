@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 
 from diagrams.log_schema import read_log
-from diagrams.metrics import SETTLE_AFTER_BOUNCING
+from diagrams.metrics import SETTLE_AFTER_BOUNCING, contact_events, statistics_start
 from diagrams.outputs import EXIT_DIVERGED, atomic_write, atomic_write_text, write_run
 from diagrams.scenario import ScenarioError
 from diagrams.studies.results_table import write_table
@@ -75,7 +75,16 @@ def _markdown(rows: list[dict], plan: AblationPlan) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _overlay(logs_by_variant: dict[str, dict], error: str, path: Path) -> None:
+OVERLAY_FORMATS = ("png", "svg", "pdf")
+
+
+def _overlay_figure(logs_by_variant: dict[str, dict], error: str):
+    """The variants' `error` ("force": F_ref − F_N, "tangential": e_s) over time, each
+    from the start of its statistics window (metrics.statistics_start: the end of the
+    first-contact bouncing + SETTLE_AFTER_BOUNCING), where its table's numbers start;
+    the x axis from the earliest of those starts. A variant whose bouncing never ends
+    has no window: it is drawn from that earliest start too (over its whole log if no
+    variant has a window), and its legend entry says so."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
@@ -86,33 +95,52 @@ def _overlay(logs_by_variant: dict[str, dict], error: str, path: Path) -> None:
     figure = Figure(figsize=(8, 4.5))
     FigureCanvasAgg(figure)
     ax = figure.add_subplot()
-    errors = []
+    starts = {name: statistics_start(contact_events(g)) for name, g in logs_by_variant.items()}
+    windowed = [s for s in starts.values() if s is not None]
+    earliest = min(windowed) if windowed else None
+    shown = []
     for name, logs in logs_by_variant.items():
-        values = compute(logs)
-        ax.plot(logs["t"], values, label=name, linewidth=1.0)
-        touching = np.flatnonzero(logs["F_N"] > 0)
-        if touching.size:  # fit the axis to the errors after the first 0.5 s of contact
-            errors.append(values[logs["t"] >= logs["t"][touching[0]] + 0.5])
-    if errors and any(e.size for e in errors):
-        low, high = (
-            np.min([e.min() for e in errors if e.size]),
-            np.max([e.max() for e in errors if e.size]),
-        )
+        start = starts[name] if starts[name] is not None else earliest
+        keep = logs["t"] >= start if start is not None else np.ones(logs["t"].shape, bool)
+        values = compute(logs)[keep]
+        note = "" if starts[name] is not None else " (no statistics window)"
+        ax.plot(logs["t"][keep], values, label=name + note, linewidth=1.0)
+        shown.append(values)
+    if any(v.size for v in shown):
+        low = np.min([v.min() for v in shown if v.size])
+        high = np.max([v.max() for v in shown if v.size])
         pad = 0.1 * (high - low) or 1e-6
         ax.set_ylim(low - pad, high + pad)
+    if earliest is not None:
+        ax.set_xlim(left=earliest)
     ax.set_xlabel("time t [s]")
     ax.set_ylabel(label)
     ax.axhline(0.0, color="k", linewidth=0.5)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8)
-    ax.set_title(f"{label.split(' [')[0].capitalize()}, after the first-contact transient")
+    quantity = label.split(" [")[0]
+    quantity = quantity[0].upper() + quantity[1:]  # not capitalize(): keep F_ref, F_N
+    if earliest is None:
+        ax.set_title(f"{quantity}, whole run\n(no variant's first-contact bouncing ends)")
+    else:
+        ax.set_title(
+            f"{quantity}, from the statistics window's start\n"
+            f"({SETTLE_AFTER_BOUNCING:g} s after the first-contact bouncing ends)"
+        )
     figure.tight_layout()
-    figure.savefig(path, dpi=110)
+    return figure
 
 
-def run_ablation(plan: AblationPlan, out_dir: Path, **options) -> list[dict]:
-    """One folder per variant, comparison.md and .csv, overlaid error plots; `options`
-    go to runner.run_jobs (workers, scheduler, retry_failed, progress)."""
+def _overlay(logs_by_variant: dict[str, dict], error: str, path: Path, fmt: str = "png") -> None:
+    _overlay_figure(logs_by_variant, error).savefig(path, dpi=110, format=fmt)
+
+
+def run_ablation(plan: AblationPlan, out_dir: Path, fmt: str = "png", **options) -> list[dict]:
+    """One folder per variant, comparison.md and .csv, overlaid error plots as `fmt`
+    files (OVERLAY_FORMATS); `options` go to runner.run_jobs (workers, scheduler,
+    retry_failed, progress)."""
+    if fmt not in OVERLAY_FORMATS:
+        raise ValueError(f"figure format must be one of {', '.join(OVERLAY_FORMATS)}, got {fmt!r}")
     out_dir = Path(out_dir)
     jobs = [
         job({"variant": name}, (plan.scenario, plan.common + o), args=(str(out_dir / name),))
@@ -125,14 +153,16 @@ def run_ablation(plan: AblationPlan, out_dir: Path, **options) -> list[dict]:
     write_table(out_dir / "comparison.csv", list(rows[0]), rows)
     logs = {name: read_log(out_dir / name / "log.npz") for name in plan.variants}
     for error in ("force", "tangential"):
-        atomic_write(out_dir / f"{error}_error.png", lambda tmp, e=error: _overlay(logs, e, tmp))
+        atomic_write(
+            out_dir / f"{error}_error.{fmt}", lambda tmp, e=error: _overlay(logs, e, tmp, fmt)
+        )
     return rows
 
 
-def main(plan_path: str, out_dir: str | None = None, **options) -> int:
+def main(plan_path: str, out_dir: str | None = None, fmt: str = "png", **options) -> int:
     plan = load_plan(plan_path)
     out = Path(out_dir or Path("out") / Path(plan_path).stem)
-    rows = run_ablation(plan, out, **options)
+    rows = run_ablation(plan, out, fmt, **options)
     print((out / "comparison.md").read_text())
     print(f"wrote {out}/")
     return EXIT_DIVERGED if any(r["status"] == "diverged" for r in rows) else 0

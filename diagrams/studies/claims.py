@@ -18,7 +18,8 @@ from diagrams.metrics import (
 )
 
 # Tolerances of the judgements, each stated once.
-RANGE_TOLERANCE = 1.0  # N, on each end of the thesis's 7.8-12.9 N band
+FORCE_BAND = (7.8, 12.9)  # N, chapter 3: "the actual normal force varies between 7.8 and 12.9 N"
+RANGE_TOLERANCE = 1.0  # N, on each end of FORCE_BAND
 ERROR_BAND = 0.01  # m, the thesis's ±0.01 m tangential error band
 TRACKED_FORCE_RMS = 0.5  # N, "achieved to a large extent": RMS error within 5 % of 10 N
 STEADY_WINDOW = 2.0  # s, the end of the run over which steadiness is judged
@@ -107,8 +108,8 @@ def chapter3_claims(logs: dict, rule=HEADLINE) -> list[Claim]:
             _span(F, ".2f", "N"),
             f"each end within {RANGE_TOLERANCE} N",
             has_window
-            and abs(F["min"] - 7.8) <= RANGE_TOLERANCE
-            and abs(F["max"] - 12.9) <= RANGE_TOLERANCE,
+            and abs(F["min"] - FORCE_BAND[0]) <= RANGE_TOLERANCE
+            and abs(F["max"] - FORCE_BAND[1]) <= RANGE_TOLERANCE,
         ),
         Claim(
             3,

@@ -16,6 +16,7 @@ import numpy as np
 from diagrams.build import build_diagram
 from diagrams.metrics import SETTLE_AFTER_BOUNCING, SETTLED_CONTACT
 from diagrams.outputs import atomic_write_text, provenance, write_diagram_picture, write_run
+from diagrams.replay import write_replay
 from diagrams.scenario import Scenario, load_scenario
 from diagrams.studies.calibration import settings
 from diagrams.studies.claims import WINDOW_RULES, Claim, all_claims, chapter4_claims
@@ -43,7 +44,9 @@ def _runs(out: Path, workers: int) -> list[tuple[Scenario, dict, dict]]:
             raise RuntimeError(f"{name}: {result.diverged}")
         scenario = load_scenario(name, overrides)
         metrics = write_run(result, scenario, out / folder)
-        write_diagram_picture(build_diagram(scenario).diagram.GetGraphvizString(), out / folder)
+        built = build_diagram(scenario)
+        write_diagram_picture(built.diagram, out / folder, built.layout)
+        write_replay(result.logs, scenario, out / folder / "replay.html")
         runs.append((scenario, result.logs, metrics))
     return runs
 

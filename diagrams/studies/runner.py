@@ -51,6 +51,7 @@ from diagrams.studies.results_table import (
     read_results,
     write_table,
 )
+from diagrams.typed_yaml import read_text
 
 SCENARIOS = "scenarios"  # OUT/scenarios/<stem>.yaml: each base scenario, every field
 SIMULATION_ROW = (*(c.name for c in ROW), WALL_TIME)  # what simulation_row returns
@@ -369,7 +370,7 @@ def _as_now(recorded: Path) -> str | None:
     """A recorded base scenario as this code's schema writes it: a field added since,
     at its default, is no difference; one that no longer loads is (None)."""
     try:
-        return scenario_to_yaml(scenario_from_yaml(recorded.read_text(), str(recorded)))
+        return scenario_to_yaml(scenario_from_yaml(read_text(recorded), str(recorded)))
     except ScenarioError:
         return None
 

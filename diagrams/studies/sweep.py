@@ -41,7 +41,7 @@ from diagrams.studies.runner import (
     run_jobs,
     simulation_row,
 )
-from diagrams.typed_yaml import typed_from_yaml
+from diagrams.typed_yaml import read_text, typed_from_yaml
 
 FIGURE = "sweep.png"
 SWEEP_COPY = "sweep.yaml"
@@ -177,7 +177,7 @@ def load_sweep(path: str | Path, check: bool = True) -> Sweep:
     path = Path(path)
     if not path.is_file():
         raise SweepError(f"sweep file {str(path)!r} does not exist")
-    sweep = sweep_from_yaml(path.read_text(), source=str(path))
+    sweep = sweep_from_yaml(read_text(path), source=str(path))
     beside = path.parent / sweep.scenario
     if Path(sweep.scenario).suffix and not Path(sweep.scenario).is_absolute() and beside.is_file():
         sweep.scenario = str(beside.resolve())
