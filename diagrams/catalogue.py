@@ -317,7 +317,16 @@ BAD_INPUTS = [
     _set("override without =", "wall.k_wall", "override 'wall.k_wall': expected key.path=value"),
     _set("override of an unknown key", "wall.k_walll=3", "wall.k_walll: unknown key"),
     _set("override, bad union tag", "feedforward=!Constant {k_V: 1}", "unknown choice !Constant"),
-    _set("override, malformed value", "wall.k_wall=[1", "malformed YAML"),
+    _set(
+        "override, malformed value",
+        "wall.k_wall=[1",
+        "override 'wall.k_wall=[1': value '[1' is not valid YAML for wall.k_wall (expected",
+    ),
+    _set(
+        "override, a choice's tag without its fields",
+        "feedforward=!Constant",
+        "value '!Constant' is not valid YAML for feedforward (the tag !Constant must be",
+    ),
     _set("override, wrong type", "duration=long", "duration: expected float, got 'long'"),
 ]
 

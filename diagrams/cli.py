@@ -1,14 +1,21 @@
 """Command line: `contour run SCENARIO`, `contour study-derivative`, ...
 
-Errors in the input are printed as one line naming the field, without a traceback, and
-exit with a code of their own (2); a diverged simulation keeps its logs and exits 3.
+Errors in the input are printed as one line naming the field (or the missing file),
+without a traceback, and exit with a code of their own (2); a diverged simulation keeps
+its logs and exits 3. Output into a pipe closed early (`contour ... | head`) exits 1
+quietly.
 """
 
 import argparse
+import math
+import os
 import sys
+import time
+from fnmatch import fnmatchcase
 from pathlib import Path
 
 from diagrams.build import SimulationInterrupted, build_diagram, simulate
+from diagrams.export import FORMATS, ExportError, export_folder
 from diagrams.outputs import (
     EXIT_BAD_INPUT,
     EXIT_DIVERGED,
@@ -16,24 +23,121 @@ from diagrams.outputs import (
     write_diagram_picture,
     write_run,
 )
+from diagrams.replay import replay_folder, write_replay
 from diagrams.scenario import ScenarioError, load_scenario
+from diagrams.studies.progress import Progress, duration_text
+
+EXIT_BROKEN_PIPE = 1  # stdout closed early (`contour ... | head`): Python's code for EPIPE
+PROGRESS_DELAY = 3.0  # s of wall time after which a run shows its progress off a terminal
+
+# What a run writes in its folder, and `contour export` beside it: what --overwrite clears.
+RUN_FILES = (
+    *("log.npz", "metrics.json", "scenario.yaml", "diagram.*", "fig_*", "replay.html"),
+    *("log.csv", "log.mat"),
+)
 
 
-def run_scenario(name: str, overrides: list[str], out_dir: Path, figures: bool = True) -> dict:
-    """Simulates one scenario and writes its folder; returns its metrics."""
-    from diagrams.studies.figures import write_chapter3_figures  # matplotlib only when plotting
+class CommandError(Exception):
+    """A command's arguments that cannot be used (not the scenario's): one line, exit 2."""
+
+
+class SimulationProgress(Progress):
+    """One run's progress in simulated seconds, for simulate's `progress` hook (called
+    with the simulated time): on a terminal from the start, redrawn in place; elsewhere
+    only once the run has taken `delay` seconds of wall time, a line every 5 %."""
+
+    def __init__(self, duration: float, stream=None, delay: float | None = None):
+        self.duration = duration
+        self.delay = PROGRESS_DELAY if delay is None else delay
+        stream = stream or sys.stderr
+        tty = hasattr(stream, "isatty") and stream.isatty()
+        super().__init__(total=max(round(duration * 1000), 1), stream=stream, enabled=tty)
+
+    def __call__(self, simulated: float) -> None:
+        self.done = min(max(round(simulated * 1000), 0), self.total)  # ms simulated
+        if not self.enabled and time.perf_counter() - self.start >= self.delay:
+            self.enabled = True  # off a terminal (a terminal's is on from the start)
+        if self.enabled:
+            self._draw()
+
+    def line(self) -> str:
+        elapsed = time.perf_counter() - self.start
+        simulated = self.done / 1000
+        factor = simulated / elapsed if simulated and elapsed > 0 else math.nan
+        left = (self.duration - simulated) / factor if simulated else math.nan
+        filled = int(self.WIDTH * self.done / self.total)
+        bar = "#" * filled + "." * (self.WIDTH - filled)
+        factor_text = f"{factor:.2g}x" if math.isfinite(factor) else "?x"
+        return (
+            f"[{bar}] {simulated:.1f}/{self.duration:.1f} s simulated, {factor_text} real "
+            f"time, {duration_text(elapsed)} elapsed, ETA {duration_text(left)}"
+        )
+
+
+def prepare_out(out_dir: Path, overwrite: bool) -> None:
+    """Checks `out_dir` can take a run before it is simulated: a folder (made if missing)
+    that is writable and empty, or with `overwrite` whose run files (RUN_FILES) are
+    removed first; anything else raises CommandError."""
+    if out_dir.exists() and not out_dir.is_dir():
+        raise CommandError(f"--out {out_dir}: is a file, not a folder")
+    if out_dir.is_dir() and any(out_dir.iterdir()):
+        if not overwrite:
+            held = sorted(p.name for p in out_dir.iterdir())
+            shown = ", ".join(held[:4]) + (f" and {len(held) - 4} more" if len(held) > 4 else "")
+            raise CommandError(
+                f"--out {out_dir}: not empty ({shown}); give --overwrite to replace a "
+                "previous run's files there, or another --out"
+            )
+        for path in out_dir.iterdir():
+            if path.is_file() and _is_run_file(path.name):
+                path.unlink()
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise CommandError(f"--out {out_dir}: cannot make the folder: {error.strerror}") from None
+    if not os.access(out_dir, os.W_OK | os.X_OK):
+        raise CommandError(f"--out {out_dir}: the folder is not writable")
+
+
+def _is_run_file(name: str) -> bool:
+    """A file RUN_FILES names, or an atomic write's leftover of one (.log.npz.x1y2.npz)."""
+    return any(fnmatchcase(name, p) or fnmatchcase(name, f".{p}.*") for p in RUN_FILES)
+
+
+FIGURE_FORMATS = ("png", "svg", "pdf")
+
+
+def run_scenario(
+    name: str,
+    overrides: list[str],
+    out_dir: Path,
+    figures: bool = True,
+    overwrite: bool = False,
+    progress: bool = True,
+    fmt: str = "png",
+) -> dict:
+    """Simulates one scenario and writes its folder; returns its metrics. The folder is
+    checked (prepare_out) after the scenario loads and before it is simulated; with
+    `progress`, a run shows its progress on stderr (SimulationProgress)."""
+    from diagrams.studies.figures import write_run_figures  # matplotlib only when plotting
 
     scenario = load_scenario(name, overrides)
+    prepare_out(out_dir, overwrite)
     built = build_diagram(scenario)
+    bar = SimulationProgress(scenario.duration) if progress else None
     try:
-        result = simulate(scenario, built)
+        result = simulate(scenario, built, progress=bar)
     except SimulationInterrupted as interrupted:  # keep what was simulated, then stop
         write_run(interrupted.result, scenario, out_dir)
         raise
+    finally:
+        if bar is not None:
+            bar.close()  # end the bar's line before anything else is printed
     metrics = write_run(result, scenario, out_dir)
-    write_diagram_picture(built.diagram.GetGraphvizString(), out_dir)
+    write_diagram_picture(built.diagram, out_dir, built.layout)
+    write_replay(result.logs, scenario, out_dir / "replay.html")
     if figures:
-        write_chapter3_figures(result.logs, scenario.wall.geometry(), out_dir)
+        write_run_figures(result.logs, scenario, out_dir, fmt)
     return metrics
 
 
@@ -52,16 +156,22 @@ def _summary(name: str, metrics: dict) -> str:
             f"  the motors clamp the torque command in {saturation[0]:.1%} (base) and "
             f"{saturation[1]:.1%} (elbow) of the samples"
         )
-    lines.append(
-        f"  {metrics['simulated_time']:.1f} s simulated ({metrics['real_time_factor']:.1f}x "
-        "real time)"
-    )
+    factor = metrics["real_time_factor"]  # None when the wall time rounds to 0
+    factor_text = "?" if factor is None else f"{factor:.1f}"
+    lines.append(f"  {metrics['simulated_time']:.1f} s simulated ({factor_text}x real time)")
     return "\n".join(lines)
 
 
 def _cmd_run(args) -> int:
     out_dir = Path(args.out or Path("out") / Path(args.scenario).stem)
-    metrics = run_scenario(args.scenario, args.set, out_dir, figures=not args.no_figures)
+    metrics = run_scenario(
+        args.scenario,
+        args.set,
+        out_dir,
+        figures=not args.no_figures,
+        overwrite=args.overwrite,
+        fmt=args.format,
+    )
     print(_summary(args.scenario, metrics))
     print(f"  wrote {out_dir}/")
     if not metrics["complete"]:
@@ -81,13 +191,36 @@ def _add_runner_flags(parser, out_help: str) -> None:
     parser.add_argument("--out", help=out_help)
     parser.add_argument("--workers", type=int, default=2, help="local worker processes")
     on_dask = parser.add_mutually_exclusive_group()
-    on_dask.add_argument("--scheduler", metavar="ADDRESS", help="run on this Dask scheduler")
     on_dask.add_argument(
-        "--dask-local", type=int, metavar="N", help="run on a local Dask cluster of N processes"
+        "--scheduler",
+        metavar="ADDRESS",
+        help="run on this Dask scheduler (default: none, local worker processes)",
+    )
+    on_dask.add_argument(
+        "--dask-local",
+        type=int,
+        metavar="N",
+        help="run on a local Dask cluster of N processes (default: none, local worker processes)",
     )
     parser.add_argument(
         "--retry-failed", action="store_true", help="rerun the runs recorded as failed"
     )
+
+
+class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
+    """--help shows every option's default: argparse's `(default: 2)`, `(default: off)`
+    for a flag, or the help's own words where None or [] mean something (`(default:
+    out/<scenario>)`)."""
+
+    def _get_help_string(self, action):
+        text = action.help or ""
+        if "(default" in text or not action.option_strings or action.default is None:
+            return text
+        if action.default is argparse.SUPPRESS or action.default == []:
+            return text
+        if action.default is False:
+            return f"{text} (default: off)"
+        return super()._get_help_string(action)
 
 
 def _cmd_ablate(args) -> int:
@@ -99,8 +232,19 @@ def _cmd_ablate(args) -> int:
 def _cmd_figures(args) -> int:
     from diagrams.studies.figures import regenerate
 
-    written = regenerate(args.folder)
+    written = regenerate(args.folder, fmt=args.format)
     print(f"wrote {len(written)} figures in {args.folder}")
+    return 0
+
+
+def _cmd_replay(args) -> int:
+    print(f"wrote {replay_folder(args.folder)}")
+    return 0
+
+
+def _cmd_export(args) -> int:
+    for path in export_folder(args.folder, args.format):
+        print(f"wrote {path}")
     return 0
 
 
@@ -152,93 +296,141 @@ def _cmd_catalogue_errors(args) -> int:
     return catalogue_main(main, args.out)
 
 
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="contour", description=__doc__.splitlines()[0])
-    commands = parser.add_subparsers(dest="command", required=True)
-    run = commands.add_parser("run", help="simulate a scenario and write its folder")
+def build_parser() -> argparse.ArgumentParser:
+    """The `contour` command's parser, a subparser per command."""
+    parser = argparse.ArgumentParser(
+        prog="contour", description=__doc__.splitlines()[0], formatter_class=HelpFormatter
+    )
+    subparsers = parser.add_subparsers(dest="command", required=True)
+
+    def command(name: str, help: str) -> argparse.ArgumentParser:
+        return subparsers.add_parser(name, help=help, formatter_class=HelpFormatter)
+
+    run = command("run", "simulate a scenario and write its folder")
     run.add_argument("scenario", help="a scenario name (e.g. thesis_ch3) or a YAML file")
     run.add_argument(
         "--set",
         action="append",
         default=[],
         metavar="KEY=VALUE",
-        help="override one field, e.g. --set wall.k_wall=2e5 (repeatable)",
+        help="override one field, a YAML value in the field's unit as in a scenario file, "
+        "e.g. --set wall.k_wall=2e5 (N/m) or --set duration=5 (s); repeatable (default: "
+        "none, the scenario as it is)",
     )
     run.add_argument("--out", help="output folder (default: out/<scenario>)")
-    run.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    run.add_argument(
+        "--overwrite",
+        action="store_true",
+        help="replace a previous run's files in a non-empty --out (" + ", ".join(RUN_FILES) + ")",
+    )
+    run.add_argument("--no-figures", action="store_true", help="skip the figures")
+    run.add_argument("--format", choices=FIGURE_FORMATS, default="png", help="the figures' format")
     run.set_defaults(handler=_cmd_run)
-    ablate = commands.add_parser("ablate", help="run named variants of a scenario, compared")
+    ablate = command("ablate", "run named variants of a scenario, compared")
     ablate.add_argument("plan", help="an ablation YAML file (e.g. ablations/feedforward.yaml)")
     _add_runner_flags(ablate, "output folder (default: out/<file stem>)")
     ablate.set_defaults(handler=_cmd_ablate)
-    figures = commands.add_parser(
-        "figures", help="regenerate a run folder's figures from its log.npz and scenario.yaml"
+    figures = command(
+        "figures", "regenerate a run folder's figures from its log.npz and scenario.yaml"
     )
     figures.add_argument("folder", help="a run folder, or a `contour reproduce` folder")
-    figures.set_defaults(handler=_cmd_figures)
-    reproduce = commands.add_parser(
-        "reproduce", help="both thesis experiments, every figure, and report.md"
+    figures.add_argument(
+        "--format", choices=FIGURE_FORMATS, default="png", help="the figures' format"
     )
+    figures.set_defaults(handler=_cmd_figures)
+    replay = command("replay", "write a run folder's replay.html from its log alone")
+    replay.add_argument("folder", help="a run folder (its log.npz and scenario.yaml)")
+    replay.set_defaults(handler=_cmd_replay)
+    export = command("export", "a run folder's log as CSV or MATLAB, every signal with its unit")
+    export.add_argument("folder", help="a run folder (its log.npz); the file is written there")
+    export.add_argument(
+        "--format",
+        choices=FORMATS,
+        default="csv",
+        help="csv: log.csv, a column per signal column, the unit in its header (q1 [rad]); "
+        "mat: log.mat, a variable per signal and a `units` struct (needs scipy)",
+    )
+    export.set_defaults(handler=_cmd_export)
+    reproduce = command("reproduce", "both thesis experiments, every figure, and report.md")
     reproduce.add_argument("--out", default="out/reproduce", help="output folder")
     reproduce.add_argument("--workers", type=int, default=2, help="worker processes")
     reproduce.add_argument(
         "--claim-robustness",
         metavar="FILE",
-        help="a claim study's claim_robustness.json: the report shows its shares",
+        help="a claim study's claim_robustness.json: the report shows its shares (default: "
+        "none, no shares)",
     )
     reproduce.set_defaults(handler=_cmd_reproduce)
-    study = commands.add_parser("study-derivative", help="the derivative-filter stability study")
+    study = command("study-derivative", "the derivative-filter stability study")
     _add_runner_flags(study, "folder for the table and figure (default: out; docs to regenerate)")
     study.set_defaults(handler=_cmd_study_derivative)
-    calibrate = commands.add_parser(
-        "calibrate",
-        help="calibrate friction, start pose and derivative cut-off against chapter 3",
+    calibrate = command(
+        "calibrate", "calibrate friction, start pose and derivative cut-off against chapter 3"
     )
     _add_runner_flags(calibrate, "folder for the table, JSON and figure (default: out)")
     calibrate.set_defaults(handler=_cmd_calibrate)
-    claims = commands.add_parser(
-        "study-claims",
-        help="judge the thesis claims at every admissible calibration setting",
+    claims = command(
+        "study-claims", "judge the thesis claims at every admissible calibration setting"
     )
     _add_runner_flags(claims, "folder for the table and JSON (default: out)")
     claims.add_argument("--calibration", help="a calibration.json (default: out/calibration.json)")
     claims.set_defaults(handler=_cmd_study_claims)
-    sweep = commands.add_parser(
-        "sweep", help="run a parameter sweep into a results table and a figure"
-    )
+    sweep = command("sweep", "run a parameter sweep into a results table and a figure")
     sweep.add_argument("file", help="a sweep YAML file (e.g. sweeps/fuzzy_advantage.yaml)")
     _add_runner_flags(sweep, "output folder (default: out/<file stem>)")
     sweep.set_defaults(handler=_cmd_sweep)
-    benchmark = commands.add_parser(
-        "benchmark", help="every controller on every case of a suite, and a leaderboard"
+    benchmark = command(
+        "benchmark", "every controller on every case of a suite, and a leaderboard"
     )
     benchmark.add_argument("suite", help="a suite YAML file (e.g. benchmarks/suites/default.yaml)")
     _add_runner_flags(benchmark, "output folder (default: out/benchmark/<file stem>)")
     benchmark.set_defaults(handler=_cmd_benchmark)
-    tune = commands.add_parser(
-        "tune", help="choose the benchmark controllers' gains, one procedure for all"
-    )
-    tune.add_argument(
-        "--budget", type=int, default=24, help="runs per tunable controller (default: 24)"
-    )
+    tune = command("tune", "choose the benchmark controllers' gains, one procedure for all")
+    tune.add_argument("--budget", type=int, default=24, help="runs per tunable controller")
     _add_runner_flags(tune, "folder for the tuning's table (default: out/tuning)")
     tune.set_defaults(handler=_cmd_tune)
-    catalogue = commands.add_parser(
-        "catalogue-errors", help="try every catalogued bad input; write docs/bad_inputs.md"
+    catalogue = command(
+        "catalogue-errors", "try every catalogued bad input; write docs/bad_inputs.md"
     )
     catalogue.add_argument("--out", default="docs", help="folder for bad_inputs.md")
     catalogue.set_defaults(handler=_cmd_catalogue_errors)
-    args = parser.parse_args(argv)
+    return parser
+
+
+def _dispatch(argv) -> int:
+    args = build_parser().parse_args(argv)
     try:
         return args.handler(args)
-    except ScenarioError as error:
+    except (ScenarioError, ExportError, CommandError) as error:
         print(f"error: {error}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except (FileNotFoundError, NotADirectoryError, IsADirectoryError, PermissionError) as error:
+        # An input file or folder that is not there (`contour figures` on a folder
+        # without a log): the file and why, not a traceback.
+        where = f"{error.filename}: " if error.filename else ""
+        print(f"error: {where}{error.strerror or error}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except SimulationInterrupted as interrupted:
         print(f"stopped: {interrupted}; the logs up to then are written", file=sys.stderr)
         return EXIT_INTERRUPTED
     except KeyboardInterrupt:  # a study: the runner has said what its table keeps
         return EXIT_INTERRUPTED
+
+
+def main(argv=None) -> int:
+    """The `contour` command: argv (default sys.argv[1:]) → exit code."""
+    try:
+        try:
+            return _dispatch(argv)
+        finally:
+            sys.stdout.flush()  # here, so that a closed pipe is seen here (below)
+    except BrokenPipeError:
+        # stdout was closed early (`contour ... | head`). As the Python docs' "Note on
+        # SIGPIPE" says: point stdout at devnull, so the interpreter's last flush at exit
+        # does not fail again, and exit with Python's code for EPIPE.
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return EXIT_BROKEN_PIPE
 
 
 if __name__ == "__main__":

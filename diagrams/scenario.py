@@ -10,6 +10,7 @@ inside the YAML reader.
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import yaml
 from pydrake.common.yaml import yaml_dump_typed
 from pydrake.systems.analysis import SimulatorConfig
 
@@ -146,11 +147,55 @@ def apply_override(scenario: Scenario, override: str) -> Scenario:
         obj = getattr(obj, part, None)
         tags.append(f"!{type(obj).__name__} " if union_structs(field_schema) else "")
         schema = type(obj) if union_structs(field_schema) else field_schema
+    # The value is read alone first, so that its errors are told in its own words; the
+    # document is block style, the value indented on lines of its own under its key, so
+    # nothing in it (a comma, a brace, a tag) reaches the keys around it.
     text = value.strip()
-    for i in reversed(range(len(parts))):
-        inner = text if i == len(parts) - 1 else tags[i] + text
-        text = f"{{{parts[i]}: {inner}}}"
-    return scenario_from_yaml(text, source=f"override {_quoted(override)}", base=scenario)
+    problem = _value_problem(text)
+    if problem is not None:
+        raise ScenarioError(
+            f"override {_quoted(override)}: value {_quoted(text)} is not valid YAML for "
+            f"{key.strip()} ({problem})"
+        )
+    lines = [
+        f"{'  ' * i}{part}: {tags[i] if i < len(parts) - 1 else ''}".rstrip()
+        for i, part in enumerate(parts)
+    ]
+    lines += [f"{'  ' * len(parts)}{line}" for line in text.splitlines()]
+    document = "\n".join(lines) + "\n"
+    return scenario_from_yaml(document, source=f"override {_quoted(override)}", base=scenario)
+
+
+def _value_problem(text: str) -> str | None:
+    """What is wrong with an override's value as YAML on its own, None if nothing: a
+    syntax error at its place in the value, or a `!Choice` tag on something other than
+    a mapping (a tag picks a union's struct, which takes one: `!ConstantGains {}`)."""
+    try:
+        node = yaml.compose(text, Loader=yaml.SafeLoader)  # the tree; no tag constructed
+    except yaml.YAMLError as error:
+        mark = getattr(error, "problem_mark", None)
+        problem = (getattr(error, "problem", None) or str(error)).replace(
+            "'<stream end>'", "the end of the value"
+        )
+        if mark is None:
+            return problem
+        if mark.line:
+            return f"{problem} at line {mark.line + 1}, column {mark.column + 1}"
+        return f"{problem} at column {mark.column + 1}"
+    nodes = [] if node is None else [node]
+    while nodes:
+        node = nodes.pop(0)
+        if node.tag.startswith("!") and not isinstance(node, yaml.MappingNode):
+            at = f" at column {node.start_mark.column + 1}" if node.start_mark.column else ""
+            return (
+                f"the tag {node.tag}{at} must be followed by a mapping of its fields, e.g. "
+                f"{node.tag} {{}}"
+            )
+        if isinstance(node, yaml.MappingNode):
+            nodes += [item for pair in node.value for item in pair]
+        elif isinstance(node, yaml.SequenceNode):
+            nodes += node.value
+    return None
 
 
 def _quoted(override: str) -> str:

@@ -61,6 +61,7 @@ references:
   decel_time: 1.0
   distance: 0.05
   start_time: 0.0
+  force_profile: null
 feedforward:
   k_V: 1.5
   k_F: 1.5
