@@ -267,11 +267,27 @@ BAD_INPUTS = [
         "simulator.start_time=12",
         "duration = 10.0: must be > simulator.start_time = 12.0 s",
     ),
-    _set("zero accuracy", "simulator.accuracy=0", "simulator.accuracy = 0.0: must be > 0"),
+    _set("zero accuracy", "simulator.accuracy=0", "simulator.accuracy = 0.0: must be >= 1e-10"),
     _set(
         "negative max step",
         "simulator.max_step_size=-0.1",
-        "simulator.max_step_size = -0.1: must be > 0 s",
+        "simulator.max_step_size = -0.1: must be >= 1e-05 s",
+    ),
+    # Accepted once, but a run that makes no progress for hours.
+    _set(
+        "a controller period of 0.1 µs",
+        "controller.period=1e-7",
+        "controller.period = 1e-07: must be >= 0.0001 s",
+    ),
+    _set(
+        "a max step of 1 ns",
+        "simulator.max_step_size=1e-9",
+        "simulator.max_step_size = 1e-09: must be >= 1e-05 s",
+    ),
+    _set(
+        "an absurd real-time rate",
+        "simulator.target_realtime_rate=1e-9",
+        "simulator.target_realtime_rate = 1e-09: must be >= 0.1",
     ),
     _set(
         "unknown integration scheme",
@@ -285,6 +301,18 @@ BAD_INPUTS = [
     ),
     # The YAML itself.
     _yaml("unknown key, with its path", "wall: {k_wal: 1e5}", "wall.k_wal: unknown key"),
+    # Odd but valid YAML, and hostile files: each refused before the typed loader.
+    _yaml("a key that is a list", "? [1, 2]\n: 3\n", "a key must be a plain name"),
+    _yaml("a key that is a mapping", "? {a: 1}\n: 3\n", "a key must be a plain name"),
+    _yaml("a merge key", "x: &b {k_wall: 2e5}\nwall:\n  <<: *b\n", "are not supported"),
+    _yaml(
+        "an alias bomb (billion laughs)",
+        "a: &a [1, 1, 1, 1, 1, 1, 1, 1, 1]\nb: &b [*a, *a, *a, *a, *a, *a, *a, *a, *a]\n",
+        "YAML aliases (*name) are not supported",
+    ),
+    _yaml("deep nesting", "wall: " + "[" * 100 + "]" * 100, "nested deeper than 32 levels"),
+    _yaml("a 5000-digit integer", "duration: 1" + "0" * 5000, "a number of more than 4300"),
+    _yaml("an empty file", "", "empty: no YAML mapping of Scenario fields"),
     _yaml("unknown top-level key", "walls: {}", "walls: unknown key; the scenario has: arm"),
     _yaml("wrong type", "wall: {k_wall: stiff}", "wall.k_wall: expected float, got 'stiff'"),
     _yaml("a number for a list", "start: {tip: 0.47}", "start.tip: expected a list, got 0.47"),
@@ -402,6 +430,8 @@ def _shown_input(bad: BadInput) -> str:
         return f"`contour run {bad.scenario} {sets}`"
     if bad.kind == "yaml":
         text = bad.value.replace("\n", r"\n")
+        if len(text) > 80:  # a hostile file's bulk, not worth a page of the table
+            text = f"{text[:60]}… ({len(bad.value)} characters)"
         return f"`contour run scenario.yaml`, the file `{text}`"
     return f"`contour run {bad.value}`"
 

@@ -65,6 +65,7 @@ from systems.kinematics import inverse_kinematics
 from systems.parameter_checks import (
     Checked,
     ParameterError,
+    at_least,
     finite,
     non_negative,
     one_of,
@@ -72,18 +73,44 @@ from systems.parameter_checks import (
     positive,
 )
 
+# Values that are valid but would make a run take hours with no output: refused. A run's
+# cost is its integrator steps and controller updates (~20 µs each in Python).
+MIN_MAX_STEP = 1e-5  # s: a 10 s run of at least 10⁶ steps (the thesis runs take ~6·10³)
+MIN_ACCURACY = 1e-10  # the tight reference runs use 1e-7 (diagrams/accuracy.py)
+MIN_REALTIME_RATE = 0.1  # a rate below it: a 10 s run paced to over 100 s of wall time
+MIN_CONTROLLER_PERIOD = 1e-4  # s: 10⁵ Python updates a simulated second (the thesis: 500)
+
 
 def _simulator_errors(path: str, config) -> list[ParameterError]:
     """Drake's SimulatorConfig, a C++ struct with no checks of its own."""
     schemes = tuple(GetIntegrationSchemes())
-    realtime = " (0 = as fast as possible)"
+    realtime = f" (0 = as fast as possible; a rate below {MIN_REALTIME_RATE:g} crawls)"
+    rate = config.target_realtime_rate
+    pacing = (
+        []
+        if rate == 0.0
+        else at_least(f"{path}.target_realtime_rate", rate, MIN_REALTIME_RATE, note=realtime)
+    )
     return [
         *one_of(f"{path}.integration_scheme", config.integration_scheme, schemes),
-        *positive(f"{path}.max_step_size", config.max_step_size, "s"),
-        *positive(f"{path}.accuracy", config.accuracy),
+        *at_least(
+            f"{path}.max_step_size",
+            config.max_step_size,
+            MIN_MAX_STEP,
+            "s",
+            " (a smaller cap makes a run take hours)",
+        ),
+        *at_least(f"{path}.accuracy", config.accuracy, MIN_ACCURACY, note=" (finer never ends)"),
         *finite(f"{path}.start_time", config.start_time),
-        *non_negative(f"{path}.target_realtime_rate", config.target_realtime_rate, note=realtime),
+        *(non_negative(f"{path}.target_realtime_rate", rate, note=realtime) or pacing),
     ]
+
+
+def _controller_period_errors(scenario) -> list[ParameterError]:
+    """A sampling period the Python controller can keep up with (any controller)."""
+    period = scenario.controller.period
+    note = " (each sample is a Python update; a shorter period makes a run take hours)"
+    return at_least("controller.period", period, MIN_CONTROLLER_PERIOD, "s", note)
 
 
 # The fields that are not a system's parameters (diagrams/scenario.py's own and Drake's
@@ -212,6 +239,7 @@ _ACROSS = [
     ),
     (("feedforward.period", "controller.period"), _tuner_period_errors),
     (("feedforward", "controller"), _feedforward_errors),
+    (("controller.period",), _controller_period_errors),
     (("controller.period", "plant.time_step"), _plant_step_errors),
     (("duration", "simulator.start_time"), _duration_errors),
 ]
