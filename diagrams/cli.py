@@ -397,19 +397,53 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+EXIT_WRITE_FAILED = 4  # a file could not be written (disk full, read-only)
+
+
+def _check_out_place(out) -> None:
+    """Before any work: --out must be a folder, or a path a folder can be made at, that
+    this process may write. (The run itself still reports a write that fails later.)"""
+    if not out:
+        return
+    path = Path(out)
+    if path.exists() and not path.is_dir():
+        raise CommandError(f"--out {out}: is a file, not a folder")
+    existing = next(p for p in (path, *path.parents) if p.exists())
+    if not existing.is_dir():
+        raise CommandError(f"--out {out}: {existing} is a file, not a folder")
+    if not os.access(existing, os.W_OK | os.X_OK):
+        raise CommandError(f"--out {out}: {existing} is not writable")
+
+
 def _dispatch(argv) -> int:
     args = build_parser().parse_args(argv)
     try:
+        _check_out_place(getattr(args, "out", None))
         return args.handler(args)
     except (ScenarioError, ExportError, CommandError) as error:
         print(f"error: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    except (FileNotFoundError, NotADirectoryError, IsADirectoryError, PermissionError) as error:
+    except (
+        FileNotFoundError,
+        FileExistsError,
+        NotADirectoryError,
+        IsADirectoryError,
+        PermissionError,
+    ) as error:
         # An input file or folder that is not there (`contour figures` on a folder
-        # without a log): the file and why, not a traceback.
+        # without a log), or an output place taken: the file and why, not a traceback.
         where = f"{error.filename}: " if error.filename else ""
         print(f"error: {where}{error.strerror or error}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except OSError as error:  # a write that fails mid-run: a full or read-only disk
+        if isinstance(error, BrokenPipeError):
+            raise  # stdout closed: main's own case
+        where = f"{error.filename}: " if error.filename else ""
+        print(
+            f"error: {where}{error.strerror or error}; the files written before it are kept",
+            file=sys.stderr,
+        )
+        return EXIT_WRITE_FAILED
     except SimulationInterrupted as interrupted:
         print(f"stopped: {interrupted}; the logs up to then are written", file=sys.stderr)
         return EXIT_INTERRUPTED

@@ -5,6 +5,7 @@ import os
 import re
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -258,3 +259,22 @@ def test_a_run_writes_its_replay_and_the_figures_that_fit_it(tmp_path, capsys):
     (out / "replay.html").unlink()
     assert main(["replay", str(out)]) == 0
     assert (out / "replay.html").stat().st_size > 100_000
+
+
+@pytest.mark.parametrize(
+    "command",
+    [
+        ["sweep", str(ROOT / "sweeps" / "fuzzy_advantage.yaml")],
+        ["reproduce"],
+        ["benchmark", str(ROOT / "benchmarks" / "suites" / "default.yaml")],
+    ],
+    ids=lambda c: c[0],
+)
+def test_a_studys_out_under_a_file_is_refused_before_any_work(tmp_path, capsys, command):
+    taken = tmp_path / "a_file"
+    taken.write_text("not a folder")
+    for out, problem in ((taken, "is a file, not a folder"), (taken / "sub", "is a file")):
+        start = time.perf_counter()
+        assert main([*command, "--out", str(out)]) == EXIT_BAD_INPUT
+        assert time.perf_counter() - start < 2.0  # refused before simulating anything
+        assert problem in one_error_line(capsys.readouterr().err)
