@@ -447,7 +447,8 @@ def _dispatch(argv) -> int:
     except SimulationInterrupted as interrupted:
         print(f"stopped: {interrupted}; the logs up to then are written", file=sys.stderr)
         return EXIT_INTERRUPTED
-    except KeyboardInterrupt:  # a study: the runner has said what its table keeps
+    except KeyboardInterrupt:  # a study's runner has said what its table keeps
+        print("stopped by Ctrl-C or SIGTERM", file=sys.stderr)
         return EXIT_INTERRUPTED
 
 

@@ -14,7 +14,7 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("systems", "urdf", "diagrams")
-CLI = {"diagrams.cli", "diagrams.catalogue"}  # the catalogue runs the CLI's main
+CLI = {"diagrams.cli", "diagrams.catalogue", "diagrams.entry"}  # the catalogue runs the CLI's main
 
 
 def layer(module: str) -> int:
