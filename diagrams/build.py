@@ -409,6 +409,7 @@ class SimulationInterrupted(KeyboardInterrupt):
     def __init__(self, result: SimulationResult):
         super().__init__(f"interrupted at t = {result.logs['t'][-1]:.4f} s")
         self.result = result
+        self.written = None  # the folder, once a caller has written the logs there
 
 
 def simulate(

@@ -129,6 +129,7 @@ def run_scenario(
         result = simulate(scenario, built, progress=bar)
     except SimulationInterrupted as interrupted:  # keep what was simulated, then stop
         write_run(interrupted.result, scenario, out_dir)
+        interrupted.written = out_dir
         raise
     finally:
         if bar is not None:
@@ -444,8 +445,13 @@ def _dispatch(argv) -> int:
             file=sys.stderr,
         )
         return EXIT_WRITE_FAILED
-    except SimulationInterrupted as interrupted:
-        print(f"stopped: {interrupted}; the logs up to then are written", file=sys.stderr)
+    except SimulationInterrupted as interrupted:  # says what it kept, and only that
+        kept = (
+            f"the logs up to then are written in {interrupted.written}"
+            if interrupted.written is not None
+            else "nothing of that run was written"
+        )
+        print(f"stopped: {interrupted}; {kept}", file=sys.stderr)
         return EXIT_INTERRUPTED
     except KeyboardInterrupt:  # a study's runner has said what its table keeps
         print("stopped by Ctrl-C or SIGTERM", file=sys.stderr)

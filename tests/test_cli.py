@@ -278,3 +278,20 @@ def test_a_studys_out_under_a_file_is_refused_before_any_work(tmp_path, capsys, 
         assert main([*command, "--out", str(out)]) == EXIT_BAD_INPUT
         assert time.perf_counter() - start < 2.0  # refused before simulating anything
         assert problem in one_error_line(capsys.readouterr().err)
+
+
+def test_an_interrupted_reproduce_does_not_claim_logs_it_did_not_write(
+    tmp_path, capsys, monkeypatch
+):
+    from diagrams.build import SimulationInterrupted
+    from diagrams.studies import reproduce
+
+    partial = simulate(load_scenario("thesis_ch3", ["duration=0.2"]))
+
+    def interrupted(*args, **kwargs):
+        raise SimulationInterrupted(partial)
+
+    monkeypatch.setattr(reproduce, "simulate_scenarios", interrupted)
+    assert main(["reproduce", "--workers", "1", "--out", str(tmp_path / "r")]) == 130
+    err = capsys.readouterr().err
+    assert "nothing of that run was written" in err and "logs up to then are written" not in err
