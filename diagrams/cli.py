@@ -11,7 +11,6 @@ import math
 import os
 import sys
 import time
-from fnmatch import fnmatchcase
 from pathlib import Path
 
 from diagrams.build import SimulationInterrupted, build_diagram, simulate
@@ -20,8 +19,16 @@ from diagrams.outputs import (
     EXIT_BAD_INPUT,
     EXIT_DIVERGED,
     EXIT_INTERRUPTED,
+    RUN_FILES,
+    OutputError,
+    RunFolder,
+    finish_run,
+    read_metrics,
+    run_manifest,
+    verify_run_folder,
     write_diagram_picture,
     write_run,
+    write_run_logs,
 )
 from diagrams.replay import replay_folder, write_replay
 from diagrams.scenario import ScenarioError, load_scenario
@@ -29,12 +36,6 @@ from diagrams.studies.progress import Progress, duration_text
 
 EXIT_BROKEN_PIPE = 1  # stdout closed early (`contour ... | head`): Python's code for EPIPE
 PROGRESS_DELAY = 3.0  # s of wall time after which a run shows its progress off a terminal
-
-# What a run writes in its folder, and `contour export` beside it: what --overwrite clears.
-RUN_FILES = (
-    *("log.npz", "metrics.json", "scenario.yaml", "diagram.*", "fig_*", "replay.html"),
-    *("log.csv", "log.mat"),
-)
 
 
 class CommandError(Exception):
@@ -74,34 +75,16 @@ class SimulationProgress(Progress):
         )
 
 
-def prepare_out(out_dir: Path, overwrite: bool) -> None:
-    """Checks `out_dir` can take a run before it is simulated: a folder (made if missing)
-    that is writable and empty, or with `overwrite` whose run files (RUN_FILES) are
-    removed first; anything else raises CommandError."""
-    if out_dir.exists() and not out_dir.is_dir():
-        raise CommandError(f"--out {out_dir}: is a file, not a folder")
-    if out_dir.is_dir() and any(out_dir.iterdir()):
-        if not overwrite:
-            held = sorted(p.name for p in out_dir.iterdir())
-            shown = ", ".join(held[:4]) + (f" and {len(held) - 4} more" if len(held) > 4 else "")
-            raise CommandError(
-                f"--out {out_dir}: not empty ({shown}); give --overwrite to replace a "
-                "previous run's files there, or another --out"
-            )
-        for path in out_dir.iterdir():
-            if path.is_file() and _is_run_file(path.name):
-                path.unlink()
+def prepare_out(out_dir: Path, overwrite: bool) -> RunFolder:
+    """The run's folder, opened before the run is simulated (RunFolder.open: locked,
+    checked as check_out_dir says, its staging folder made); a refusal is a CommandError
+    (`--out DIR: ...`)."""
+    folder = RunFolder(out_dir, overwrite=overwrite)
     try:
-        out_dir.mkdir(parents=True, exist_ok=True)
-    except OSError as error:
-        raise CommandError(f"--out {out_dir}: cannot make the folder: {error.strerror}") from None
-    if not os.access(out_dir, os.W_OK | os.X_OK):
-        raise CommandError(f"--out {out_dir}: the folder is not writable")
-
-
-def _is_run_file(name: str) -> bool:
-    """A file RUN_FILES names, or an atomic write's leftover of one (.log.npz.x1y2.npz)."""
-    return any(fnmatchcase(name, p) or fnmatchcase(name, f".{p}.*") for p in RUN_FILES)
+        folder.open()
+    except OutputError as error:
+        raise CommandError(f"--out {error}") from None
+    return folder
 
 
 FIGURE_FORMATS = ("png", "svg", "pdf")
@@ -122,24 +105,26 @@ def run_scenario(
     from diagrams.studies.figures import write_run_figures  # matplotlib only when plotting
 
     scenario = load_scenario(name, overrides)
-    prepare_out(out_dir, overwrite)
-    built = build_diagram(scenario)
-    bar = SimulationProgress(scenario.duration) if progress else None
-    try:
-        result = simulate(scenario, built, progress=bar)
-    except SimulationInterrupted as interrupted:  # keep what was simulated, then stop
-        write_run(interrupted.result, scenario, out_dir)
-        interrupted.written = out_dir
-        raise
-    finally:
-        if bar is not None:
-            bar.close()  # end the bar's line before anything else is printed
-    metrics = write_run(result, scenario, out_dir)
-    write_diagram_picture(built.diagram, out_dir, built.layout)
-    write_replay(result.logs, scenario, out_dir / "replay.html")
-    if figures:
-        write_run_figures(result.logs, scenario, out_dir, fmt)
-    return metrics
+    folder = prepare_out(out_dir, overwrite)
+    with folder as staging:  # replaces out_dir whole at the end, or leaves it as it was
+        built = build_diagram(scenario)
+        bar = SimulationProgress(scenario.duration) if progress else None
+        try:
+            result = simulate(scenario, built, progress=bar)
+        except SimulationInterrupted as interrupted:  # keep what was simulated, then stop
+            write_run(interrupted.result, scenario, staging)
+            folder.keep_incomplete()  # promoted to out_dir as the exception leaves the with
+            interrupted.written = out_dir
+            raise
+        finally:
+            if bar is not None:
+                bar.close()  # end the bar's line before anything else is printed
+        metrics = write_run_logs(result, scenario, staging)  # log.npz, scenario.yaml
+        write_diagram_picture(built.diagram, staging, built.layout)
+        write_replay(result.logs, scenario, staging / "replay.html")
+        if figures:
+            write_run_figures(result.logs, scenario, staging, fmt)
+        return finish_run(staging, metrics)  # metrics.json last: it lists the others
 
 
 def _summary(name: str, metrics: dict) -> str:
@@ -233,9 +218,33 @@ def _cmd_ablate(args) -> int:
 def _cmd_figures(args) -> int:
     from diagrams.studies.figures import regenerate
 
-    written = regenerate(args.folder, fmt=args.format)
+    folder = Path(args.folder)
+    reproduce = (folder / "thesis_ch3").is_dir() and (folder / "thesis_ch4").is_dir()
+    for run in [folder / "thesis_ch3", folder / "thesis_ch4"] if reproduce else [folder]:
+        _check_run_folder(run)
+    if reproduce or run_manifest(folder) is None:
+        written = regenerate(folder, fmt=args.format)  # figures/ is not a run's folder
+    else:  # redrawn in a copy, listed in metrics.json, the folder replaced whole
+        with RunFolder(folder, overwrite=True, copy_existing=True) as staging:
+            written = regenerate(staging, fmt=args.format)
+            finish_run(staging, read_metrics(staging))
     print(f"wrote {len(written)} figures in {args.folder}")
     return 0
+
+
+def _check_run_folder(run: Path) -> None:
+    """A run folder whose metrics.json lists its files holds exactly them
+    (verify_run_folder), or CommandError. Not checked: a bare log.npz and scenario.yaml,
+    or a folder written before run folders listed their files."""
+    if run_manifest(run) is None:
+        return
+    problems = verify_run_folder(run)
+    if problems:
+        more = f" (and {len(problems) - 1} more)" if len(problems) > 1 else ""
+        raise CommandError(
+            f"{run}: {problems[0]}{more}; its files are not one run's: run it again "
+            "rather than draw its figures"
+        )
 
 
 def _cmd_replay(args) -> int:
@@ -421,7 +430,7 @@ def _dispatch(argv) -> int:
     try:
         _check_out_place(getattr(args, "out", None))
         return args.handler(args)
-    except (ScenarioError, ExportError, CommandError) as error:
+    except (ScenarioError, ExportError, CommandError, OutputError) as error:
         print(f"error: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except (
@@ -441,7 +450,8 @@ def _dispatch(argv) -> int:
             raise  # stdout closed: main's own case
         where = f"{error.filename}: " if error.filename else ""
         print(
-            f"error: {where}{error.strerror or error}; the files written before it are kept",
+            f"error: {where}{error.strerror or error} (a run's folder is left as it was; a "
+            "study keeps the rows already in its table)",
             file=sys.stderr,
         )
         return EXIT_WRITE_FAILED

@@ -1,14 +1,25 @@
 """Writing a run's folder: logs, metrics, scenario, diagram picture. Files appear whole.
 
 Every file is written to a temporary name in the same folder and renamed into place, so
-an interrupted run never leaves a file that looks complete.
+an interrupted run never leaves a file that looks complete. A whole folder appears whole
+too (RunFolder): a run writes a staging folder beside it, which then replaces the folder,
+so a folder never mixes two runs' files. metrics.json is written last (finish_run) and
+lists every other file of the run with its checksum (verify_run_folder checks them).
 """
 
+import contextlib
+import errno
+import fcntl
+import hashlib
 import json
 import os
+import re
+import secrets
 import shutil
+import signal
 import subprocess
 import tempfile
+from fnmatch import fnmatchcase
 from importlib.metadata import version
 from pathlib import Path
 
@@ -197,11 +208,49 @@ def write_diagram_picture(diagram, out_dir: Path, logged_names=None) -> list[Pat
     return written
 
 
-def write_run(result: SimulationResult, scenario: Scenario, out_dir: Path) -> dict:
-    """log.npz, metrics.json and scenario.yaml; returns the metrics. metrics.json's `row`
-    is the run's row as every study's table names it (diagrams.metrics.ROW)."""
-    out_dir = Path(out_dir)
-    atomic_write(out_dir / "log.npz", lambda tmp: write_log(tmp, result.logs))
+# ---------------------------------------------------------------------------------------
+# A run's files, and metrics.json's manifest of them
+
+METRICS_FILE = "metrics.json"
+# What a run writes in its folder, and `contour export` beside it (fnmatch patterns): the
+# files --overwrite replaces; any other file in a folder is not a run's and is kept.
+RUN_FILES = (
+    *("log.npz", METRICS_FILE, "scenario.yaml", "diagram.*", "fig_*", "replay.html"),
+    *("log.csv", "log.mat"),
+)
+# Written from log.npz after the run (`contour export`), so not in the run's manifest.
+DERIVED_FILES = ("log.csv", "log.mat")
+
+
+def is_run_file(name: str) -> bool:
+    """A file RUN_FILES names, or an atomic write's leftover of one (.log.npz.x1y2.npz)."""
+    return any(fnmatchcase(name, p) or fnmatchcase(name, f".{p}.*") for p in RUN_FILES)
+
+
+def _sha256(path: Path) -> str:
+    digest = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def _manifest(folder: Path) -> dict[str, str]:
+    """name → sha256 of every file of the folder but metrics.json, the derived exports
+    (DERIVED_FILES) and hidden files (an atomic write's temporary file)."""
+    return {
+        path.name: _sha256(path)
+        for path in sorted(folder.iterdir())
+        if path.is_file()
+        and path.name != METRICS_FILE
+        and path.name not in DERIVED_FILES
+        and not path.name.startswith(".")
+    }
+
+
+def run_metrics(result: SimulationResult) -> dict:
+    """metrics.json's contents for `result` (without the file list finish_run adds).
+    `row` is the run's row as every study's table names it (diagrams.metrics.ROW)."""
     metrics = compute_metrics(result.logs, diverged=result.diverged is not None)
     simulated = float(result.logs["t"][-1]) if result.logs["t"].size else 0.0
     metrics.update(
@@ -214,6 +263,384 @@ def write_run(result: SimulationResult, scenario: Scenario, out_dir: Path) -> di
         provenance=provenance(),
         row={**metrics_row(metrics), WALL_TIME: result.wall_time},
     )
-    atomic_write_text(out_dir / "metrics.json", json.dumps(metrics, indent=2) + "\n")
-    atomic_write_text(out_dir / "scenario.yaml", scenario_to_yaml(scenario))
     return metrics
+
+
+def write_run_logs(result: SimulationResult, scenario: Scenario, folder: Path) -> dict:
+    """A run's first files, log.npz and scenario.yaml; returns its metrics, which
+    finish_run writes once every other file of the run is written."""
+    folder = Path(folder)
+    atomic_write(folder / "log.npz", lambda tmp: write_log(tmp, result.logs))
+    atomic_write_text(folder / "scenario.yaml", scenario_to_yaml(scenario))
+    return run_metrics(result)
+
+
+def finish_run(folder: Path, metrics: dict) -> dict:
+    """Writes metrics.json, the run's last file: `metrics` with `files`, the sha256 of
+    every other file now in `folder` (but the derived exports, DERIVED_FILES), so that
+    verify_run_folder can tell a file of this run from another's. Call it when every
+    file of the run is written; returns the metrics as written. `complete` stays the
+    run's own (False for a diverged or interrupted run); missing, it is False."""
+    folder = Path(folder)
+    metrics = {k: v for k, v in metrics.items() if k != "files"}
+    metrics["complete"] = bool(metrics.get("complete", False))
+    metrics["files"] = _manifest(folder)
+    atomic_write_text(folder / METRICS_FILE, json.dumps(metrics, indent=2) + "\n")
+    return metrics
+
+
+def write_run(result: SimulationResult, scenario: Scenario, out_dir: Path) -> dict:
+    """log.npz, scenario.yaml, then metrics.json (finish_run); returns the metrics. A
+    folder with nothing else: a study's run (ablation, benchmark, reproduce). A run that
+    writes more (figures, replay, diagram) calls write_run_logs, writes them, then
+    finish_run."""
+    return finish_run(out_dir, write_run_logs(result, scenario, out_dir))
+
+
+def read_metrics(folder: Path) -> dict:
+    """A run folder's metrics.json."""
+    return json.loads((Path(folder) / METRICS_FILE).read_text())
+
+
+def run_manifest(folder: Path) -> dict[str, str] | None:
+    """metrics.json's `files` (finish_run), or None: no metrics.json, or one written
+    before run folders listed their files."""
+    try:
+        files = read_metrics(folder).get("files")
+    except (OSError, ValueError, AttributeError):
+        return None
+    return files if isinstance(files, dict) else None
+
+
+def verify_run_folder(folder: Path) -> list[str]:
+    """What makes `folder` not one whole run, one line each (none: it is): metrics.json
+    missing or without its file list (written before finish_run existed), a listed file
+    missing or not the run's (its sha256 differs), a run's file that is not listed (a
+    figure of another run, an atomic write's leftover), an export (log.csv, log.mat)
+    older than log.npz. Files that are not a run's by name (RUN_FILES: notes.txt) are
+    not looked at: --overwrite keeps them. metrics.json's `complete` is not checked: an
+    interrupted run's folder is whole, and says it is not complete."""
+    folder = Path(folder)
+    try:
+        metrics = read_metrics(folder)
+    except FileNotFoundError:
+        return [f"{METRICS_FILE}: missing, not a finished run's folder"]
+    except (OSError, ValueError) as error:
+        return [f"{METRICS_FILE}: unreadable ({error})"]
+    files = metrics.get("files") if isinstance(metrics, dict) else None
+    if not isinstance(files, dict):
+        return [f"{METRICS_FILE}: no file list (written before run folders listed their files)"]
+    problems = []
+    for name, digest in files.items():
+        path = folder / name
+        if not path.is_file():
+            problems.append(f"{name}: listed in {METRICS_FILE} but missing")
+        elif _sha256(path) != digest:
+            problems.append(f"{name}: not the run's (its sha256 differs from {METRICS_FILE}'s)")
+    log = folder / "log.npz"
+    for path in sorted(folder.iterdir()):
+        name = path.name
+        if not path.is_file() or name == METRICS_FILE or name in files or not is_run_file(name):
+            continue
+        if name in DERIVED_FILES:
+            if log.is_file() and path.stat().st_mtime < log.stat().st_mtime:
+                problems.append(f"{name}: older than log.npz, an export of another run's log")
+            continue
+        problems.append(f"{name}: not listed in {METRICS_FILE}, not this run's")
+    return problems
+
+
+# ---------------------------------------------------------------------------------------
+# Names from user files that become folder names or labels
+
+_PLAIN_NAME = re.compile(r"[A-Za-z0-9_-][A-Za-z0-9._-]*")
+
+
+def plain_name(name, where: str, error: type[Exception] | None = None) -> str:
+    """`name` if it can be a folder name under --out: not empty, only letters, digits,
+    '.', '_', '-' (so no '/', '\\\\', NUL, nor an absolute path), not starting with '.'
+    and without '..'. Otherwise raises `error` (default OutputError) in one line naming
+    `where`, the file's field ("ablations/x.yaml: variants")."""
+    if not isinstance(name, str) or not _PLAIN_NAME.fullmatch(name) or ".." in name:
+        raise (error or OutputError)(
+            f"{where}: {name!r} is not a plain name (letters, digits, '.', '_', '-')"
+        )
+    return name
+
+
+# ---------------------------------------------------------------------------------------
+# A run's folder, replaced whole
+
+
+class OutputError(ValueError):
+    """An output folder that cannot take a run: one line, starting with the folder."""
+
+
+def check_out_dir(out_dir: Path, overwrite: bool = False) -> None:
+    """Refuses (OutputError) an `out_dir` that cannot take a run: a file, or a folder
+    that holds anything unless `overwrite` (then a previous run's files are replaced and
+    the rest, not a run's by name (RUN_FILES), is kept). A missing folder is fine."""
+    out_dir = Path(out_dir)
+    if out_dir.exists() and not out_dir.is_dir():
+        raise OutputError(f"{out_dir}: is a file, not a folder")
+    if out_dir.is_dir() and not overwrite:
+        held = sorted(p.name for p in out_dir.iterdir())
+        if held:
+            shown = ", ".join(held[:4]) + (f" and {len(held) - 4} more" if len(held) > 4 else "")
+            raise OutputError(
+                f"{out_dir}: not empty ({shown}); give --overwrite to replace a previous "
+                "run's files there, or another --out"
+            )
+
+
+RENAME_EXCHANGE = 2  # renameat2's flag (linux/fs.h)
+
+
+def _exchange(a: Path, b: Path) -> bool:
+    """Swaps two paths in one step (Linux renameat2 RENAME_EXCHANGE); False where the
+    system or the filesystem cannot."""
+    import ctypes
+
+    try:
+        renameat2 = ctypes.CDLL(None, use_errno=True).renameat2
+    except (AttributeError, OSError):
+        return False
+    at_fdcwd = -100
+    done = renameat2(at_fdcwd, os.fsencode(a), at_fdcwd, os.fsencode(b), RENAME_EXCHANGE)
+    if done == 0:
+        return True
+    code = ctypes.get_errno()
+    if code in (errno.ENOSYS, errno.EINVAL, errno.ENOTSUP, errno.EOPNOTSUPP):
+        return False
+    raise OSError(code, os.strerror(code), str(a), None, str(b))
+
+
+class RunFolder:
+    """A run's folder, written aside and then put in place whole:
+
+        folder = RunFolder(out_dir, overwrite=overwrite)
+        with folder as staging:
+            metrics = write_run_logs(result, scenario, staging)
+            ...  # figures, replay, diagram into `staging`
+            finish_run(staging, metrics)  # metrics.json last
+
+    On entry: an exclusive lock on `.<name>.lock` beside `out_dir` (fcntl.flock, not
+    waiting: a second writer of the folder is refused with an OutputError), the
+    folder's check (check_out_dir, under the lock), and a fresh staging folder beside
+    it, `.<name>.partial-<pid>-<random>` (the same filesystem, so a rename moves it);
+    stale ones of a killed writer (the lock says none is alive) are removed.
+
+    On a clean exit the staging folder replaces `out_dir`: the files of `out_dir` that
+    are not a run's (RUN_FILES, as --overwrite always kept) are moved into it, then on
+    Linux one renameat2(RENAME_EXCHANGE) swaps the two folders, so `out_dir` is at every
+    moment either the old folder or the new one, whole; elsewhere (or on a filesystem
+    without it) the old folder is renamed aside and the new one renamed into place, so
+    for an instant there is no `out_dir` but never a mixed one. The old folder is then
+    removed. SIGINT and SIGTERM wait until the swap is done.
+
+    On an exception (KeyboardInterrupt too) the staging folder is removed and `out_dir`
+    is left as it was, unless the caller called keep_incomplete() (an interrupted run
+    keeps its logs): then it is promoted as above with metrics.json's `complete` false
+    (metrics.json written, or rewritten, by finish_run). The lock is released in both
+    cases. `copy_existing` starts the staging folder as a copy of `out_dir`'s run files
+    (`contour figures`: redraw a run's figures, then finish_run again).
+    """
+
+    def __init__(self, out_dir: Path, overwrite: bool = False, copy_existing: bool = False):
+        self.given = Path(out_dir)  # as the user wrote it: the messages'
+        path = Path(os.path.abspath(out_dir))
+        self.path = path.resolve() if path.is_symlink() else path  # a link stays one
+        self.overwrite = overwrite
+        self.copy_existing = copy_existing
+        self.staging: Path | None = None
+        self.keep = False
+        self._entered = False
+        self._lock_fd: int | None = None
+
+    @property
+    def lock_path(self) -> Path:
+        return self.path.parent / f".{self.path.name}.lock"
+
+    def keep_incomplete(self) -> None:
+        """On an exception, promote the staging folder (metrics.json: complete false)
+        instead of removing it."""
+        self.keep = True
+
+    # -- entering
+
+    def __enter__(self) -> Path:
+        """The staging folder (open() if not yet opened)."""
+        if self._entered:
+            raise RuntimeError(f"{self.given}: RunFolder entered twice")
+        self._entered = True
+        return self.staging if self.staging is not None else self.open()
+
+    def open(self) -> Path:
+        """Locks, checks and makes the staging folder now, before the `with` (a command
+        that reports a refusal its own way before simulating); returns the staging
+        folder. The `with` that follows promotes or removes it."""
+        if self.staging is not None:
+            return self.staging
+        try:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as error:
+            raise OutputError(
+                f"{self.given}: cannot make the folder: {error.strerror or error}"
+            ) from None
+        self._lock()
+        try:
+            check_out_dir(self.path, self.overwrite)
+            self._refuse_the_current_folder()
+            self._remove_stale()
+            try:
+                staging = tempfile.mkdtemp(
+                    dir=self.path.parent, prefix=f".{self.path.name}.partial-{os.getpid()}-"
+                )
+            except OSError as error:
+                raise OutputError(
+                    f"{self.given}: cannot write beside it in {self.path.parent} "
+                    f"({error.strerror or error}); a run is written there, then moved"
+                ) from None
+            self.staging = Path(staging)
+            mode = self.path.stat().st_mode & 0o7777 if self.path.is_dir() else 0o777 & ~_UMASK
+            os.chmod(self.staging, mode)  # mkdtemp makes 0700
+            if self.copy_existing and self.path.is_dir():
+                for entry in self.path.iterdir():
+                    if entry.is_file() and is_run_file(entry.name):
+                        shutil.copy2(entry, self.staging / entry.name)
+        except BaseException:
+            if self.staging is not None:
+                shutil.rmtree(self.staging, ignore_errors=True)
+                self.staging = None
+            self._unlock()
+            raise
+        return self.staging
+
+    def _lock(self) -> None:
+        """Takes `.<name>.lock` beside the folder or refuses; the file is removed on
+        release, so the lock held is checked to be the file now at that path."""
+        while True:
+            try:
+                fd = os.open(self.lock_path, os.O_RDWR | os.O_CREAT, 0o666)
+            except OSError as error:
+                raise OutputError(
+                    f"{self.given}: cannot make its lock {self.lock_path}: "
+                    f"{error.strerror or error}"
+                ) from None
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                holder = os.read(fd, 32).decode(errors="replace").strip()
+                os.close(fd)
+                by = f" (process {holder})" if holder.isdigit() else ""
+                raise OutputError(
+                    f"{self.given}: another run is writing this folder{by}, it holds "
+                    f"{self.lock_path}; wait for it to end, or write another folder"
+                ) from None
+            try:
+                current = os.stat(self.lock_path).st_ino == os.fstat(fd).st_ino
+            except FileNotFoundError:
+                current = False
+            if current:
+                os.ftruncate(fd, 0)
+                os.write(fd, f"{os.getpid()}\n".encode())
+                self._lock_fd = fd
+                return
+            os.close(fd)  # its holder removed it as we opened it: take the new one
+
+    def _unlock(self) -> None:
+        if self._lock_fd is None:
+            return
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(self.lock_path)  # while held: a waiter's check sees it gone
+        os.close(self._lock_fd)
+        self._lock_fd = None
+
+    def _refuse_the_current_folder(self) -> None:
+        if self.path.is_dir() and os.path.samefile(self.path, os.getcwd()):
+            raise OutputError(
+                f"{self.given}: is the current folder; a run replaces its folder whole, "
+                "which would leave this shell in a removed folder: give a folder in it"
+            )
+
+    def _stale(self, entry: str) -> bool:
+        name = re.escape(self.path.name)
+        return re.fullmatch(rf"\.{name}\.(partial|old)-\d+-[a-z0-9_]{{8}}", entry) is not None
+
+    def _remove_stale(self) -> None:
+        """Staging and old folders of this name left by a killed writer: under the
+        lock, no live writer has any."""
+        for entry in os.listdir(self.path.parent):
+            if self._stale(entry):
+                shutil.rmtree(self.path.parent / entry, ignore_errors=True)
+
+    # -- leaving
+
+    def __exit__(self, kind, error, traceback) -> bool:
+        try:
+            if kind is None:
+                self._promote()
+            elif self.keep:
+                self._mark_incomplete(error)
+                self._promote()
+            else:
+                shutil.rmtree(self.staging, ignore_errors=True)
+        finally:
+            if self.staging is not None and self.staging.exists():
+                shutil.rmtree(self.staging, ignore_errors=True)  # a promotion that failed
+            self._unlock()
+        return False
+
+    def _mark_incomplete(self, error: BaseException | None) -> None:
+        """metrics.json says the run is not complete (written from nothing when the run
+        stopped before its metrics), and lists the files the run has written."""
+        try:
+            metrics = read_metrics(self.staging)
+        except (OSError, ValueError):
+            metrics = {"provenance": provenance()}
+        metrics.setdefault("interrupted", isinstance(error, KeyboardInterrupt))
+        finish_run(self.staging, {**metrics, "complete": False})
+
+    def _promote(self) -> None:
+        blocked = {signal.SIGINT, signal.SIGTERM}
+        masking = hasattr(signal, "pthread_sigmask")
+        if masking:
+            previous = signal.pthread_sigmask(signal.SIG_BLOCK, blocked)
+        try:
+            self._swap()
+        finally:
+            if masking:
+                signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+    def _swap(self) -> None:
+        staging, path = self.staging, self.path
+        if not path.is_dir():
+            os.rename(staging, path)  # replaces an empty folder made meanwhile, too
+            self.staging = None
+            return
+        kept = [  # not a run's: --overwrite keeps them (check_out_dir)
+            entry.name
+            for entry in path.iterdir()
+            if not is_run_file(entry.name) and not (staging / entry.name).exists()
+        ]
+        moved = []
+        try:
+            for name in kept:
+                os.rename(path / name, staging / name)
+                moved.append(name)
+            if _exchange(staging, path):
+                old = staging  # the old folder is now at the staging path
+            else:
+                old = path.parent / f".{path.name}.old-{os.getpid()}-{secrets.token_hex(4)}"
+                os.rename(path, old)
+                try:
+                    os.rename(staging, path)
+                except OSError:
+                    os.rename(old, path)  # put the old folder back
+                    raise
+        except OSError:
+            for name in moved:  # back where they were, before the staging folder goes
+                os.rename(staging / name, path / name)
+            raise
+        self.staging = None
+        shutil.rmtree(old, ignore_errors=True)

@@ -15,7 +15,7 @@ from diagrams.studies.claims import all_claims
 
 DOCS = Path(__file__).resolve().parent.parent / "docs" / "reproduction"
 # Measured on this machine, not the model: they differ from run to run.
-NOT_THE_MODEL = {"wall_clock_time", "real_time_factor", "provenance", "complete"}
+NOT_THE_MODEL = {"wall_clock_time", "real_time_factor", "provenance", "complete", "files"}
 ROW = {"row"}  # compute_metrics' numbers again, flat (diagrams.metrics.ROW)
 
 

@@ -20,7 +20,13 @@ import numpy as np
 
 from diagrams.log_schema import read_log
 from diagrams.metrics import SETTLE_AFTER_BOUNCING, contact_events, statistics_start
-from diagrams.outputs import EXIT_DIVERGED, atomic_write, atomic_write_text, write_run
+from diagrams.outputs import (
+    EXIT_DIVERGED,
+    atomic_write,
+    atomic_write_text,
+    plain_name,
+    write_run,
+)
 from diagrams.scenario import ScenarioError
 from diagrams.studies.results_table import write_table
 from diagrams.studies.runner import SIMULATION_ROW, job, result_row, run_jobs
@@ -38,7 +44,14 @@ def load_plan(path) -> AblationPlan:
     plan = typed_from_file(path, AblationPlan)
     if not plan.variants:
         raise ScenarioError(f"{path}: variants: at least one variant is needed")
+    check_names(plan, f"{path}: variants")
     return plan
+
+
+def check_names(plan: AblationPlan, where: str = "variants") -> None:
+    """Each variant's name is its folder under --out: a plain name (outputs.plain_name)."""
+    for name in plan.variants:
+        plain_name(name, where, ScenarioError)
 
 
 def run_variant(scenario, folder: str) -> dict:
@@ -141,6 +154,7 @@ def run_ablation(plan: AblationPlan, out_dir: Path, fmt: str = "png", **options)
     retry_failed, progress)."""
     if fmt not in OVERLAY_FORMATS:
         raise ValueError(f"figure format must be one of {', '.join(OVERLAY_FORMATS)}, got {fmt!r}")
+    check_names(plan)
     out_dir = Path(out_dir)
     jobs = [
         job({"variant": name}, (plan.scenario, plan.common + o), args=(str(out_dir / name),))

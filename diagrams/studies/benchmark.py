@@ -33,7 +33,7 @@ import numpy as np
 
 from diagrams.log_schema import read_log
 from diagrams.metrics import EFFORT_ROW, metrics_row
-from diagrams.outputs import atomic_write, atomic_write_text, write_run
+from diagrams.outputs import atomic_write, atomic_write_text, plain_name, write_run
 from diagrams.scenario import ScenarioError
 from diagrams.studies.runner import SIMULATION_ROW, job, result_row, run_jobs
 from diagrams.typed_yaml import typed_from_file
@@ -96,6 +96,7 @@ def load_suite(path: str | Path) -> tuple[BenchmarkSuite, dict[str, list[str]]]:
     for name, case in suite.cases.items():
         if not case.scenario:
             raise BenchmarkError(f"{path}: cases.{name}.scenario: missing")
+    check_names(suite, str(path))
     where = path.parent / suite.controller_file if suite.controller_file else CONTROLLER_FILE
     known = load_controllers(where)
     unknown = [c for c in suite.controllers if c not in known]
@@ -104,6 +105,27 @@ def load_suite(path: str | Path) -> tuple[BenchmarkSuite, dict[str, list[str]]]:
             f"{path}: controllers: unknown {', '.join(unknown)}; {where} has {', '.join(known)}"
         )
     return suite, {name: known[name] for name in suite.controllers}
+
+
+def check_names(suite: BenchmarkSuite, source: str) -> None:
+    """The names that become folders, runs/<case>-<option>-…/<controller>, and columns
+    (the variations'): plain names (outputs.plain_name), and no two cases one folder."""
+    for name in suite.cases:
+        plain_name(name, f"{source}: cases", BenchmarkError)
+    for axis, options in suite.variations.items():
+        plain_name(axis, f"{source}: variations", BenchmarkError)
+        for option in options:
+            plain_name(option, f"{source}: variations.{axis}", BenchmarkError)
+    for name in suite.controllers:
+        plain_name(name, f"{source}: controllers", BenchmarkError)
+    seen: dict[str, dict] = {}
+    for label, options, _ in case_names(suite):
+        if label in seen:
+            raise BenchmarkError(
+                f"{source}: cases, variations: {seen[label]} and {options} are both the "
+                f"folder runs/{label}; rename a case or an option"
+            )
+        seen[label] = options
 
 
 def case_names(suite: BenchmarkSuite) -> list[tuple[str, dict[str, str], list[str]]]:

@@ -15,7 +15,13 @@ import numpy as np
 
 from diagrams.build import build_diagram
 from diagrams.metrics import SETTLE_AFTER_BOUNCING, SETTLED_CONTACT
-from diagrams.outputs import atomic_write_text, provenance, write_diagram_picture, write_run
+from diagrams.outputs import (
+    atomic_write_text,
+    finish_run,
+    provenance,
+    write_diagram_picture,
+    write_run_logs,
+)
 from diagrams.replay import write_replay
 from diagrams.scenario import Scenario, load_scenario
 from diagrams.studies.calibration import settings
@@ -43,10 +49,11 @@ def _runs(out: Path, workers: int) -> list[tuple[Scenario, dict, dict]]:
         if result.diverged is not None:
             raise RuntimeError(f"{name}: {result.diverged}")
         scenario = load_scenario(name, overrides)
-        metrics = write_run(result, scenario, out / folder)
+        metrics = write_run_logs(result, scenario, out / folder)
         built = build_diagram(scenario)
         write_diagram_picture(built.diagram, out / folder, built.layout)
         write_replay(result.logs, scenario, out / folder / "replay.html")
+        metrics = finish_run(out / folder, metrics)  # metrics.json last: it lists the others
         runs.append((scenario, result.logs, metrics))
     return runs
 

@@ -31,6 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from diagrams.metrics import ROW, WALL_TIME
+from diagrams.outputs import plain_name
 from diagrams.scenario import ScenarioError, load_scenario
 from diagrams.studies.results_table import RESULTS, RUN_TIME
 from diagrams.studies.runner import (
@@ -130,8 +131,8 @@ def _check_meaning(sweep: Sweep) -> None:
         raise SweepError(f"plot.x: {sweep.plot.x!r} is not swept; swept: {', '.join(fields)}")
     if sweep.plot.y not in METRICS:
         raise SweepError(f"plot.y: {sweep.plot.y!r} is not a metric; one of {', '.join(METRICS)}")
-    if "" in sweep.variants:
-        raise SweepError("variants: a variant needs a non-empty name")
+    for name in sweep.variants:  # labels in results.csv and the figure's legend
+        plain_name(name, "variants", SweepError)
 
 
 def check_scenarios(sweep: Sweep) -> None:

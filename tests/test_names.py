@@ -1,0 +1,120 @@
+"""Names from user files that become folders under --out or labels are plain names
+(diagrams/outputs.py plain_name): ablation variants, sweep variants, benchmark cases,
+variations and controllers (issue 16, class 3)."""
+
+import pytest
+
+from diagrams.outputs import OutputError, plain_name
+from diagrams.scenario import ScenarioError
+from diagrams.studies import benchmark
+from diagrams.studies.ablation import AblationPlan, load_plan, run_ablation
+from diagrams.studies.sweep import SweepError, sweep_from_yaml
+
+BAD = ["", "/etc", "a/b", "a\\b", "..", "../x", "a..b", "x\0y", ".hidden", "a b", "C:x"]
+GOOD = ["fuzzy", "constant_1.5", "joints-contact", "hybrid_fuzzy_tuned", "v2", "_x", "1.0"]
+SUFFIX = "is not a plain name (letters, digits, '.', '_', '-')"
+
+
+@pytest.mark.parametrize("name", BAD)
+def test_a_name_that_is_not_plain_is_refused_in_one_line(name):
+    with pytest.raises(OutputError) as refused:
+        plain_name(name, "plan.yaml: variants")
+    assert str(refused.value) == f"plan.yaml: variants: {name!r} {SUFFIX}"
+    assert "\n" not in str(refused.value)
+
+
+@pytest.mark.parametrize("name", GOOD)
+def test_a_plain_name_passes(name):
+    assert plain_name(name, "here") == name
+
+
+def test_the_error_is_the_callers():
+    with pytest.raises(SweepError):
+        plain_name("../x", "variants", SweepError)
+    with pytest.raises(OutputError):
+        plain_name(None, "variants")
+
+
+def test_an_ablation_variant_must_be_a_plain_name(tmp_path):
+    plan = tmp_path / "x.yaml"
+    plan.write_text("scenario: thesis_ch3\nvariants:\n  '../x': []\n  ok: []\n")
+    with pytest.raises(ScenarioError) as refused:
+        load_plan(plan)
+    assert str(refused.value) == f"{plan}: variants: '../x' {SUFFIX}"
+
+
+def test_a_plan_made_in_code_is_checked_before_anything_runs(tmp_path):
+    out = tmp_path / "out"
+    with pytest.raises(ScenarioError, match=r"^variants: '/tmp/escaped' is not a plain name"):
+        run_ablation(AblationPlan("thesis_ch3", [], {"/tmp/escaped": []}), out, progress=False)
+    assert not out.exists()
+
+
+def test_a_sweep_variant_must_be_a_plain_name():
+    text = "scenario: thesis_ch4\nvariants: {'a/b': []}\ngrid: {duration: [1]}\n"
+    with pytest.raises(SweepError) as refused:
+        sweep_from_yaml(text, source="sweeps/x.yaml")
+    assert str(refused.value) == f"sweeps/x.yaml: variants: 'a/b' {SUFFIX}"
+    empty = "scenario: thesis_ch4\nvariants: {'': []}\ngrid: {duration: [1]}\n"
+    with pytest.raises(SweepError, match=r"variants: '' is not a plain name"):
+        sweep_from_yaml(empty, source="sweeps/x.yaml")
+
+
+SUITE = """
+cases:
+  {case}: {{scenario: thesis_ch3}}
+variations:
+  {axis}: {{{option}: []}}
+controllers: [{controller}]
+controller_file: controllers.yaml
+"""
+
+
+@pytest.mark.parametrize(
+    "field, names",
+    [
+        ("cases", {"case": "'../up'"}),
+        ("variations", {"axis": "'.hidden'"}),
+        ("variations.friction", {"option": "'a\\\\b'"}),
+        ("controllers", {"controller": "'/abs'"}),
+    ],
+)
+def test_benchmark_names_must_be_plain(tmp_path, field, names):
+    given = {"case": "line", "axis": "friction", "option": "none", "controller": "mine"}
+    given.update(names)
+    (tmp_path / "controllers.yaml").write_text(
+        f"controllers: {{mine: [], {given['controller']}: []}}\n"
+    )
+    suite = tmp_path / "suite.yaml"
+    suite.write_text(SUITE.format(**given))
+    with pytest.raises(benchmark.BenchmarkError) as refused:
+        benchmark.load_suite(suite)
+    message = str(refused.value)
+    assert message.startswith(f"{suite}: {field}: ") and message.endswith(SUFFIX)
+    assert "\n" not in message
+
+
+def test_two_benchmark_cases_in_one_folder_are_refused(tmp_path):
+    (tmp_path / "controllers.yaml").write_text("controllers: {mine: []}\n")
+    suite = tmp_path / "suite.yaml"
+    suite.write_text(
+        "cases:\n  a-b: {scenario: thesis_ch3}\n  a: {scenario: thesis_ch3}\n"
+        "variations:\n  v: {b-c: [], c: []}\n"
+        "controllers: [mine]\ncontroller_file: controllers.yaml\n"
+    )
+    with pytest.raises(benchmark.BenchmarkError, match=r"both the folder runs/a-b-c;"):
+        benchmark.load_suite(suite)
+
+
+def test_the_repositorys_own_files_pass():
+    from pathlib import Path
+
+    from diagrams.studies.sweep import load_sweep
+
+    root = Path(__file__).resolve().parents[1]
+    for plan in (root / "ablations").glob("*.yaml"):
+        load_plan(plan)
+    for suite in (root / "benchmarks" / "suites").glob("*.yaml"):
+        benchmark.load_suite(suite)
+    for sweep in (root / "sweeps").glob("*.yaml"):
+        load_sweep(sweep, check=False)
