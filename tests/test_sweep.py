@@ -449,3 +449,17 @@ def test_runs_that_leave_or_never_reach_the_wall_say_so(tmp_path):
     assert int(status[(3e5, 0.002)]["lift_offs"]) > 5
     assert status[(1e5, 0.01)]["status"] == "never_touched"
     assert status[(1e5, 0.01)]["first_contact [s]"] == ""
+
+
+def test_a_huge_grid_is_refused_by_its_size_before_anything_is_listed():
+    values = "[" + ", ".join(str(i) for i in range(1, 101)) + "]"
+    text = (
+        "scenario: thesis_ch3\n"
+        f"grid: {{wall.k_wall: {values}, friction.Fc1: {values}, friction.Fc2: {values}}}\n"
+    )
+    with pytest.raises(sw.SweepError, match=r"grid: 1000000 runs \(1000000 points × 1 variants\)"):
+        sw.sweep_from_yaml(text)
+    with pytest.raises(sw.SweepError, match="samples: 200000 runs"):
+        sw.sweep_from_yaml(
+            "scenario: thesis_ch3\nrandom: {wall.k_wall: [1, 2]}\nsamples: 200000\n"
+        )

@@ -45,6 +45,7 @@ from diagrams.studies.runner import (
 from diagrams.typed_yaml import read_text, typed_from_yaml
 
 FIGURE = "sweep.png"
+MAX_RUNS = 100_000  # a day and more on 2 workers at ~150 runs/min
 SWEEP_COPY = "sweep.yaml"
 METRICS = (*SIMULATION_ROW, RUN_TIME)  # what plot.y may show
 
@@ -123,6 +124,13 @@ def _check_meaning(sweep: Sweep) -> None:
             raise SweepError(f"random.{name}: log_scale needs low > 0, got {bounds[0]}")
     if sweep.random and sweep.samples < 1:
         raise SweepError(f"samples: a random sweep needs samples >= 1, got {sweep.samples}")
+    points = math.prod(len(v) for v in sweep.grid.values()) if sweep.grid else sweep.samples
+    runs = points * max(len(sweep.variants), 1)
+    if runs > MAX_RUNS:  # counted, not listed: nothing is allocated for a refused sweep
+        raise SweepError(
+            f"{'grid' if sweep.grid else 'samples'}: {runs} runs ({points} points × "
+            f"{max(len(sweep.variants), 1)} variants); a sweep holds at most {MAX_RUNS}"
+        )
     for i, name in enumerate(sweep.log_scale):
         if name not in sweep.random:
             raise SweepError(f"log_scale[{i}]: {name!r} is not a field of `random`")
