@@ -484,5 +484,8 @@ def main(argv=None) -> int:
         return EXIT_BROKEN_PIPE
 
 
-if __name__ == "__main__":
+if __name__ == "__main__":  # `python -m diagrams.cli`: SIGTERM as Ctrl-C, as `contour` has
+    from diagrams.studies.runner import install_signal_handlers
+
+    install_signal_handlers()
     sys.exit(main())

@@ -29,6 +29,7 @@ class Progress:
         self.tty = self.enabled and hasattr(self.stream, "isatty") and self.stream.isatty()
         self.start = time.perf_counter()
         self._printed_step = -1
+        self._closed = False
         if self.enabled:
             self._draw()
 
@@ -62,6 +63,9 @@ class Progress:
             self._draw()
 
     def close(self) -> None:
-        if self.tty:
+        """Ends the bar's line on a terminal; again, nothing (a stopped study closes it
+        before saying what it kept)."""
+        if self.tty and not self._closed:
             self.stream.write("\n")
             self.stream.flush()
+        self._closed = True

@@ -1,21 +1,35 @@
 """A study's results table, OUT/results.csv: one line per job, appended as each ends.
 
-Columns: run_id, the job's labels, status, message, the row's named numbers, the run
-time and the job's scenarios. Cells are JSON (every float's digits), empty for None,
-text as it is; a line cut short by an interruption is dropped on reading.
+Columns: run_id, the job's labels, status, message, the row's named values, the run
+time and the job's scenarios. Value cells are JSON (every float's digits), empty for
+None; labels, status and message are text as it is. The file is UTF-8, one row per
+line (no cell holds a line break).
+
+Reading forgives what an interruption or a hand edit leaves: a row that does not decode
+(cut short, the wrong number of cells, a status not in STATUSES, a value cell that is not
+JSON, bytes that are not UTF-8, a second row for one run) is dropped, with a one-line
+warning naming the file and the line, and its run runs again. A header that does not
+read is a one-line RunnerError.
 """
 
 import csv
-import io
 import json
 import os
+import sys
 from pathlib import Path
 
 from diagrams.metrics import STATUSES as RUN_STATUSES
+from diagrams.scenario import ScenarioError
 
 RESULTS = "results.csv"
 STATUSES = (*RUN_STATUSES, "failed")  # failed: the job raised, or its process died
 RUN_TIME = "run_time [s]"  # the whole job in its worker
+TEXT = ("run_id", "status", "message", "scenarios")  # besides the labels: not values
+
+
+class RunnerError(ScenarioError):
+    """A study that cannot run or finish, with the file or field in the message
+    (diagrams.studies.runner's, defined here for the table's own errors)."""
 
 
 def one_line(text) -> str:
@@ -29,10 +43,13 @@ def header(label_columns: list[str], columns) -> list[str]:
     return ["run_id", *label_columns, *own, *rest, RUN_TIME, "scenarios"]
 
 
-def _cell(value) -> str:
-    if value is None:
-        return ""
-    return value if isinstance(value, str) else json.dumps(value)
+def labels_of(head: list[str]) -> list[str]:
+    """A header's label columns: those between run_id and status."""
+    return head[1 : head.index("status")]
+
+
+def _text_columns(head: list[str]) -> set[str]:
+    return {*TEXT, *labels_of(head)}
 
 
 def _value(text: str):
@@ -44,45 +61,121 @@ def _value(text: str):
         return text
 
 
-def read_results(path: Path) -> tuple[list[str] | None, list[dict[str, str]], bool]:
+def _header_of(path: Path, line: bytes) -> list[str]:
+    """The header's cells; RunnerError when it is not a results table's."""
+
+    def unreadable(why: str) -> RunnerError:
+        return RunnerError(
+            f"{path}: line 1, the header, {why}; it is not a results table this code can "
+            "read: use another output folder, or move the file"
+        )
+
+    try:
+        text = line.rstrip(b"\r").decode("utf-8-sig")  # an editor's byte-order mark is fine
+    except UnicodeDecodeError as error:
+        raise unreadable(f"is not UTF-8 text ({error.reason} at byte {error.start})") from None
+    try:
+        rows = list(csv.reader([text]))
+    except csv.Error as error:
+        raise unreadable(f"is not CSV ({error})") from None
+    head = rows[0] if len(rows) == 1 else []
+    missing = [c for c in TEXT if c not in head]
+    if missing:
+        raise unreadable(f"lacks the column{'s' if len(missing) > 1 else ''} {', '.join(missing)}")
+    if head[0] != "run_id" or head.index("status") + 1 != head.index("message"):
+        raise unreadable("does not start run_id, labels, status, message")
+    repeated = sorted({c for c in head if head.count(c) > 1})
+    if repeated:
+        raise unreadable(f"repeats the column {repeated[0]}")
+    if "" in head:
+        raise unreadable("has a column without a name")
+    return head
+
+
+def _why_not(cells: list[str], head: list[str], text: set[str]) -> str | None:
+    """Why a row's cells are not a complete row (None when they are)."""
+    if len(cells) != len(head):
+        return f"{len(cells)} cells where the header has {len(head)}"
+    row = dict(zip(head, cells, strict=True))
+    if not row["run_id"]:
+        return "no run_id"
+    if row["status"] not in STATUSES:
+        return f"status {row['status'][:40]!r} is not one of {', '.join(STATUSES)}"
+    try:
+        scenarios = json.loads(row["scenarios"])
+    except ValueError:
+        scenarios = None
+    if not isinstance(scenarios, list):
+        return f"its scenarios {row['scenarios'][:40]!r} are not a JSON list"
+    for name, cell in row.items():
+        if name not in text and cell != "":
+            try:
+                json.loads(cell)
+            except ValueError:
+                return f"{name} is {cell[:40]!r}, not a number"
+    return None
+
+
+def read_results(
+    path: Path, warn: bool = True
+) -> tuple[list[str] | None, list[dict[str, str]], bool]:
     """(header, complete rows as text, whether some lines were dropped) of a table.
 
-    A row cut short by an interruption (the last line without its newline, a wrong
-    number of cells, an unknown status, unreadable scenarios) is dropped.
+    The bytes are decoded line by line; a line that is not a complete row (see the
+    module's docstring) is dropped, with a warning on stderr naming the file and the
+    line unless `warn` is false. A header that does not read raises RunnerError; a
+    file without a complete first line is no table (None, [], True: it is rewritten).
     """
     path = Path(path)
     if not path.is_file():
         return None, [], False
-    with open(path, newline="") as f:
-        text = f.read()
-    if not text:
+    data = path.read_bytes()
+    if not data:
         return None, [], False
-    lines = list(csv.reader(io.StringIO(text)))
-    head, body = lines[0], lines[1:]
-    dropped = not text.endswith("\n")
-    if dropped and body:
-        body = body[:-1]
-    rows = []
-    for cells in body:
-        row = dict(zip(head, cells, strict=False))
+    lines = data.split(b"\n")
+    cut = lines.pop()  # b"" after the last newline; else a line cut short
+    if not lines:
+        return None, [], True  # only part of the header: the write was interrupted
+    head = _header_of(path, lines[0])
+    text = _text_columns(head)
+    rows, seen, dropped = [], {}, bool(cut)
+
+    def drop(n: int, why: str, again: str = "its run runs again") -> None:
+        nonlocal dropped
+        dropped = True
+        if warn:
+            print(f"warning: {path}: line {n} dropped ({one_line(why)}); {again}", file=sys.stderr)
+
+    # The last line without its end of line: cut short by an interruption (dropped), or
+    # complete with its end of line lost in an editor (kept; the rewrite ends it).
+    body = [*lines[1:], cut] if cut else lines[1:]
+    for n, line in enumerate(body, start=2):
+        line = line.rstrip(b"\r")
+        if not line.strip():
+            dropped = True  # a blank line: nothing to say, the rewrite removes it
+            continue
         try:
-            complete = (
-                len(cells) == len(head)
-                and row["run_id"]
-                and row["status"] in STATUSES
-                and isinstance(json.loads(row["scenarios"]), list)
-            )
-        except (KeyError, ValueError):
-            complete = False
-        if complete:
-            rows.append(row)
+            cells = next(csv.reader([line.decode("utf-8")]))
+            why = _why_not(cells, head, text)
+        except UnicodeDecodeError as error:
+            why = f"not UTF-8 text: {error.reason} at byte {error.start}"
+        except csv.Error as error:
+            why = f"not CSV: {error}"
+        if why is not None and cut and n == len(body) + 1:
+            why = "cut short: no end of line, the study was stopped while writing it"
+        if why is not None:
+            drop(n, why)
+        elif cells[0] in seen:
+            first = f"a second row for run {cells[0]}, first on line {seen[cells[0]]}"
+            drop(n, first, "the first is kept")
         else:
-            dropped = True
+            seen[cells[0]] = n
+            rows.append(dict(zip(head, cells, strict=True)))
     return head, rows, dropped
 
 
 def decoded(row: dict[str, str], label_columns: list[str]) -> dict:
-    """A table row with its numbers back as numbers (labels, status, message as text)."""
+    """A table row with its values back as numbers (labels, status, message as text)."""
     text = {*label_columns, "run_id", "status", "message"}
     return {k: v if k in text else _value(v) for k, v in row.items()}
 
@@ -91,7 +184,7 @@ def write_table(path: Path, head: list[str], rows: list[dict]) -> None:
     from diagrams.outputs import atomic_write
 
     def write(tmp: Path):
-        with open(tmp, "w", newline="") as f:
+        with open(tmp, "w", newline="", encoding="utf-8") as f:
             writer = csv.DictWriter(f, fieldnames=head)
             writer.writeheader()
             writer.writerows(rows)
@@ -104,9 +197,10 @@ class ResultsWriter:
 
     def __init__(self, path: Path, head: list[str]):
         new = not path.is_file() or path.stat().st_size == 0
-        self._file = open(path, "a", newline="")  # noqa: SIM115 (closed in close())
+        self._file = open(path, "a", newline="", encoding="utf-8")  # noqa: SIM115 (close())
         self._writer = csv.writer(self._file)
         self._header = head
+        self._text = _text_columns(head)
         if new:
             self._append(head)
 
@@ -114,6 +208,13 @@ class ResultsWriter:
         self._writer.writerow(cells)
         self._file.flush()
         os.fsync(self._file.fileno())
+
+    def _cell(self, name: str, value) -> str:
+        if value is None:
+            return ""
+        if name in self._text:  # as it is, but on one line: one row per line
+            return str(value).replace("\r", " ").replace("\n", " ")
+        return json.dumps(value)  # a value, text included, reads back as it left
 
     def write(self, job, row: dict) -> None:
         """The row of `job` (a runner.Job: its key, labels and scenarios name it)."""
@@ -124,7 +225,7 @@ class ResultsWriter:
             "message": one_line(row.get("message")),
             "scenarios": json.dumps([[n, list(o)] for n, o in job.specs]),
         }
-        self._append([_cell(values.get(name)) for name in self._header])
+        self._append([self._cell(name, values.get(name)) for name in self._header])
 
     def close(self) -> None:
         self._file.close()

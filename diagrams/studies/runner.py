@@ -15,20 +15,32 @@ with every field, and a rerun after one changed is refused). Runs go to local wo
 processes, at most one in flight per process; a process that dies fails only its job;
 or to Dask distributed (`scheduler="tcp://HOST:PORT"` or `"local:N"`, the `dask` extra).
 A progress bar with the time left goes to stderr.
+
+Stopping: SIGINT (Ctrl-C) or SIGTERM stop a study within a second or so: the worker
+processes are killed, not waited for (their runs are lost, the finished rows are kept),
+and one line says how many rows the table holds; the caller sees KeyboardInterrupt
+(the CLI's exit 130). The workers ignore SIGINT (a terminal's Ctrl-C is the parent's to
+handle) and, on Linux, are killed by the kernel when the parent dies, even by SIGKILL.
+One study at a time writes a folder: OUT/.results.lock, held for the whole run_jobs.
 """
 
 import contextlib
 import copyreg
+import ctypes
 import difflib
 import hashlib
 import json
+import os
+import signal
 import sys
+import threading
 import time
 from collections import deque
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from pathlib import Path
+from urllib.parse import urlsplit
 
 from diagrams.metrics import (
     ROW,
@@ -45,6 +57,7 @@ from diagrams.studies.results_table import (
     RUN_TIME,
     STATUSES,
     ResultsWriter,
+    RunnerError,
     decoded,
     header,
     one_line,
@@ -54,6 +67,11 @@ from diagrams.studies.results_table import (
 from diagrams.typed_yaml import read_text
 
 SCENARIOS = "scenarios"  # OUT/scenarios/<stem>.yaml: each base scenario, every field
+LOCK = ".results.lock"  # OUT/.results.lock: flock'ed by the study writing OUT, its pid inside
+DASK_CONNECT_TIMEOUT = 10.0  # s for a Dask scheduler to answer before the study gives up
+DASK_SCHEMES = ("tcp", "tls", "ws", "wss", "ucx")
+PR_SET_PDEATHSIG = 1  # linux/prctl.h
+_LOCKS: set[int] = set()  # descriptors of the OUT/.results.lock this process holds
 SIMULATION_ROW = (*(c.name for c in ROW), WALL_TIME)  # what simulation_row returns
 
 
@@ -76,10 +94,6 @@ def _send_scenarios_whole() -> None:
 
 
 _send_scenarios_whole()
-
-
-class RunnerError(ScenarioError):
-    """A study that cannot run or finish, with the file or field in the message."""
 
 
 @dataclass(frozen=True)
@@ -164,6 +178,104 @@ def _load(job: Job):
 
 
 # ---------------------------------------------------------------------------------------
+# Signals: SIGTERM as Ctrl-C in the parent; workers that ignore Ctrl-C and die with it.
+
+
+def _raise_interrupt(signum, frame):
+    raise KeyboardInterrupt  # SIGTERM is treated as Ctrl-C
+
+
+def install_signal_handlers() -> None:
+    """SIGTERM raises KeyboardInterrupt in the main thread, as Ctrl-C (SIGINT) does; a
+    signal already ignored (SIG_IGN, e.g. under nohup) stays ignored. For a program's
+    main (diagrams.entry does the same for the `contour` script)."""
+    if threading.current_thread() is not threading.main_thread():
+        return
+    if signal.getsignal(signal.SIGINT) is signal.SIG_DFL:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+    if signal.getsignal(signal.SIGTERM) is signal.SIG_DFL:
+        signal.signal(signal.SIGTERM, _raise_interrupt)
+
+
+@contextlib.contextmanager
+def _signals_as_interrupts():
+    """install_signal_handlers while a study runs (the handlers before it after)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    before = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    install_signal_handlers()
+    try:
+        yield
+    finally:
+        for number, handler in before.items():
+            if handler is not None:  # None: set from outside Python; leave it
+                signal.signal(number, handler)
+
+
+@contextlib.contextmanager
+def _signals_held():
+    """SIGINT and SIGTERM ignored while a study that is stopping cleans up (a second
+    Ctrl-C would cut the cleaning short, not make the stop any quicker)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    before = {s: signal.signal(s, signal.SIG_IGN) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for number, handler in before.items():
+            if handler is not None:
+                signal.signal(number, handler)
+
+
+def _worker_started(parent: int) -> None:
+    """Each local worker process's first act: SIGINT ignored (a terminal sends Ctrl-C to
+    the whole process group; the parent decides), SIGTERM back to its default (the
+    parent's handler is inherited by fork), the parent's table lock not held (a fork
+    inherits its descriptor), and on Linux death with the parent."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    for fd in _LOCKS:
+        with contextlib.suppress(OSError):
+            os.close(fd)
+    _LOCKS.clear()
+    if sys.platform.startswith("linux"):
+        with contextlib.suppress(OSError, AttributeError):
+            ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, int(signal.SIGKILL))
+    if os.getppid() != parent:  # the parent died before the line above took effect
+        os._exit(1)
+
+
+def _kill(pool: ProcessPoolExecutor) -> None:
+    """Ends the pool now: pending jobs cancelled, its processes killed mid-run."""
+    processes = list((getattr(pool, "_processes", None) or {}).values())  # before shutdown
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        with contextlib.suppress(Exception):
+            process.kill()
+    for process in processes:
+        with contextlib.suppress(Exception):
+            process.join(timeout=1.0)
+
+
+@contextlib.contextmanager
+def _processes(workers: int):
+    """A ProcessPoolExecutor of `workers` processes (see _worker_started), shut down
+    after its jobs; on an interruption (or any error) killed instead, at once."""
+    pool = ProcessPoolExecutor(
+        max_workers=workers, initializer=_worker_started, initargs=(os.getpid(),)
+    )
+    try:
+        yield pool
+        pool.shutdown(wait=True, cancel_futures=True)
+    except BaseException:
+        with _signals_held():
+            _kill(pool)
+        raise
+
+
+# ---------------------------------------------------------------------------------------
 # Executing jobs: local processes, or Dask. `task(job)` is (function, *arguments) to
 # submit, or a row when the job failed before it could be sent; `record(job, value)`
 # takes what came back (a row dict, or whatever the function returns).
@@ -187,7 +299,7 @@ def _run_local(jobs: list[Job], task, workers: int, record) -> None:
             record(suspects[0][0], _died_row(suspects[0][1]))
             continue
         for job, _ in suspects:
-            with ProcessPoolExecutor(max_workers=1) as alone:
+            with _processes(1) as alone:
                 try:
                     value = alone.submit(*task(job)).result()
                 except BrokenProcessPool as error:
@@ -200,9 +312,8 @@ def _run_local(jobs: list[Job], task, workers: int, record) -> None:
 def _run_pool(queue: deque, task, workers: int, record) -> list:
     """Takes jobs from `queue` until it is empty or a process dies; returns the jobs in
     flight when one died, with the error (empty if none did)."""
-    pool = ProcessPoolExecutor(max_workers=workers)
     in_flight = {}
-    try:
+    with _processes(workers) as pool:
         while queue or in_flight:
             broken = False
             while queue and len(in_flight) < workers and not broken:
@@ -227,8 +338,6 @@ def _run_pool(queue: deque, task, workers: int, record) -> list:
                     _sort_out(future, job, suspects, record)
                 return suspects
         return []
-    finally:
-        pool.shutdown(wait=True, cancel_futures=True)
 
 
 def _sort_out(future, job: Job, suspects: list, record) -> None:
@@ -240,7 +349,42 @@ def _sort_out(future, job: Job, suspects: list, record) -> None:
         record(job, future.result() if error is None else failed_row(error))
 
 
+def check_scheduler(scheduler: str) -> None:
+    """RunnerError unless `scheduler` is "local:N" (N >= 1) or a Dask scheduler's
+    address, [tcp://]HOST:PORT (or tls://, ws://, wss://, ucx://), before anything runs."""
+    if scheduler.startswith("local:"):
+        try:
+            n = int(scheduler.removeprefix("local:"))
+        except ValueError:
+            n = 0
+        if n < 1:
+            raise RunnerError(f"--dask-local: expected N >= 1, got {scheduler!r}")
+        return
+    url = scheduler if "://" in scheduler else f"tcp://{scheduler}"
+    try:
+        parts = urlsplit(url)
+        port = parts.port
+    except ValueError:
+        parts, port = None, None
+    if (
+        parts is None
+        or parts.scheme not in DASK_SCHEMES
+        or not parts.hostname
+        or port is None
+        or parts.path not in ("", "/")
+        or parts.query
+        or parts.fragment
+    ):
+        raise RunnerError(
+            f"--scheduler {scheduler!r}: not a Dask scheduler address; expected "
+            f"tcp://HOST:PORT (or {', '.join(f'{s}://' for s in DASK_SCHEMES[1:])}), "
+            "e.g. tcp://127.0.0.1:8786"
+        )
+
+
 def _dask_client(scheduler: str, stack: contextlib.ExitStack):
+    """(Client, its LocalCluster or None) for `scheduler`, closed with `stack`."""
+    check_scheduler(scheduler)
     try:
         from dask.distributed import Client, LocalCluster
     except ImportError:
@@ -249,12 +393,7 @@ def _dask_client(scheduler: str, stack: contextlib.ExitStack):
             "install with pip install -e '.[dask]'"
         ) from None
     if scheduler.startswith("local:"):
-        try:
-            n = int(scheduler.removeprefix("local:"))
-        except ValueError:
-            n = 0
-        if n < 1:
-            raise RunnerError(f"--dask-local: expected N >= 1, got {scheduler!r}")
+        n = int(scheduler.removeprefix("local:"))
         import logging
 
         cluster = stack.enter_context(
@@ -266,11 +405,33 @@ def _dask_client(scheduler: str, stack: contextlib.ExitStack):
                 silence_logs=logging.ERROR,
             )
         )
-        return stack.enter_context(Client(cluster))
+        return stack.enter_context(Client(cluster)), cluster
     try:
-        return stack.enter_context(Client(scheduler))
-    except OSError as error:
-        raise RunnerError(f"--scheduler {scheduler!r}: cannot connect ({error})") from None
+        _answers(scheduler)
+        return stack.enter_context(Client(scheduler, timeout=DASK_CONNECT_TIMEOUT)), None
+    except (OSError, TimeoutError) as error:  # refused, or no answer within the timeout
+        raise RunnerError(
+            f"--scheduler {scheduler!r}: no Dask scheduler answered within "
+            f"{DASK_CONNECT_TIMEOUT:g} s ({one_line(error) or 'no answer'})"
+        ) from None
+
+
+def _answers(scheduler: str) -> None:
+    """Connects to the scheduler and reads its handshake, within DASK_CONNECT_TIMEOUT
+    (TimeoutError or OSError if not). Client(timeout=) does not bound the handshake: a
+    server that accepts the connection and never answers would hang the study."""
+    import asyncio
+
+    from distributed.comm import connect
+
+    async def handshake():
+        comm = await connect(scheduler, timeout=DASK_CONNECT_TIMEOUT)
+        await comm.close()
+
+    async def bounded():
+        await asyncio.wait_for(handshake(), DASK_CONNECT_TIMEOUT)
+
+    asyncio.run(bounded())
 
 
 def _run_dask(jobs: list[Job], task, scheduler: str, record) -> str:
@@ -281,27 +442,46 @@ def _run_dask(jobs: list[Job], task, scheduler: str, record) -> str:
     from dask.distributed import as_completed
 
     with contextlib.ExitStack() as stack:
-        client = _dask_client(scheduler, stack)
-        threads = sum(client.nthreads().values())
-        futures = {}
-        for job in jobs:
-            submission = task(job)
-            if isinstance(submission, dict):
-                record(job, submission)
-            else:
-                futures[client.submit(*submission, pure=False)] = job
+        client, cluster = _dask_client(scheduler, stack)
         try:
-            for future in as_completed(futures):
-                job = futures.pop(future)
-                try:
-                    value = future.result()
-                except Exception as error:
-                    value = failed_row(error)
-                record(job, value)
-                future.release()
-        finally:
-            client.cancel(list(futures))
+            threads = sum(client.nthreads().values())
+            futures = {}
+            for job in jobs:
+                submission = task(job)
+                if isinstance(submission, dict):
+                    record(job, submission)
+                else:
+                    futures[client.submit(*submission, pure=False)] = job
+            try:
+                for future in as_completed(futures):
+                    job = futures.pop(future)
+                    try:
+                        value = future.result()
+                    except Exception as error:
+                        value = failed_row(error)
+                    record(job, value)
+                    future.release()
+            finally:
+                client.cancel(list(futures))
+        except BaseException:
+            if cluster is not None:
+                with _signals_held():
+                    _stop_local_workers(cluster)
+            raise
         return f"Dask at {client.scheduler.address} ({threads} worker threads)"
+
+
+def _stop_local_workers(cluster) -> None:
+    """A local cluster's worker processes ended now, their runs lost (closing the
+    cluster would give each busy worker 4 s to finish first)."""
+    import asyncio
+
+    async def close():
+        nannies = list(cluster.workers.values())
+        await asyncio.gather(*(n.close(timeout=0.5) for n in nannies), return_exceptions=True)
+
+    with contextlib.suppress(Exception):
+        cluster.sync(close)
 
 
 def _execute(jobs: list[Job], task, workers: int, scheduler: str | None, record) -> str:
@@ -410,6 +590,40 @@ def _check_scenarios(jobs: list[Job], out: Path, has_rows: bool) -> None:
     atomic_write_text(out / "provenance.json", json.dumps(provenance(), indent=2) + "\n")
 
 
+@contextlib.contextmanager
+def _lock(out: Path):
+    """OUT/.results.lock, flock'ed (exclusive, not waiting) while a study writes OUT, with
+    its pid inside: a second study into the folder is refused (RunnerError), instead of
+    both appending the same rows. The kernel releases the lock when the process dies."""
+    try:
+        import fcntl
+    except ImportError:  # not POSIX: no lock
+        yield
+        return
+    with open(out / LOCK, "a+") as f:
+        try:
+            fcntl.flock(f, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            f.seek(0)
+            pid = f.read().strip() or "?"
+            raise RunnerError(
+                f"{out / RESULTS} is being written by another study (pid {pid}); wait "
+                "for it to end, or use another output folder"
+            ) from None
+        except OSError:  # a file system without locks: run unlocked, as before
+            yield
+            return
+        f.seek(0)
+        f.truncate()
+        f.write(f"{os.getpid()}\n")
+        f.flush()
+        _LOCKS.add(f.fileno())
+        try:
+            yield
+        finally:
+            _LOCKS.discard(f.fileno())
+
+
 def run_jobs(
     jobs: list[Job],
     out_dir: str | Path,
@@ -429,12 +643,24 @@ def run_jobs(
     label columns. workers: local processes (ignored with `scheduler`, a Dask scheduler
     address or "local:N"). retry_failed: rerun the jobs whose row says failed (usually
     deterministic, e.g. an invalid value; a worker killed from outside is not).
+
+    SIGINT or SIGTERM stop it (KeyboardInterrupt, after a line on stderr saying how many
+    of the study's rows the table holds); another study writing OUT is a RunnerError.
     """
     if len({j.key for j in jobs}) != len(jobs):
         raise RunnerError("two jobs have the same labels and scenarios")
-    labels = [name for name, _ in jobs[0].labels] if jobs else []
+    if workers < 1:
+        raise RunnerError(f"--workers: expected at least 1, got {workers}")
+    if scheduler:
+        check_scheduler(scheduler)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
+    with _signals_as_interrupts(), _lock(out):
+        return _run_jobs(jobs, out, worker, columns, workers, scheduler, retry_failed, progress)
+
+
+def _run_jobs(jobs, out, worker, columns, workers, scheduler, retry_failed, progress) -> Outcome:
+    labels = [name for name, _ in jobs[0].labels] if jobs else []
     path = out / RESULTS
     head = header(labels, columns)
     existing, rows, dropped = read_results(path)
@@ -468,11 +694,17 @@ def run_jobs(
         if todo:
             where = _execute(todo, task, workers, scheduler, record)
     except KeyboardInterrupt:
-        print(
-            f"\ninterrupted: {len(done) + sum(executed.values())} rows are in {path}; "
-            "the same command runs the rest",
-            file=sys.stderr,
-        )
+        with _signals_held():
+            writer.close()
+            bar.close()
+            keys = {j.key for j in jobs}
+            kept = len(keys & {r["run_id"] for r in read_results(path, warn=False)[1]})
+            print(
+                f"interrupted: {kept} of {len(jobs)} rows are in {path}; "
+                + ("the same command runs the rest" if kept < len(jobs) else "none is missing"),
+                file=sys.stderr,
+                flush=True,
+            )
         raise
     finally:
         elapsed = time.perf_counter() - start if todo else 0.0

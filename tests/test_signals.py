@@ -1,0 +1,138 @@
+"""Ctrl-C, SIGTERM and SIGKILL during a study: exit 130 at once with the finished rows
+kept and counted, and no worker process left behind.
+
+The sweep's first run is short (1 s simulated, a row within a second or two); the others
+simulate 200 s each (about 10 s of CPU), so that a study which waited for its runs in
+flight, or workers that outlived their parent, are seen well inside the limits below.
+"""
+
+import csv
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from diagrams.outputs import EXIT_INTERRUPTED
+from diagrams.studies.results_table import RESULTS, STATUSES
+
+pytestmark = pytest.mark.skipif(
+    not sys.platform.startswith("linux"), reason="reads /proc; workers die by prctl"
+)
+
+ROOT = Path(__file__).resolve().parents[1]
+PLAN = "scenario: thesis_ch3\ngrid: {duration: [1, 200, 201, 202]}\n"
+RUNS = 4
+EXIT_WITHIN = 5.0  # s from the signal to the exit
+GONE_WITHIN = 5.0  # s from the parent's death to its workers'
+
+
+def children(pid: int) -> list[int]:
+    """The processes whose parent is `pid` (any thread of it), from /proc."""
+    found = []
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                stat = Path(f"/proc/{entry}/stat").read_text()
+            except OSError:
+                continue
+            if int(stat.rsplit(")", 1)[1].split()[1]) == pid:
+                found.append(int(entry))
+    return found
+
+
+def alive(pid: int) -> bool:
+    """Running (a zombie, dead but not yet reaped by its new parent, is not)."""
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+def rows(out: Path) -> list[dict]:
+    """The table's complete lines (the study appends one per finished run)."""
+    try:
+        text = (out / RESULTS).read_text()
+    except FileNotFoundError:
+        return []
+    complete = text[: text.rfind("\n") + 1]
+    return list(csv.DictReader(complete.splitlines()))
+
+
+@pytest.fixture
+def study(tmp_path):
+    """A 4-run sweep on 2 workers in its own process, once its first row is in the
+    table: (process, out folder, its worker pids, its stderr's file). Whatever is left
+    of it is killed. (Its stderr goes to a file: workers that outlive it would hold a
+    pipe open.)"""
+    plan = tmp_path / "plan.yaml"
+    plan.write_text(PLAN)
+    out = tmp_path / "out"
+    err = tmp_path / "stderr.txt"
+    command = [sys.executable, "-m", "diagrams.cli", "sweep", str(plan), "--out", str(out)]
+    with open(err, "w") as stderr:
+        process = subprocess.Popen(
+            [*command, "--workers", "2"], cwd=ROOT, stdout=subprocess.DEVNULL, stderr=stderr
+        )
+    workers = []
+    try:
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline and process.poll() is None and not rows(out):
+            time.sleep(0.05)
+        workers = children(process.pid)
+        assert len(rows(out)) == 1 and len(workers) == 2, err.read_text()
+        yield process, out, workers, err
+    finally:
+        for pid in [process.pid, *workers]:
+            if alive(pid):
+                os.kill(pid, signal.SIGKILL)
+        process.wait()
+
+
+def check_stopped(study, signum) -> None:
+    process, out, workers, stderr = study
+    kept = rows(out)
+    start = time.monotonic()
+    process.send_signal(signum)  # to the study's process alone
+    try:
+        code = process.wait(timeout=EXIT_WITHIN)
+    except subprocess.TimeoutExpired:
+        code = None
+    seconds = time.monotonic() - start
+    assert code == EXIT_INTERRUPTED, f"exit {code} after {seconds:.1f} s"
+    err = stderr.read_text()
+    # The finished rows are kept, and the message counts exactly those.
+    now = rows(out)
+    assert len(now) >= len(kept) and all(r["status"] in STATUSES for r in now)
+    assert {r["run_id"] for r in kept} <= {r["run_id"] for r in now}
+    message = f"interrupted: {len(now)} of {RUNS} rows are in {out / RESULTS}"
+    assert f"{message}; the same command runs the rest" in err, err
+    assert "Traceback" not in err, err
+    # The workers went with it.
+    deadline = time.monotonic() + 2
+    while time.monotonic() < deadline and any(alive(p) for p in workers):
+        time.sleep(0.05)
+    assert not any(alive(p) for p in workers)
+
+
+def test_sigint_stops_a_study_at_once_keeping_and_counting_its_rows(study):
+    check_stopped(study, signal.SIGINT)
+
+
+def test_sigterm_stops_a_study_as_ctrl_c_does(study):
+    check_stopped(study, signal.SIGTERM)
+
+
+def test_the_workers_die_with_a_study_killed_outright(study):
+    process, out, workers, _ = study
+    assert all(alive(p) for p in workers)
+    process.send_signal(signal.SIGKILL)
+    process.wait()
+    start = time.monotonic()
+    while time.monotonic() - start < GONE_WITHIN and any(alive(p) for p in workers):
+        time.sleep(0.05)
+    assert [p for p in workers if alive(p)] == [], "workers outlived their parent"
+    assert len(rows(out)) >= 1
