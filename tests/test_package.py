@@ -11,7 +11,7 @@ README = (ROOT / "README.md").read_text()
 def test_the_licence_is_bsd_3_clause_as_drakes():
     assert (ROOT / "LICENSE").read_text().startswith("BSD 3-Clause License\n")
     pyproject = (ROOT / "pyproject.toml").read_text()  # tomllib is Python 3.11+
-    assert 'license = { text = "BSD-3-Clause" }' in pyproject
+    assert 'license = "BSD-3-Clause"' in pyproject
 
 
 def test_the_readme_cites_the_thesis_in_full():
