@@ -120,11 +120,23 @@ def run_scenario(
             if bar is not None:
                 bar.close()  # end the bar's line before anything else is printed
         metrics = write_run_logs(result, scenario, staging)  # log.npz, scenario.yaml
-        write_diagram_picture(built.diagram, staging, built.layout)
-        write_replay(result.logs, scenario, staging / "replay.html")
-        if figures:
-            write_run_figures(result.logs, scenario, staging, fmt)
+        try:
+            write_diagram_picture(built.diagram, staging, built.layout)
+            write_replay(result.logs, scenario, staging / "replay.html")
+            if figures:
+                write_run_figures(result.logs, scenario, staging, fmt)
+        except KeyboardInterrupt:  # the simulation is done: keep it, say the rest is not
+            finish_run(staging, {**metrics, "complete": False, "interrupted": True})
+            folder.keep_incomplete()
+            raise KeptInterrupt(
+                f"stopped while writing the figures; the logs and metrics are in {out_dir} "
+                "(complete: false; `contour figures` draws the rest)"
+            ) from None
         return finish_run(staging, metrics)  # metrics.json last: it lists the others
+
+
+class KeptInterrupt(KeyboardInterrupt):
+    """Ctrl-C after part of a run's folder was written; the message says which part."""
 
 
 def _summary(name: str, metrics: dict) -> str:
@@ -462,6 +474,9 @@ def _dispatch(argv) -> int:
             else "nothing of that run was written"
         )
         print(f"stopped: {interrupted}; {kept}", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except KeptInterrupt as interrupted:
+        print(interrupted, file=sys.stderr)
         return EXIT_INTERRUPTED
     except KeyboardInterrupt:  # a study's runner has said what its table keeps
         print("stopped by Ctrl-C or SIGTERM", file=sys.stderr)

@@ -1,6 +1,7 @@
 """The `contour` command line: help with defaults, one-line errors, --out, progress."""
 
 import io
+import json
 import os
 import re
 import subprocess
@@ -295,3 +296,22 @@ def test_an_interrupted_reproduce_does_not_claim_logs_it_did_not_write(
     assert main(["reproduce", "--workers", "1", "--out", str(tmp_path / "r")]) == 130
     err = capsys.readouterr().err
     assert "nothing of that run was written" in err and "logs up to then are written" not in err
+
+
+def test_ctrl_c_while_the_figures_are_drawn_keeps_the_run_and_says_so(
+    tmp_path, capsys, monkeypatch
+):
+    from diagrams.outputs import verify_run_folder
+    from diagrams.studies import figures
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(figures, "write_run_figures", interrupted)
+    out = tmp_path / "run"
+    assert main(["run", "thesis_ch3", "--set", "duration=0.5", "--out", str(out)]) == 130
+    err = capsys.readouterr().err
+    assert "stopped while writing the figures" in err and str(out) in err
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["complete"] is False and metrics["interrupted"] is True
+    assert (out / "log.npz").is_file() and verify_run_folder(out) == []
