@@ -12,10 +12,8 @@ from systems.parameter_checks import (
     Checked,
     ParameterError,
     non_negative,
-    positive,
-    torque_limits,
 )
-from systems.sampled_controller import Sample, SampledController, known_frame_only
+from systems.sampled_controller import Sample, SampledController, sampling_errors
 from systems.task_frame import EstimatedFrame, KnownFrame
 from systems.wall_line import WallLine
 
@@ -44,15 +42,14 @@ class AdmittanceControllerParameters(Checked):
             *non_negative(f"{path}.damping", self.damping, "N·s/m", gain),
             *non_negative(f"{path}.force_proportional", self.force_proportional, "m/N", gain),
             *non_negative(f"{path}.force_integral", self.force_integral, "m/(N·s)", gain),
-            *positive(f"{path}.period", self.period, "s"),
-            *self.frame.errors(f"{path}.frame"),
-            *known_frame_only(
-                f"{path}.frame",
-                self.frame,
-                "admittance control",
-                "its position reference x_r = c(s_ref) − Δ·n_c lies on the contour model",
+            *sampling_errors(
+                path,
+                self,
+                needs_contour=(
+                    "admittance control",
+                    "its position reference x_r = c(s_ref) − Δ·n_c lies on the contour model",
+                ),
             ),
-            *torque_limits(f"{path}.torque_limits", self.torque_limits),
         ]
 
 

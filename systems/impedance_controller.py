@@ -14,9 +14,8 @@ from systems.parameter_checks import (
     ParameterError,
     non_negative,
     positive,
-    torque_limits,
 )
-from systems.sampled_controller import Sample, SampledController, known_frame_only
+from systems.sampled_controller import Sample, SampledController, sampling_errors
 from systems.task_frame import EstimatedFrame, KnownFrame
 from systems.wall_line import WallLine
 
@@ -48,15 +47,14 @@ class ImpedanceControllerParameters(Checked):
             *non_negative(f"{path}.damping_normal", self.damping_normal, "N·s/m", gain),
             *non_negative(f"{path}.damping_tangent", self.damping_tangent, "N·s/m", gain),
             *positive(f"{path}.wall_stiffness", self.wall_stiffness, "N/m", depth),
-            *positive(f"{path}.period", self.period, "s"),
-            *self.frame.errors(f"{path}.frame"),
-            *known_frame_only(
-                f"{path}.frame",
-                self.frame,
-                "impedance control",
-                "its reference point x_r = c(s_ref) − d·n_c lies on the contour model",
+            *sampling_errors(
+                path,
+                self,
+                needs_contour=(
+                    "impedance control",
+                    "its reference point x_r = c(s_ref) − d·n_c lies on the contour model",
+                ),
             ),
-            *torque_limits(f"{path}.torque_limits", self.torque_limits),
         ]
 
 

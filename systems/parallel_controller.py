@@ -13,10 +13,8 @@ from systems.parameter_checks import (
     Checked,
     ParameterError,
     non_negative,
-    positive,
-    torque_limits,
 )
-from systems.sampled_controller import Sample, SampledController
+from systems.sampled_controller import Sample, SampledController, sampling_errors
 from systems.task_frame import EstimatedFrame, KnownFrame
 from systems.wall_line import WallLine
 
@@ -47,9 +45,7 @@ class ParallelControllerParameters(Checked):
             *non_negative(f"{path}.damping", self.damping, "N·s/m", gain),
             *non_negative(f"{path}.force_proportional", self.force_proportional, "N/N", gain),
             *non_negative(f"{path}.force_integral", self.force_integral, "1/s", gain),
-            *positive(f"{path}.period", self.period, "s"),
-            *self.frame.errors(f"{path}.frame"),
-            *torque_limits(f"{path}.torque_limits", self.torque_limits),
+            *sampling_errors(path, self),
         ]
 
 

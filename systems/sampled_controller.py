@@ -20,7 +20,7 @@ from systems.kinematics import (
     tool_tip_position_and_jacobian,
     tool_tip_velocity,
 )
-from systems.parameter_checks import ParameterError
+from systems.parameter_checks import ParameterError, positive, torque_limits
 from systems.task_frame import EstimatedFrame, TaskFrame
 from systems.wall_line import WallLine
 
@@ -47,12 +47,19 @@ class Sample(NamedTuple):
     has_previous: bool  # False at the first sample of a context
 
 
-def known_frame_only(path: str, frame, law: str, why: str) -> list[ParameterError]:
-    """The error for a law that needs the contour model when `frame` is estimated."""
-    if not isinstance(frame, EstimatedFrame):
-        return []
-    note = f" ({law} needs the known contour: {why}; an estimated frame has no contour)"
-    return [ParameterError(path, "!EstimatedFrame", "!KnownFrame", note=note)]
+def sampling_errors(path: str, params, needs_contour: tuple[str, str] | None = None) -> list:
+    """The errors of the fields every baseline's parameters share: period > 0, the task
+    frame's own, and torque_limits; with needs_contour = (law, why), the refusal of an
+    estimated frame for a law that needs the contour model."""
+    errors = [
+        *positive(f"{path}.period", params.period, "s"),
+        *params.frame.errors(f"{path}.frame"),
+    ]
+    if needs_contour is not None and isinstance(params.frame, EstimatedFrame):
+        law, why = needs_contour
+        note = f" ({law} needs the known contour: {why}; an estimated frame has no contour)"
+        errors.append(ParameterError(f"{path}.frame", "!EstimatedFrame", "!KnownFrame", note=note))
+    return [*errors, *torque_limits(f"{path}.torque_limits", params.torque_limits)]
 
 
 class SampledController(LeafSystem):
