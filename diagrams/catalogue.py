@@ -1,9 +1,11 @@
-"""The catalogue of bad inputs: each tried through `contour run`, written to docs/.
+"""The catalogue of bad inputs: each tried through the CLI, written to docs/.
 
 `contour catalogue-errors` feeds BAD_INPUTS through the CLI's entry point (passed in, so
-this module stands beside the CLI rather than importing it) and writes
-docs/bad_inputs.md: each bad input, the message it gets, the exit code. What is checked
-and why is in the docstring of diagrams/validation.py.
+this module stands beside the CLI rather than importing it): scenarios and overrides
+through `contour run`, study files, a results table and a Dask address through `contour
+sweep` and `contour ablate`. It writes docs/bad_inputs.md: each bad input, the message
+it gets, the exit code. What is checked and why is in the docstring of
+diagrams/validation.py.
 """
 
 import contextlib
@@ -12,24 +14,32 @@ import shlex
 import sys
 import tempfile
 import traceback
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
 from diagrams.outputs import EXIT_BAD_INPUT
 from diagrams.scenario import ScenarioError, load_scenario
+from diagrams.studies.ablation import load_plan
+from diagrams.studies.results_table import RESULTS, read_results
+from diagrams.studies.runner import check_scheduler
+from diagrams.studies.sweep import load_sweep
 
 
 @dataclass(frozen=True)
 class BadInput:
-    """One bad input to `contour run` and a substring its message must contain.
+    """One bad input to the CLI and a substring its message must contain.
 
-    kind "set": `--set` overrides on `scenario`; "yaml": the text of a scenario file;
-    "file": a path given as the scenario; "name": a scenario name.
+    To `contour run`: kind "set", `--set` overrides on `scenario`; "yaml", the text (or
+    bytes) of a scenario file; "file", a path given as the scenario; "name", a scenario
+    name. To `contour sweep` and `contour ablate`: "sweep" and "ablate", the text (or
+    bytes) of the study's file; "table", the bytes of OUT/results.csv, and "scheduler",
+    a `--scheduler` address, each with the sweep STUDY.
     """
 
     description: str
     kind: str
-    value: str | tuple[str, ...]
+    value: str | bytes | tuple[str, ...]
     expected: str
     scenario: str = "thesis_ch3"
 
@@ -42,6 +52,21 @@ def _set(description, overrides, expected, scenario="thesis_ch3"):
 def _yaml(description, text, expected):
     return BadInput(description, "yaml", text, expected)
 
+
+def _sweep(description, text, expected):
+    return BadInput(description, "sweep", text, expected)
+
+
+def _ablate(description, text, expected):
+    return BadInput(description, "ablate", text, expected)
+
+
+# The sweep of the "table" and "scheduler" rows: fine itself, one short run.
+STUDY = "scenario: thesis_ch3\ngrid: {duration: [0.01]}\n"
+_GRID = "grid: {duration: [1]}\n"
+_NOT_PLAIN = "is not a plain name (letters, digits, '.', '_', '-')"
+_CASE = "differ only in case (one folder on a case-insensitive filesystem"
+_NOT_DASK = "not a Dask scheduler address; expected tcp://HOST:PORT"
 
 _CH4 = "thesis_ch4"
 _DISCRETE = "plant=!UrdfPlant {time_step: 0.001}"
@@ -356,12 +381,77 @@ BAD_INPUTS = [
         "value '!Constant' is not valid YAML for feedforward (the tag !Constant must be",
     ),
     _set("override, wrong type", "duration=long", "duration: expected float, got 'long'"),
+    # Files and arguments the studies read, through `contour sweep` and `contour ablate`.
+    _yaml(
+        "non-UTF-8 bytes in a scenario file",
+        b"duration: 5  # r\xe9glage\n",
+        "scenario.yaml: not UTF-8 text (byte 0xe9 at offset 16)",
+    ),
+    _sweep(
+        "non-UTF-8 bytes in a sweep file",
+        b"scenario: thesis_ch3  # caf\xe9\n" + _GRID.encode(),
+        "sweep.yaml: not UTF-8 text (byte 0xe9 at offset 27)",
+    ),
+    _sweep("an empty sweep file", "", "sweep.yaml: empty: no YAML mapping of Sweep fields"),
+    _sweep(
+        "a sweep key that is a list",
+        "scenario: thesis_ch3\n? [1, 2]\n: 3\n" + _GRID,
+        "sweep.yaml: a key must be a plain name, not a list or a mapping at line 2",
+    ),
+    _sweep(
+        "a sweep variant that climbs out of --out",
+        "scenario: thesis_ch3\nvariants: {'../x': []}\n" + _GRID,
+        f"sweep.yaml: variants: '../x' {_NOT_PLAIN}",
+    ),
+    _sweep(
+        "a sweep variant with an absolute name",
+        "scenario: thesis_ch3\nvariants: {/tmp/x: []}\n" + _GRID,
+        f"sweep.yaml: variants: '/tmp/x' {_NOT_PLAIN}",
+    ),
+    _sweep(
+        "two sweep variants that differ only in case",
+        "scenario: thesis_ch3\nvariants: {Stiff: [], stiff: []}\n" + _GRID,
+        f"sweep.yaml: variants: 'Stiff' and 'stiff' {_CASE}",
+    ),
+    _ablate(
+        "an ablation variant that climbs out of --out",
+        "scenario: thesis_ch3\nvariants: {'../x': []}\n",
+        f"ablation.yaml: variants: '../x' {_NOT_PLAIN}",
+    ),
+    _ablate(
+        "an ablation variant with an absolute name",
+        "scenario: thesis_ch3\nvariants: {/tmp/x: []}\n",
+        f"ablation.yaml: variants: '/tmp/x' {_NOT_PLAIN}",
+    ),
+    _ablate(
+        "two ablation variants that differ only in case",
+        "scenario: thesis_ch3\nvariants: {Stiff: [], stiff: []}\n",
+        f"ablation.yaml: variants: 'Stiff' and 'stiff' {_CASE}",
+    ),
+    BadInput(
+        "non-UTF-8 bytes in a results table's header",
+        "table",
+        b"run_id,variant,dur\xe9e,status,message\n",
+        "out/results.csv: line 1, the header, is not UTF-8 text",
+    ),
+    BadInput(
+        "a Dask address that is not a URL",
+        "scheduler",
+        "not a url",
+        f"--scheduler 'not a url': {_NOT_DASK}",
+    ),
+    BadInput(
+        "a Dask address without a port",
+        "scheduler",
+        "tcp://127.0.0.1",
+        f"--scheduler 'tcp://127.0.0.1': {_NOT_DASK}",
+    ),
 ]
 
 
 @dataclass
 class Outcome:
-    """What `contour run` did with one bad input."""
+    """What the CLI did with one bad input."""
 
     bad: BadInput
     exit_code: int | None  # None: not run (it loaded cleanly) or raised instead of returning
@@ -380,39 +470,72 @@ class Outcome:
         )
 
 
+RUN_KINDS = ("set", "yaml", "file", "name")
+KINDS = (*RUN_KINDS, "sweep", "ablate", "table", "scheduler")
+
+
+def _write(path: Path, content: str | bytes) -> str:
+    if isinstance(content, bytes):
+        path.write_bytes(content)
+    else:
+        path.write_text(content)
+    return str(path)
+
+
 def _run_arguments(bad: BadInput, folder: Path) -> tuple[str, list[str]]:
     """(scenario argument, overrides) of `contour run` for `bad`."""
     if bad.kind == "set":
         return bad.scenario, list(bad.value)
     if bad.kind == "yaml":
-        path = folder / "scenario.yaml"
-        path.write_text(bad.value)
-        return str(path), []
-    if bad.kind in ("file", "name"):
-        return bad.value, []
-    raise ValueError(f"BadInput.kind must be set, yaml, file or name, got {bad.kind!r}")
+        return _write(folder / "scenario.yaml", bad.value), []
+    return bad.value, []  # "file", "name"
+
+
+def _command(bad: BadInput, folder: Path) -> tuple[list[str], Callable[[], object]]:
+    """(argv, check) for `bad`, its files written in `folder`: the CLI's arguments, and
+    a call that loads what the command would (the scenario, the study's file, the table,
+    the address) and must refuse it with a ScenarioError before anything runs."""
+    if bad.kind not in KINDS:
+        raise ValueError(f"BadInput.kind must be one of {', '.join(KINDS)}, got {bad.kind!r}")
+    out = str(folder / "out")
+    if bad.kind in RUN_KINDS:
+        scenario, overrides = _run_arguments(bad, folder)
+        argv = ["run", scenario, *(f"--set={o}" for o in overrides), "--no-figures"]
+        return [*argv, "--out", out], lambda: load_scenario(scenario, overrides)
+    if bad.kind == "ablate":
+        plan = _write(folder / "ablation.yaml", bad.value)
+        return ["ablate", plan, "--out", out], lambda: load_plan(plan)
+    sweep = _write(folder / "sweep.yaml", bad.value if bad.kind == "sweep" else STUDY)
+    argv = ["sweep", sweep, "--workers", "1", "--out", out]
+    if bad.kind == "sweep":
+        return argv, lambda: load_sweep(sweep)
+    if bad.kind == "scheduler":
+        return [*argv, f"--scheduler={bad.value}"], lambda: check_scheduler(bad.value)
+    table = Path(out) / RESULTS  # "table"
+    table.parent.mkdir()
+    table.write_bytes(bad.value)
+    return argv, lambda: read_results(table, warn=False)
 
 
 def try_bad_input(bad: BadInput, main) -> Outcome:
-    """Runs `contour run` on `bad` through `main` (the CLI's entry point, argv → exit
+    """Gives `bad` to its command through `main` (the CLI's entry point, argv → exit
     code) and records its exit code and stderr.
 
-    The loader is tried first: an input that loads cleanly is reported as accepted,
-    not simulated. Paths inside the temporary folder are shown relative to it.
+    What the command would load is loaded first (_command): an input that loads cleanly
+    is reported as accepted, and nothing is run. Paths inside the temporary folder are
+    shown relative to it.
     """
     with tempfile.TemporaryDirectory() as tmp:
         folder = Path(tmp)
-        scenario, overrides = _run_arguments(bad, folder)
+        argv, check = _command(bad, folder)
         try:
-            load_scenario(scenario, overrides)
+            check()
         except ScenarioError:
             pass
         except Exception:  # what the catalogue is there to find
             return Outcome(bad, None, traceback.format_exc())
         else:
             return Outcome(bad, None, "accepted: the input loaded without an error")
-        argv = ["run", scenario, *(f"--set={o}" for o in overrides)]
-        argv += ["--no-figures", "--out", str(folder / "out")]
         stdout, stderr = io.StringIO(), io.StringIO()
         try:
             with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(stderr):
@@ -424,15 +547,33 @@ def try_bad_input(bad: BadInput, main) -> Outcome:
         return Outcome(bad, code, stderr.getvalue().replace(f"{folder}/", ""))
 
 
+def _shown_text(value: str | bytes) -> str:
+    """A file's contents on one line: `\\n` for a line break, a byte that is not UTF-8
+    as `\\xe9`, a hostile file's bulk cut short."""
+    text = value.decode("utf-8", "backslashreplace") if isinstance(value, bytes) else value
+    text = text.replace("\n", r"\n")
+    if len(text) > 80:  # not worth a page of the table
+        text = f"{text[:60]}… ({len(value)} characters)"
+    return text
+
+
 def _shown_input(bad: BadInput) -> str:
     if bad.kind == "set":
         sets = " ".join(f"--set {shlex.quote(o)}" for o in bad.value)
         return f"`contour run {bad.scenario} {sets}`"
     if bad.kind == "yaml":
-        text = bad.value.replace("\n", r"\n")
-        if len(text) > 80:  # a hostile file's bulk, not worth a page of the table
-            text = f"{text[:60]}… ({len(bad.value)} characters)"
-        return f"`contour run scenario.yaml`, the file `{text}`"
+        return f"`contour run scenario.yaml`, the file `{_shown_text(bad.value)}`"
+    if bad.kind == "sweep":
+        return f"`contour sweep sweep.yaml`, the file `{_shown_text(bad.value)}`"
+    if bad.kind == "ablate":
+        return f"`contour ablate ablation.yaml`, the file `{_shown_text(bad.value)}`"
+    if bad.kind == "table":
+        return (
+            f"`contour sweep sweep.yaml --out out`, `out/{RESULTS}` holding "
+            f"`{_shown_text(bad.value)}`"
+        )
+    if bad.kind == "scheduler":
+        return f"`contour sweep sweep.yaml --scheduler {shlex.quote(bad.value)}`"
     return f"`contour run {bad.value}`"
 
 
@@ -447,9 +588,12 @@ def render_catalogue(outcomes: list[Outcome]) -> str:
         "# Bad inputs and the messages they get",
         "",
         "Generated by `contour catalogue-errors` from `BAD_INPUTS` in",
-        "`diagrams/catalogue.py`; do not edit by hand. Each input is given to `contour run`;",
-        "the message is what it printed on stderr, the exit code what it returned (2 = bad",
-        "input). In YAML files `\\n` marks a line break. What is checked and why is in the",
+        "`diagrams/catalogue.py`; do not edit by hand. Each input is given to the command",
+        "shown (`contour run`, `contour sweep`, `contour ablate`) through the CLI's entry",
+        "point; the message is what it printed on stderr, the exit code what it returned",
+        "(2 = bad input). In files `\\n` marks a line break and `\\xe9` a byte that is not",
+        "UTF-8. A sweep.yaml whose text is not shown is a valid sweep:",
+        f"`{_shown_text(STUDY)}`. What is checked and why is in the",
         "docstring of `diagrams/validation.py`.",
         "",
         f"{len(outcomes)} bad inputs tried, {clear} gave the clear error (one line",

@@ -20,6 +20,7 @@ from diagrams.outputs import (
     EXIT_DIVERGED,
     EXIT_INTERRUPTED,
     RUN_FILES,
+    KeptInterrupt,
     OutputError,
     RunFolder,
     finish_run,
@@ -135,10 +136,6 @@ def run_scenario(
         return finish_run(staging, metrics)  # metrics.json last: it lists the others
 
 
-class KeptInterrupt(KeyboardInterrupt):
-    """Ctrl-C after part of a run's folder was written; the message says which part."""
-
-
 def _summary(name: str, metrics: dict) -> str:
     """The run's row (metrics.json `row`), named as in every table, and what is not ok."""
     from diagrams.studies.runner import status_message
@@ -180,7 +177,8 @@ def _cmd_run(args) -> int:
 
 def _runner_options(args) -> dict:
     """The runner's flags (_add_runner_flags) as runner.run_jobs' keyword arguments."""
-    scheduler = args.scheduler or (f"local:{args.dask_local}" if args.dask_local else None)
+    local = args.dask_local is not None  # --dask-local 0 too: refused, not ignored
+    scheduler = args.scheduler or (f"local:{args.dask_local}" if local else None)
     return {"workers": args.workers, "scheduler": scheduler, "retry_failed": args.retry_failed}
 
 
@@ -475,10 +473,10 @@ def _dispatch(argv) -> int:
         )
         print(f"stopped: {interrupted}; {kept}", file=sys.stderr)
         return EXIT_INTERRUPTED
-    except KeptInterrupt as interrupted:
+    except KeptInterrupt as interrupted:  # a run's figures, a study's table: what it kept
         print(interrupted, file=sys.stderr)
         return EXIT_INTERRUPTED
-    except KeyboardInterrupt:  # a study's runner has said what its table keeps
+    except KeyboardInterrupt:
         print("stopped by Ctrl-C or SIGTERM", file=sys.stderr)
         return EXIT_INTERRUPTED
 

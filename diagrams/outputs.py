@@ -290,11 +290,20 @@ def finish_run(folder: Path, metrics: dict) -> dict:
 
 
 def write_run(result: SimulationResult, scenario: Scenario, out_dir: Path) -> dict:
-    """log.npz, scenario.yaml, then metrics.json (finish_run); returns the metrics. A
-    folder with nothing else: a study's run (ablation, benchmark, reproduce). A run that
-    writes more (figures, replay, diagram) calls write_run_logs, writes them, then
-    finish_run."""
+    """log.npz, scenario.yaml, then metrics.json (finish_run) into `out_dir`, a
+    RunFolder's staging folder; returns the metrics. A run that writes more (figures,
+    replay, diagram) calls write_run_logs, writes them, then finish_run."""
     return finish_run(out_dir, write_run_logs(result, scenario, out_dir))
+
+
+def write_run_folder(result: SimulationResult, scenario: Scenario, out_dir: Path) -> dict:
+    """A study's run in its own folder (an ablation's variant, a benchmark's
+    runs/<case>/<controller>): write_run through a RunFolder, so the folder is replaced
+    whole, as `contour run` replaces its own. A previous run's files there go, what is
+    not a run's stays (overwrite); a worker killed meanwhile leaves the folder as it was.
+    Returns the metrics as written."""
+    with RunFolder(out_dir, overwrite=True) as staging:
+        return write_run(result, scenario, staging)
 
 
 def read_metrics(folder: Path) -> dict:
@@ -356,15 +365,27 @@ def verify_run_folder(folder: Path) -> list[str]:
 _PLAIN_NAME = re.compile(r"[A-Za-z0-9_-][A-Za-z0-9._-]*")
 
 
-def plain_name(name, where: str, error: type[Exception] | None = None) -> str:
+def plain_name(
+    name, where: str, error: type[Exception] | None = None, seen: dict | None = None
+) -> str:
     """`name` if it can be a folder name under --out: not empty, only letters, digits,
     '.', '_', '-' (so no '/', '\\\\', NUL, nor an absolute path), not starting with '.'
     and without '..'. Otherwise raises `error` (default OutputError) in one line naming
-    `where`, the file's field ("ablations/x.yaml: variants")."""
+    `where`, the file's field ("ablations/x.yaml: variants").
+
+    `seen`, one dict for the names of one folder or column (filled by these calls), also
+    refuses a name that differs from one before it only in case ("Stiff", "stiff"): on a
+    case-insensitive filesystem (macOS, Windows) the two would be one folder."""
+    fail = error or OutputError
     if not isinstance(name, str) or not _PLAIN_NAME.fullmatch(name) or ".." in name:
-        raise (error or OutputError)(
-            f"{where}: {name!r} is not a plain name (letters, digits, '.', '_', '-')"
-        )
+        raise fail(f"{where}: {name!r} is not a plain name (letters, digits, '.', '_', '-')")
+    if seen is not None:
+        twin = seen.setdefault(name.casefold(), name)
+        if twin != name:
+            raise fail(
+                f"{where}: {twin!r} and {name!r} differ only in case (one folder on a "
+                "case-insensitive filesystem, as macOS's and Windows' are); rename one"
+            )
     return name
 
 
@@ -374,6 +395,11 @@ def plain_name(name, where: str, error: type[Exception] | None = None) -> str:
 
 class OutputError(ValueError):
     """An output folder that cannot take a run: one line, starting with the folder."""
+
+
+class KeptInterrupt(KeyboardInterrupt):
+    """Ctrl-C or SIGTERM after part of the work was kept; its message, the one line the
+    CLI prints, says which part (a run's folder, the rows of a study's table)."""
 
 
 def check_out_dir(out_dir: Path, overwrite: bool = False) -> None:

@@ -2,6 +2,8 @@
 (diagrams/outputs.py plain_name): ablation variants, sweep variants, benchmark cases,
 variations and controllers (issue 16, class 3)."""
 
+import re
+
 import pytest
 
 from diagrams.outputs import OutputError, plain_name
@@ -118,3 +120,79 @@ def test_the_repositorys_own_files_pass():
         benchmark.load_suite(suite)
     for sweep in (root / "sweeps").glob("*.yaml"):
         load_sweep(sweep, check=False)
+
+
+CASE = "differ only in case (one folder on a case-insensitive filesystem"
+CASE_PATTERN = re.escape(CASE)
+
+
+def test_names_that_differ_only_in_case_are_refused_naming_both():
+    seen: dict[str, str] = {}
+    assert plain_name("Stiff", "plan.yaml: variants", seen=seen) == "Stiff"
+    plain_name("soft", "plan.yaml: variants", seen=seen)
+    with pytest.raises(OutputError) as refused:
+        plain_name("stiff", "plan.yaml: variants", seen=seen)
+    assert str(refused.value) == (
+        f"plan.yaml: variants: 'Stiff' and 'stiff' {CASE}, as macOS's and Windows' are); "
+        "rename one"
+    )
+    plain_name("stiff", "plan.yaml: variants")  # alone, without the others, it is plain
+
+
+def test_ablation_and_sweep_variants_that_differ_only_in_case_are_refused(tmp_path):
+    plan = tmp_path / "x.yaml"
+    plan.write_text("scenario: thesis_ch3\nvariants:\n  Stiff: ['wall.k_wall=2e5']\n  stiff: []\n")
+    with pytest.raises(
+        ScenarioError, match=rf"^{plan}: variants: 'Stiff' and 'stiff' {CASE_PATTERN}"
+    ):
+        load_plan(plan)
+    with pytest.raises(ScenarioError, match=rf"^variants: 'A' and 'a' {CASE_PATTERN}"):
+        run_ablation(AblationPlan("thesis_ch3", [], {"A": [], "a": []}), tmp_path / "out")
+    assert not (tmp_path / "out").exists()
+    text = "scenario: thesis_ch4\nvariants: {Fuzzy: [], fuzzy: []}\ngrid: {duration: [1]}\n"
+    with pytest.raises(
+        SweepError, match=rf"^sweeps/x.yaml: variants: 'Fuzzy' and 'fuzzy' {CASE_PATTERN}"
+    ):
+        sweep_from_yaml(text, source="sweeps/x.yaml")
+
+
+@pytest.mark.parametrize(
+    "field, names, twins",
+    [
+        ("cases", {"case": "Line", "case2": "line"}, "'Line' and 'line'"),
+        ("variations.friction", {"option": "None", "option2": "none"}, "'None' and 'none'"),
+        ("controllers", {"controller": "Mine", "controller2": "mine"}, "'Mine' and 'mine'"),
+    ],
+)
+def test_benchmark_names_that_differ_only_in_case_are_refused(tmp_path, field, names, twins):
+    given = {"case": "line", "case2": "disc", "option": "none", "option2": "sine"}
+    given.update({"controller": "mine", "controller2": "yours", **names})
+    (tmp_path / "controllers.yaml").write_text(
+        f"controllers: {{{given['controller']}: [], {given['controller2']}: []}}\n"
+    )
+    suite = tmp_path / "suite.yaml"
+    suite.write_text(
+        f"cases:\n  {given['case']}: {{scenario: thesis_ch3}}\n"
+        f"  {given['case2']}: {{scenario: thesis_ch3}}\n"
+        f"variations:\n  friction: {{{given['option']}: [], {given['option2']}: []}}\n"
+        f"controllers: [{given['controller']}, {given['controller2']}]\n"
+        "controller_file: controllers.yaml\n"
+    )
+    with pytest.raises(benchmark.BenchmarkError) as refused:
+        benchmark.load_suite(suite)
+    assert str(refused.value).startswith(f"{suite}: {field}: {twins} {CASE}")
+
+
+def test_two_benchmark_cases_whose_folders_differ_only_in_case_are_refused(tmp_path):
+    (tmp_path / "controllers.yaml").write_text("controllers: {mine: []}\n")
+    suite = tmp_path / "suite.yaml"
+    suite.write_text(
+        "cases:\n  a-B: {scenario: thesis_ch3}\n  a: {scenario: thesis_ch3}\n"
+        "variations:\n  v: {x: [], b-x: []}\n"  # a-B with x, a with b-x
+        "controllers: [mine]\ncontroller_file: controllers.yaml\n"
+    )
+    with pytest.raises(benchmark.BenchmarkError) as refused:
+        benchmark.load_suite(suite)
+    assert "are runs/a-B-x and runs/a-b-x, one folder on a case-insensitive filesystem" in str(
+        refused.value
+    )

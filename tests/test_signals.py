@@ -1,5 +1,5 @@
 """Ctrl-C, SIGTERM and SIGKILL during a study: exit 130 at once with the finished rows
-kept and counted, and no worker process left behind.
+kept and counted in one line, and no worker process left behind.
 
 The sweep's first run is short (1 s simulated, a row within a second or two); the others
 simulate 200 s each (about 10 s of CPU), so that a study which waited for its runs in
@@ -109,13 +109,17 @@ def check_stopped(study, signum) -> None:
     assert len(now) >= len(kept) and all(r["status"] in STATUSES for r in now)
     assert {r["run_id"] for r in kept} <= {r["run_id"] for r in now}
     message = f"interrupted: {len(now)} of {RUNS} rows are in {out / RESULTS}"
-    assert f"{message}; the same command runs the rest" in err, err
-    assert "Traceback" not in err, err
+    assert said(err) == [f"{message}; the same command runs the rest"], err
     # The workers went with it.
     deadline = time.monotonic() + 2
     while time.monotonic() < deadline and any(alive(p) for p in workers):
         time.sleep(0.05)
     assert not any(alive(p) for p in workers)
+
+
+def said(err: str) -> list[str]:
+    """stderr's lines but the progress bar's ("[####....] 1/4 runs, ...")."""
+    return [line for line in err.splitlines() if not line.startswith("[")]
 
 
 def test_sigint_stops_a_study_at_once_keeping_and_counting_its_rows(study):
@@ -136,3 +140,30 @@ def test_the_workers_die_with_a_study_killed_outright(study):
         time.sleep(0.05)
     assert [p for p in workers if alive(p)] == [], "workers outlived their parent"
     assert len(rows(out)) >= 1
+
+
+STUDIES = {  # command → its file, whose two runs are never simulated (see below)
+    "sweep": "scenario: thesis_ch3\ngrid: {duration: [1, 2]}\n",
+    "ablate": "scenario: thesis_ch3\nvariants: {a: [], b: ['duration=2']}\n",
+}
+
+
+@pytest.mark.parametrize("command", STUDIES)
+def test_an_interrupted_study_says_what_it_kept_in_one_line(
+    tmp_path, monkeypatch, capsys, command
+):
+    from diagrams.cli import main
+    from diagrams.studies import runner
+
+    def interrupted(*args):  # Ctrl-C while the runs are in flight
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(runner, "_execute", interrupted)
+    plan = tmp_path / "plan.yaml"
+    plan.write_text(STUDIES[command])
+    out = tmp_path / "out"
+    assert main([command, str(plan), "--out", str(out)]) == EXIT_INTERRUPTED
+    err = capsys.readouterr().err
+    assert said(err) == [
+        f"interrupted: 0 of 2 rows are in {out / RESULTS}; the same command runs the rest"
+    ], err

@@ -463,3 +463,43 @@ def test_a_huge_grid_is_refused_by_its_size_before_anything_is_listed():
         sw.sweep_from_yaml(
             "scenario: thesis_ch3\nrandom: {wall.k_wall: [1, 2]}\nsamples: 200000\n"
         )
+
+
+@pytest.mark.parametrize(
+    "arguments, refusal",
+    [
+        (["--scheduler", "not a url"], "--scheduler 'not a url': not a Dask scheduler address"),
+        (["--dask-local", "0"], "--dask-local: expected N >= 1"),
+        (["--workers", "0"], "--workers: expected at least 1, got 0"),
+    ],
+)
+def test_a_sweep_refused_by_its_arguments_writes_nothing(tmp_path, capsys, arguments, refusal):
+    from diagrams.cli import main
+
+    path = tmp_path / "plan.yaml"
+    path.write_text("scenario: thesis_ch3\ngrid: {duration: [0.01]}\n")
+    out = tmp_path / "out"
+    assert main(["sweep", str(path), "--out", str(out), *arguments]) == 2
+    assert refusal in capsys.readouterr().err
+    assert not out.exists()
+
+
+def test_a_sweep_refused_by_another_writing_its_folder_leaves_the_folder_unchanged(
+    tmp_path, capsys
+):
+    import fcntl
+
+    from diagrams.cli import main
+
+    path = tmp_path / "plan.yaml"
+    path.write_text("scenario: thesis_ch3\ngrid: {duration: [0.01]}\n")
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / sw.SWEEP_COPY).write_text("the running sweep's file\n")
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    with open(out / runner.LOCK, "a+") as held:  # as the running sweep holds it
+        fcntl.flock(held, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        before[runner.LOCK] = b""
+        assert main(["sweep", str(path), "--out", str(out), "--workers", "1"]) == 2
+    assert "is being written by another study" in capsys.readouterr().err
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before

@@ -43,8 +43,32 @@ def test_bad_input_gets_one_clear_line_and_exit_code_2(index):
 
 def test_the_catalogue_covers_every_kind_of_bad_input():
     kinds = {bad.kind for bad in BAD_INPUTS}
-    assert kinds == {"set", "yaml", "file", "name"} and len(BAD_INPUTS) >= 40
+    assert kinds == {"set", "yaml", "file", "name", "sweep", "ablate", "table", "scheduler"}
+    assert kinds == set(catalogue.KINDS) and len(BAD_INPUTS) >= 100
     assert len({bad.description for bad in BAD_INPUTS}) == len(BAD_INPUTS)
+
+
+STUDY_KINDS = {"sweep": "sweep", "ablate": "ablate", "table": "sweep", "scheduler": "sweep"}
+
+
+def test_the_studies_inputs_are_tried_through_their_own_commands():
+    """The files and arguments issue 16 names, each given to the command that reads it."""
+    tried = {}
+    for bad in BAD_INPUTS:
+        if bad.kind in STUDY_KINDS or isinstance(bad.value, bytes):
+
+            def recording(argv, kind=bad.kind):
+                tried.setdefault(kind, set()).add(argv[0])
+                return main(argv)
+
+            assert try_bad_input(bad, recording).clear, bad.description
+    assert tried == {"yaml": {"run"}, **{k: {c} for k, c in STUDY_KINDS.items()}}
+    texts = [(b.kind, b.value) for b in BAD_INPUTS if isinstance(b.value, str)]
+    for kind in ("sweep", "ablate"):  # names that would escape --out, and case twins
+        for name in ("'../x'", "/tmp/x", "Stiff: [], stiff"):
+            assert any(k == kind and name in text for k, text in texts), (kind, name)
+    assert ("yaml", "") in texts and any(k == "sweep" and "? [1, 2]" in t for k, t in texts)
+    assert any(b.kind == "yaml" and isinstance(b.value, bytes) for b in BAD_INPUTS)
 
 
 def test_docs_catalogue_is_up_to_date():

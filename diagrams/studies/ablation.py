@@ -8,9 +8,10 @@ An ablation file lists the variants as override lists on one scenario:
       fuzzy: []
       constant_1.5: ["feedforward=!ConstantGains {k_V: 1.5, k_F: 1.5}"]
 
-It writes one run folder per variant (log.npz, metrics.json, scenario.yaml, as `contour
-run` does), and the comparison: comparison.md and comparison.csv (the metrics side by
-side) and overlaid plots of the normal force error and the tangential error.
+It writes one run folder per variant (log.npz, metrics.json, scenario.yaml; replaced
+whole, as `contour run` replaces its folder: outputs.write_run_folder), and the
+comparison: comparison.md and comparison.csv (the metrics side by side) and overlaid
+plots of the normal force error and the tangential error.
 """
 
 from dataclasses import dataclass, field
@@ -25,7 +26,7 @@ from diagrams.outputs import (
     atomic_write,
     atomic_write_text,
     plain_name,
-    write_run,
+    write_run_folder,
 )
 from diagrams.scenario import ScenarioError
 from diagrams.studies.results_table import write_table
@@ -49,17 +50,19 @@ def load_plan(path) -> AblationPlan:
 
 
 def check_names(plan: AblationPlan, where: str = "variants") -> None:
-    """Each variant's name is its folder under --out: a plain name (outputs.plain_name)."""
+    """Each variant's name is its folder under --out: a plain name (outputs.plain_name),
+    and no two the same but for case."""
+    seen: dict[str, str] = {}
     for name in plan.variants:
-        plain_name(name, where, ScenarioError)
+        plain_name(name, where, ScenarioError, seen)
 
 
 def run_variant(scenario, folder: str) -> dict:
-    """One variant in its worker: simulate, write its folder, return its row."""
+    """One variant in its worker: simulate, write its folder whole, return its row."""
     from diagrams.build import simulate
 
     result = simulate(scenario)
-    return result_row(result, write_run(result, scenario, Path(folder)))
+    return result_row(result, write_run_folder(result, scenario, Path(folder)))
 
 
 def _markdown(rows: list[dict], plan: AblationPlan) -> str:

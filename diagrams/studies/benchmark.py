@@ -20,8 +20,9 @@ that run with the controller's own message, and the leaderboard says so.
 
 Every run is a runner Job (diagrams/studies/runner.py: progress, resume, --workers,
 Dask); its worker writes the run's folder (log.npz, metrics.json, scenario.yaml) under
-OUT/runs/ and returns its row: diagrams.metrics.ROW and EFFORT_ROW. This module then
-writes OUT/leaderboard.md and one figure per case with every controller overlaid.
+OUT/runs/, whole (outputs.write_run_folder), and returns its row: diagrams.metrics.ROW
+and EFFORT_ROW. This module then writes OUT/leaderboard.md and one figure per case with
+every controller overlaid.
 """
 
 import itertools
@@ -33,7 +34,7 @@ import numpy as np
 
 from diagrams.log_schema import read_log
 from diagrams.metrics import EFFORT_ROW, metrics_row
-from diagrams.outputs import atomic_write, atomic_write_text, plain_name, write_run
+from diagrams.outputs import atomic_write, atomic_write_text, plain_name, write_run_folder
 from diagrams.scenario import ScenarioError
 from diagrams.studies.runner import SIMULATION_ROW, job, result_row, run_jobs
 from diagrams.typed_yaml import typed_from_file
@@ -109,23 +110,33 @@ def load_suite(path: str | Path) -> tuple[BenchmarkSuite, dict[str, list[str]]]:
 
 def check_names(suite: BenchmarkSuite, source: str) -> None:
     """The names that become folders, runs/<case>-<option>-…/<controller>, and columns
-    (the variations'): plain names (outputs.plain_name), and no two cases one folder."""
-    for name in suite.cases:
-        plain_name(name, f"{source}: cases", BenchmarkError)
+    (the variations'): plain names (outputs.plain_name); of the folders' names, no two
+    of a field the same but for case, and no two cases one folder (nor two that differ
+    only in case: one on a case-insensitive filesystem)."""
+
+    def check(names, where, seen=None):
+        for name in names:
+            plain_name(name, f"{source}: {where}", BenchmarkError, seen)
+
+    check(suite.cases, "cases", {})
+    check(suite.variations, "variations")  # columns, not folders
     for axis, options in suite.variations.items():
-        plain_name(axis, f"{source}: variations", BenchmarkError)
-        for option in options:
-            plain_name(option, f"{source}: variations.{axis}", BenchmarkError)
-    for name in suite.controllers:
-        plain_name(name, f"{source}: controllers", BenchmarkError)
-    seen: dict[str, dict] = {}
+        check(options, f"variations.{axis}", {})
+    check(suite.controllers, "controllers", {})
+    seen: dict[str, tuple[str, dict]] = {}
     for label, options, _ in case_names(suite):
-        if label in seen:
-            raise BenchmarkError(
-                f"{source}: cases, variations: {seen[label]} and {options} are both the "
-                f"folder runs/{label}; rename a case or an option"
-            )
-        seen[label] = options
+        first, given = seen.setdefault(label.casefold(), (label, options))
+        if given is options:
+            continue
+        folders = (
+            f"both the folder runs/{label}"
+            if first == label
+            else f"runs/{first} and runs/{label}, one folder on a case-insensitive filesystem"
+        )
+        raise BenchmarkError(
+            f"{source}: cases, variations: {given} and {options} are {folders}; rename a "
+            "case or an option"
+        )
 
 
 def case_names(suite: BenchmarkSuite) -> list[tuple[str, dict[str, str], list[str]]]:
@@ -153,11 +164,12 @@ def plan_runs(suite: BenchmarkSuite, controllers: dict[str, list[str]], out: Pat
 
 
 def run_case(scenario, folder: str) -> dict:
-    """One controller on one case, in its worker: simulate, write the folder, the row."""
+    """One controller on one case, in its worker: simulate, write the folder whole, the
+    row."""
     from diagrams.build import simulate
 
     result = simulate(scenario)
-    metrics = write_run(result, scenario, Path(folder))
+    metrics = write_run_folder(result, scenario, Path(folder))
     return {**result_row(result, metrics), **metrics_row(metrics, EFFORT_ROW)}
 
 

@@ -16,6 +16,7 @@ import numpy as np
 from diagrams.build import build_diagram
 from diagrams.metrics import SETTLE_AFTER_BOUNCING, SETTLED_CONTACT
 from diagrams.outputs import (
+    RunFolder,
     atomic_write_text,
     finish_run,
     provenance,
@@ -42,18 +43,20 @@ RUNS = [
 
 def _runs(out: Path, workers: int) -> list[tuple[Scenario, dict, dict]]:
     """(scenario, logs, metrics) of each of RUNS, through the study runner, each folder
-    written under `out`."""
+    written under `out` as `contour run` writes its own: aside, then swapped in whole
+    (RunFolder), a previous reproduction's folder replaced."""
     results = simulate_scenarios([(name, ov) for _, name, ov in RUNS], workers=workers)
     runs = []
     for (folder, name, overrides), result in zip(RUNS, results, strict=True):
         if result.diverged is not None:
             raise RuntimeError(f"{name}: {result.diverged}")
         scenario = load_scenario(name, overrides)
-        metrics = write_run_logs(result, scenario, out / folder)
-        built = build_diagram(scenario)
-        write_diagram_picture(built.diagram, out / folder, built.layout)
-        write_replay(result.logs, scenario, out / folder / "replay.html")
-        metrics = finish_run(out / folder, metrics)  # metrics.json last: it lists the others
+        with RunFolder(out / folder, overwrite=True) as staging:
+            metrics = write_run_logs(result, scenario, staging)
+            built = build_diagram(scenario)
+            write_diagram_picture(built.diagram, staging, built.layout)
+            write_replay(result.logs, scenario, staging / "replay.html")
+            metrics = finish_run(staging, metrics)  # metrics.json last: it lists the others
         runs.append((scenario, result.logs, metrics))
     return runs
 

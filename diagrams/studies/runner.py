@@ -18,9 +18,10 @@ A progress bar with the time left goes to stderr.
 
 Stopping: SIGINT (Ctrl-C) or SIGTERM stop a study within a second or so: the worker
 processes are killed, not waited for (their runs are lost, the finished rows are kept),
-and one line says how many rows the table holds; the caller sees KeyboardInterrupt
-(the CLI's exit 130). The workers ignore SIGINT (a terminal's Ctrl-C is the parent's to
-handle) and, on Linux, are killed by the kernel when the parent dies, even by SIGKILL.
+and the caller sees a KeptInterrupt (a KeyboardInterrupt) whose message, one line, says
+how many rows the table holds: the CLI prints it alone and exits 130. The workers
+ignore SIGINT (a terminal's Ctrl-C is the parent's to handle) and, on Linux, are killed
+by the kernel when the parent dies, even by SIGKILL.
 One study at a time writes a folder: OUT/.results.lock, held for the whole run_jobs.
 """
 
@@ -50,6 +51,7 @@ from diagrams.metrics import (
     metrics_row,
     stability,
 )
+from diagrams.outputs import KeptInterrupt, atomic_write_text, provenance
 from diagrams.scenario import ScenarioError, load_scenario, scenario_from_yaml, scenario_to_yaml
 from diagrams.studies.progress import Progress, duration_text
 from diagrams.studies.results_table import (
@@ -564,8 +566,6 @@ def _check_scenarios(jobs: list[Job], out: Path, has_rows: bool) -> None:
     done. This catches every change visible in the scenario's fields (not a change in
     the systems' code).
     """
-    from diagrams.outputs import atomic_write_text, provenance
-
     for name in dict.fromkeys(name for j in jobs for name, _ in j.specs):
         try:
             base = scenario_to_yaml(load_scenario(name))
@@ -634,6 +634,7 @@ def run_jobs(
     scheduler: str | None = None,
     retry_failed: bool = False,
     progress: bool = True,
+    copies: dict[str, str] | None = None,
 ) -> Outcome:
     """Runs the jobs OUT/results.csv lacks, appending each row as it finishes; returns
     every job's row.
@@ -643,9 +644,12 @@ def run_jobs(
     label columns. workers: local processes (ignored with `scheduler`, a Dask scheduler
     address or "local:N"). retry_failed: rerun the jobs whose row says failed (usually
     deterministic, e.g. an invalid value; a worker killed from outside is not).
+    copies: name → text of files to write in OUT (a sweep's copy of its file), written
+    with OUT/scenarios/ once every check has passed: a refused study writes nothing,
+    but OUT itself and its lock file.
 
-    SIGINT or SIGTERM stop it (KeyboardInterrupt, after a line on stderr saying how many
-    of the study's rows the table holds); another study writing OUT is a RunnerError.
+    SIGINT or SIGTERM stop it (KeptInterrupt, its message one line saying how many of
+    the study's rows the table holds); another study writing OUT is a RunnerError.
     """
     if len({j.key for j in jobs}) != len(jobs):
         raise RunnerError("two jobs have the same labels and scenarios")
@@ -656,10 +660,14 @@ def run_jobs(
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     with _signals_as_interrupts(), _lock(out):
-        return _run_jobs(jobs, out, worker, columns, workers, scheduler, retry_failed, progress)
+        return _run_jobs(
+            jobs, out, worker, columns, workers, scheduler, retry_failed, progress, copies or {}
+        )
 
 
-def _run_jobs(jobs, out, worker, columns, workers, scheduler, retry_failed, progress) -> Outcome:
+def _run_jobs(
+    jobs, out, worker, columns, workers, scheduler, retry_failed, progress, copies
+) -> Outcome:
     labels = [name for name, _ in jobs[0].labels] if jobs else []
     path = out / RESULTS
     head = header(labels, columns)
@@ -672,6 +680,8 @@ def _run_jobs(jobs, out, worker, columns, workers, scheduler, retry_failed, prog
     if retry_failed and any(r["status"] == "failed" for r in rows):
         rows, dropped = [r for r in rows if r["status"] != "failed"], True
     _check_scenarios(jobs, out, has_rows=bool(rows))
+    for name, text in copies.items():
+        atomic_write_text(out / name, text)
     if dropped:
         write_table(path, head, rows)
     done = {r["run_id"] for r in rows}
@@ -699,13 +709,10 @@ def _run_jobs(jobs, out, worker, columns, workers, scheduler, retry_failed, prog
             bar.close()
             keys = {j.key for j in jobs}
             kept = len(keys & {r["run_id"] for r in read_results(path, warn=False)[1]})
-            print(
-                f"interrupted: {kept} of {len(jobs)} rows are in {path}; "
-                + ("the same command runs the rest" if kept < len(jobs) else "none is missing"),
-                file=sys.stderr,
-                flush=True,
-            )
-        raise
+            rest = "the same command runs the rest" if kept < len(jobs) else "none is missing"
+            raise KeptInterrupt(
+                f"interrupted: {kept} of {len(jobs)} rows are in {path}; {rest}"
+            ) from None
     finally:
         elapsed = time.perf_counter() - start if todo else 0.0
         writer.close()

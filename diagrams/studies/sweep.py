@@ -139,8 +139,9 @@ def _check_meaning(sweep: Sweep) -> None:
         raise SweepError(f"plot.x: {sweep.plot.x!r} is not swept; swept: {', '.join(fields)}")
     if sweep.plot.y not in METRICS:
         raise SweepError(f"plot.y: {sweep.plot.y!r} is not a metric; one of {', '.join(METRICS)}")
+    seen: dict[str, str] = {}
     for name in sweep.variants:  # labels in results.csv and the figure's legend
-        plain_name(name, "variants", SweepError)
+        plain_name(name, "variants", SweepError, seen)
 
 
 def check_scenarios(sweep: Sweep) -> None:
@@ -262,6 +263,7 @@ def run_sweep(
     worker=simulation_row,
     progress: bool = True,
     plot: bool = True,
+    copies: dict[str, str] | None = None,
 ) -> Outcome:
     """Runs what OUT/results.csv lacks of `sweep` (runner.run_jobs, whose arguments these
     are), then draws OUT/sweep.png from the table."""
@@ -274,6 +276,7 @@ def run_sweep(
         scheduler=scheduler,
         retry_failed=retry_failed,
         progress=progress,
+        copies=copies,
     )
     if plot:
         write_plot(outcome.rows, sweep, out / FIGURE)
@@ -400,14 +403,17 @@ def main(
     retry_failed: bool = False,
 ) -> int:
     """`contour sweep FILE`: writes OUT/results.csv, sweep.png and sweep.yaml (the file's
-    copy); prints the summary. Exit 0 when every run has a row, whatever its status."""
-    from diagrams.outputs import atomic_write_text
-
+    copy, written once the runner's checks pass); prints the summary. Exit 0 when every
+    run has a row, whatever its status."""
     sweep = load_sweep(sweep_file)
     out = Path(out_dir or Path("out") / Path(sweep_file).stem)
-    atomic_write_text(out / SWEEP_COPY, Path(sweep_file).read_text())
     outcome = run_sweep(
-        sweep, out, workers=workers, scheduler=scheduler, retry_failed=retry_failed
+        sweep,
+        out,
+        workers=workers,
+        scheduler=scheduler,
+        retry_failed=retry_failed,
+        copies={SWEEP_COPY: read_text(sweep_file)},
     )
     print(outcome.text())
     print(f"  wrote {out}/{RESULTS}, {FIGURE}")
