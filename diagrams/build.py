@@ -47,6 +47,7 @@ from systems.impedance_controller import ImpedanceController, ImpedanceControlle
 from systems.joint_friction import CoulombFrictionParameters
 from systems.kinematics import inverse_kinematics, tool_tip_position
 from systems.parallel_controller import ParallelController, ParallelControllerParameters
+from systems.port_layout import NamedPorts, with_named_ports
 from systems.references import ContactReferences
 from systems.scara_arm import AddScaraArm
 from systems.wall_contact import WallContact
@@ -121,7 +122,9 @@ def _add_feedforward(builder: DiagramBuilder, scenario: Scenario, controller):
     elif isinstance(choice, NoFeedforward):
         source = builder.AddNamedSystem("feedforward", ConstantVectorSource([0.0, 0.0]))
     elif isinstance(choice, FuzzyTunerParameters):
-        source = builder.AddNamedSystem("feedforward", FuzzyFeedforwardTuner(params=choice))
+        source = builder.AddNamedSystem(
+            "feedforward", with_named_ports(FuzzyFeedforwardTuner(params=choice))
+        )
         builder.Connect(controller.GetOutputPort("u_pid"), source.GetInputPort("u_pid"))
         builder.Connect(
             controller.GetOutputPort("tracking_errors"), source.GetInputPort("tracking_errors")
@@ -137,8 +140,10 @@ def _add_feedforward(builder: DiagramBuilder, scenario: Scenario, controller):
 # and an entry here; a user's own comes through build_diagram's `controller`.
 CONTROLLERS = {
     params: (
-        lambda scenario, surface, system=system: system(
-            l1=scenario.arm.l1, l2=scenario.arm.l2, wall=surface, params=scenario.controller
+        lambda scenario, surface, system=system: NamedPorts(
+            system(
+                l1=scenario.arm.l1, l2=scenario.arm.l2, wall=surface, params=scenario.controller
+            )
         )
     )
     for params, system in (
@@ -152,8 +157,9 @@ CONTROLLERS = {
 
 def _add_controller(builder: DiagramBuilder, scenario: Scenario, controller):
     """The controller, named "controller", held to the contract
-    (systems/controller_contract.py): the scenario's choice, or `controller`, a
-    LeafSystem or a factory scenario → LeafSystem."""
+    (systems/controller_contract.py): the scenario's choice, or `controller`, a System
+    or a factory scenario → System; one with a stacked input (the built-in controllers)
+    is shown with named ports (systems/port_layout.py)."""
     if controller is None:
         make = CONTROLLERS.get(type(scenario.controller))
         if make is None:
@@ -165,9 +171,10 @@ def _add_controller(builder: DiagramBuilder, scenario: Scenario, controller):
         system = controller(scenario)
     else:
         raise TypeError(
-            f"controller must be a LeafSystem or a factory scenario → LeafSystem, got "
+            f"controller must be a System or a factory scenario → System, got "
             f"{type(controller).__name__}"
         )
+    system = with_named_ports(system)
     system.set_name("controller")
     check_controller(
         system,
@@ -223,7 +230,7 @@ def start_positions(scenario: Scenario) -> tuple[float, float]:
 
 def build_diagram(scenario: Scenario, controller=None) -> BuiltDiagram:
     """The closed loop of `scenario`. `controller` replaces the scenario's controller:
-    a LeafSystem, or a factory called with the scenario, that keeps the contract of
+    a System, or a factory called with the scenario, that keeps the contract of
     systems/controller_contract.py."""
     builder = DiagramBuilder()
     arm = scenario.arm

@@ -1,6 +1,8 @@
 """The controller contract: the ports a force controller offers the rest of the diagram.
 
-Any LeafSystem that keeps this contract takes the hybrid controller's place (a scenario
+Any System that keeps this contract (a LeafSystem with these ports, or, as the built-in
+controllers, a LeafSystem with one stacked input and one state vector shown with these
+names by systems/port_layout.py's NamedPorts) takes the hybrid controller's place (a scenario
 choice, or a user's system through `build_diagram(scenario, controller=...)`); the
 plant, the wall, the references, the feedforward, the logs, the metrics, the divergence
 guard and the figures stay as they are. Stated here once; `check_controller` enforces
@@ -18,6 +20,8 @@ it and tests/test_controller_contract.py holds every built-in controller to it.
 """
 
 from dataclasses import dataclass
+
+from systems.port_layout import Layout
 
 
 @dataclass(frozen=True)
@@ -45,6 +49,13 @@ OPTIONAL_OUTPUTS = (
     PortSpec("u_pid", 2, "N", "(U_PID_V, U_PID_F), the PID terms of eq. 3.2.10"),
     PortSpec("tracking_errors", 3, "m/s, N, m", "(e_V, e_F, e_s) of the latest sample"),
 )
+
+
+def stacked_inputs(*names: str) -> Layout:
+    """The contract's inputs `names`, in this order, as one stacked vector: the input
+    layout of a controller wrapped in NamedPorts."""
+    specs = {spec.name: spec for spec in INPUTS}
+    return Layout(tuple((name, specs[name].size) for name in names))
 
 
 class ControllerContractError(ValueError):

@@ -16,6 +16,7 @@ from systems.parameter_checks import (
     pair,
     positive,
 )
+from systems.port_layout import STACKED_INPUT, Layout
 
 
 @dataclass
@@ -174,13 +175,14 @@ class FuzzyFeedforwardTuner(LeafSystem):
     .. pydrake_system::
         name: FuzzyFeedforwardTuner
         input_ports:
-        - u_pid
-        - tracking_errors
+        - inputs
         output_ports:
         - feedforward_gains
         - chattering
         - tuner_state
 
+    One stacked input, `input_layout` (u_pid, tracking_errors); in a diagram it sits
+    inside NamedPorts (systems/port_layout.py), whose input ports carry those names.
     u_pid is [U_PID_V, U_PID_F] [N]; tracking_errors is [e_V (m/s), e_F (N), e_s (m)]:
     the hybrid controller's state outputs, so at the sample instant t_k, before the
     updates, they hold its sample k − 1. The tuner uses e_F and, for k_V, e_s (or e_V,
@@ -218,8 +220,8 @@ class FuzzyFeedforwardTuner(LeafSystem):
             if self._velocity_error
             else params.position_error_corners
         )
-        self._u_pid = self.DeclareVectorInputPort("u_pid", 2)
-        self._tracking_errors = self.DeclareVectorInputPort("tracking_errors", 3)
+        self.input_layout = Layout((("u_pid", 2), ("tracking_errors", 3)))
+        self._inputs = self.DeclareVectorInputPort(STACKED_INPUT, self.input_layout.size)
         initial = [0.0, 0.0, *params.initial_gains, 0.0, 0.0, 0.0]
         self._state_index = self.DeclareDiscreteState(BasicVector(initial))
         self.DeclarePeriodicDiscreteUpdateEvent(params.period, 0.0, self._update)
@@ -255,8 +257,7 @@ class FuzzyFeedforwardTuner(LeafSystem):
         if seen < 0.5:  # t_0: the controller has taken no sample yet; K(0) = initial
             state[_SEEN] = 1.0
             return state
-        U_PID_V, U_PID_F = self._u_pid.Eval(context).tolist()
-        e_V, e_F, e_s = self._tracking_errors.Eval(context).tolist()
+        U_PID_V, U_PID_F, e_V, e_F, e_s = self._inputs.Eval(context).tolist()
         gamma_1, gamma_2, k_V, k_F, U_V_prev, U_F_prev = state[:_SEEN]
         if seen < 1.5:  # the inputs are sample 0: Γ(0) = 0
             gamma_1 = gamma_2 = 0.0

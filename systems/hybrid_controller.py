@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 from pydrake.systems.framework import LeafSystem
 
 from systems.contour import ContourGeometry, as_surface
+from systems.controller_contract import stacked_inputs
 from systems.kinematics import (
     jacobian_transpose_times,
     tool_tip_position_and_jacobian,
@@ -25,6 +26,7 @@ from systems.parameter_checks import (
     positive,
     torque_limits,
 )
+from systems.port_layout import STACKED_INPUT, STACKED_STATE, Layout
 from systems.task_frame import EstimatedFrame, KnownFrame, TaskFrame
 from systems.wall_line import WallLine
 
@@ -87,43 +89,35 @@ class HybridControllerParameters(Checked):
         return errors
 
 
-# Layout of the memory group (index 3) of the discrete state.
-_I_V, _I_F = 0, 1  # ∫e_V [m], ∫e_F [N·s], backward rectangle
-_D_V, _D_F = 2, 3  # derivative estimates of e_V [m/s²] and e_F [N/s]
-_HAS_PREVIOUS = 4  # 1.0 once a sample has been taken, so e_{k-1} (group 2) is valid
-_MEMORY_SIZE = 5
-
-
 class HybridController(LeafSystem):
     """Hybrid force/velocity control law with feedforward (thesis eq. 3.2.3-3.2.13).
 
     .. pydrake_system::
         name: HybridController
         input_ports:
-        - arm_state
-        - force_measured
-        - references
-        - feedforward_gains
+        - inputs
         output_ports:
-        - joint_torque_command
-        - u_pid
-        - tracking_errors
+        - state
 
-    arm_state is (q1, q2, q̇1, q̇2) [rad, rad/s]; force_measured is the sensed contact
-    force F on the tool [N], world frame, whose component along the controller's own
-    normal is its F_N = F·n (SPEC §8; on the thesis wall exactly the wall's F_N);
-    references is (ref_n [N], ref_t [m/s], s_ref [m]), s_ref a position along the wall
-    tangent t (systems/references.py); feedforward_gains (k_V, k_F), read at each sample
-    instant t_k as the gains K(k) of that sample (the fuzzy tuner computes them at t_k
-    from this controller's sample k − 1, eq. 4.2).
-    joint_torque_command is τ [N·m] (saturated when torque_limits is set), u_pid is
-    (U_PID_V, U_PID_F) [N], tracking_errors is (e_V [m/s], e_F [N], e_s [m]) with
-    e_s = s_ref − s, s the arc length of the contour point closest to the tip (t·p on a
-    straight wall). The normal n and tangent t are the wall's at the measured tip.
+    One stacked input and one discrete state vector, as `input_layout` and
+    `state_layout` say (a LeafSystem pays per port and per state group it touches,
+    systems/port_layout.py); in a diagram it sits inside NamedPorts, whose ports carry
+    the names below. Inputs: arm_state (q1, q2, q̇1, q̇2) [rad, rad/s]; force_measured,
+    the sensed contact force F on the tool [N], world frame, whose component along the
+    controller's own normal is its F_N = F·n (SPEC §8; on the thesis wall exactly the
+    wall's F_N); references (ref_n [N], ref_t [m/s], s_ref [m]), s_ref a position along
+    the wall tangent t (systems/references.py); feedforward_gains (k_V, k_F), read at each
+    sample instant t_k as the gains K(k) of that sample (the fuzzy tuner computes them at
+    t_k from this controller's sample k − 1, eq. 4.2).
+    Outputs, slices of the state: joint_torque_command τ [N·m] (saturated when
+    torque_limits is set), u_pid (U_PID_V, U_PID_F) [N], tracking_errors (e_V [m/s],
+    e_F [N], e_s [m]) with e_s = s_ref − s, s the arc length of the contour point closest
+    to the tip (t·p on a straight wall), and with an estimated frame task_frame (n̂_x,
+    n̂_y, θ, ŝ). The normal n and tangent t are the wall's at the measured tip.
 
-    Every output is a discrete state group updated each period, so none has direct
-    feedthrough. Discrete state groups: 0 τ (2), 1 U_PID (2), 2 errors (3; e_V, e_F also
-    serve as e_{k-1} at the next sample), 3 memory (∫e_V, ∫e_F, d_V, d_F, has_previous).
+    Every output is state updated each period, so none has direct feedthrough. The
+    state's `memory` is (∫e_V, ∫e_F, d_V, d_F, has_previous); tracking_errors' e_V, e_F
+    also serve as e_{k-1} at the next sample.
     """
 
     def __init__(
@@ -144,56 +138,49 @@ class HybridController(LeafSystem):
             if isinstance(params.derivative, LowPassDerivative)
             else 0.0
         )
-
-        self._arm_state = self.DeclareVectorInputPort("arm_state", 4)
-        self._force = self.DeclareVectorInputPort("force_measured", 2)
-        self._references = self.DeclareVectorInputPort("references", 3)
-        self._feedforward = self.DeclareVectorInputPort("feedforward_gains", 2)
-
-        self._torque_index = self.DeclareDiscreteState(2)
-        self._u_pid_index = self.DeclareDiscreteState(2)
-        self._errors_index = self.DeclareDiscreteState(3)
-        self._memory_index = self.DeclareDiscreteState(_MEMORY_SIZE)
-        self.DeclareStateOutputPort("joint_torque_command", self._torque_index)
-        self.DeclareStateOutputPort("u_pid", self._u_pid_index)
-        self.DeclareStateOutputPort("tracking_errors", self._errors_index)
         # The task frame (SPEC §8): the contour's at the measured tip, or estimated, with
-        # its state group and `task_frame` output (systems/task_frame.py).
+        # its entry in the state (systems/task_frame.py).
         self._frame = TaskFrame(params.frame, as_surface(wall), params.period)
-        self._frame.declare(self)
+
+        self.input_layout = stacked_inputs(
+            "arm_state", "force_measured", "references", "feedforward_gains"
+        )
+        # The order _update unpacks and stores.
+        self.state_layout = Layout(
+            (
+                ("joint_torque_command", 2),
+                ("u_pid", 2),
+                ("tracking_errors", 3),
+                ("memory", 5),  # ∫e_V [m], ∫e_F [N·s], d_V [m/s²], d_F [N/s], has_previous
+                *self._frame.state_entries,
+            )
+        )
+        self.state_outputs = tuple(name for name in self.state_layout.names if name != "memory")
+        self._inputs = self.DeclareVectorInputPort(STACKED_INPUT, self.input_layout.size)
+        state = self.DeclareDiscreteState(self.state_layout.size)
+        self.DeclareStateOutputPort(STACKED_STATE, state)
         # Offset 0: the first sample is at t = 0; τ is held until the next (ZOH).
         self.DeclarePeriodicDiscreteUpdateEvent(params.period, 0.0, self._update)
 
-    def _derivative(self, e: float, e_prev: float, d_prev: float, has_previous: bool) -> float:
-        """d_k = α·d_{k-1} + (1 − α)·(e_k − e_{k-1})/T; α = 0 is the raw difference.
-
-        There is no e_{k-1} at the first sample, so its derivative is 0. A has_previous
-        flag in the state (rather than an initialization event) keeps this true for any
-        Context, including ones stepped by hand with EvalUniquePeriodicDiscreteUpdate.
-        """
-        if not has_previous:
-            return 0.0
-        return self._alpha * d_prev + (1.0 - self._alpha) * (e - e_prev) / self._params.period
-
     def _update(self, context, discrete_state):
-        # Runs every sample (5 000 times in a thesis run): Python floats (tolist, item),
-        # one DiscreteValues handle and set_value of lists take 13 µs per update against
-        # 18 µs with numpy scalars and SetFromVector (measured alone, inputs cached).
+        # Runs every sample (5 000 times in a thesis run): Python floats, one Eval of
+        # the stacked input and one view of the state: 6.8 µs an update against 20.6 µs
+        # with four ports and four state groups (measured alone, inputs fixed).
         p = self._params
-        T = p.period
-        q1, q2, v1, v2 = self._arm_state.Eval(context).tolist()
-        Fx, Fy = self._force.Eval(context).tolist()
-        ref_n, ref_t, ref_s = self._references.Eval(context).tolist()
-        k_V, k_F = self._feedforward.Eval(context).tolist()
+        T, alpha = p.period, self._alpha
+        q1, q2, v1, v2, Fx, Fy, ref_n, ref_t, ref_s, k_V, k_F = self._inputs.Eval(context).tolist()
+        # Drake fills discrete_state with the state before the update, sample k − 1's
+        # (LeafSystem::DispatchDiscreteVariableUpdateHandler), so it is read from there.
+        state = discrete_state.get_mutable_value()
+        _, _, _, _, e_V_prev, e_F_prev, _, I_V, I_F, d_V, d_F, has_previous, *frame = (
+            state.tolist()
+        )
+        has_previous = has_previous > 0.5
 
         (x, y), J = tool_tip_position_and_jacobian(q1, q2, self._l1, self._l2)
         vx, vy = tool_tip_velocity(J, v1, v2)
-        state = context.get_discrete_state()
-        e_V_prev, e_F_prev, _ = state.get_value(self._errors_index).tolist()
-        I_V, I_F, d_V, d_F, has_previous = state.get_value(self._memory_index).tolist()
-        has_previous = has_previous > 0.5
-        (nx, ny), (tx, ty), s = self._frame.sample(
-            state, discrete_state, has_previous, ref_s, x, y, Fx, Fy, vx, vy
+        (nx, ny), (tx, ty), s, frame = self._frame.sample(
+            frame, has_previous, ref_s, x, y, Fx, Fy, vx, vy
         )
         F_N = Fx * nx + Fy * ny  # the measured force along the frame's normal
         e_V = ref_t - (tx * vx + ty * vy)  # eq. 3.2.7, tangential component of J_M q̇
@@ -201,8 +188,15 @@ class HybridController(LeafSystem):
         e_s = ref_s - s  # along the contour: s_ref − s
         I_V += T * e_V
         I_F += T * e_F
-        d_V = self._derivative(e_V, e_V_prev, d_V, has_previous)
-        d_F = self._derivative(e_F, e_F_prev, d_F, has_previous)
+        # E' (eq. 3.2.10): d_k = α·d_{k-1} + (1 − α)·(e_k − e_{k-1})/T, α = 0 the raw
+        # difference; 0 at the first sample, which has no e_{k-1}. A has_previous flag in
+        # the state (not an initialization event) keeps this right for any Context,
+        # including ones stepped by hand with EvalUniquePeriodicDiscreteUpdate.
+        if has_previous:
+            d_V = alpha * d_V + (1.0 - alpha) * (e_V - e_V_prev) / T
+            d_F = alpha * d_F + (1.0 - alpha) * (e_F - e_F_prev) / T
+        else:
+            d_V = d_F = 0.0
 
         # eq. 3.2.10, each gain with its own signal.
         u_V = p.k_Pv * e_V + p.k_Iv * I_V + p.k_Dv * d_V
@@ -217,7 +211,4 @@ class HybridController(LeafSystem):
             tau1 = min(max(tau1, -lim1), lim1)
             tau2 = min(max(tau2, -lim2), lim2)
 
-        discrete_state.set_value(self._torque_index, [tau1, tau2])
-        discrete_state.set_value(self._u_pid_index, [u_V, u_F])
-        discrete_state.set_value(self._errors_index, [e_V, e_F, e_s])
-        discrete_state.set_value(self._memory_index, [I_V, I_F, d_V, d_F, 1.0])
+        state[:] = (tau1, tau2, u_V, u_F, e_V, e_F, e_s, I_V, I_F, d_V, d_F, 1.0, *frame)

@@ -15,12 +15,14 @@ from typing import NamedTuple
 from pydrake.systems.framework import LeafSystem
 
 from systems.contour import ContourGeometry, as_surface
+from systems.controller_contract import stacked_inputs
 from systems.kinematics import (
     jacobian_transpose_times,
     tool_tip_position_and_jacobian,
     tool_tip_velocity,
 )
 from systems.parameter_checks import ParameterError, positive, torque_limits
+from systems.port_layout import STACKED_INPUT, STACKED_STATE, Layout
 from systems.task_frame import EstimatedFrame, TaskFrame
 from systems.wall_line import WallLine
 
@@ -65,16 +67,17 @@ def sampling_errors(path: str, params, needs_contour: tuple[str, str] | None = N
 class SampledController(LeafSystem):
     """Base of the baseline controllers: ports, state, sample, saturation, hold.
 
-    Inputs: arm_state (q1, q2, q̇1, q̇2) [rad, rad/s]; force_measured, the sensed contact
-    force F on the tool [N], world frame; references (ref_n [N], ref_t [m/s], s_ref [m]).
-    Outputs, both state outputs (no direct feedthrough): joint_torque_command τ [N·m],
-    tracking_errors (e_V [m/s], e_F [N], e_s [m]) of the latest sample, and with an
-    estimated frame `task_frame` (n̂_x, n̂_y, θ, ŝ) as the hybrid controller has.
-
-    Discrete state groups: 0 τ (2), 1 errors (3), 2 memory (the law's `memory_size`
-    values, then has_previous, 1.0 once a sample has been taken: a flag in the state
-    rather than an initialization event keeps it right for any Context, including ones
-    stepped by hand), 3 the estimated frame's (n̂_x, n̂_y, θ, ŝ) when estimated.
+    One stacked input and one discrete state vector, as `input_layout` and
+    `state_layout` say; in a diagram it sits inside NamedPorts (systems/port_layout.py),
+    whose ports carry these names. Inputs: arm_state (q1, q2, q̇1, q̇2) [rad, rad/s];
+    force_measured, the sensed contact force F on the tool [N], world frame; references
+    (ref_n [N], ref_t [m/s], s_ref [m]). Outputs, slices of the state (no direct
+    feedthrough): joint_torque_command τ [N·m], tracking_errors (e_V [m/s], e_F [N],
+    e_s [m]) of the latest sample, and with an estimated frame `task_frame` (n̂_x, n̂_y,
+    θ, ŝ) as the hybrid controller has. The state's `memory` is the law's
+    `memory_size` values, then has_previous, 1.0 once a sample has been taken: a flag in
+    the state rather than an initialization event keeps it right for any Context,
+    including ones stepped by hand.
 
     Subclasses set `params` (a dataclass with period, frame, torque_limits) and implement
     `_law(sample, memory) -> (f_x, f_y, memory)`: F_cmd [N] in the world frame and the
@@ -97,18 +100,22 @@ class SampledController(LeafSystem):
         self._surface = as_surface(wall)
         self._limits = None if params.torque_limits is None else tuple(params.torque_limits)
         self._memory_size = memory_size
-
-        self._arm_state = self.DeclareVectorInputPort("arm_state", 4)
-        self._force = self.DeclareVectorInputPort("force_measured", 2)
-        self._references = self.DeclareVectorInputPort("references", 3)
-
-        self._torque_index = self.DeclareDiscreteState(2)
-        self._errors_index = self.DeclareDiscreteState(3)
-        self._memory_index = self.DeclareDiscreteState(memory_size + 1)
-        self.DeclareStateOutputPort("joint_torque_command", self._torque_index)
-        self.DeclareStateOutputPort("tracking_errors", self._errors_index)
         self._frame = TaskFrame(params.frame, self._surface, params.period)
-        self._frame.declare(self)
+
+        self.input_layout = stacked_inputs("arm_state", "force_measured", "references")
+        # The order _update unpacks and stores.
+        self.state_layout = Layout(
+            (
+                ("joint_torque_command", 2),
+                ("tracking_errors", 3),
+                ("memory", memory_size + 1),  # the law's memory, then has_previous
+                *self._frame.state_entries,
+            )
+        )
+        self.state_outputs = tuple(name for name in self.state_layout.names if name != "memory")
+        self._inputs = self.DeclareVectorInputPort(STACKED_INPUT, self.input_layout.size)
+        state = self.DeclareDiscreteState(self.state_layout.size)
+        self.DeclareStateOutputPort(STACKED_STATE, state)
         # Offset 0: the first sample is at t = 0; τ is held until the next (ZOH).
         self.DeclarePeriodicDiscreteUpdateEvent(params.period, 0.0, self._update)
 
@@ -121,19 +128,18 @@ class SampledController(LeafSystem):
         raise NotImplementedError
 
     def _update(self, context, discrete_state):
-        # Python floats throughout (tolist), as the hybrid controller's update: it runs
-        # every sample, 5 000 times in a 10 s run.
-        q1, q2, v1, v2 = self._arm_state.Eval(context).tolist()
-        Fx, Fy = self._force.Eval(context).tolist()
-        ref_n, ref_t, ref_s = self._references.Eval(context).tolist()
-
+        # Python floats throughout, one Eval and one state view, as the hybrid
+        # controller's update: it runs every sample, 5 000 times in a 10 s run.
+        q1, q2, v1, v2, Fx, Fy, ref_n, ref_t, ref_s = self._inputs.Eval(context).tolist()
+        # Drake fills discrete_state with the state before the update (sample k − 1's).
+        state = discrete_state.get_mutable_value()
+        values = state.tolist()
+        memory_end = 5 + self._memory_size
+        memory, has_previous = values[5:memory_end], values[memory_end] > 0.5
         (x, y), J = tool_tip_position_and_jacobian(q1, q2, self._l1, self._l2)
         vx, vy = tool_tip_velocity(J, v1, v2)
-        state = context.get_discrete_state()
-        *memory, has_previous = state.get_value(self._memory_index).tolist()
-        has_previous = has_previous > 0.5
-        (nx, ny), (tx, ty), s = self._frame.sample(
-            state, discrete_state, has_previous, ref_s, x, y, Fx, Fy, vx, vy
+        (nx, ny), (tx, ty), s, frame = self._frame.sample(
+            values[memory_end + 1 :], has_previous, ref_s, x, y, Fx, Fy, vx, vy
         )
         F_N = Fx * nx + Fy * ny  # the measured force along the frame's normal
         e_V = ref_t - (tx * vx + ty * vy)
@@ -150,6 +156,4 @@ class SampledController(LeafSystem):
             tau1 = min(max(tau1, -lim1), lim1)
             tau2 = min(max(tau2, -lim2), lim2)
 
-        discrete_state.set_value(self._torque_index, [tau1, tau2])
-        discrete_state.set_value(self._errors_index, [e_V, e_F, e_s])
-        discrete_state.set_value(self._memory_index, [*memory, 1.0])
+        state[:] = (tau1, tau2, e_V, e_F, e_s, *memory, 1.0, *frame)

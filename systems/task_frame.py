@@ -102,9 +102,10 @@ class TaskFrame:
     """A controller's task frame each sample: (n̂, t̂) and the arc length s it reports.
 
     Known: the contour's frame at the measured tip. Estimated: θ from FrameEstimator and
-    ŝ integrated from ṗ·t̂ (rectangle rule), kept in a 4-element discrete state group
-    (n̂_x, n̂_y, θ [rad, unwrapped], ŝ [m]) that `declare` adds to the controller with
-    its `task_frame` output. Every controller that needs a frame takes it from here.
+    ŝ integrated from ṗ·t̂ (rectangle rule), kept in the controller's state as the
+    entry `task_frame` (n̂_x, n̂_y, θ [rad, unwrapped], ŝ [m]) that `state_entries`
+    adds to its layout, also one of its outputs. Every controller that needs a frame
+    takes it from here.
     """
 
     def __init__(self, frame: KnownFrame | EstimatedFrame, surface: ContourGeometry, period):
@@ -112,27 +113,26 @@ class TaskFrame:
         self.estimator = (
             FrameEstimator(frame, period) if isinstance(frame, EstimatedFrame) else None
         )
-        self.index = None
 
-    def declare(self, system) -> None:
-        """The estimated frame's state group and `task_frame` output on `system`."""
-        if self.estimator is not None:
-            self.index = system.DeclareDiscreteState(4)
-            system.DeclareStateOutputPort("task_frame", self.index)
+    @property
+    def state_entries(self) -> tuple[tuple[str, int], ...]:
+        """The frame's part of the controller's state layout (systems/port_layout.py):
+        nothing for a known frame."""
+        return () if self.estimator is None else (("task_frame", 4),)
 
-    def sample(self, state, discrete_state, has_previous, ref_s, x, y, Fx, Fy, vx, vy):
-        """((n_x, n_y), (t_x, t_y), s) of this sample; an estimated frame also stores
-        its state in discrete_state. At the first sample θ is the approach normal's and
-        ŝ the reference's (the references start at the tip's s)."""
+    def sample(self, frame_state, has_previous, ref_s, x, y, Fx, Fy, vx, vy):
+        """((n_x, n_y), (t_x, t_y), s, frame_state) of this sample: frame_state is the
+        `task_frame` entry before it and after it (empty for a known frame). At the first
+        sample θ is the approach normal's and ŝ the reference's (the references start at
+        the tip's s)."""
         if self.estimator is None:  # known: the contour's frame at the measured tip
             _, normal, tangent, _, s = self.surface.frame(x, y)
-            return normal, tangent, s
+            return normal, tangent, s, ()
         if not has_previous:
             theta, s = self.estimator.step(self.estimator.initial, Fx, Fy, vx, vy), ref_s
         else:
-            _, _, theta, s = state.get_value(self.index).tolist()
+            _, _, theta, s = frame_state
             theta = self.estimator.step(theta, Fx, Fy, vx, vy)
             s += self.period * (vx * math.sin(theta) - vy * math.cos(theta))
         nx, ny = math.cos(theta), math.sin(theta)
-        discrete_state.set_value(self.index, [nx, ny, theta, s])
-        return (nx, ny), (ny, -nx), s  # t̂: n̂ turned clockwise
+        return (nx, ny), (ny, -nx), s, (nx, ny, theta, s)  # t̂: n̂ turned clockwise

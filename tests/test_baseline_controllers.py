@@ -23,6 +23,7 @@ from systems.impedance_controller import ImpedanceController, ImpedanceControlle
 from systems.kinematics import inverse_kinematics
 from systems.parallel_controller import ParallelController, ParallelControllerParameters
 from systems.parameter_checks import ParameterError
+from systems.port_layout import NamedPorts
 from systems.task_frame import EstimatedFrame
 
 L1, L2 = 0.4, 0.28  # m, Table 3.1.1
@@ -39,7 +40,7 @@ TAIL = 2.0  # s, the end of the run over which the steady force error is average
 def make(law, wall=None, **params):
     cls, params_type = LAWS[law]
     wall = wall if wall is not None else load_scenario("thesis_ch3").wall.geometry()
-    return cls(l1=L1, l2=L2, wall=wall, params=params_type(**params))
+    return NamedPorts(cls(l1=L1, l2=L2, wall=wall, params=params_type(**params)))
 
 
 @functools.cache

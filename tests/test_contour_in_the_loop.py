@@ -13,6 +13,7 @@ from diagrams.metrics import compute_metrics
 from diagrams.scenario import load_scenario
 from systems.contour import Circle
 from systems.hybrid_controller import HybridController, HybridControllerParameters
+from systems.port_layout import NamedPorts
 
 L1, L2 = 0.4, 0.28  # m
 CENTRE, R = (0.6, 0.3), 0.1  # m, circle_convex's disc
@@ -20,8 +21,8 @@ CENTRE, R = (0.6, 0.3), 0.1  # m, circle_convex's disc
 
 def test_the_controller_takes_the_discs_frame_at_the_measured_tip():
     disc = Circle(centre=list(CENTRE), radius=R, solid="disc", start_angle=math.pi)
-    system = HybridController(
-        l1=L1, l2=L2, wall=disc.geometry(), params=HybridControllerParameters()
+    system = NamedPorts(
+        HybridController(l1=L1, l2=L2, wall=disc.geometry(), params=HybridControllerParameters())
     )
     context = system.CreateDefaultContext()
     q = (0.45, -0.9)  # rad, at rest; the tip is then off the disc, up and to the left

@@ -12,6 +12,7 @@ from systems.fuzzy_tuner import (
     mu_big,
     mu_small,
 )
+from systems.port_layout import NamedPorts
 
 E_CORNERS = MembershipCorners(0.1, 1.0)  # Table 4.3, E_Small, E_Big
 GAMMA_CORNERS = MembershipCorners(3.0, 200.0)  # Table 4.3, Γ_Small, Γ_Big
@@ -26,7 +27,7 @@ def _dK(abs_error, gamma, rules=RULES):
 def _make(params=None):
     """A tuner and its context after its update at t_0, when the controller had taken no
     sample yet: the inputs presented next are the controller's sample 0."""
-    system = FuzzyFeedforwardTuner(params=params or FuzzyTunerParameters())
+    system = NamedPorts(FuzzyFeedforwardTuner(params=params or FuzzyTunerParameters()))
     context = system.CreateDefaultContext()
     _present(system, context, [0.0, 0.0], [0.0, 0.0, 0.0])
     return system, context
@@ -132,7 +133,9 @@ def test_gain_change_includes_rule_b():
 
 
 def test_initial_outputs():
-    system = FuzzyFeedforwardTuner(params=FuzzyTunerParameters(initial_gains=[1.5, 0.7]))
+    system = NamedPorts(
+        FuzzyFeedforwardTuner(params=FuzzyTunerParameters(initial_gains=[1.5, 0.7]))
+    )
     context = system.CreateDefaultContext()
     # Before t_0's update the inputs are no sample: K(0) = initial gains, Γ = 0, whatever
     # the inputs say.
@@ -347,7 +350,7 @@ def test_corner_and_rule_validation(kwargs, message):
 
 def test_tuner_keeps_its_own_copy_of_the_parameters():
     params = FuzzyTunerParameters()
-    system = FuzzyFeedforwardTuner(params=params)
+    system = NamedPorts(FuzzyFeedforwardTuner(params=params))
     params.initial_gains[0] = 5.0
     context = system.CreateDefaultContext()
     assert system.GetOutputPort("feedforward_gains").Eval(context)[0] == 1.0

@@ -15,6 +15,7 @@ from systems.hybrid_controller import (
     LowPassDerivative,
     RawDifference,
 )
+from systems.port_layout import NamedPorts
 from systems.wall_line import WallLine
 
 L1, L2 = 0.4, 0.28  # m, Table 3.1.1
@@ -45,7 +46,9 @@ def tip(q1, q2):
 
 
 def make(wall=THESIS_WALL, **params):
-    system = HybridController(l1=L1, l2=L2, wall=wall, params=HybridControllerParameters(**params))
+    """The controller with its named ports (systems/port_layout.py) and a context."""
+    law = HybridController(l1=L1, l2=L2, wall=wall, params=HybridControllerParameters(**params))
+    system = NamedPorts(law)
     return system, system.CreateDefaultContext()
 
 
@@ -147,7 +150,8 @@ def test_integrators_accumulate(k_If):
         u_V = 1000.0 * e_V + 100.0 * n * T * e_V  # N, k_Pv·e_V + k_Iv·(n·T·e_V)
         u_F = 2.0 * e_F + k_If * n * T * e_F  # N
         np.testing.assert_allclose(out(system, context, "u_pid"), [u_V, u_F], rtol=1e-12)
-        memory = context.get_discrete_state(3).value()
+        state = context.get_discrete_state_vector().value()
+        memory = state[system.leaf.state_layout.slice("memory")]
         assert memory[0] == pytest.approx(n * T * e_V)  # m, ∫e_V
         assert memory[1] == pytest.approx(n * T * e_F)  # N·s, ∫e_F
     if k_If == 0.0:

@@ -13,6 +13,7 @@ from pydrake.trajectories import PiecewisePolynomial
 
 from systems.fuzzy_tuner import FuzzyFeedforwardTuner, FuzzyTunerParameters, fuzzy_gain_change
 from systems.hybrid_controller import HybridController, HybridControllerParameters
+from systems.port_layout import NamedPorts
 from systems.wall_line import WallLine
 
 L1, L2 = 0.4, 0.28  # m
@@ -28,9 +29,11 @@ def _run():
     """Each sample's controller and tuner state, read between t_k and t_{k+1}."""
     builder = DiagramBuilder()
     controller = builder.AddSystem(
-        HybridController(l1=L1, l2=L2, wall=WallLine(), params=HybridControllerParameters())
+        NamedPorts(
+            HybridController(l1=L1, l2=L2, wall=WallLine(), params=HybridControllerParameters())
+        )
     )
-    tuner = builder.AddSystem(FuzzyFeedforwardTuner(params=FuzzyTunerParameters()))
+    tuner = builder.AddSystem(NamedPorts(FuzzyFeedforwardTuner(params=FuzzyTunerParameters())))
     arm = builder.AddSystem(ConstantVectorSource([*Q, 0.0, 0.0]))
     references = builder.AddSystem(ConstantVectorSource([REF_N, 0.0, REF_S]))
     # F(k) from (k − ½)T to (k + ½)T, so the sample at t_k sees exactly F(k), sensed as

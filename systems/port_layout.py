@@ -1,0 +1,94 @@
+"""One stacked vector for several named signals, and the Diagram that shows their names.
+
+A Python LeafSystem pays about 1 µs for each crossing into C++ (a port's Eval, a state
+group's get_value or set_value), so the controllers and the tuner each read one stacked
+input port and keep one discrete state vector. `Layout` says once which named signal
+sits where in such a vector; `NamedPorts` wraps the LeafSystem in a Diagram whose ports
+carry those names: a C++ Multiplexer joins the named inputs into the stacked one, a C++
+Demultiplexer splits the state output into the named outputs. The rest of the diagram,
+the tests and a reader see `arm_state`, `joint_torque_command` and so on, as before.
+
+Measured alone with fixed inputs, before and after the change: the hybrid controller's
+update took 20.6 µs with four input ports and four state groups, 6.8 µs stacked; the
+logs of every shipped scenario stayed bit-identical.
+"""
+
+from dataclasses import dataclass
+
+from pydrake.systems.framework import Diagram, DiagramBuilder
+from pydrake.systems.primitives import Demultiplexer, Multiplexer
+
+STACKED_INPUT = "inputs"  # the LeafSystem's one input port: its input_layout
+STACKED_STATE = "state"  # its state output port: its state_layout, split by NamedPorts
+
+
+@dataclass(frozen=True)
+class Layout:
+    """Named signals end to end in one vector: ((name, size), …) in order."""
+
+    entries: tuple[tuple[str, int], ...]
+
+    def __post_init__(self):
+        names = [name for name, _ in self.entries]
+        if len(set(names)) != len(names) or any(size < 1 for _, size in self.entries):
+            raise ValueError(f"a layout needs distinct names and sizes ≥ 1: {self.entries}")
+
+    @property
+    def size(self) -> int:
+        return sum(size for _, size in self.entries)
+
+    @property
+    def sizes(self) -> list[int]:
+        return [size for _, size in self.entries]
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(name for name, _ in self.entries)
+
+    def slice(self, name: str) -> slice:
+        """Where `name` sits in the stacked vector."""
+        start = 0
+        for entry, size in self.entries:
+            if entry == name:
+                return slice(start, start + size)
+            start += size
+        raise KeyError(f"{name!r} is not in the layout {self.names}")
+
+
+class NamedPorts(Diagram):
+    """`leaf` with named ports: each entry of `leaf.input_layout` is an input port of
+    that name (a Multiplexer feeds the leaf's one input), each name in
+    `leaf.state_outputs` an output port with that slice of `leaf.state_layout` (a
+    Demultiplexer splits the leaf's `state` output), and every other output of the leaf
+    is exported under its own name. The leaf is the subsystem named "law"; `leaf` gives
+    it back (its context: `leaf.GetMyContextFromRoot(root_context)`).
+    """
+
+    def __init__(self, leaf):
+        super().__init__()
+        builder = DiagramBuilder()
+        self.leaf = builder.AddNamedSystem("law", leaf)
+        layout = leaf.input_layout
+        inputs = builder.AddNamedSystem(
+            "inputs", Multiplexer([size for _, size in layout.entries])
+        )
+        builder.Connect(inputs.get_output_port(0), leaf.GetInputPort(STACKED_INPUT))
+        for index, name in enumerate(layout.names):
+            builder.ExportInput(inputs.get_input_port(index), name)
+        if leaf.HasOutputPort(STACKED_STATE):
+            state = leaf.state_layout
+            outputs = builder.AddNamedSystem("outputs", Demultiplexer(state.sizes))
+            builder.Connect(leaf.GetOutputPort(STACKED_STATE), outputs.get_input_port(0))
+            for name in leaf.state_outputs:
+                builder.ExportOutput(outputs.get_output_port(state.names.index(name)), name)
+        for index in range(leaf.num_output_ports()):
+            port = leaf.get_output_port(index)
+            if port.get_name() != STACKED_STATE:
+                builder.ExportOutput(port, port.get_name())
+        builder.BuildInto(self)
+
+
+def with_named_ports(system):
+    """`system` in NamedPorts if it has a stacked input (an `input_layout`), else itself."""
+    stacked = hasattr(system, "input_layout") and system.HasInputPort(STACKED_INPUT)
+    return NamedPorts(system) if stacked else system
