@@ -3,8 +3,7 @@
 import copy
 from dataclasses import dataclass, field
 
-from pydrake.common.value import AbstractValue
-from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
+from pydrake.systems.framework import BasicVector, LeafSystem
 
 from systems.chattering import accumulate_chattering, forgetting_errors
 from systems.parameter_checks import (
@@ -162,11 +161,15 @@ def _sgn(x: float) -> float:
 
 
 # Layout of the tuner's one discrete state vector, after its update at sample k.
-_GAMMA = slice(0, 2)  # Γ1, Γ2 at sample k − 1 [N]
-_GAINS = slice(2, 4)  # k_V, k_F of sample k: the ones the controller applied at t_k
-_U_PREVIOUS = slice(4, 6)  # U_PID_V, U_PID_F of sample k − 1 [N]
-_SEEN = 6  # controller samples seen on the inputs, capped at 2 (0 before t_1)
-_STATE_SIZE = 7
+STATE_LAYOUT = Layout(
+    (
+        ("chattering", 2),  # Γ1, Γ2 at sample k − 1 [N]
+        ("feedforward_gains", 2),  # k_V, k_F of sample k: the ones the controller applied
+        ("u_pid_previous", 2),  # U_PID_V, U_PID_F of sample k − 1 [N]
+        ("samples_seen", 1),  # controller samples seen on the inputs, capped at 2 (0 before t_1)
+    )
+)
+_SEEN = STATE_LAYOUT.slice("samples_seen").start
 
 
 class FuzzyFeedforwardTuner(LeafSystem):
@@ -177,12 +180,14 @@ class FuzzyFeedforwardTuner(LeafSystem):
         input_ports:
         - inputs
         output_ports:
-        - feedforward_gains
-        - chattering
+        - next_state
         - tuner_state
 
-    One stacked input, `input_layout` (u_pid, tracking_errors); in a diagram it sits
-    inside NamedPorts (systems/port_layout.py), whose input ports carry those names.
+    One stacked input, `input_layout` (u_pid, tracking_errors), and one stacked output,
+    next_state, the state after this sample's update (STATE_LAYOUT); in a diagram it
+    sits inside NamedPorts (systems/port_layout.py), whose ports carry the names: the
+    inputs u_pid and tracking_errors, the outputs feedforward_gains and chattering
+    (slices of next_state) and tuner_state.
     u_pid is [U_PID_V, U_PID_F] [N]; tracking_errors is [e_V (m/s), e_F (N), e_s (m)]:
     the hybrid controller's state outputs, so at the sample instant t_k, before the
     updates, they hold its sample k − 1. The tuner uses e_F and, for k_V, e_s (or e_V,
@@ -200,9 +205,9 @@ class FuzzyFeedforwardTuner(LeafSystem):
     Between t_k and t_{k+1} both outputs already show the next sample's values (K(k+1),
     Γ(k)). The periodic update (params.period, offset 0) stores the same step.
 
-    Discrete state, one vector: [Γ1, Γ2, k_V, k_F, U_PID_V, U_PID_F, samples seen];
-    Γ1 is from U_PID_F, Γ2 from U_PID_V. tuner_state outputs it as it is: after the update
-    at sample k it holds Γ(k−1) and K(k).
+    Discrete state, one vector, STATE_LAYOUT: [Γ1, Γ2, k_V, k_F, U_PID_V, U_PID_F,
+    samples seen]; Γ1 is from U_PID_F, Γ2 from U_PID_V. tuner_state outputs it as it
+    is: after the update at sample k it holds Γ(k−1) and K(k).
     """
 
     def __init__(self, *, params: FuzzyTunerParameters | None = None):
@@ -222,42 +227,36 @@ class FuzzyFeedforwardTuner(LeafSystem):
         )
         self.input_layout = Layout((("u_pid", 2), ("tracking_errors", 3)))
         self._inputs = self.DeclareVectorInputPort(STACKED_INPUT, self.input_layout.size)
-        initial = [0.0, 0.0, *params.initial_gains, 0.0, 0.0, 0.0]
+        initial = [0.0, 0.0, *params.initial_gains, 0.0, 0.0, 0.0]  # STATE_LAYOUT
         self._state_index = self.DeclareDiscreteState(BasicVector(initial))
         self.DeclarePeriodicDiscreteUpdateEvent(params.period, 0.0, self._update)
-        # The step is computed once per sample and shared by both outputs and the update
-        # (a cache entry on the inputs and the state).
-        self._next_state = self.DeclareCacheEntry(
-            description="state after this sample's update",
-            value_producer=ValueProducer(
-                allocate=lambda: AbstractValue.Make([0.0] * _STATE_SIZE),
-                calc=lambda context, out: out.set_value(self._step(context)),
+        # The step, computed once per sample: when the controller's update reads
+        # feedforward_gains at t_k; the tuner's update then reads the same output, which
+        # Drake has cached (one Python call a sample for both, not two).
+        self._next_state = self.DeclareVectorOutputPort(
+            "next_state",
+            STATE_LAYOUT.size,
+            lambda context, out: out.SetFromVector(
+                self._next(context.get_discrete_state_vector().get_value().tolist(), context)
             ),
-            prerequisites_of_calc={self.all_sources_ticket()},
         )
-        self.DeclareVectorOutputPort(
-            "feedforward_gains",
-            2,
-            lambda context, out: out.SetFromVector(self._next_state.Eval(context)[_GAINS]),
-        )
-        self.DeclareVectorOutputPort(
-            "chattering",
-            2,
-            lambda context, out: out.SetFromVector(self._next_state.Eval(context)[_GAMMA]),
-        )
+        shown = ("feedforward_gains", "chattering")
+        self.split_outputs = {"next_state": (STATE_LAYOUT, shown)}
         # The state itself, for a logger: read in C++, no Python call per sample.
         self.DeclareStateOutputPort("tuner_state", self._state_index)
 
-    def _step(self, context) -> list[float]:
+    def _next(self, state: list[float], context) -> list[float]:
+        """The state after the update at this sample, from `state`, the one before it."""
+        if state[_SEEN] < 0.5:  # t_0: the controller has taken no sample yet; K(0) = initial
+            return [*state[:_SEEN], 1.0]
+        return self._step(state, self._inputs.Eval(context).tolist())
+
+    def _step(self, state: list[float], inputs: list[float]) -> list[float]:
         """The state after the update at this sample k, from the state before it and the
-        controller's sample k − 1 on the inputs (the layout above)."""
+        controller's sample k − 1 on the inputs (the layouts above)."""
         p = self._params
-        state = context.get_discrete_state(self._state_index).get_value().tolist()
         seen = state[_SEEN]
-        if seen < 0.5:  # t_0: the controller has taken no sample yet; K(0) = initial
-            state[_SEEN] = 1.0
-            return state
-        U_PID_V, U_PID_F, e_V, e_F, e_s = self._inputs.Eval(context).tolist()
+        U_PID_V, U_PID_F, e_V, e_F, e_s = inputs
         gamma_1, gamma_2, k_V, k_F, U_V_prev, U_F_prev = state[:_SEEN]
         if seen < 1.5:  # the inputs are sample 0: Γ(0) = 0
             gamma_1 = gamma_2 = 0.0
@@ -275,4 +274,4 @@ class FuzzyFeedforwardTuner(LeafSystem):
         return [gamma_1, gamma_2, k_V, k_F, U_PID_V, U_PID_F, 2.0]
 
     def _update(self, context, discrete_state):
-        discrete_state.set_value(self._state_index, self._next_state.Eval(context))
+        discrete_state.set_value(self._next_state.Eval(context))

@@ -19,7 +19,7 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import Demultiplexer, Multiplexer
 
 STACKED_INPUT = "inputs"  # the LeafSystem's one input port: its input_layout
-STACKED_STATE = "state"  # its state output port: its state_layout, split by NamedPorts
+STACKED_STATE = "state"  # a controller's state output port, split by NamedPorts
 
 
 @dataclass(frozen=True)
@@ -57,9 +57,9 @@ class Layout:
 
 class NamedPorts(Diagram):
     """`leaf` with named ports: each entry of `leaf.input_layout` is an input port of
-    that name (a Multiplexer feeds the leaf's one input), each name in
-    `leaf.state_outputs` an output port with that slice of `leaf.state_layout` (a
-    Demultiplexer splits the leaf's `state` output), and every other output of the leaf
+    that name (a Multiplexer feeds the leaf's one input); each output the leaf lists in
+    `leaf.split_outputs`, {port name: (layout, names)}, is split by a Demultiplexer into
+    output ports `names`, each its entry of the layout; every other output of the leaf
     is exported under its own name. The leaf is the subsystem named "law"; `leaf` gives
     it back (its context: `leaf.GetMyContextFromRoot(root_context)`).
     """
@@ -69,21 +69,19 @@ class NamedPorts(Diagram):
         builder = DiagramBuilder()
         self.leaf = builder.AddNamedSystem("law", leaf)
         layout = leaf.input_layout
-        inputs = builder.AddNamedSystem(
-            "inputs", Multiplexer([size for _, size in layout.entries])
-        )
+        inputs = builder.AddNamedSystem("inputs", Multiplexer(layout.sizes))
         builder.Connect(inputs.get_output_port(0), leaf.GetInputPort(STACKED_INPUT))
         for index, name in enumerate(layout.names):
             builder.ExportInput(inputs.get_input_port(index), name)
-        if leaf.HasOutputPort(STACKED_STATE):
-            state = leaf.state_layout
-            outputs = builder.AddNamedSystem("outputs", Demultiplexer(state.sizes))
-            builder.Connect(leaf.GetOutputPort(STACKED_STATE), outputs.get_input_port(0))
-            for name in leaf.state_outputs:
-                builder.ExportOutput(outputs.get_output_port(state.names.index(name)), name)
+        split = getattr(leaf, "split_outputs", {})
+        for port_name, (stacked, names) in split.items():
+            parts = builder.AddNamedSystem(f"{port_name}_parts", Demultiplexer(stacked.sizes))
+            builder.Connect(leaf.GetOutputPort(port_name), parts.get_input_port(0))
+            for name in names:
+                builder.ExportOutput(parts.get_output_port(stacked.names.index(name)), name)
         for index in range(leaf.num_output_ports()):
             port = leaf.get_output_port(index)
-            if port.get_name() != STACKED_STATE:
+            if port.get_name() not in split:
                 builder.ExportOutput(port, port.get_name())
         builder.BuildInto(self)
 

@@ -112,7 +112,8 @@ class SampledController(LeafSystem):
                 *self._frame.state_entries,
             )
         )
-        self.state_outputs = tuple(name for name in self.state_layout.names if name != "memory")
+        shown = tuple(name for name in self.state_layout.names if name != "memory")
+        self.split_outputs = {STACKED_STATE: (self.state_layout, shown)}
         self._inputs = self.DeclareVectorInputPort(STACKED_INPUT, self.input_layout.size)
         state = self.DeclareDiscreteState(self.state_layout.size)
         self.DeclareStateOutputPort(STACKED_STATE, state)

@@ -11,7 +11,7 @@ from systems.fuzzy_tuner import FuzzyFeedforwardTuner, FuzzyTunerParameters
 from systems.hybrid_controller import HybridController, HybridControllerParameters
 from systems.impedance_controller import ImpedanceController, ImpedanceControllerParameters
 from systems.parallel_controller import ParallelController, ParallelControllerParameters
-from systems.port_layout import STACKED_INPUT, Layout, NamedPorts, with_named_ports
+from systems.port_layout import STACKED_INPUT, STACKED_STATE, Layout, NamedPorts, with_named_ports
 from systems.task_frame import EstimatedFrame
 
 WALL = load_scenario("circle_convex").wall.geometry()
@@ -62,7 +62,7 @@ def test_each_named_output_is_its_slice_of_the_state(name):
     state = np.arange(layout.size, dtype=float) + 1.0
     context.SetDiscreteState(state)
     outputs = [system.get_output_port(i).get_name() for i in range(system.num_output_ports())]
-    assert outputs == list(system.leaf.state_outputs)
+    assert outputs == list(system.leaf.split_outputs[STACKED_STATE][1])
     assert "memory" in layout.names and "memory" not in outputs  # the law's own, not shown
     for port_name in outputs:
         np.testing.assert_array_equal(
