@@ -7,14 +7,22 @@ same as JSON. The baseline is measured in the same run, because these machines a
 noisy: the bare arm (the URDF MultibodyPlant alone, continuous, motors off, moving from
 the thesis start pose at 0.1 rad/s per joint), logged every 2 ms like the full diagram,
 with the same integrator settings, over the same simulated time. Simulation times cover
-AdvanceTo only, after the diagram is built and its context initialised. The sweep
-target runs 2 × sweep-points thesis_ch4 runs of 10 s in series and on 2 workers
-(benchmarks/sweep_throughput.py, which also splits the per-run overhead).
+AdvanceTo only, after the diagram is built and its context initialised.
+
+Every case of diagrams.studies.benchmark.shipped_cases (each shipped scenario, both
+task-frame modes, and each baseline controller) gets one row: its median time, its
+real-time factor and its ratio to the bare arm, each round timing the bare arm and then
+every case once, so a slow spell of the machine weighs on all alike; and its distance
+from a tight run (diagrams/accuracy.py). The sweep target runs 2 × sweep-points
+thesis_ch4 runs of 10 s in series and on 2 workers (benchmarks/sweep_throughput.py,
+which also splits the per-run overhead); the suite target runs `contour benchmark` on
+the default suite, 2 workers, from scratch.
 """
 
 import argparse
 import json
 import os
+import shutil
 import statistics
 import subprocess
 import sys
@@ -30,13 +38,12 @@ from sweep_throughput import report as sweep_report
 
 from diagrams.accuracy import TIGHT_ACCURACY, compare_to_tight
 from diagrams.build import build_diagram, simulate, start_positions
-from diagrams.scenario import Scenario, known_scenarios, load_scenario
+from diagrams.scenario import Scenario, load_scenario
+from diagrams.studies.benchmark import shipped_cases
 from systems.scara_arm import AddScaraArm
 
 REPO = Path(__file__).resolve().parent.parent
-# The shipped scenarios beyond the thesis's wall, both frame modes, each timed (medians
-# of 3, 10 s runs) and compared with its tight run.
-CONTOUR_SCENARIOS = [n for n in known_scenarios() if not n.startswith("thesis_")]
+SUITE = REPO / "benchmarks" / "suites" / "default.yaml"
 
 
 def time_bare_arm(scenario: Scenario) -> tuple[float, int]:
@@ -68,13 +75,6 @@ def time_scenario(scenario: Scenario) -> tuple[float, int]:
 def _median(fn, repeats: int) -> tuple[float, list[float]]:
     times = [fn() for _ in range(repeats)]
     return statistics.median(times), times
-
-
-def _median_with_evaluations(fn, repeats: int) -> tuple[float, list[float], int]:
-    """Median time, the times, and the derivative evaluations (the same every run)."""
-    runs = [fn() for _ in range(repeats)]
-    times = [t for t, _ in runs]
-    return statistics.median(times), times, runs[0][1]
 
 
 def _reproduce_wall_time(repeats: int) -> tuple[float, list[float]]:
@@ -120,86 +120,123 @@ def _row(name: str, measured: float, target: float, unit: str, higher_is_better:
     }
 
 
+def _time_cases(cases: dict, repeats: int) -> tuple[dict, list[float]]:
+    """Per case (median s, median ratio to the bare arm, derivative evaluations), and the
+    bare arm's times: `repeats` rounds of the bare arm, then each case once."""
+    bare_arm = load_scenario("thesis_ch4")
+    times = {name: [] for name in cases}
+    ratios = {name: [] for name in cases}
+    evaluations, bare_times = {}, []
+    for _ in range(repeats):
+        bare, _ = time_bare_arm(bare_arm)
+        bare_times.append(bare)
+        for name, scenario in cases.items():
+            seconds, evaluations[name] = time_scenario(scenario)
+            times[name].append(seconds)
+            ratios[name].append(seconds / bare)
+    return {
+        name: (statistics.median(times[name]), statistics.median(ratios[name]), evaluations[name])
+        for name in cases
+    }, bare_times
+
+
+def _suite_wall_time() -> float:
+    """`contour benchmark` on the default suite, 2 workers, into an empty folder [s]."""
+    out = REPO / "out" / "benchmark_suite"
+    shutil.rmtree(out, ignore_errors=True)
+    start = time.perf_counter()
+    subprocess.run(
+        [sys.executable, "-m", "diagrams.cli", "benchmark", str(SUITE), "--out", str(out)],
+        check=True,
+        capture_output=True,
+    )
+    return time.perf_counter() - start
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--sweep-points", type=int, default=12, help="wall stiffnesses × 2")
+    parser.add_argument("--no-suite", action="store_true", help="skip the suite's timing")
     parser.add_argument("--json", default="out/benchmark.json")
     args = parser.parse_args(argv)
     ch4 = load_scenario("thesis_ch4")
-    bare, bare_times, bare_evaluations = _median_with_evaluations(
-        lambda: time_bare_arm(ch4), args.repeats
-    )
-    full, full_times, full_evaluations = _median_with_evaluations(
-        lambda: time_scenario(ch4), args.repeats
-    )
-    ch3_full, _, _ = _median_with_evaluations(
-        lambda: time_scenario(load_scenario("thesis_ch3")), args.repeats
-    )
-    contours = {
-        name: _median_with_evaluations(lambda n=name: time_scenario(load_scenario(n)), 3)[0]
-        for name in CONTOUR_SCENARIOS
-    }
-    accuracy = compare_to_tight(ch4)
-    contour_accuracy = {name: compare_to_tight(load_scenario(name)) for name in CONTOUR_SCENARIOS}
+    cases = shipped_cases()
+    timed, bare_times = _time_cases(cases, args.repeats)
+    bare = statistics.median(bare_times)
+    bare_evaluations = time_bare_arm(ch4)[1]
+    accuracy = {name: compare_to_tight(scenario) for name, scenario in cases.items()}
     reproduce, reproduce_times = _reproduce_wall_time(max(1, args.repeats // 2))
+    suite = None if args.no_suite else _suite_wall_time()
     (memory_10, logs_10), (memory_100, logs_100) = _memory_mb(10.0), _memory_mb(100.0)
     sweep = make_sweep(ch4.duration, args.sweep_points)
     series = sweep_report("sweep, series (1 worker)", *time_sweep(sweep, workers=1), 1)
     pair = sweep_report("sweep, 2 workers", *time_sweep(sweep, workers=2), 2)
     sweep_ratio = pair["runs_per_min"] / series["runs_per_min"]
+    full, ch4_ratio, full_evaluations = timed["thesis_ch4"]
     rows = [
-        _row("thesis_ch4, 10 s simulated: real-time factor", ch4.duration / full, 25, "x", True),
-        _row("thesis_ch4 / bare arm, same 10 s and integrator", full / bare, 4, "x", False),
-        _row("normal force vs tight run, RMS", accuracy["F_N_rms"], 0.05, "N", False),
-        _row("tool tip y vs tight run, RMS", accuracy["y_rms"], 1e-5, "m", False),
+        _row("thesis_ch4 / bare arm, same 10 s and integrator", ch4_ratio, 4, "x", False),
         _row("contour reproduce end to end", reproduce, 20, "s", False),
+        *(
+            []
+            if suite is None
+            else [_row("default benchmark suite, 2 workers", suite, 300, "s", False)]
+        ),
         _row("peak memory, 100 s simulation", memory_100, 600, "MB", False),
         # Linear growth: 10x the simulated time gives 10x the log (within 1 %).
         _row("log memory, 100 s / 10 s", logs_100 / logs_10, 10.1, "x", False),
         _row("sweep throughput, 2 workers / 1", sweep_ratio, 1.8, "x", True),
         *(
-            _row(f"{name}, 10 s: real-time factor", 10.0 / seconds, 25, "x", True)
-            for name, seconds in contours.items()
+            _row(f"{name}: real-time factor", cases[name].duration / seconds, 25, "x", True)
+            for name, (seconds, _, _) in timed.items()
         ),
         *(
             _row(f"{name}: F_N vs tight run, RMS", a["F_N_rms"], 0.05, "N", False)
-            for name, a in contour_accuracy.items()
+            for name, a in accuracy.items()
         ),
         *(
-            _row(f"{name}: tip y vs tight run, RMS", a["y_rms"], 1e-5, "m", False)
-            for name, a in contour_accuracy.items()
+            _row(f"{name}: tip vs tight run, RMS", a["tip_rms"], 1e-5, "m", False)
+            for name, a in accuracy.items()
         ),
     ]
     report = {
         "machine": {"cpus": len(os.sched_getaffinity(0)), "python": sys.version},
         "repeats": args.repeats,
-        "thesis_ch4": {
-            "median_s": full,
-            "times_s": full_times,
-            "derivative_evaluations": full_evaluations,
-        },
-        "thesis_ch3": {"median_s": ch3_full},
-        "contours": {
-            name: {"median_s": seconds, "accuracy": contour_accuracy[name]}
-            for name, seconds in contours.items()
+        "cases": {
+            name: {
+                "median_s": seconds,
+                "bare_arm_ratio": ratio,
+                "derivative_evaluations": evaluations,
+                "accuracy": accuracy[name],
+            }
+            for name, (seconds, ratio, evaluations) in timed.items()
         },
         "bare_arm": {
             "median_s": bare,
             "times_s": bare_times,
             "derivative_evaluations": bare_evaluations,
         },
-        "accuracy": {**accuracy, "tight_accuracy": TIGHT_ACCURACY},
+        "tight_accuracy": TIGHT_ACCURACY,
         "reproduce": {"median_s": reproduce, "times_s": reproduce_times},
+        "suite_s": suite,
         "memory_mb": {"10 s": memory_10, "100 s": memory_100},
         "log_mb": {"10 s": logs_10, "100 s": logs_100},
         "sweep": {"series": series, "2 workers": pair},
         "targets": rows,
     }
+    print(f"bare arm {bare:.3f} s (median of {args.repeats} rounds); one row a case:")
+    width = max(len(name) for name in cases)
+    header = ("median", "real time", "/ bare", "F_N Δ", "tip Δ")
+    print(f"{'case':<{width}}  " + "  ".join(f"{h:>9}" for h in header))
+    for name, (seconds, ratio, _) in timed.items():
+        a = accuracy[name]
+        print(
+            f"{name:<{width}}  {seconds:>8.3f}s  {cases[name].duration / seconds:>8.1f}x  "
+            f"{ratio:>8.2f}x  {a['F_N_rms']:>8.2g}N  {a['tip_rms']:>8.2g}m"
+        )
     print(
-        f"thesis_ch4 {full:.3f} s, thesis_ch3 {ch3_full:.3f} s, bare arm {bare:.3f} s "
-        f"(medians of {args.repeats}); peak memory 10 s: {memory_10:.0f} MB, "
-        f"100 s: {memory_100:.0f} MB; logs {logs_10:.2f} MB and {logs_100:.2f} MB"
+        f"peak memory 10 s: {memory_10:.0f} MB, 100 s: {memory_100:.0f} MB; logs "
+        f"{logs_10:.2f} MB and {logs_100:.2f} MB"
     )
     # The integrator's work, to read the ratio by: the closed loop rests on the wall from
     # 6 s on, where the stiff joint friction halves the stable step.
@@ -208,10 +245,10 @@ def main(argv=None) -> int:
         f"per evaluation: {full / full_evaluations * 1e6:.1f} µs and "
         f"{bare / bare_evaluations * 1e6:.1f} µs"
     )
-    differ = [n for n, a in contour_accuracy.items() if len(set(a["verdicts"].values())) > 1]
+    differ = [n for n, a in accuracy.items() if len(set(a["verdicts"].values())) > 1]
     print(
         "contact verdicts (status, lift-offs) at the default and the tight accuracy: "
-        + (f"differ for {', '.join(differ)}" if differ else f"the same for all {len(contours)}")
+        + (f"differ for {', '.join(differ)}" if differ else f"the same for all {len(cases)}")
     )
     width = max(len(r["target"]) for r in rows)
     for r in rows:

@@ -19,8 +19,9 @@ TIGHT_ACCURACY = 1e-7
 
 
 def compare_to_tight(scenario: Scenario) -> dict:
-    """RMS differences of F_N [N] and the tool tip's y [m] from the tight run, and each
-    run's contact verdict: `verdicts` = {"default": (status, lift-offs), "tight": ...}."""
+    """RMS differences from the tight run of F_N [N], of the tool tip's y [m] and of the
+    tip itself (|Δp|, x and y) [m], and each run's contact verdict: `verdicts` =
+    {"default": (status, lift-offs), "tight": ...}."""
     tight = scenario
     for override in (
         "simulator.integration_scheme=runge_kutta3",
@@ -35,6 +36,14 @@ def compare_to_tight(scenario: Scenario) -> dict:
     return {
         "F_N_rms": float(np.sqrt(np.mean((ours["F_N"][:n] - reference["F_N"][:n]) ** 2))),
         "y_rms": float(np.sqrt(np.mean((ours["y"][:n] - reference["y"][:n]) ** 2))),
+        "tip_rms": float(
+            np.sqrt(
+                np.mean(
+                    (ours["x"][:n] - reference["x"][:n]) ** 2
+                    + (ours["y"][:n] - reference["y"][:n]) ** 2
+                )
+            )
+        ),
         "samples": n,
         "verdicts": verdicts,
     }

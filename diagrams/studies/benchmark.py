@@ -35,7 +35,7 @@ import numpy as np
 from diagrams.log_schema import read_log
 from diagrams.metrics import EFFORT_ROW, metrics_row
 from diagrams.outputs import atomic_write, atomic_write_text, plain_name, write_run_folder
-from diagrams.scenario import ScenarioError
+from diagrams.scenario import Scenario, ScenarioError, known_scenarios, load_scenario
 from diagrams.studies.runner import SIMULATION_ROW, job, result_row, run_jobs
 from diagrams.typed_yaml import typed_from_file
 
@@ -81,6 +81,26 @@ class ControllerFile:
 def load_controllers(path: str | Path = CONTROLLER_FILE) -> dict[str, list[str]]:
     """name → overrides, from a controller file."""
     return typed_from_file(path, ControllerFile).controllers
+
+
+# The baselines the speed and accuracy targets cover besides the shipped scenarios: each
+# on the thesis line and the convex disc, and the one that can, with an estimated frame.
+BASELINES = ("impedance", "admittance", "parallel")
+BASELINE_SCENARIOS = ("thesis_ch3", "circle_convex")
+ESTIMATED_BASELINE = ("parallel", "circle_convex_estimated")
+
+
+def shipped_cases() -> dict[str, Scenario]:
+    """name → scenario: every shipped scenario, and each baseline controller of
+    diagrams/controllers.yaml (its tuned gains) on BASELINE_SCENARIOS, plus
+    ESTIMATED_BASELINE: the cases benchmarks/bench.py times and tests/test_accuracy.py
+    holds to a tight run."""
+    controllers = load_controllers()
+    pairs = [(c, s) for s in BASELINE_SCENARIOS for c in BASELINES] + [ESTIMATED_BASELINE]
+    return {
+        **{name: load_scenario(name) for name in known_scenarios()},
+        **{f"{s} + {c}": load_scenario(s, controllers[c]) for c, s in pairs},
+    }
 
 
 def load_suite(path: str | Path) -> tuple[BenchmarkSuite, dict[str, list[str]]]:
