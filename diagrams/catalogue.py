@@ -18,7 +18,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from diagrams.outputs import EXIT_BAD_INPUT
+from diagrams.outputs import EXIT_BAD_INPUT, EXIT_INTERRUPTED, KeptSoFar, atomic_write_text
 from diagrams.scenario import ScenarioError, load_scenario
 from diagrams.studies.ablation import load_plan
 from diagrams.studies.results_table import RESULTS, read_results
@@ -428,6 +428,12 @@ BAD_INPUTS = [
         "scenario: thesis_ch3\nvariants: {Stiff: [], stiff: []}\n",
         f"ablation.yaml: variants: 'Stiff' and 'stiff' {_CASE}",
     ),
+    _ablate(
+        "an ablation variant named as a folder the study writes itself",
+        "scenario: thesis_ch3\nvariants: {scenarios: []}\n",
+        "ablation.yaml: variants: 'scenarios' would share a path with the study's own "
+        "scenarios in its output folder (each base scenario with every field); rename it",
+    ),
     BadInput(
         "non-UTF-8 bytes in a results table's header",
         "table",
@@ -544,6 +550,8 @@ def try_bad_input(bad: BadInput, main) -> Outcome:
             code = exit_.code
         except Exception:
             return Outcome(bad, None, stderr.getvalue() + traceback.format_exc())
+        if code == EXIT_INTERRUPTED:  # Ctrl-C or SIGTERM, which `main` took as the user's
+            raise KeyboardInterrupt
         return Outcome(bad, code, stderr.getvalue().replace(f"{folder}/", ""))
 
 
@@ -613,11 +621,11 @@ def render_catalogue(outcomes: list[Outcome]) -> str:
 
 def main(run, out: str = "docs") -> int:
     """`contour catalogue-errors`: try every bad input through `run` (the CLI's main),
-    write out/bad_inputs.md."""
-    outcomes = [try_bad_input(bad, run) for bad in BAD_INPUTS]
+    write out/bad_inputs.md; interrupted, it writes nothing."""
     out_dir = Path(out)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    (out_dir / "bad_inputs.md").write_text(render_catalogue(outcomes))
+    with KeptSoFar([out_dir / "bad_inputs.md"]) as kept:
+        outcomes = [try_bad_input(bad, run) for bad in BAD_INPUTS]
+        kept.done(atomic_write_text(out_dir / "bad_inputs.md", render_catalogue(outcomes)))
     unclear = [o for o in outcomes if not o.clear]
     for o in unclear:
         print(f"not clear: {o.bad.description}: {o.message.strip()}", file=sys.stderr)

@@ -232,8 +232,17 @@ def _cmd_figures(args) -> int:
     reproduce = (folder / "thesis_ch3").is_dir() and (folder / "thesis_ch4").is_dir()
     for run in [folder / "thesis_ch3", folder / "thesis_ch4"] if reproduce else [folder]:
         _check_run_folder(run)
-    if reproduce or run_manifest(folder) is None:
-        written = regenerate(folder, fmt=args.format)  # figures/ is not a run's folder
+    if reproduce:  # figures/ redrawn in a copy that replaces it whole, as a run's folder
+        with RunFolder(folder / "figures", overwrite=True, copy_existing=True) as staging:
+            written = regenerate(folder, fmt=args.format, into=staging)
+    elif run_manifest(folder) is None:  # written before run folders listed their files
+        try:
+            written = regenerate(folder, fmt=args.format)
+        except KeyboardInterrupt:
+            raise KeptInterrupt(
+                f"interrupted: the figures in {folder} are each whole, redrawn or as they "
+                "were; its log and scenario are untouched; the same command redraws them all"
+            ) from None
     else:  # redrawn in a copy, listed in metrics.json, the folder replaced whole
         with RunFolder(folder, overwrite=True, copy_existing=True) as staging:
             written = regenerate(staging, fmt=args.format)
@@ -476,8 +485,11 @@ def _dispatch(argv) -> int:
     except KeptInterrupt as interrupted:  # a run's figures, a study's table: what it kept
         print(interrupted, file=sys.stderr)
         return EXIT_INTERRUPTED
-    except KeyboardInterrupt:
-        print("stopped by Ctrl-C or SIGTERM", file=sys.stderr)
+    except KeyboardInterrupt:  # what writes anything says what it kept (KeptInterrupt)
+        print(
+            "stopped by Ctrl-C or SIGTERM: nothing was written, every output is as it was",
+            file=sys.stderr,
+        )
         return EXIT_INTERRUPTED
 
 

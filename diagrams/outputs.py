@@ -366,7 +366,11 @@ _PLAIN_NAME = re.compile(r"[A-Za-z0-9_-][A-Za-z0-9._-]*")
 
 
 def plain_name(
-    name, where: str, error: type[Exception] | None = None, seen: dict | None = None
+    name,
+    where: str,
+    error: type[Exception] | None = None,
+    seen: dict | None = None,
+    taken: dict[str, str] | None = None,
 ) -> str:
     """`name` if it can be a folder name under --out: not empty, only letters, digits,
     '.', '_', '-' (so no '/', '\\\\', NUL, nor an absolute path), not starting with '.'
@@ -375,10 +379,20 @@ def plain_name(
 
     `seen`, one dict for the names of one folder or column (filled by these calls), also
     refuses a name that differs from one before it only in case ("Stiff", "stiff"): on a
-    case-insensitive filesystem (macOS, Windows) the two would be one folder."""
+    case-insensitive filesystem (macOS, Windows) the two would be one folder.
+
+    `taken`, what the study itself writes in that folder (name → what it is:
+    "results.csv" → "its results table"), refuses those names, case aside: the two would
+    share a path."""
     fail = error or OutputError
     if not isinstance(name, str) or not _PLAIN_NAME.fullmatch(name) or ".." in name:
         raise fail(f"{where}: {name!r} is not a plain name (letters, digits, '.', '_', '-')")
+    for own, what in (taken or {}).items():
+        if name.casefold() == own.casefold():
+            raise fail(
+                f"{where}: {name!r} would share a path with the study's own {own} in its "
+                f"output folder ({what}); rename it"
+            )
     if seen is not None:
         twin = seen.setdefault(name.casefold(), name)
         if twin != name:
@@ -402,6 +416,53 @@ class KeptInterrupt(KeyboardInterrupt):
     CLI prints, says which part (a run's folder, the rows of a study's table)."""
 
 
+def listed(names, most: int = 4) -> str:
+    """At most `most` of `names`, then how many are left out: "a, b, c, d and 3 more"."""
+    names = [str(n) for n in names]
+    more = f" and {len(names) - most} more" if len(names) > most else ""
+    return ", ".join(names[:most]) + more
+
+
+class KeptSoFar:
+    """The outputs a command writes one after another, each whole (atomic_write, a
+    RunFolder), for the one line a Ctrl-C or SIGTERM among them prints: inside the
+    `with`, a KeyboardInterrupt (not a KeptInterrupt, which says already) becomes a
+    KeptInterrupt naming what is written (`written`, then each done()) and what is not,
+    which is as it was before.
+
+        kept = KeptSoFar([out / "sweep.png"], written=[f"{table} (all 8 rows)"])
+        with kept:
+            kept.done(write_plot(rows, sweep, out / "sweep.png"))
+    """
+
+    def __init__(self, outputs, written=(), then: str = ""):
+        self.todo = [str(p) for p in outputs]
+        self.written = [str(p) for p in written]
+        self.then = then  # what to do about the rest ("the same command writes it")
+
+    def done(self, path):
+        """Marks `path`, one of the outputs, written; returns it."""
+        self.todo.remove(str(path))
+        self.written.append(str(path))
+        return path
+
+    def message(self) -> str:
+        text = f"interrupted: written: {listed(self.written, 6) or 'nothing'}"
+        if self.todo:
+            text += f"; not written (as it was before): {listed(self.todo, 6)}"
+            text += f"; {self.then}" if self.then else ""
+        return text
+
+    def __enter__(self) -> "KeptSoFar":
+        return self
+
+    def __exit__(self, kind, error, traceback) -> bool:
+        said = kind is not None and issubclass(kind, KeptInterrupt)
+        if kind is not None and issubclass(kind, KeyboardInterrupt) and not said:
+            raise KeptInterrupt(self.message()) from None
+        return False
+
+
 def check_out_dir(out_dir: Path, overwrite: bool = False) -> None:
     """Refuses (OutputError) an `out_dir` that cannot take a run: a file, or a folder
     that holds anything unless `overwrite` (then a previous run's files are replaced and
@@ -412,9 +473,8 @@ def check_out_dir(out_dir: Path, overwrite: bool = False) -> None:
     if out_dir.is_dir() and not overwrite:
         held = sorted(p.name for p in out_dir.iterdir())
         if held:
-            shown = ", ".join(held[:4]) + (f" and {len(held) - 4} more" if len(held) > 4 else "")
             raise OutputError(
-                f"{out_dir}: not empty ({shown}); give --overwrite to replace a previous "
+                f"{out_dir}: not empty ({listed(held)}); give --overwrite to replace a previous "
                 "run's files there, or another --out"
             )
 

@@ -295,7 +295,7 @@ def test_an_interrupted_reproduce_does_not_claim_logs_it_did_not_write(
     monkeypatch.setattr(reproduce, "simulate_scenarios", interrupted)
     assert main(["reproduce", "--workers", "1", "--out", str(tmp_path / "r")]) == 130
     err = capsys.readouterr().err
-    assert "nothing of that run was written" in err and "logs up to then are written" not in err
+    assert "interrupted: written: nothing;" in err and "logs up to then are written" not in err
 
 
 def test_ctrl_c_while_the_figures_are_drawn_keeps_the_run_and_says_so(

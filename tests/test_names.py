@@ -196,3 +196,51 @@ def test_two_benchmark_cases_whose_folders_differ_only_in_case_are_refused(tmp_p
     assert "are runs/a-B-x and runs/a-b-x, one folder on a case-insensitive filesystem" in str(
         refused.value
     )
+
+
+# A variant's folder may not be a path the study writes in OUT itself.
+
+OWN = ["scenarios", "results.csv", "provenance.json", "comparison.md", "force_error.svg"]
+
+
+def test_a_name_the_study_writes_itself_is_refused_case_aside():
+    taken = {"scenarios": "each base scenario with every field"}
+    for name in ("scenarios", "Scenarios"):
+        with pytest.raises(OutputError) as refused:
+            plain_name(name, "plan.yaml: variants", taken=taken)
+        assert str(refused.value) == (
+            f"plan.yaml: variants: {name!r} would share a path with the study's own "
+            "scenarios in its output folder (each base scenario with every field); rename it"
+        )
+    assert plain_name("scenarios_2", "plan.yaml: variants", taken=taken) == "scenarios_2"
+
+
+@pytest.mark.parametrize("name", [*OWN, "Results.CSV"])
+def test_an_ablation_variant_named_as_the_studys_own_output_is_refused(tmp_path, name):
+    from diagrams.studies.ablation import TAKEN
+
+    plan = tmp_path / "x.yaml"
+    plan.write_text(f"scenario: thesis_ch3\nvariants:\n  ok: []\n  {name}: []\n")
+    with pytest.raises(ScenarioError) as refused:
+        load_plan(plan)
+    own = next(n for n in TAKEN if n.casefold() == name.casefold())
+    assert str(refused.value) == (
+        f"{plan}: variants: {name!r} would share a path with the study's own {own} in its "
+        f"output folder ({TAKEN[own]}); rename it"
+    )
+    out = tmp_path / "out"
+    with pytest.raises(ScenarioError, match=rf"^variants: '{re.escape(name)}' would share"):
+        run_ablation(AblationPlan("thesis_ch3", [], {name: []}), out, progress=False)
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("fmt", ["png", "pdf"])
+def test_what_an_ablation_writes_beside_its_variants_is_all_taken(tmp_path, fmt):
+    from diagrams.studies.ablation import TAKEN
+
+    plan = AblationPlan("thesis_ch3", ["duration=0.3"], {"a": [], "b": ["duration=0.4"]})
+    out = tmp_path / "out"
+    run_ablation(plan, out, fmt, workers=1, progress=False)
+    # Hidden names (its lock) cannot be variants' anyway: plain names do not start with '.'.
+    own = {p.name for p in out.iterdir() if p.name not in plan.variants}
+    assert {n for n in own if not n.startswith(".")} <= set(TAKEN), own - set(TAKEN)

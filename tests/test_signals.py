@@ -1,5 +1,6 @@
 """Ctrl-C, SIGTERM and SIGKILL during a study: exit 130 at once with the finished rows
-kept and counted in one line, and no worker process left behind.
+kept and counted in one line, and no worker process left behind. Outside the runner too
+(`contour reproduce`'s simulations, a study's figure): one line saying what is written.
 
 The sweep's first run is short (1 s simulated, a row within a second or two); the others
 simulate 200 s each (about 10 s of CPU), so that a study which waited for its runs in
@@ -167,3 +168,104 @@ def test_an_interrupted_study_says_what_it_kept_in_one_line(
     assert said(err) == [
         f"interrupted: 0 of 2 rows are in {out / RESULTS}; the same command runs the rest"
     ], err
+
+
+# Signals outside the runner: `contour reproduce`'s own simulations, and a study drawing
+# its figure once its table is complete. Each is run by a script that makes that phase
+# long (RUNS of 200 s, a figure that takes a minute), then signalled in it.
+
+LONG_REPRODUCTION = """
+import sys
+from diagrams.cli import main
+from diagrams.studies import reproduce
+from diagrams.studies.runner import install_signal_handlers
+
+reproduce.RUNS = [(f, n, [*o, "duration=200"]) for f, n, o in reproduce.RUNS]
+install_signal_handlers()
+sys.exit(main(sys.argv[1:]))
+"""
+
+SLOW_FIGURE = """
+import sys, time
+from pathlib import Path
+from diagrams.cli import main
+from diagrams.studies import sweep
+from diagrams.studies.runner import install_signal_handlers
+
+def slow(rows, plan):
+    Path(sys.argv[1]).touch()  # the table is complete: its figure is being drawn
+    time.sleep(60)
+
+sweep.plot_figure = slow
+install_signal_handlers()
+sys.exit(main(sys.argv[2:]))
+"""
+OUT_FILES = ("figures", "report.md", "claims.json")  # a reproduction's, beside its runs
+
+
+def stop(process: subprocess.Popen, signum) -> int | None:
+    """Signals `process`; its exit code, or None if it has not exited within EXIT_WITHIN."""
+    process.send_signal(signum)
+    try:
+        return process.wait(timeout=EXIT_WITHIN)
+    except subprocess.TimeoutExpired:
+        return None
+
+
+def test_sigterm_while_reproduce_simulates_says_nothing_was_written(tmp_path):
+    from diagrams.studies.reproduce import RUNS
+
+    out, err = tmp_path / "r", tmp_path / "stderr.txt"
+    command = [sys.executable, "-c", LONG_REPRODUCTION, "reproduce", "--out", str(out)]
+    with open(err, "w") as stderr:
+        process = subprocess.Popen(command, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=stderr)
+    workers = []
+    try:
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline and process.poll() is None and len(workers) < 2:
+            time.sleep(0.05)
+            workers = children(process.pid)
+        assert len(workers) == 2, err.read_text()  # simulating on its 2 worker processes
+        code = stop(process, signal.SIGTERM)
+        assert code == EXIT_INTERRUPTED, err.read_text()
+        outputs = [*(out / folder for folder, _, _ in RUNS), *(out / n for n in OUT_FILES)]
+        assert said(err.read_text()) == [
+            "interrupted: written: nothing; not written (as it was before): "
+            + ", ".join(map(str, outputs))
+        ]
+        assert not out.exists() or list(out.iterdir()) == []
+        deadline = time.monotonic() + GONE_WITHIN
+        while time.monotonic() < deadline and any(alive(p) for p in workers):
+            time.sleep(0.05)
+        assert not any(alive(p) for p in workers)
+    finally:
+        for pid in [process.pid, *workers]:
+            if alive(pid):
+                os.kill(pid, signal.SIGKILL)
+        process.wait()
+
+
+def test_sigint_while_a_study_draws_its_figure_says_the_table_is_complete(tmp_path):
+    plan, out = tmp_path / "plan.yaml", tmp_path / "out"
+    plan.write_text("scenario: thesis_ch3\ngrid: {duration: [0.01, 0.02]}\n")
+    drawing, err = tmp_path / "drawing", tmp_path / "stderr.txt"
+    sweep = ["sweep", str(plan), "--out", str(out), "--workers", "1"]
+    command = [sys.executable, "-c", SLOW_FIGURE, str(drawing), *sweep]
+    with open(err, "w") as stderr:
+        process = subprocess.Popen(command, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=stderr)
+    try:
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline and process.poll() is None and not drawing.exists():
+            time.sleep(0.05)
+        assert drawing.exists(), err.read_text()
+        assert stop(process, signal.SIGINT) == EXIT_INTERRUPTED, err.read_text()
+        assert said(err.read_text()) == [
+            f"interrupted: written: {out / RESULTS} (all 2 rows); not written (as it was "
+            f"before): {out / 'sweep.png'}; the same command writes the rest from the table, "
+            "rerunning no run"
+        ]
+        assert len(rows(out)) == 2 and not (out / "sweep.png").exists()
+    finally:
+        if alive(process.pid):
+            os.kill(process.pid, signal.SIGKILL)
+        process.wait()

@@ -469,8 +469,9 @@ def test_a_huge_grid_is_refused_by_its_size_before_anything_is_listed():
     "arguments, refusal",
     [
         (["--scheduler", "not a url"], "--scheduler 'not a url': not a Dask scheduler address"),
-        (["--dask-local", "0"], "--dask-local: expected N >= 1"),
-        (["--workers", "0"], "--workers: expected at least 1, got 0"),
+        (["--dask-local", "0"], "--dask-local = 0: must be >= 1"),
+        (["--dask-local", "-3"], "--dask-local = -3: must be >= 1"),
+        (["--workers", "0"], "--workers = 0: must be >= 1"),
     ],
 )
 def test_a_sweep_refused_by_its_arguments_writes_nothing(tmp_path, capsys, arguments, refusal):
@@ -480,7 +481,8 @@ def test_a_sweep_refused_by_its_arguments_writes_nothing(tmp_path, capsys, argum
     path.write_text("scenario: thesis_ch3\ngrid: {duration: [0.01]}\n")
     out = tmp_path / "out"
     assert main(["sweep", str(path), "--out", str(out), *arguments]) == 2
-    assert refusal in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert refusal in err and "local:" not in err  # the option and value as given
     assert not out.exists()
 
 

@@ -30,8 +30,25 @@ from diagrams.outputs import (
 )
 from diagrams.scenario import ScenarioError
 from diagrams.studies.results_table import write_table
-from diagrams.studies.runner import SIMULATION_ROW, job, result_row, run_jobs
+from diagrams.studies.runner import (
+    SIMULATION_ROW,
+    STUDY_FILES,
+    after_the_runs,
+    job,
+    result_row,
+    run_jobs,
+)
 from diagrams.typed_yaml import typed_from_file
+
+OVERLAY_FORMATS = ("png", "svg", "pdf")
+ERRORS = ("force", "tangential")  # the overlaid plots, OUT/<error>_error.<format>
+# What the study writes in OUT beside the variants' folders: no variant is named so.
+TAKEN = {
+    **STUDY_FILES,
+    "comparison.md": "the comparison",
+    "comparison.csv": "the comparison's table",
+    **{f"{e}_error.{f}": f"the {e} error plot" for e in ERRORS for f in OVERLAY_FORMATS},
+}
 
 
 @dataclass
@@ -51,10 +68,11 @@ def load_plan(path) -> AblationPlan:
 
 def check_names(plan: AblationPlan, where: str = "variants") -> None:
     """Each variant's name is its folder under --out: a plain name (outputs.plain_name),
-    and no two the same but for case."""
+    none of what the study writes there itself (TAKEN), and no two the same but for
+    case."""
     seen: dict[str, str] = {}
     for name in plan.variants:
-        plain_name(name, where, ScenarioError, seen)
+        plain_name(name, where, ScenarioError, seen, TAKEN)
 
 
 def run_variant(scenario, folder: str) -> dict:
@@ -89,9 +107,6 @@ def _markdown(rows: list[dict], plan: AblationPlan) -> str:
         f"| {n} | `{'; '.join(plan.common + o) or '(none)'}` |" for n, o in plan.variants.items()
     ]
     return "\n".join(lines) + "\n"
-
-
-OVERLAY_FORMATS = ("png", "svg", "pdf")
 
 
 def _overlay_figure(logs_by_variant: dict[str, dict], error: str):
@@ -166,13 +181,18 @@ def run_ablation(plan: AblationPlan, out_dir: Path, fmt: str = "png", **options)
     outcome = run_jobs(jobs, out_dir, worker=run_variant, **options)
     outcome.require_no_failures()
     rows = [{k: r[k] for k in ("variant", *SIMULATION_ROW)} for r in outcome.rows]
-    atomic_write_text(out_dir / "comparison.md", _markdown(rows, plan))
-    write_table(out_dir / "comparison.csv", list(rows[0]), rows)
-    logs = {name: read_log(out_dir / name / "log.npz") for name in plan.variants}
-    for error in ("force", "tangential"):
-        atomic_write(
-            out_dir / f"{error}_error.{fmt}", lambda tmp, e=error: _overlay(logs, e, tmp, fmt)
-        )
+    markdown, table = out_dir / "comparison.md", out_dir / "comparison.csv"
+    plots = {error: out_dir / f"{error}_error.{fmt}" for error in ERRORS}
+    folders = f"the {len(rows)} variants' folders in {out_dir}"
+    with after_the_runs(
+        outcome.path, len(rows), [markdown, table, *plots.values()], [folders]
+    ) as kept:
+        kept.done(atomic_write_text(markdown, _markdown(rows, plan)))
+        write_table(table, list(rows[0]), rows)
+        kept.done(table)
+        logs = {name: read_log(out_dir / name / "log.npz") for name in plan.variants}
+        for error, path in plots.items():
+            kept.done(atomic_write(path, lambda tmp, e=error: _overlay(logs, e, tmp, fmt)))
     return rows
 
 

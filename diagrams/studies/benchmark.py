@@ -36,7 +36,7 @@ from diagrams.log_schema import read_log
 from diagrams.metrics import EFFORT_ROW, metrics_row
 from diagrams.outputs import atomic_write, atomic_write_text, plain_name, write_run_folder
 from diagrams.scenario import Scenario, ScenarioError, known_scenarios, load_scenario
-from diagrams.studies.runner import SIMULATION_ROW, job, result_row, run_jobs
+from diagrams.studies.runner import SIMULATION_ROW, after_the_runs, job, result_row, run_jobs
 from diagrams.typed_yaml import typed_from_file
 
 CONTROLLER_FILE = Path(__file__).resolve().parent.parent / "controllers.yaml"
@@ -337,15 +337,19 @@ def run_benchmark(suite_path, out_dir, **options) -> list[dict]:
         plan_runs(suite, controllers, out), out, worker=run_case, columns=COLUMNS, **options
     )
     rows = outcome.rows
-    text = leaderboard(rows, suite, list(controllers), source=str(suite_path))
-    atomic_write_text(out / "leaderboard.md", text + "\n")
-    for label, _, _ in case_names(suite):
-        logs = {}
-        for controller in controllers:
-            folder = out / "runs" / label / controller
-            if (folder / "log.npz").is_file():
-                logs[controller] = read_log(folder / "log.npz")
-        atomic_write(out / f"fig_{label}.png", lambda tmp, g=logs, t=label: case_figure(g, t, tmp))
+    labels = [label for label, _, _ in case_names(suite)]
+    board, figures = out / "leaderboard.md", [out / f"fig_{label}.png" for label in labels]
+    runs = f"the runs' folders in {out / 'runs'}"
+    with after_the_runs(outcome.path, len(rows), [board, *figures], [runs]) as kept:
+        text = leaderboard(rows, suite, list(controllers), source=str(suite_path))
+        kept.done(atomic_write_text(board, text + "\n"))
+        for label, figure in zip(labels, figures, strict=True):
+            logs = {}
+            for controller in controllers:
+                folder = out / "runs" / label / controller
+                if (folder / "log.npz").is_file():
+                    logs[controller] = read_log(folder / "log.npz")
+            kept.done(atomic_write(figure, lambda tmp, g=logs, t=label: case_figure(g, t, tmp)))
     return rows
 
 

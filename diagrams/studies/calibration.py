@@ -26,8 +26,8 @@ import time
 from pathlib import Path
 
 from diagrams.metrics import STABILITY_ROW
-from diagrams.studies.results_table import RUN_TIME
-from diagrams.studies.runner import SIMULATION_ROW, job, judged_row, run_jobs
+from diagrams.studies.results_table import RESULTS, RUN_TIME
+from diagrams.studies.runner import SIMULATION_ROW, after_the_runs, job, judged_row, run_jobs
 
 SCENARIO = "thesis_ch3"
 GRID = {
@@ -711,39 +711,43 @@ def main(out_dir: str | None = None, **options) -> int:
     start = time.perf_counter()
     rows = run_study(out / "calibration", **options)
     wall_time = time.perf_counter() - start
-    chosen = choose_admissible(rows)
-    best = choose(rows)
-    text = _markdown(rows, chosen, wall_time, workers)
-    record = {
-        "scenario": SCENARIO,
-        "grid": {
-            k: [list(v) if isinstance(v, tuple) else v for v in vs] for k, vs in GRID.items()
-        },
-        "thesis": THESIS,
-        "scale": SCALE,
-        "score": f"sum over {', '.join(QUANTITIES)} of ((ours - thesis)/scale)^2 over "
-        "the metrics window; null = inf (diverged or no contact)",
-        "stability": f"not diverged, contact kept after the first-contact transient "
-        f"(never touching counts as lost), F_N std over the last {STABILITY_TAIL:g} s "
-        f"< {STABLE_FORCE_STD:g} N (diagrams.metrics.stability)",
-        "admissibility": "stable, smooth torques (diagrams.metrics.torque_smoothness), and "
-        "stable at both neighbouring grid cut-offs with the same friction and start pose; "
-        "the end cut-offs are never admissible",
-        "chosen": _plain(chosen),
-        "overrides": overrides(chosen) if chosen else None,
-        "unconstrained_best": _plain(best),
-        "unconstrained_best_overrides": overrides(best) if best else None,
-        "stability_counts": stability_counts(rows),
-        "band_widths": band_widths(rows),
-        "reach_all": _plain(reach(rows)),
-        "reach_admissible": _plain(reach([r for r in rows if r["admissible"]])),
-        "wall_time": wall_time,
-        "workers": workers,
-        "rows": _plain(rows),
-    }
-    atomic_write_text(out / "calibration.md", text)
-    atomic_write_text(out / "calibration.json", json.dumps(record, indent=2) + "\n")
-    atomic_write(out / "calibration.png", lambda tmp: _figure(rows, chosen, tmp))
+    markdown, json_file, figure = (out / f"calibration.{ext}" for ext in ("md", "json", "png"))
+    with after_the_runs(
+        out / "calibration" / RESULTS, len(rows), [markdown, json_file, figure]
+    ) as kept:
+        chosen = choose_admissible(rows)
+        best = choose(rows)
+        text = _markdown(rows, chosen, wall_time, workers)
+        record = {
+            "scenario": SCENARIO,
+            "grid": {
+                k: [list(v) if isinstance(v, tuple) else v for v in vs] for k, vs in GRID.items()
+            },
+            "thesis": THESIS,
+            "scale": SCALE,
+            "score": f"sum over {', '.join(QUANTITIES)} of ((ours - thesis)/scale)^2 over "
+            "the metrics window; null = inf (diverged or no contact)",
+            "stability": f"not diverged, contact kept after the first-contact transient "
+            f"(never touching counts as lost), F_N std over the last {STABILITY_TAIL:g} s "
+            f"< {STABLE_FORCE_STD:g} N (diagrams.metrics.stability)",
+            "admissibility": "stable, smooth torques (diagrams.metrics.torque_smoothness), and "
+            "stable at both neighbouring grid cut-offs with the same friction and start pose; "
+            "the end cut-offs are never admissible",
+            "chosen": _plain(chosen),
+            "overrides": overrides(chosen) if chosen else None,
+            "unconstrained_best": _plain(best),
+            "unconstrained_best_overrides": overrides(best) if best else None,
+            "stability_counts": stability_counts(rows),
+            "band_widths": band_widths(rows),
+            "reach_all": _plain(reach(rows)),
+            "reach_admissible": _plain(reach([r for r in rows if r["admissible"]])),
+            "wall_time": wall_time,
+            "workers": workers,
+            "rows": _plain(rows),
+        }
+        kept.done(atomic_write_text(markdown, text))
+        kept.done(atomic_write_text(json_file, json.dumps(record, indent=2) + "\n"))
+        kept.done(atomic_write(figure, lambda tmp: _figure(rows, chosen, tmp)))
     print(text)
     print(f"{len(rows)} runs in {wall_time:.1f} s wall time on {workers} workers; wrote {out}/")
     return 0

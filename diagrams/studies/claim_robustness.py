@@ -22,8 +22,8 @@ import json
 import time
 from pathlib import Path
 
-from diagrams.studies.results_table import RUN_TIME
-from diagrams.studies.runner import RunnerError, job, run_jobs
+from diagrams.studies.results_table import RESULTS, RUN_TIME
+from diagrams.studies.runner import RunnerError, after_the_runs, job, run_jobs
 
 # What `contour calibrate` writes by default; the repo's record is docs/calibration.json.
 DEFAULT_CALIBRATION = Path("out") / "calibration.json"
@@ -185,9 +185,10 @@ def _markdown(results: list[dict], claims, chosen: dict, wall_time: float) -> st
 
 
 def write_outputs(
-    out: Path, results: list[dict], claims, chosen: dict, wall_time: float, workers: int
+    out: Path, results: list[dict], claims, chosen: dict, wall_time: float, workers: int, kept
 ) -> str:
-    """claim_robustness.md and .json in `out`; returns the markdown."""
+    """claim_robustness.md and .json in `out`, each marked done in `kept` (a KeptSoFar)
+    once written; returns the markdown."""
     from diagrams.outputs import atomic_write_text
 
     text = _markdown(results, claims, chosen, wall_time)
@@ -198,8 +199,10 @@ def write_outputs(
         "wall_time": wall_time,
         "workers": workers,
     }
-    atomic_write_text(out / "claim_robustness.md", text)
-    atomic_write_text(out / "claim_robustness.json", json.dumps(record, indent=2) + "\n")
+    kept.done(atomic_write_text(out / "claim_robustness.md", text))
+    kept.done(
+        atomic_write_text(out / "claim_robustness.json", json.dumps(record, indent=2) + "\n")
+    )
     return text
 
 
@@ -221,9 +224,13 @@ def main(out_dir: str | None = None, calibration_path: str | None = None, **opti
     start = time.perf_counter()
     results = run_study(settings, out / "claim_robustness", **options)
     wall_time = time.perf_counter() - start
-    # The claims' wording, from the calibrated point's own runs.
-    claims = all_claims(
-        simulate(load_scenario("thesis_ch3")).logs, simulate(load_scenario("thesis_ch4")).logs
-    )
-    print(write_outputs(out, results, claims, calibration["chosen"], wall_time, workers))
+    table = out / "claim_robustness" / RESULTS
+    outputs = [out / "claim_robustness.md", out / "claim_robustness.json"]
+    with after_the_runs(table, len(results), outputs) as kept:
+        # The claims' wording, from the calibrated point's own runs.
+        claims = all_claims(
+            simulate(load_scenario("thesis_ch3")).logs, simulate(load_scenario("thesis_ch4")).logs
+        )
+        text = write_outputs(out, results, claims, calibration["chosen"], wall_time, workers, kept)
+    print(text)
     return 0

@@ -834,16 +834,17 @@ def _read_run(folder: Path) -> tuple[dict, Scenario]:
     return logs, scenario
 
 
-def regenerate(folder, fmt: str = "png") -> list[Path]:
+def regenerate(folder, fmt: str = "png", into=None) -> list[Path]:
     """Every figure of a run folder (write_run_figures) or of a `contour reproduce`
-    folder, which holds thesis_ch3/ and thesis_ch4/ (chapters 3 and 4 in figures/), from
-    its files alone: log.npz and scenario.yaml; as `fmt` files (FORMATS)."""
+    folder, which holds thesis_ch3/ and thesis_ch4/ (chapters 3 and 4 in figures/, or
+    in `into`), from its files alone: log.npz and scenario.yaml; as `fmt` files
+    (FORMATS)."""
     folder = Path(folder)
     if (folder / "thesis_ch3").is_dir() and (folder / "thesis_ch4").is_dir():
         logs3, s3 = _read_run(folder / "thesis_ch3")
         logs4, s4 = _read_run(folder / "thesis_ch4")
         wall = s3.wall.geometry()
-        out = folder / "figures"
+        out = Path(into) if into is not None else folder / "figures"
         return write_chapter3_figures(logs3, wall, out, fmt) + write_chapter4_figures(
             logs4, logs3, wall, s4.feedforward, out, fmt
         )

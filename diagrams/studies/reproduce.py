@@ -16,6 +16,7 @@ import numpy as np
 from diagrams.build import build_diagram
 from diagrams.metrics import SETTLE_AFTER_BOUNCING, SETTLED_CONTACT
 from diagrams.outputs import (
+    KeptSoFar,
     RunFolder,
     atomic_write_text,
     finish_run,
@@ -41,10 +42,12 @@ RUNS = [
 ]
 
 
-def _runs(out: Path, workers: int) -> list[tuple[Scenario, dict, dict]]:
+def _runs(
+    out: Path, workers: int, kept: KeptSoFar | None = None
+) -> list[tuple[Scenario, dict, dict]]:
     """(scenario, logs, metrics) of each of RUNS, through the study runner, each folder
     written under `out` as `contour run` writes its own: aside, then swapped in whole
-    (RunFolder), a previous reproduction's folder replaced."""
+    (RunFolder), a previous reproduction's folder replaced; each marked done in `kept`."""
     results = simulate_scenarios([(name, ov) for _, name, ov in RUNS], workers=workers)
     runs = []
     for (folder, name, overrides), result in zip(RUNS, results, strict=True):
@@ -57,6 +60,8 @@ def _runs(out: Path, workers: int) -> list[tuple[Scenario, dict, dict]]:
             write_diagram_picture(built.diagram, staging, built.layout)
             write_replay(result.logs, scenario, staging / "replay.html")
             metrics = finish_run(staging, metrics)  # metrics.json last: it lists the others
+        if kept is not None:
+            kept.done(out / folder)
         runs.append((scenario, result.logs, metrics))
     return runs
 
@@ -305,10 +310,12 @@ def write_report(
     velocity: tuple,
     figures: list[Path],
     seconds: float,
+    kept: KeptSoFar,
     robustness: dict | None = None,
 ) -> str:
-    """report.md and claims.json; `velocity` is thesis_ch4 with k_V tuned from e_V,
-    `robustness` the claim study's record (claim_robustness.json) if one is given."""
+    """report.md and claims.json, each marked done in `kept` once written; `velocity`
+    is thesis_ch4 with k_V tuned from e_V, `robustness` the claim study's record
+    (claim_robustness.json) if one is given."""
     (s3, logs3, m3), (s4, logs4, m4) = ch3, ch4
     claims = all_claims(logs3, logs4)
     held = sum(c.holds for c in claims)
@@ -357,10 +364,9 @@ Two unknowns on which verdicts hang:
 
 {figure_links}
 """
-    atomic_write_text(out / "report.md", text)
-    atomic_write_text(
-        out / "claims.json", json.dumps([c.__dict__ for c in claims], indent=2) + "\n"
-    )
+    kept.done(atomic_write_text(out / "report.md", text))
+    claims_json = json.dumps([c.__dict__ for c in claims], indent=2) + "\n"
+    kept.done(atomic_write_text(out / "claims.json", claims_json))
     return text
 
 
@@ -368,18 +374,25 @@ def main(
     out_dir: str = "out/reproduce", workers: int = 2, claim_robustness: str | None = None
 ) -> int:
     """`contour reproduce`: the runs on `workers` processes, the figures, the report;
-    `claim_robustness` a claim study's JSON whose shares the report then shows."""
+    `claim_robustness` a claim study's JSON whose shares the report then shows. A
+    Ctrl-C or SIGTERM says which of them are written (KeptSoFar); the others are as a
+    previous reproduction left them."""
     from diagrams.studies.figures import write_chapter3_figures, write_chapter4_figures
 
     robustness = json.loads(Path(claim_robustness).read_text()) if claim_robustness else None
     start = time.perf_counter()
     out = Path(out_dir)
-    ch3, ch4, velocity = _runs(out, workers)
-    wall = ch3[0].wall.geometry()
-    figures = write_chapter3_figures(ch3[1], wall, out / "figures")
-    figures += write_chapter4_figures(ch4[1], ch3[1], wall, ch4[0].feedforward, out / "figures")
-    seconds = time.perf_counter() - start
-    text = write_report(out, ch3, ch4, velocity, figures, seconds, robustness)
+    folders = [out / folder for folder, _, _ in RUNS]
+    kept = KeptSoFar([*folders, out / "figures", out / "report.md", out / "claims.json"])
+    with kept:
+        ch3, ch4, velocity = _runs(out, workers, kept)
+        wall = ch3[0].wall.geometry()
+        with RunFolder(out / "figures", overwrite=True) as staging:  # replaced whole too
+            figures = write_chapter3_figures(ch3[1], wall, staging)
+            figures += write_chapter4_figures(ch4[1], ch3[1], wall, ch4[0].feedforward, staging)
+        kept.done(out / "figures")
+        seconds = time.perf_counter() - start
+        text = write_report(out, ch3, ch4, velocity, figures, seconds, kept, robustness)
     print(text.split("## Assumed")[0])
     print(f"wrote {out}/report.md, {len(figures)} figures, the runs' folders")
     return 0

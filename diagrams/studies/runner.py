@@ -51,7 +51,7 @@ from diagrams.metrics import (
     metrics_row,
     stability,
 )
-from diagrams.outputs import KeptInterrupt, atomic_write_text, provenance
+from diagrams.outputs import KeptInterrupt, KeptSoFar, atomic_write_text, provenance
 from diagrams.scenario import ScenarioError, load_scenario, scenario_from_yaml, scenario_to_yaml
 from diagrams.studies.progress import Progress, duration_text
 from diagrams.studies.results_table import (
@@ -69,7 +69,15 @@ from diagrams.studies.results_table import (
 from diagrams.typed_yaml import read_text
 
 SCENARIOS = "scenarios"  # OUT/scenarios/<stem>.yaml: each base scenario, every field
+PROVENANCE = "provenance.json"  # OUT/provenance.json: the versions that made the rows
 LOCK = ".results.lock"  # OUT/.results.lock: flock'ed by the study writing OUT, its pid inside
+# What every study writes in OUT (a pattern → what it is): no name from a study's file
+# may be one of them (outputs.plain_name's `taken`).
+STUDY_FILES = {
+    RESULTS: "its results table",
+    SCENARIOS: "each base scenario with every field",
+    PROVENANCE: "the versions that made the rows",
+}
 DASK_CONNECT_TIMEOUT = 10.0  # s for a Dask scheduler to answer before the study gives up
 DASK_SCHEMES = ("tcp", "tls", "ws", "wss", "ucx")
 PR_SET_PDEATHSIG = 1  # linux/prctl.h
@@ -351,16 +359,25 @@ def _sort_out(future, job: Job, suspects: list, record) -> None:
         record(job, future.result() if error is None else failed_row(error))
 
 
+def check_count(option: str, value: int) -> None:
+    """RunnerError unless `value`, a count given as `option` (--workers, --dask-local,
+    --budget), is at least 1: one line as the scenario's are (`--workers = 0: must be
+    >= 1`)."""
+    if value < 1:
+        raise RunnerError(f"{option} = {value}: must be >= 1")
+
+
 def check_scheduler(scheduler: str) -> None:
-    """RunnerError unless `scheduler` is "local:N" (N >= 1) or a Dask scheduler's
-    address, [tcp://]HOST:PORT (or tls://, ws://, wss://, ucx://), before anything runs."""
+    """RunnerError unless `scheduler` is "local:N" (N >= 1: --dask-local N) or a Dask
+    scheduler's address, [tcp://]HOST:PORT (or tls://, ws://, wss://, ucx://), before
+    anything runs."""
     if scheduler.startswith("local:"):
+        n = scheduler.removeprefix("local:")
         try:
-            n = int(scheduler.removeprefix("local:"))
+            count = int(n)
         except ValueError:
-            n = 0
-        if n < 1:
-            raise RunnerError(f"--dask-local: expected N >= 1, got {scheduler!r}")
+            raise RunnerError(f"--dask-local = {n!r}: must be a whole number >= 1") from None
+        check_count("--dask-local", count)
         return
     url = scheduler if "://" in scheduler else f"tcp://{scheduler}"
     try:
@@ -488,8 +505,7 @@ def _stop_local_workers(cluster) -> None:
 
 def _execute(jobs: list[Job], task, workers: int, scheduler: str | None, record) -> str:
     """Every job, locally or on Dask; returns where they ran."""
-    if workers < 1:
-        raise RunnerError(f"--workers: expected at least 1, got {workers}")
+    check_count("--workers", workers)
     if scheduler:
         return _run_dask(jobs, task, scheduler, record)
     _run_local(jobs, task, workers, record)
@@ -548,6 +564,17 @@ class Outcome:
             )
 
 
+def after_the_runs(table: Path, rows: int, outputs, written=()) -> KeptSoFar:
+    """What a study writes from its complete table (`outputs`, paths), for the line a
+    Ctrl-C or SIGTERM meanwhile prints (outputs.KeptSoFar): the table, all `rows` rows
+    of it, and `written` are kept; the same command writes the rest, running nothing."""
+    return KeptSoFar(
+        outputs,
+        written=[f"{table} (all {rows} rows)", *written],
+        then="the same command writes the rest from the table, rerunning no run",
+    )
+
+
 def _as_now(recorded: Path) -> str | None:
     """A recorded base scenario as this code's schema writes it: a field added since,
     at its default, is no difference; one that no longer loads is (None)."""
@@ -587,7 +614,7 @@ def _check_scenarios(jobs: list[Job], out: Path, has_rows: bool) -> None:
             )
         atomic_write_text(recorded, base)
     # The versions that made the rows, so the tables can be regenerated from the folder.
-    atomic_write_text(out / "provenance.json", json.dumps(provenance(), indent=2) + "\n")
+    atomic_write_text(out / PROVENANCE, json.dumps(provenance(), indent=2) + "\n")
 
 
 @contextlib.contextmanager
@@ -653,16 +680,24 @@ def run_jobs(
     """
     if len({j.key for j in jobs}) != len(jobs):
         raise RunnerError("two jobs have the same labels and scenarios")
-    if workers < 1:
-        raise RunnerError(f"--workers: expected at least 1, got {workers}")
+    check_count("--workers", workers)
     if scheduler:
         check_scheduler(scheduler)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
+    given = (jobs, out, worker, columns, workers, scheduler, retry_failed, progress, copies or {})
     with _signals_as_interrupts(), _lock(out):
-        return _run_jobs(
-            jobs, out, worker, columns, workers, scheduler, retry_failed, progress, copies or {}
-        )
+        try:
+            return _run_jobs(*given)
+        except KeyboardInterrupt:  # before, during or after the runs: count what is kept
+            with _signals_held():
+                table = out / RESULTS
+                in_table = {r["run_id"] for r in read_results(table, warn=False)[1]}
+                kept = len({j.key for j in jobs} & in_table)
+                rest = "the same command runs the rest" if kept < len(jobs) else "none is missing"
+                raise KeptInterrupt(
+                    f"interrupted: {kept} of {len(jobs)} rows are in {table}; {rest}"
+                ) from None
 
 
 def _run_jobs(
@@ -707,12 +742,7 @@ def _run_jobs(
         with _signals_held():
             writer.close()
             bar.close()
-            keys = {j.key for j in jobs}
-            kept = len(keys & {r["run_id"] for r in read_results(path, warn=False)[1]})
-            rest = "the same command runs the rest" if kept < len(jobs) else "none is missing"
-            raise KeptInterrupt(
-                f"interrupted: {kept} of {len(jobs)} rows are in {path}; {rest}"
-            ) from None
+        raise
     finally:
         elapsed = time.perf_counter() - start if todo else 0.0
         writer.close()

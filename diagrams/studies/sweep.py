@@ -38,6 +38,7 @@ from diagrams.studies.runner import (
     SIMULATION_ROW,
     Job,
     Outcome,
+    after_the_runs,
     job,
     run_jobs,
     simulation_row,
@@ -278,8 +279,9 @@ def run_sweep(
         progress=progress,
         copies=copies,
     )
-    if plot:
-        write_plot(outcome.rows, sweep, out / FIGURE)
+    if plot and outcome.rows:
+        with after_the_runs(outcome.path, len(outcome.rows), [out / FIGURE]) as kept:
+            kept.done(write_plot(outcome.rows, sweep, out / FIGURE))
     return outcome
 
 

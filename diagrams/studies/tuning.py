@@ -24,7 +24,7 @@ import numpy as np
 
 from diagrams.outputs import atomic_write_text
 from diagrams.studies.benchmark import CONTROLLER_FILE
-from diagrams.studies.runner import job, run_jobs
+from diagrams.studies.runner import after_the_runs, check_count, job, run_jobs
 
 TUNING_CASE = "thesis_ch3"
 BUDGET = 24  # runs per tunable controller, its defaults included
@@ -140,6 +140,7 @@ def controller_file(chosen: dict[str, list[str]], scores: dict[str, float]) -> s
 def tune(out_dir: Path, budget: int = BUDGET, controller_path: Path = CONTROLLER_FILE, **options):
     """Runs every candidate (resuming OUT/results.csv), writes the controller file;
     returns (chosen overrides, scores)."""
+    check_count("--budget", budget)
     jobs, meta = [], {}
     for tunable in CONTROLLERS:
         if not tunable.gains:
@@ -152,20 +153,21 @@ def tune(out_dir: Path, budget: int = BUDGET, controller_path: Path = CONTROLLER
             jobs.append(j)
             meta[j.key] = (tunable, point)
     outcome = run_jobs(jobs, out_dir, **options)
-    best: dict[str, tuple[float, dict]] = {}
-    for j, row in zip(jobs, outcome.rows, strict=True):
-        tunable, point = meta[j.key]
-        value = score(row)
-        if tunable.name not in best or value < best[tunable.name][0]:
-            best[tunable.name] = (value, point)
-    chosen, scores = {}, {}
-    for tunable in CONTROLLERS:
-        if tunable.name in best:
-            scores[tunable.name], point = best[tunable.name]
-            chosen[tunable.name] = _overrides(tunable, point)
-        else:
-            chosen[tunable.name] = list(tunable.base)
-    atomic_write_text(Path(controller_path), controller_file(chosen, scores))
+    with after_the_runs(outcome.path, len(outcome.rows), [controller_path]) as kept:
+        best: dict[str, tuple[float, dict]] = {}
+        for j, row in zip(jobs, outcome.rows, strict=True):
+            tunable, point = meta[j.key]
+            value = score(row)
+            if tunable.name not in best or value < best[tunable.name][0]:
+                best[tunable.name] = (value, point)
+        chosen, scores = {}, {}
+        for tunable in CONTROLLERS:
+            if tunable.name in best:
+                scores[tunable.name], point = best[tunable.name]
+                chosen[tunable.name] = _overrides(tunable, point)
+            else:
+                chosen[tunable.name] = list(tunable.base)
+        kept.done(atomic_write_text(Path(controller_path), controller_file(chosen, scores)))
     return chosen, scores
 
 
