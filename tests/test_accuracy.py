@@ -1,10 +1,8 @@
 """The default integrator's accuracy on the shipped scenarios, against tightly converged runs."""
 
-import numpy as np
 import pytest
 
 from diagrams.accuracy import compare_to_tight
-from diagrams.build import simulate
 from diagrams.scenario import load_scenario
 from diagrams.studies.benchmark import shipped_cases
 
@@ -34,14 +32,9 @@ def test_a_fixed_step_scheme_is_compared_with_a_tight_error_controlled_run():
 
 
 CASES = shipped_cases()  # every shipped scenario and the baseline controllers
-# The tuned admittance gains (diagrams/controllers.yaml) bounce the tool off the wall at
-# the impact into a long free flight, whose path the default accuracy does not pin down
-# (thesis line: F_N 2.2 N, tip 12 mm RMS from the tight run, with the same verdict).
-# Their verdicts are checked; the trajectory bounds are not met (bench.py shows it).
-FREE_FLIGHT = {"thesis_ch3 + admittance": 0.3, "circle_convex + admittance": 0.8}
 
 
-@pytest.mark.parametrize("name", [n for n in CASES if n != "thesis_ch4" and n not in FREE_FLIGHT])
+@pytest.mark.parametrize("name", [n for n in CASES if n != "thesis_ch4"])
 def test_each_benchmarked_case_holds_at_a_tight_accuracy(name):
     # Lift-offs and status are reported only if the integrator did not make them: the
     # same at 1e-7 accuracy (RK3) as at the default. The trajectory within the bounds too.
@@ -50,13 +43,3 @@ def test_each_benchmarked_case_holds_at_a_tight_accuracy(name):
     assert comparison["verdicts"]["default"][0] == "ok"
     assert comparison["F_N_rms"] < 0.05  # N
     assert comparison["tip_rms"] < 1e-5  # m, |Δp|
-
-
-@pytest.mark.parametrize("name", list(FREE_FLIGHT))
-def test_the_free_flight_cases_keep_their_verdict_and_are_off_the_wall(name):
-    # Why they are left out above: in contact for less than FREE_FLIGHT[name] of the run.
-    # Gains that keep the tool on the wall fail this test and belong in the one above.
-    comparison = compare_to_tight(CASES[name])
-    assert comparison["verdicts"]["default"] == comparison["verdicts"]["tight"]
-    in_contact = np.mean(simulate(CASES[name]).logs["F_N"] > 0.0)
-    assert in_contact < FREE_FLIGHT[name]

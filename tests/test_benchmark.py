@@ -143,10 +143,23 @@ def test_the_tuning_draws_are_seeded_and_inside_the_box():
     assert len({json.dumps(p) for p in first}) == len(first)
 
 
-def test_the_score_weighs_a_centimetre_as_a_newton_and_refuses_lost_contact():
-    ok = {"status": "ok", "force_error_rms [N]": 0.5, "tangential_error_rms [m]": 0.01}
-    assert tuning.score(ok) == pytest.approx(1.5)
+def test_the_score_weighs_a_centimetre_and_a_second_off_the_wall_as_a_newton():
+    ok = {
+        "status": "ok",
+        "force_error_rms [N]": 0.5,
+        "tangential_error_rms [m]": 0.01,
+        "time_off_wall [s]": 0.25,
+    }
+    assert tuning.score(ok) == pytest.approx(1.75)
     assert tuning.score({**ok, "status": "lost_contact"}) == math.inf
+    # The old winner: settled after 7.7 s off the wall, small errors in its short window.
+    bounced = {
+        **ok,
+        "force_error_rms [N]": 0.084,
+        "tangential_error_rms [m]": 0.0,
+        "time_off_wall [s]": 7.72,
+    }
+    assert tuning.score(bounced) > tuning.score(ok)
 
 
 def test_the_written_controller_file_loads_back(tmp_path):

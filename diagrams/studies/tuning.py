@@ -6,10 +6,13 @@ calibrated joint friction, start pose and 10 N / 5 cm references), each tunable
 controller runs at its default gains and at BUDGET − 1 points drawn log-uniformly from
 [default/10, 10·default] for every gain it tunes (seed SEED). Its score is
 
-    score = RMS(F_ref − F_N) [N] + 100 N/m · RMS(e_s) [m]
+    score = RMS(F_ref − F_N) [N] + 100 N/m · RMS(e_s) [m] + 1 N/s · time off the wall [s]
 
-over the statistics window (1 cm of tangential error weighs as 1 N of force error); a
-run that is not `ok` scores infinity. The lowest score wins; its gains are written.
+the RMS over the statistics window (1 cm of tangential error weighs as 1 N of force
+error), the time off the wall counted from first contact (a second away weighs as 1 N).
+Without that term a gain set that bounced the tool off the wall for 7.7 s of its 10 s,
+then settled, won on the errors of its short window alone. A run that is not `ok`
+scores infinity. The lowest score wins; its gains are written.
 The thesis's hybrid controller keeps Table 3.2.2's gains in its own entries
 (hybrid_fuzzy, hybrid_constant, hybrid_none) and appears re-tuned as hybrid_fuzzy_tuned.
 Every run goes through the runner (diagrams/studies/runner.py) into OUT/results.csv.
@@ -31,6 +34,7 @@ BUDGET = 24  # runs per tunable controller, its defaults included
 SEED = 0
 SPAN = 10.0  # each gain is searched over [default/SPAN, default·SPAN]
 TANGENTIAL_WEIGHT = 100.0  # N/m: the score's weight on RMS(e_s)
+OFF_WALL_WEIGHT = 1.0  # N/s: the score's weight on the time off the wall after first contact
 NO_FEEDFORWARD = "feedforward=!NoFeedforward {}"
 
 
@@ -117,9 +121,10 @@ def _overrides(tunable: Tunable, point: dict) -> list[str]:
 def score(row: dict) -> float:
     """The procedure's score (module docstring); infinity for a run that is not ok."""
     force, tangential = row.get("force_error_rms [N]"), row.get("tangential_error_rms [m]")
-    if row.get("status") != "ok" or force is None or tangential is None:
+    off_wall = row.get("time_off_wall [s]")
+    if row.get("status") != "ok" or None in (force, tangential, off_wall):
         return math.inf
-    return force + TANGENTIAL_WEIGHT * tangential
+    return force + TANGENTIAL_WEIGHT * tangential + OFF_WALL_WEIGHT * off_wall
 
 
 def controller_file(chosen: dict[str, list[str]], scores: dict[str, float]) -> str:
@@ -127,7 +132,8 @@ def controller_file(chosen: dict[str, list[str]], scores: dict[str, float]) -> s
         "# The benchmark's controllers: name → the overrides that choose it and its gains.",
         "# Written by `contour tune` (diagrams/studies/tuning.py); the thesis's entries keep",
         "# Table 3.2.2's gains, the others are the tuning's winners on the thesis line",
-        f"# ({TUNING_CASE}), score = RMS force error + {TANGENTIAL_WEIGHT:g} N/m · RMS e_s.",
+        f"# ({TUNING_CASE}), score = RMS force error + {TANGENTIAL_WEIGHT:g} N/m · RMS e_s",
+        f"# + {OFF_WALL_WEIGHT:g} N/s · time off the wall after first contact.",
         "controllers:",
     ]
     for name, overrides in chosen.items():
