@@ -239,6 +239,9 @@ class FuzzyFeedforwardTuner(LeafSystem):
             lambda context, out: out.SetFromVector(
                 self._next(context.get_discrete_state_vector().get_value().tolist(), context)
             ),
+            # It reads the state and the inputs, not the time: a new integrator stage
+            # does not invalidate it (the default, every source, would at each stage).
+            prerequisites_of_calc={self.xd_ticket(), self.all_input_ports_ticket()},
         )
         shown = ("feedforward_gains", "chattering")
         self.split_outputs = {"next_state": (STATE_LAYOUT, shown)}
