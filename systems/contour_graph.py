@@ -119,16 +119,20 @@ class GraphWallGeometry(ContourGeometry):
 
     def frame(self, x, y) -> ContourFrame:
         ops, x, y = numbers(x, y)
+        return self.frame_on_wall(ops, *self.depth_and_foot(ops, x, y))
+
+    def depth_and_foot(self, ops: Ops, x, y):
+        """(δ, v_f): the penetration at (x, y) and the wall coordinate v of its foot."""
         c, s = self.cos, self.sin
         dx, dy = x - self.origin[0], y - self.origin[1]
         u, v = c * dx + s * dy, c * dy - s * dx
         g, slope, _ = self.profile.values(ops, v)
         root = ops.sqrt(1.0 + slope * slope)
         depth = (u - g) / root  # SPEC §8, first order
-        foot = v + depth * slope / root
-        return self._frame_on_wall(ops, depth, foot)
+        return depth, v + depth * slope / root
 
-    def _frame_on_wall(self, ops: Ops, depth, v) -> ContourFrame:
+    def frame_on_wall(self, ops: Ops, depth, v) -> ContourFrame:
+        """The frame at the wall point of coordinate v, with penetration `depth`."""
         _, slope, bend = self.profile.values(ops, v)
         root = ops.sqrt(1.0 + slope * slope)
         nu, nv = -1.0 / root, slope / root
@@ -156,7 +160,7 @@ class GraphWallGeometry(ContourGeometry):
         )
 
     def frame_at(self, s: float) -> ContourFrame:
-        return self._frame_on_wall(MATH, 0.0, self._v_at(s))
+        return self.frame_on_wall(MATH, 0.0, self._v_at(s))
 
 
 def _frame_errors(wall, path: str) -> list[ParameterError]:

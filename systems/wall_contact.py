@@ -4,7 +4,7 @@ from dataclasses import dataclass, field
 
 from pydrake import symbolic
 from pydrake.systems.framework import Diagram, DiagramBuilder
-from pydrake.systems.primitives import MatrixGain, SymbolicVectorSystem
+from pydrake.systems.primitives import Demultiplexer, Multiplexer, SymbolicVectorSystem
 
 from systems.contour import (
     Circle,
@@ -15,6 +15,7 @@ from systems.contour import (
     SineWall,
     contour_geometry,
 )
+from systems.contour_frame import SYMBOLIC
 from systems.kinematics import (
     jacobian_transpose_times,
     tool_tip_position_and_jacobian,
@@ -116,6 +117,55 @@ def contact_law(params: WallParameters, depth, normal, velocity, J):
     return jacobian_transpose_times(J, Fx, Fy), (F_N, Fx, Fy)
 
 
+def _constant(e) -> bool:
+    return not isinstance(e, symbolic.Expression) or e.GetVariables().empty()
+
+
+def frame_stages(contour) -> list[tuple[str, list, list]]:
+    """The stages that give a curved contour's (δ, n_x, n_y) at the tip (x, y) [m]:
+    (name, input variables, output expressions), the first stage's inputs (x, y), each
+    later one's the outputs before it.
+
+    Drake evaluates an Expression as a tree, so a part used several times is computed
+    each time; a stage computes it once and passes it on as a variable. Where a stage is
+    cut here the variable only stands where its expression stood (Drake merges no sum or
+    product across it), so the frame is bit for bit the one-stage surface.frame(x, y).
+    A PolynomialWall keeps one stage: its Horner sums of the foot would be merged.
+    """
+    surface = contour.geometry()
+    tip = list(symbolic.MakeVectorContinuousVariable(2, "tip"))
+    x, y = (symbolic.Expression(v) for v in tip)
+    if isinstance(contour, FilletedPolyline):
+        # Each feature's (distance², δ, n) once; the pick of the closest then compares
+        # and selects variables, where inline each of δ, n_x, n_y repeated the min chain.
+        values, candidates = [], []
+        for feature in surface.features:
+            row = []
+            for e in feature.closest(SYMBOLIC, x, y)[:4]:  # κ and s: not in the law
+                if _constant(e):  # a segment's normal
+                    row.append(e)
+                else:
+                    values.append((symbolic.Variable(f"feature_{len(values)}"), e))
+                    row.append(symbolic.Expression(values[-1][0]))
+            candidates.append(tuple(row))
+        _, depth, nx, ny = SYMBOLIC.pick_closest(candidates)
+        return [
+            ("contour_features", tip, [e for _, e in values]),
+            ("contour_frame", [v for v, _ in values], [depth, nx, ny]),
+        ]
+    if isinstance(contour, SineWall):
+        # δ and the foot v_f, then n at the foot, as GraphWallGeometry.frame computes
+        # them: inline, n repeated the foot (δ, g, g′) in each of its uses.
+        at = list(symbolic.MakeVectorContinuousVariable(2, "foot"))  # δ, v_f
+        on = surface.frame_on_wall(SYMBOLIC, *(symbolic.Expression(a) for a in at))
+        return [
+            ("contour_foot", tip, list(surface.depth_and_foot(SYMBOLIC, x, y))),
+            ("contour_frame", at, [on.penetration, *on.normal]),
+        ]
+    depth, normal = surface_at(surface, x, y)
+    return [("contour_frame", tip, [depth, *normal])]
+
+
 class WallContact(Diagram):
     """Spring-damper wall pushing on the tool tip (thesis eq. 3.2.15-3.2.17).
 
@@ -138,19 +188,32 @@ class WallContact(Diagram):
     The law is Drake SymbolicVectorSystems (LeafSystems evaluated in C++) of the
     kinematics and contact_law written symbolically: "torque_law" gives τ = J_Mᵀ F at
     each of the ~22 000 integrator stages of a thesis run, "force_law" gives (F_N, F)
-    where they are read (the controller's samples and the log). On a straight wall each
-    is one expression of the arm state. On a curved contour "tip_kinematics" (p, ṗ,
-    J_M) and "contour_frame" (δ, n) come first, so the contour is evaluated once per
-    stage: inline, Drake's tree evaluation repeats it for every use of δ and n, and
-    corner_fillet ran 3.7 times slower, sine_wall 2.1 times (medians of 3, 10 s runs).
-    Staging the straight wall's law too would change its rounding (Drake distributes a
-    constant over a sum as it builds an Expression), and the error-controlled steps with
-    it: the thesis runs' F_N would move by 3e-5 N RMS.
-    Measured on thesis_ch4 (benchmarks/bench.py): 0.45 s for 10 s with the law as a
-    Python LeafSystem, 0.40 s as one SymbolicVectorSystem of (τ, F_N), 0.39 s split in
-    two. Drake evaluates a SymbolicVectorSystem's derivatives whenever it is
-    continuous-time, so each stage carries one constant state (derivative 0) that takes
-    no part in the model.
+    where they are read (the controller's samples and the log), and a Demultiplexer
+    splits that into the two ports. On a straight wall each law is one expression of the
+    arm state. On a curved contour "tip_kinematics" (p, ṗ, J_M) and the frame_stages
+    (δ, n at p; a polyline's features, then the pick; a sine's foot, then the frame
+    there) come first, so each part is evaluated once per stage where Drake's tree walk
+    would repeat it for every use. Staging the straight wall's law too would change its
+    rounding: Drake sorts the factors of a product by kind (a variable first, an
+    if-then-else last) and pulls constants out of products, so F_N as a variable
+    reorders 0.28·sin(q1 + q2)·F_N (thesis_ch4's F_N moved by up to 2e-4 N).
+
+    Drake calls every subsystem's time derivatives, and a SymbolicVectorSystem without
+    state refuses them, so each law carries one constant state (derivative 0) that
+    takes no part in the model; its derivative costs a copy of the law's Environment
+    each stage. That, with each subsystem's share of the cache invalidation, makes a
+    stage or a system cost about as much as the tree walk it saves: on thesis_ch4
+    (callgrind, instructions inside Simulator::AdvanceTo with Python's GC off: 3.30e9
+    for 10 s, ~0.48e9 of them the laws' evaluations) the laws in one system cost 8 %
+    more, a sin/cos stage 5 % more, F_N staged once per stage (with a Multiplexer) 2 %
+    more. Against the previous design (the frame in one stage fed the whole tip vector,
+    two MatrixGains split the force) this one runs thesis_ch4 in 0.2 % fewer
+    instructions, circle_convex 1 %, sine_wall 4 %, corner_fillet 12 % fewer (wall time
+    as a ratio to the bare arm, medians of 9 interleaved rounds: unchanged within noise,
+    −2 %, −4 %, −8 %), the logs of all shipped scenarios bit for bit the same. Measured
+    earlier: written inline, a curved contour's frame made corner_fillet 3.7 times and
+    sine_wall 2.1 times slower; the law as a Python LeafSystem, 0.45 s for thesis_ch4
+    against 0.39 s.
     """
 
     def __init__(self, *, l1: float, l2: float, params: WallParameters | None = None):
@@ -178,39 +241,45 @@ class WallContact(Diagram):
         velocity = tool_tip_velocity(J, v1, v2)
         if isinstance(surface, LineGeometry):
             # A straight wall: the law is one expression of the arm state.
-            law_input = arm_state
+            law_input, law_source = arm_state, None
             depth, normal = surface_at(surface, x, y)
             tau, force_out = contact_law(params, depth, normal, velocity, J)
         else:
-            # A curved contour: three stages, each output evaluated once per integrator
-            # stage. Drake evaluates an Expression as a tree, so written inline the
-            # contour's frame would be recomputed for every use of δ and n (~10 times).
-            tip = symbolic.MakeVectorContinuousVariable(8, "tip")  # x, y, ṗ, J_M
+            # A curved contour: the tip's kinematics, then the contour's frame at (x, y)
+            # (frame_stages), then the law of (δ, n, ṗ, J_M); a Demultiplexer sends (x, y)
+            # to the frame, a Multiplexer joins its (δ, n) to (ṗ, J_M) for the law.
             kinematics = add_law("tip_kinematics", arm_state, [x, y, *velocity, *J[0], *J[1]])
-            tip_x, tip_y, *passed = (symbolic.Expression(v) for v in tip)
-            depth, normal = surface_at(surface, tip_x, tip_y)
-            frame = add_law("contour_frame", tip, [depth, *normal, *passed])
-            builder.Connect(kinematics.get_output_port(), frame.get_input_port())
+            builder.ExportInput(kinematics.get_input_port(), "arm_state")
+            tip = builder.AddNamedSystem("tip_split", Demultiplexer([2, 6]))  # p | ṗ, J_M
+            builder.Connect(kinematics.get_output_port(), tip.get_input_port())
+            frame_output = tip.get_output_port(0)
+            for name, inputs, outputs in frame_stages(params.contour):
+                stage = add_law(name, inputs, outputs)
+                builder.Connect(frame_output, stage.get_input_port())
+                frame_output = stage.get_output_port()
+            contact = builder.AddNamedSystem("law_input", Multiplexer([3, 6]))
+            builder.Connect(frame_output, contact.get_input_port(0))
+            builder.Connect(tip.get_output_port(1), contact.get_input_port(1))
+            law_source = contact.get_output_port()
             law_input = symbolic.MakeVectorContinuousVariable(9, "contact")  # δ, n, ṗ, J_M
             d, nx, ny, vx, vy, J00, J01, J10, J11 = (symbolic.Expression(v) for v in law_input)
             tau, force_out = contact_law(params, d, (nx, ny), (vx, vy), ((J00, J01), (J10, J11)))
+        # F's zeros as +0.0, as the sums of the MatrixGains that split (F_N, F) before
+        # the Demultiplexer gave them (F_N·n_x is −0.0 out of contact where n_x < 0, and
+        # a sign of zero reaches atan2 downstream). Evaluated only where F is read.
+        F_N, *F = force_out
+        F = [f if _constant(f) else symbolic.if_then_else(f == 0.0, 0.0, f) for f in F]
         torque = add_law("torque_law", law_input, list(tau))
-        force = add_law("force_law", law_input, list(force_out))
-        if isinstance(surface, LineGeometry):
+        force = add_law("force_law", law_input, [F_N, *F])
+        if law_source is None:
             builder.ExportInput(torque.get_input_port(), "arm_state")
             builder.ConnectInput("arm_state", force.get_input_port())
         else:
-            builder.ExportInput(kinematics.get_input_port(), "arm_state")
-            builder.Connect(frame.get_output_port(), torque.get_input_port())
-            builder.Connect(frame.get_output_port(), force.get_input_port())
-        # Selections of the force law's (F_N, F): matrix gains, no state.
-        magnitude = builder.AddNamedSystem("normal_force", MatrixGain([[1.0, 0.0, 0.0]]))
-        vector = builder.AddNamedSystem(
-            "tool_tip_force", MatrixGain([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
-        )
-        builder.Connect(force.get_output_port(), magnitude.get_input_port())
-        builder.Connect(force.get_output_port(), vector.get_input_port())
+            builder.Connect(law_source, torque.get_input_port())
+            builder.Connect(law_source, force.get_input_port())
+        split = builder.AddNamedSystem("force_split", Demultiplexer([1, 2]))  # F_N | F
+        builder.Connect(force.get_output_port(), split.get_input_port())
         builder.ExportOutput(torque.get_output_port(), "contact_joint_torque")
-        builder.ExportOutput(vector.get_output_port(), "tool_tip_force")
-        builder.ExportOutput(magnitude.get_output_port(), "normal_force_measured")
+        builder.ExportOutput(split.get_output_port(1), "tool_tip_force")
+        builder.ExportOutput(split.get_output_port(0), "normal_force_measured")
         builder.BuildInto(self)

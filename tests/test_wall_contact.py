@@ -5,10 +5,11 @@ import math
 import numpy as np
 import pytest
 from pydrake.multibody.tree import JacobianWrtVariable
+from pydrake.symbolic import Expression, Variable
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import SymbolicVectorSystem
 
-from systems.contour import Circle, FilletedPolyline, LineGeometry, SineWall
+from systems.contour import Circle, FilletedPolyline, LineGeometry, PolynomialWall, SineWall
 from systems.kinematics import inverse_kinematics
 from systems.scara_arm import AddScaraArm
 from systems.wall_contact import WallContact, WallParameters, wall_normal_force
@@ -264,3 +265,52 @@ def test_a_curved_contours_staged_law_matches_its_frame_in_floats(name):
         )
         in_contact += depth > 0
     assert in_contact >= 10
+
+
+STAGED = {  # the contours whose frame is staged, and one that keeps a single stage
+    **{name: contour for name, (contour, _) in CURVED.items()},
+    "polyline": FilletedPolyline(
+        points=[[0.5, 0.1], [0.5, 0.3], [0.55, 0.4], [0.4, 0.5]], fillet_radius=0.02
+    ),
+    "turned sine": SineWall(
+        amplitude=0.01, wavelength=0.15, phase=0.3, origin=[0.5, 0.1], angle=0.2
+    ),
+    "polynomial": PolynomialWall(coefficients=[0.0, 0.1, 1.0], origin=[0.5, 0.3]),
+}
+
+
+@pytest.mark.parametrize("name", sorted(STAGED))
+def test_the_staged_frame_is_bit_for_bit_the_contours_frame(name):
+    # The (δ, n) the law receives against surface.frame(x, y) as one Expression, both
+    # evaluated by Drake at the tip_kinematics' (x, y): staging only passes values on.
+    params = WallParameters(contour=STAGED[name])
+    wall = WallContact(l1=L1, l2=L2, params=params)
+    context = wall.CreateDefaultContext()
+    kinematics, law_input = (wall.GetSubsystemByName(n) for n in ("tip_kinematics", "law_input"))
+    X, Y = Variable("x"), Variable("y")
+    frame = params.geometry().frame(Expression(X), Expression(Y))
+    rng = np.random.default_rng(3)
+    for _ in range(200):
+        x, y = rng.uniform(0.42, 0.6), rng.uniform(0.1, 0.5)
+        if math.hypot(x, y) > 0.66:  # out of reach
+            continue
+        q = inverse_kinematics(x, y, L1, L2, -1)
+        wall.GetInputPort("arm_state").FixValue(context, [*q, *rng.uniform(-0.5, 0.5, 2)])
+        x, y = kinematics.get_output_port().Eval(kinematics.GetMyContextFromRoot(context))[:2]
+        staged = law_input.get_output_port().Eval(law_input.GetMyContextFromRoot(context))[:3]
+        env = {X: x, Y: y}
+        inline = [frame.penetration.Evaluate(env), *(n.Evaluate(env) for n in frame.normal)]
+        np.testing.assert_array_equal(staged, inline)
+
+
+@pytest.mark.parametrize("friction", [0.0, 0.3])
+def test_the_force_outputs_zeros_are_positive(friction):
+    # As the matrix gains that once split (F_N, F) gave them: F_N·n_x = −0.0 out of
+    # contact on the thesis wall (n_x = −1), and at rest F_t = −0.0 in contact.
+    params = WallParameters(friction_coefficient=friction)
+    for tip in ((0.47, 0.2), (0.501, 0.2)):  # off the wall, 1 mm in; at rest
+        wall, context = _wall_at(params, inverse_kinematics(*tip, L1, L2), (0.0, 0.0))
+        force = wall.GetOutputPort("tool_tip_force").Eval(context)
+        F_N = wall.GetOutputPort("normal_force_measured").Eval(context)
+        values = np.concatenate([force, F_N])
+        assert (values == 0.0).any() and not np.signbit(values[values == 0.0]).any()
