@@ -36,11 +36,11 @@ from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 from sweep_throughput import make_sweep, time_sweep  # benchmarks/, beside this file
 from sweep_throughput import report as sweep_report
 
-from diagrams.accuracy import TIGHT_ACCURACY, compare_to_tight
-from diagrams.build import build_diagram, simulate, start_positions
-from diagrams.scenario import Scenario, load_scenario
-from diagrams.studies.benchmark import shipped_cases
-from systems.scara_arm import AddScaraArm
+from contour_tracking.diagrams.accuracy import TIGHT_ACCURACY, compare_to_tight
+from contour_tracking.diagrams.build import build_diagram, simulate, start_positions
+from contour_tracking.diagrams.scenario import Scenario, load_scenario
+from contour_tracking.diagrams.studies.benchmark import shipped_cases
+from contour_tracking.systems.scara_arm import AddScaraArm
 
 REPO = Path(__file__).resolve().parent.parent
 SUITE = REPO / "benchmarks" / "suites" / "default.yaml"
@@ -84,7 +84,14 @@ def _reproduce_wall_time(repeats: int) -> tuple[float, list[float]]:
     def once():
         start = time.perf_counter()
         subprocess.run(
-            [sys.executable, "-m", "diagrams.cli", "reproduce", "--out", str(out)],
+            [
+                sys.executable,
+                "-m",
+                "contour_tracking.diagrams.cli",
+                "reproduce",
+                "--out",
+                str(out),
+            ],
             check=True,
             capture_output=True,
         )
@@ -97,8 +104,8 @@ def _memory_mb(duration: float) -> tuple[float, float]:
     """(peak resident memory, bytes of the returned logs) [MB] of a fresh process
     simulating thesis_ch4 for `duration` seconds."""
     code = (
-        "import resource; from diagrams.build import simulate; "
-        "from diagrams.scenario import load_scenario; "
+        "import resource; from contour_tracking.diagrams.build import simulate; "
+        "from contour_tracking.diagrams.scenario import load_scenario; "
         f"r = simulate(load_scenario('thesis_ch4', ['duration={duration}'])); "
         "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, "
         "sum(a.nbytes for a in r.logs.values()))"
@@ -146,7 +153,15 @@ def _suite_wall_time() -> float:
     shutil.rmtree(out, ignore_errors=True)
     start = time.perf_counter()
     subprocess.run(
-        [sys.executable, "-m", "diagrams.cli", "benchmark", str(SUITE), "--out", str(out)],
+        [
+            sys.executable,
+            "-m",
+            "contour_tracking.diagrams.cli",
+            "benchmark",
+            str(SUITE),
+            "--out",
+            str(out),
+        ],
         check=True,
         capture_output=True,
     )

@@ -19,11 +19,11 @@ import time
 
 import numpy as np
 
-from diagrams.metrics import WALL_TIME
-from diagrams.scenario import load_scenario
-from diagrams.studies.results_table import RUN_TIME
-from diagrams.studies.runner import simulation_row
-from diagrams.studies.sweep import Sweep, plan_runs, run_sweep
+from contour_tracking.diagrams.metrics import WALL_TIME
+from contour_tracking.diagrams.scenario import load_scenario
+from contour_tracking.diagrams.studies.results_table import RUN_TIME
+from contour_tracking.diagrams.studies.runner import simulation_row
+from contour_tracking.diagrams.studies.sweep import Sweep, plan_runs, run_sweep
 
 
 def make_sweep(duration: float, points: int) -> Sweep:

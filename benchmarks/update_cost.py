@@ -18,11 +18,11 @@ import time
 
 from pydrake.systems.framework import LeafSystem
 
-from diagrams.build import CONTROLLERS
-from diagrams.scenario import Scenario, load_scenario
-from systems.fuzzy_tuner import FuzzyFeedforwardTuner, FuzzyTunerParameters
-from systems.port_layout import NamedPorts
-from systems.task_frame import EstimatedFrame
+from contour_tracking.diagrams.build import CONTROLLERS
+from contour_tracking.diagrams.scenario import Scenario, load_scenario
+from contour_tracking.systems.fuzzy_tuner import FuzzyFeedforwardTuner, FuzzyTunerParameters
+from contour_tracking.systems.port_layout import NamedPorts
+from contour_tracking.systems.task_frame import EstimatedFrame
 
 INPUTS = {  # at the thesis wall, in contact: (q1, q2, q̇1, q̇2), F, references, gains
     "arm_state": [0.45, 1.3, 0.01, -0.02],

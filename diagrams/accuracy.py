@@ -11,9 +11,9 @@ be the integrator's, not the controller's.
 
 import numpy as np
 
-from diagrams.build import simulate
-from diagrams.metrics import contact_events, contact_status
-from diagrams.scenario import Scenario, apply_override
+from contour_tracking.diagrams.build import simulate
+from contour_tracking.diagrams.metrics import contact_events, contact_status
+from contour_tracking.diagrams.scenario import Scenario, apply_override
 
 TIGHT_ACCURACY = 1e-7
 

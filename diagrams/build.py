@@ -27,8 +27,8 @@ from pydrake.systems.primitives import (
     VectorLogSink,
 )
 
-from diagrams.log_schema import check_logs
-from diagrams.scenario import (
+from contour_tracking.diagrams.log_schema import check_logs
+from contour_tracking.diagrams.scenario import (
     AnalyticPlant,
     ConstantGains,
     NoFeedforward,
@@ -36,21 +36,34 @@ from diagrams.scenario import (
     Scenario,
     UrdfPlant,
 )
-from systems.admittance_controller import AdmittanceController, AdmittanceControllerParameters
-from systems.analytic_arm import AnalyticScaraArm
-from systems.chattering import chattering_of_samples
-from systems.controller_contract import ControllerContractError, check_controller, feeds_through
-from systems.force_sensor import ForceSensor
-from systems.fuzzy_tuner import FuzzyFeedforwardTuner, FuzzyTunerParameters
-from systems.hybrid_controller import HybridController, HybridControllerParameters
-from systems.impedance_controller import ImpedanceController, ImpedanceControllerParameters
-from systems.joint_friction import CoulombFrictionParameters
-from systems.kinematics import inverse_kinematics, tool_tip_position
-from systems.parallel_controller import ParallelController, ParallelControllerParameters
-from systems.port_layout import NamedPorts, with_named_ports
-from systems.references import ContactReferences
-from systems.scara_arm import AddScaraArm
-from systems.wall_contact import WallContact
+from contour_tracking.systems.admittance_controller import (
+    AdmittanceController,
+    AdmittanceControllerParameters,
+)
+from contour_tracking.systems.analytic_arm import AnalyticScaraArm
+from contour_tracking.systems.chattering import chattering_of_samples
+from contour_tracking.systems.controller_contract import (
+    ControllerContractError,
+    check_controller,
+    feeds_through,
+)
+from contour_tracking.systems.force_sensor import ForceSensor
+from contour_tracking.systems.fuzzy_tuner import FuzzyFeedforwardTuner, FuzzyTunerParameters
+from contour_tracking.systems.hybrid_controller import HybridController, HybridControllerParameters
+from contour_tracking.systems.impedance_controller import (
+    ImpedanceController,
+    ImpedanceControllerParameters,
+)
+from contour_tracking.systems.joint_friction import CoulombFrictionParameters
+from contour_tracking.systems.kinematics import inverse_kinematics, tool_tip_position
+from contour_tracking.systems.parallel_controller import (
+    ParallelController,
+    ParallelControllerParameters,
+)
+from contour_tracking.systems.port_layout import NamedPorts, with_named_ports
+from contour_tracking.systems.references import ContactReferences
+from contour_tracking.systems.scara_arm import AddScaraArm
+from contour_tracking.systems.wall_contact import WallContact
 
 # The log is taken at the controller's period (2 ms in the thesis), so that row k is the
 # controller's sample k; logging faster would add integrator stops (periodic events cap

@@ -18,12 +18,17 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
-from diagrams.outputs import EXIT_BAD_INPUT, EXIT_INTERRUPTED, KeptSoFar, atomic_write_text
-from diagrams.scenario import ScenarioError, load_scenario
-from diagrams.studies.ablation import load_plan
-from diagrams.studies.results_table import RESULTS, read_results
-from diagrams.studies.runner import check_scheduler
-from diagrams.studies.sweep import load_sweep
+from contour_tracking.diagrams.outputs import (
+    EXIT_BAD_INPUT,
+    EXIT_INTERRUPTED,
+    KeptSoFar,
+    atomic_write_text,
+)
+from contour_tracking.diagrams.scenario import ScenarioError, load_scenario
+from contour_tracking.diagrams.studies.ablation import load_plan
+from contour_tracking.diagrams.studies.results_table import RESULTS, read_results
+from contour_tracking.diagrams.studies.runner import check_scheduler
+from contour_tracking.diagrams.studies.sweep import load_sweep
 
 
 @dataclass(frozen=True)

@@ -13,9 +13,9 @@ import sys
 import time
 from pathlib import Path
 
-from diagrams.build import SimulationInterrupted, build_diagram, simulate
-from diagrams.export import FORMATS, ExportError, export_folder
-from diagrams.outputs import (
+from contour_tracking.diagrams.build import SimulationInterrupted, build_diagram, simulate
+from contour_tracking.diagrams.export import FORMATS, ExportError, export_folder
+from contour_tracking.diagrams.outputs import (
     EXIT_BAD_INPUT,
     EXIT_DIVERGED,
     EXIT_INTERRUPTED,
@@ -31,9 +31,9 @@ from diagrams.outputs import (
     write_run,
     write_run_logs,
 )
-from diagrams.replay import replay_folder, write_replay
-from diagrams.scenario import ScenarioError, load_scenario
-from diagrams.studies.progress import Progress, duration_text
+from contour_tracking.diagrams.replay import replay_folder, write_replay
+from contour_tracking.diagrams.scenario import ScenarioError, load_scenario
+from contour_tracking.diagrams.studies.progress import Progress, duration_text
 
 EXIT_BROKEN_PIPE = 1  # stdout closed early (`contour ... | head`): Python's code for EPIPE
 PROGRESS_DELAY = 3.0  # s of wall time after which a run shows its progress off a terminal
@@ -103,7 +103,9 @@ def run_scenario(
     """Simulates one scenario and writes its folder; returns its metrics. The folder is
     checked (prepare_out) after the scenario loads and before it is simulated; with
     `progress`, a run shows its progress on stderr (SimulationProgress)."""
-    from diagrams.studies.figures import write_run_figures  # matplotlib only when plotting
+    from contour_tracking.diagrams.studies.figures import (
+        write_run_figures,  # matplotlib only when plotting
+    )
 
     scenario = load_scenario(name, overrides)
     folder = prepare_out(out_dir, overwrite)
@@ -138,7 +140,7 @@ def run_scenario(
 
 def _summary(name: str, metrics: dict) -> str:
     """The run's row (metrics.json `row`), named as in every table, and what is not ok."""
-    from diagrams.studies.runner import status_message
+    from contour_tracking.diagrams.studies.runner import status_message
 
     row = metrics["row"]
     cells = [f"{k} {v:.4g}" if isinstance(v, float) else f"{k} {v}" for k, v in row.items()]
@@ -220,13 +222,13 @@ class HelpFormatter(argparse.ArgumentDefaultsHelpFormatter):
 
 
 def _cmd_ablate(args) -> int:
-    from diagrams.studies.ablation import main as ablation_main
+    from contour_tracking.diagrams.studies.ablation import main as ablation_main
 
     return ablation_main(args.plan, args.out, **_runner_options(args))
 
 
 def _cmd_figures(args) -> int:
-    from diagrams.studies.figures import regenerate
+    from contour_tracking.diagrams.studies.figures import regenerate
 
     folder = Path(args.folder)
     reproduce = (folder / "thesis_ch3").is_dir() and (folder / "thesis_ch4").is_dir()
@@ -278,49 +280,49 @@ def _cmd_export(args) -> int:
 
 
 def _cmd_reproduce(args) -> int:
-    from diagrams.studies.reproduce import main as reproduce_main
+    from contour_tracking.diagrams.studies.reproduce import main as reproduce_main
 
     return reproduce_main(args.out, args.workers, args.claim_robustness)
 
 
 def _cmd_study_derivative(args) -> int:
-    from diagrams.studies.derivative_study import main as study_main
+    from contour_tracking.diagrams.studies.derivative_study import main as study_main
 
     return study_main(args.out, **_runner_options(args))
 
 
 def _cmd_calibrate(args) -> int:
-    from diagrams.studies.calibration import main as calibration_main
+    from contour_tracking.diagrams.studies.calibration import main as calibration_main
 
     return calibration_main(args.out, **_runner_options(args))
 
 
 def _cmd_study_claims(args) -> int:
-    from diagrams.studies.claim_robustness import main as claims_main
+    from contour_tracking.diagrams.studies.claim_robustness import main as claims_main
 
     return claims_main(args.out, args.calibration, **_runner_options(args))
 
 
 def _cmd_sweep(args) -> int:
-    from diagrams.studies.sweep import main as sweep_main
+    from contour_tracking.diagrams.studies.sweep import main as sweep_main
 
     return sweep_main(args.file, args.out, **_runner_options(args))
 
 
 def _cmd_benchmark(args) -> int:
-    from diagrams.studies.benchmark import main as benchmark_main
+    from contour_tracking.diagrams.studies.benchmark import main as benchmark_main
 
     return benchmark_main(args.suite, args.out, **_runner_options(args))
 
 
 def _cmd_tune(args) -> int:
-    from diagrams.studies.tuning import main as tuning_main
+    from contour_tracking.diagrams.studies.tuning import main as tuning_main
 
     return tuning_main(args.out, args.budget, **_runner_options(args))
 
 
 def _cmd_catalogue_errors(args) -> int:
-    from diagrams.catalogue import main as catalogue_main
+    from contour_tracking.diagrams.catalogue import main as catalogue_main
 
     return catalogue_main(main, args.out)
 
@@ -509,8 +511,10 @@ def main(argv=None) -> int:
         return EXIT_BROKEN_PIPE
 
 
-if __name__ == "__main__":  # `python -m diagrams.cli`: SIGTERM as Ctrl-C, as `contour` has
-    from diagrams.studies.runner import install_signal_handlers
+if (
+    __name__ == "__main__"
+):  # `python -m contour_tracking.diagrams.cli`: SIGTERM as Ctrl-C, as `contour` has
+    from contour_tracking.diagrams.studies.runner import install_signal_handlers
 
     install_signal_handlers()
     sys.exit(main())

@@ -22,7 +22,7 @@ def main() -> int:
     signals = {signal.SIGINT, signal.SIGTERM}
     try:
         signal.pthread_sigmask(signal.SIG_BLOCK, signals)
-        from diagrams.cli import main as cli_main
+        from contour_tracking.diagrams.cli import main as cli_main
 
         signal.pthread_sigmask(signal.SIG_UNBLOCK, signals)  # a pending one raises here
     except KeyboardInterrupt:

@@ -23,8 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
-from diagrams.log_schema import LOG_SIGNALS, SIGNALS, read_log
-from diagrams.outputs import atomic_write
+from contour_tracking.diagrams.log_schema import LOG_SIGNALS, SIGNALS, read_log
+from contour_tracking.diagrams.outputs import atomic_write
 
 FORMATS = ("csv", "mat")
 MAT_NEEDS_SCIPY = "--format mat needs scipy: pip install contour-tracking[mat]"

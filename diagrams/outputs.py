@@ -23,10 +23,10 @@ from fnmatch import fnmatchcase
 from importlib.metadata import version
 from pathlib import Path
 
-from diagrams.build import SimulationResult
-from diagrams.log_schema import write_log
-from diagrams.metrics import WALL_TIME, compute_metrics, metrics_row
-from diagrams.scenario import Scenario, scenario_to_yaml
+from contour_tracking.diagrams.build import SimulationResult
+from contour_tracking.diagrams.log_schema import write_log
+from contour_tracking.diagrams.metrics import WALL_TIME, compute_metrics, metrics_row
+from contour_tracking.diagrams.scenario import Scenario, scenario_to_yaml
 
 # Exit codes of the `contour` commands: bad input, and a run that diverged (its logs kept).
 EXIT_BAD_INPUT = 2

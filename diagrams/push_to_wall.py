@@ -20,10 +20,10 @@ from pydrake.systems.primitives import (
     LogVectorOutput,
 )
 
-from systems.joint_friction import CoulombFrictionParameters
-from systems.kinematics import inverse_kinematics, tool_tip_position
-from systems.scara_arm import AddScaraArm, ArmParameters
-from systems.wall_contact import WallContact, WallParameters
+from contour_tracking.systems.joint_friction import CoulombFrictionParameters
+from contour_tracking.systems.kinematics import inverse_kinematics, tool_tip_position
+from contour_tracking.systems.scara_arm import AddScaraArm, ArmParameters
+from contour_tracking.systems.wall_contact import WallContact, WallParameters
 
 LOG_PERIOD = 0.002  # s, the thesis's sampling period
 

@@ -57,11 +57,11 @@ from pydrake.geometry import (
 from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.systems.framework import DiagramBuilder
 
-from diagrams.log_schema import read_log
-from diagrams.outputs import atomic_write_text
-from diagrams.scenario import Scenario, scenario_from_yaml
-from diagrams.typed_yaml import ScenarioError, read_text
-from systems.scara_arm import AddScaraArm
+from contour_tracking.diagrams.log_schema import read_log
+from contour_tracking.diagrams.outputs import atomic_write_text
+from contour_tracking.diagrams.scenario import Scenario, scenario_from_yaml
+from contour_tracking.diagrams.typed_yaml import ScenarioError, read_text
+from contour_tracking.systems.scara_arm import AddScaraArm
 
 FRAMES_PER_SECOND = 50.0  # frames of the replay per second of simulated time
 FORCE_SCALE = 0.01  # m of arrow per N of contact force

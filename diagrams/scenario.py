@@ -14,7 +14,7 @@ import yaml
 from pydrake.common.yaml import yaml_dump_typed
 from pydrake.systems.analysis import SimulatorConfig
 
-from diagrams.typed_yaml import (
+from contour_tracking.diagrams.typed_yaml import (
     ScenarioError,
     field_types,
     is_struct,
@@ -22,17 +22,17 @@ from diagrams.typed_yaml import (
     typed_from_yaml,
     union_structs,
 )
-from diagrams.validation import validate_scenario
-from systems.admittance_controller import AdmittanceControllerParameters
-from systems.force_sensor import ForceSensorParameters
-from systems.fuzzy_tuner import FuzzyTunerParameters
-from systems.hybrid_controller import HybridControllerParameters
-from systems.impedance_controller import ImpedanceControllerParameters
-from systems.joint_friction import CoulombFrictionParameters
-from systems.parallel_controller import ParallelControllerParameters
-from systems.references import ReferenceParameters
-from systems.scara_arm import ArmParameters
-from systems.wall_contact import WallParameters
+from contour_tracking.diagrams.validation import validate_scenario
+from contour_tracking.systems.admittance_controller import AdmittanceControllerParameters
+from contour_tracking.systems.force_sensor import ForceSensorParameters
+from contour_tracking.systems.fuzzy_tuner import FuzzyTunerParameters
+from contour_tracking.systems.hybrid_controller import HybridControllerParameters
+from contour_tracking.systems.impedance_controller import ImpedanceControllerParameters
+from contour_tracking.systems.joint_friction import CoulombFrictionParameters
+from contour_tracking.systems.parallel_controller import ParallelControllerParameters
+from contour_tracking.systems.references import ReferenceParameters
+from contour_tracking.systems.scara_arm import ArmParameters
+from contour_tracking.systems.wall_contact import WallParameters
 
 SCENARIO_DIR = Path(__file__).with_name("scenarios")
 

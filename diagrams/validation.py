@@ -58,11 +58,11 @@ from functools import partial
 
 from pydrake.systems.analysis import GetIntegrationSchemes
 
-from diagrams.typed_yaml import ScenarioError, field_types, is_struct
-from systems.fuzzy_tuner import FuzzyTunerParameters
-from systems.hybrid_controller import HybridControllerParameters
-from systems.kinematics import inverse_kinematics
-from systems.parameter_checks import (
+from contour_tracking.diagrams.typed_yaml import ScenarioError, field_types, is_struct
+from contour_tracking.systems.fuzzy_tuner import FuzzyTunerParameters
+from contour_tracking.systems.hybrid_controller import HybridControllerParameters
+from contour_tracking.systems.kinematics import inverse_kinematics
+from contour_tracking.systems.parameter_checks import (
     Checked,
     ParameterError,
     at_least,

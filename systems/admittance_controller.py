@@ -7,15 +7,15 @@ static force error whatever the wall's stiffness.
 
 from dataclasses import dataclass, field
 
-from systems.contour import ContourGeometry
-from systems.parameter_checks import (
+from contour_tracking.systems.contour import ContourGeometry
+from contour_tracking.systems.parameter_checks import (
     Checked,
     ParameterError,
     non_negative,
 )
-from systems.sampled_controller import Sample, SampledController, sampling_errors
-from systems.task_frame import EstimatedFrame, KnownFrame
-from systems.wall_line import WallLine
+from contour_tracking.systems.sampled_controller import Sample, SampledController, sampling_errors
+from contour_tracking.systems.task_frame import EstimatedFrame, KnownFrame
+from contour_tracking.systems.wall_line import WallLine
 
 
 @dataclass

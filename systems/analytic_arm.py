@@ -10,8 +10,11 @@ import math
 
 from pydrake.systems.framework import ContinuousStateIndex, LeafSystem
 
-from systems.joint_friction import CoulombFrictionParameters, coulomb_friction_torque
-from systems.scara_arm import ArmParameters
+from contour_tracking.systems.joint_friction import (
+    CoulombFrictionParameters,
+    coulomb_friction_torque,
+)
+from contour_tracking.systems.scara_arm import ArmParameters
 
 
 def _inertia_coefficients(p: ArmParameters) -> tuple[float, float, float, float]:

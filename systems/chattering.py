@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from systems.parameter_checks import ParameterError, raise_first, within
+from contour_tracking.systems.parameter_checks import ParameterError, raise_first, within
 
 
 def accumulate_chattering(

@@ -18,11 +18,24 @@ those too.
 import math
 from dataclasses import dataclass, field
 
-from systems.contour_frame import ContourFrame, ContourGeometry, like, numbers, wrap_turns
-from systems.contour_graph import GraphWallGeometry, PolynomialWall, SineWall
-from systems.contour_polyline import FilletedPolyline, PolylineGeometry
-from systems.parameter_checks import Checked, ParameterError, finite, one_of, pair, positive
-from systems.wall_line import PointNormalLine, ThesisLine, WallLine
+from contour_tracking.systems.contour_frame import (
+    ContourFrame,
+    ContourGeometry,
+    like,
+    numbers,
+    wrap_turns,
+)
+from contour_tracking.systems.contour_graph import GraphWallGeometry, PolynomialWall, SineWall
+from contour_tracking.systems.contour_polyline import FilletedPolyline, PolylineGeometry
+from contour_tracking.systems.parameter_checks import (
+    Checked,
+    ParameterError,
+    finite,
+    one_of,
+    pair,
+    positive,
+)
+from contour_tracking.systems.wall_line import PointNormalLine, ThesisLine, WallLine
 
 __all__ = [
     "Circle",

@@ -34,8 +34,21 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from systems.contour_frame import MATH, NUMPY, ContourFrame, ContourGeometry, Ops, numbers
-from systems.parameter_checks import Checked, ParameterError, finite, pair, positive
+from contour_tracking.systems.contour_frame import (
+    MATH,
+    NUMPY,
+    ContourFrame,
+    ContourGeometry,
+    Ops,
+    numbers,
+)
+from contour_tracking.systems.parameter_checks import (
+    Checked,
+    ParameterError,
+    finite,
+    pair,
+    positive,
+)
 
 _NODES, _WEIGHTS = (a.tolist() for a in np.polynomial.legendre.leggauss(12))
 

@@ -15,8 +15,15 @@ from bisect import bisect_right
 from dataclasses import dataclass, field
 from itertools import pairwise
 
-from systems.contour_frame import ContourFrame, ContourGeometry, Ops, clamp, like, numbers
-from systems.parameter_checks import Checked, ParameterError, pair, positive
+from contour_tracking.systems.contour_frame import (
+    ContourFrame,
+    ContourGeometry,
+    Ops,
+    clamp,
+    like,
+    numbers,
+)
+from contour_tracking.systems.parameter_checks import Checked, ParameterError, pair, positive
 
 _COLLINEAR = 1e-12  # rad: a smaller turn has no arc
 

@@ -21,7 +21,7 @@ it and tests/test_controller_contract.py holds every built-in controller to it.
 
 from dataclasses import dataclass
 
-from systems.port_layout import Layout
+from contour_tracking.systems.port_layout import Layout
 
 
 @dataclass(frozen=True)

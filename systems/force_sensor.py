@@ -14,7 +14,7 @@ from pydrake.systems.primitives import (
     RandomSource,
 )
 
-from systems.parameter_checks import Checked, ParameterError, non_negative, pair
+from contour_tracking.systems.parameter_checks import Checked, ParameterError, non_negative, pair
 
 
 @dataclass

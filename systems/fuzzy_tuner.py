@@ -5,8 +5,8 @@ from dataclasses import dataclass, field
 
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from systems.chattering import accumulate_chattering, forgetting_errors
-from systems.parameter_checks import (
+from contour_tracking.systems.chattering import accumulate_chattering, forgetting_errors
+from contour_tracking.systems.parameter_checks import (
     Checked,
     ParameterError,
     finite,
@@ -15,7 +15,7 @@ from systems.parameter_checks import (
     pair,
     positive,
 )
-from systems.port_layout import STACKED_INPUT, Layout
+from contour_tracking.systems.port_layout import STACKED_INPUT, Layout
 
 
 @dataclass

@@ -12,23 +12,23 @@ from dataclasses import dataclass, field
 
 from pydrake.systems.framework import LeafSystem
 
-from systems.contour import ContourGeometry, as_surface
-from systems.controller_contract import stacked_inputs
-from systems.kinematics import (
+from contour_tracking.systems.contour import ContourGeometry, as_surface
+from contour_tracking.systems.controller_contract import stacked_inputs
+from contour_tracking.systems.kinematics import (
     jacobian_transpose_times,
     tool_tip_position_and_jacobian,
     tool_tip_velocity,
 )
-from systems.parameter_checks import (
+from contour_tracking.systems.parameter_checks import (
     Checked,
     ParameterError,
     non_negative,
     positive,
     torque_limits,
 )
-from systems.port_layout import STACKED_INPUT, STACKED_STATE, Layout
-from systems.task_frame import EstimatedFrame, KnownFrame, TaskFrame
-from systems.wall_line import WallLine
+from contour_tracking.systems.port_layout import STACKED_INPUT, STACKED_STATE, Layout
+from contour_tracking.systems.task_frame import EstimatedFrame, KnownFrame, TaskFrame
+from contour_tracking.systems.wall_line import WallLine
 
 
 @dataclass

@@ -10,7 +10,12 @@ from dataclasses import dataclass
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import DoorHinge, DoorHingeConfig
 
-from systems.parameter_checks import Checked, ParameterError, non_negative, positive
+from contour_tracking.systems.parameter_checks import (
+    Checked,
+    ParameterError,
+    non_negative,
+    positive,
+)
 
 
 @dataclass

@@ -29,7 +29,7 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import Multiplexer, TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
-from systems.parameter_checks import (
+from contour_tracking.systems.parameter_checks import (
     Checked,
     ParameterError,
     at_least,

@@ -11,9 +11,15 @@ from pydrake.multibody.parsing import Parser
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph, MultibodyPlant
 from pydrake.systems.framework import DiagramBuilder
 
-from systems.joint_friction import AddCoulombFriction, CoulombFrictionParameters
-from systems.parameter_checks import Checked, ParameterError, finite, non_negative, positive
-from urdf import SCARA_ARM_URDF
+from contour_tracking.systems.joint_friction import AddCoulombFriction, CoulombFrictionParameters
+from contour_tracking.systems.parameter_checks import (
+    Checked,
+    ParameterError,
+    finite,
+    non_negative,
+    positive,
+)
+from contour_tracking.urdf import SCARA_ARM_URDF
 
 
 @dataclass

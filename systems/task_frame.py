@@ -15,8 +15,15 @@ clockwise). Three pitfalls shape it:
 import math
 from dataclasses import dataclass, field
 
-from systems.contour import ContourGeometry, LineGeometry
-from systems.parameter_checks import Checked, ParameterError, non_negative, one_of, pair, positive
+from contour_tracking.systems.contour import ContourGeometry, LineGeometry
+from contour_tracking.systems.parameter_checks import (
+    Checked,
+    ParameterError,
+    non_negative,
+    one_of,
+    pair,
+    positive,
+)
 
 SOURCES = ("force", "velocity")
 

@@ -6,7 +6,7 @@ from pydrake import symbolic
 from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import Demultiplexer, Multiplexer, SymbolicVectorSystem
 
-from systems.contour import (
+from contour_tracking.systems.contour import (
     Circle,
     ContourGeometry,
     FilletedPolyline,
@@ -15,14 +15,19 @@ from systems.contour import (
     SineWall,
     contour_geometry,
 )
-from systems.contour_frame import SYMBOLIC
-from systems.kinematics import (
+from contour_tracking.systems.contour_frame import SYMBOLIC
+from contour_tracking.systems.kinematics import (
     jacobian_transpose_times,
     tool_tip_position_and_jacobian,
     tool_tip_velocity,
 )
-from systems.parameter_checks import Checked, ParameterError, non_negative, positive
-from systems.wall_line import PointNormalLine, ThesisLine
+from contour_tracking.systems.parameter_checks import (
+    Checked,
+    ParameterError,
+    non_negative,
+    positive,
+)
+from contour_tracking.systems.wall_line import PointNormalLine, ThesisLine
 
 
 @dataclass

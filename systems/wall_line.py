@@ -8,7 +8,7 @@ systems/contour.py takes them as the straight contour.
 import math
 from dataclasses import dataclass, field
 
-from systems.parameter_checks import Checked, ParameterError, finite, one_of, pair
+from contour_tracking.systems.parameter_checks import Checked, ParameterError, finite, one_of, pair
 
 
 @dataclass(frozen=True)

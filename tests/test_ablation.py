@@ -6,11 +6,21 @@ import json
 import numpy as np
 import pytest
 
-from diagrams.build import simulate
-from diagrams.log_schema import read_log
-from diagrams.metrics import compute_metrics, contact_events, first_contact_time, statistics_start
-from diagrams.scenario import ScenarioError, load_scenario
-from diagrams.studies.ablation import _overlay, _overlay_figure, load_plan, run_ablation
+from contour_tracking.diagrams.build import simulate
+from contour_tracking.diagrams.log_schema import read_log
+from contour_tracking.diagrams.metrics import (
+    compute_metrics,
+    contact_events,
+    first_contact_time,
+    statistics_start,
+)
+from contour_tracking.diagrams.scenario import ScenarioError, load_scenario
+from contour_tracking.diagrams.studies.ablation import (
+    _overlay,
+    _overlay_figure,
+    load_plan,
+    run_ablation,
+)
 
 PLAN = """
 scenario: thesis_ch3

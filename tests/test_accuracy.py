@@ -2,9 +2,9 @@
 
 import pytest
 
-from diagrams.accuracy import compare_to_tight
-from diagrams.scenario import load_scenario
-from diagrams.studies.benchmark import shipped_cases
+from contour_tracking.diagrams.accuracy import compare_to_tight
+from contour_tracking.diagrams.scenario import load_scenario
+from contour_tracking.diagrams.studies.benchmark import shipped_cases
 
 
 def test_thesis_ch4_default_integration_matches_a_tightly_converged_run():

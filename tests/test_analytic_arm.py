@@ -9,8 +9,12 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
-from systems.analytic_arm import AnalyticScaraArm, coriolis_times_velocity, mass_matrix
-from systems.scara_arm import AddScaraArm, ArmParameters
+from contour_tracking.systems.analytic_arm import (
+    AnalyticScaraArm,
+    coriolis_times_velocity,
+    mass_matrix,
+)
+from contour_tracking.systems.scara_arm import AddScaraArm, ArmParameters
 
 P = ArmParameters()
 HEAVIER = ArmParameters(m2=5.0, I2=0.07, J2=0.05, lc2=0.12, B2=1.1, tau2_max=25.0)

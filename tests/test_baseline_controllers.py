@@ -13,18 +13,27 @@ import math
 import numpy as np
 import pytest
 
-from diagrams.build import build_diagram, simulate
-from diagrams.metrics import compute_metrics
-from diagrams.scenario import load_scenario
-from systems.admittance_controller import AdmittanceController, AdmittanceControllerParameters
-from systems.contour import Circle
-from systems.controller_contract import check_controller, feeds_through
-from systems.impedance_controller import ImpedanceController, ImpedanceControllerParameters
-from systems.kinematics import inverse_kinematics
-from systems.parallel_controller import ParallelController, ParallelControllerParameters
-from systems.parameter_checks import ParameterError
-from systems.port_layout import NamedPorts
-from systems.task_frame import EstimatedFrame
+from contour_tracking.diagrams.build import build_diagram, simulate
+from contour_tracking.diagrams.metrics import compute_metrics
+from contour_tracking.diagrams.scenario import load_scenario
+from contour_tracking.systems.admittance_controller import (
+    AdmittanceController,
+    AdmittanceControllerParameters,
+)
+from contour_tracking.systems.contour import Circle
+from contour_tracking.systems.controller_contract import check_controller, feeds_through
+from contour_tracking.systems.impedance_controller import (
+    ImpedanceController,
+    ImpedanceControllerParameters,
+)
+from contour_tracking.systems.kinematics import inverse_kinematics
+from contour_tracking.systems.parallel_controller import (
+    ParallelController,
+    ParallelControllerParameters,
+)
+from contour_tracking.systems.parameter_checks import ParameterError
+from contour_tracking.systems.port_layout import NamedPorts
+from contour_tracking.systems.task_frame import EstimatedFrame
 
 L1, L2 = 0.4, 0.28  # m, Table 3.1.1
 T = 0.002  # s

@@ -8,8 +8,8 @@ import re
 import numpy as np
 import pytest
 
-from diagrams.log_schema import read_log
-from diagrams.studies import benchmark, tuning
+from contour_tracking.diagrams.log_schema import read_log
+from contour_tracking.diagrams.studies import benchmark, tuning
 
 SUITE = """
 cases:

@@ -8,11 +8,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from diagrams.build import simulate
-from diagrams.metrics import compute_metrics, stability, torque_smoothness
-from diagrams.scenario import Scenario, apply_override, load_scenario, scenario_to_yaml
-from diagrams.studies import calibration
-from systems.hybrid_controller import LowPassDerivative
+from contour_tracking.diagrams.build import simulate
+from contour_tracking.diagrams.metrics import compute_metrics, stability, torque_smoothness
+from contour_tracking.diagrams.scenario import (
+    Scenario,
+    apply_override,
+    load_scenario,
+    scenario_to_yaml,
+)
+from contour_tracking.diagrams.studies import calibration
+from contour_tracking.systems.hybrid_controller import LowPassDerivative
 
 # Chapter 3's text: F_N in [7.8, 12.9] N, y error in [−0.01, 0.01] m.
 F_MIN, F_MAX, E_MIN, E_MAX = (

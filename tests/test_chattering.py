@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from systems.chattering import accumulate_chattering, chattering_of_samples
+from contour_tracking.systems.chattering import accumulate_chattering, chattering_of_samples
 
 
 def test_accumulate_chattering_cumulative():

@@ -3,11 +3,11 @@ judged by the worker against the report's own claims at the same setting."""
 
 import pytest
 
-from diagrams.build import simulate
-from diagrams.scenario import load_scenario
-from diagrams.studies import claim_robustness as cr
-from diagrams.studies.calibration import overrides
-from diagrams.studies.claims import WINDOW_RULES, all_claims
+from contour_tracking.diagrams.build import simulate
+from contour_tracking.diagrams.scenario import load_scenario
+from contour_tracking.diagrams.studies import claim_robustness as cr
+from contour_tracking.diagrams.studies.calibration import overrides
+from contour_tracking.diagrams.studies.claims import WINDOW_RULES, all_claims
 
 LABEL = "rule"
 # Three settings, four claims: claim 0 holds in 2 of 3, claim 1 in 1, claim 2 in 2,

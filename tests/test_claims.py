@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from diagrams.studies.claims import (
+from contour_tracking.diagrams.studies.claims import (
     WINDOW_RULES,
     all_claims,
     chapter3_claims,

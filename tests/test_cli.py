@@ -12,12 +12,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from diagrams import cli
-from diagrams.build import simulate
-from diagrams.cli import SimulationProgress, main
-from diagrams.log_schema import read_log, write_log
-from diagrams.outputs import EXIT_BAD_INPUT
-from diagrams.scenario import load_scenario
+from contour_tracking.diagrams import cli
+from contour_tracking.diagrams.build import simulate
+from contour_tracking.diagrams.cli import SimulationProgress, main
+from contour_tracking.diagrams.log_schema import read_log, write_log
+from contour_tracking.diagrams.outputs import EXIT_BAD_INPUT
+from contour_tracking.diagrams.scenario import load_scenario
 
 ROOT = Path(__file__).resolve().parents[1]
 SHORT = ["--set", "duration=0.5", "--no-figures"]
@@ -100,7 +100,7 @@ def test_a_closed_stdout_is_no_traceback(tmp_path):
     os.close(read_end)  # as `head` does once it has its lines: every write fails (EPIPE)
     try:
         done = subprocess.run(
-            [sys.executable, "-m", "diagrams.cli", "export", str(tmp_path)],
+            [sys.executable, "-m", "contour_tracking.diagrams.cli", "export", str(tmp_path)],
             stdout=write_end,
             stderr=subprocess.PIPE,
             text=True,
@@ -117,7 +117,7 @@ def test_a_closed_stdout_is_no_traceback(tmp_path):
 
 def test_help_into_head_is_no_traceback():
     done = subprocess.run(
-        f"{sys.executable} -m diagrams.cli catalogue-errors --help | head -1",
+        f"{sys.executable} -m contour_tracking.diagrams.cli catalogue-errors --help | head -1",
         shell=True,
         capture_output=True,
         text=True,
@@ -284,8 +284,8 @@ def test_a_studys_out_under_a_file_is_refused_before_any_work(tmp_path, capsys, 
 def test_an_interrupted_reproduce_does_not_claim_logs_it_did_not_write(
     tmp_path, capsys, monkeypatch
 ):
-    from diagrams.build import SimulationInterrupted
-    from diagrams.studies import reproduce
+    from contour_tracking.diagrams.build import SimulationInterrupted
+    from contour_tracking.diagrams.studies import reproduce
 
     partial = simulate(load_scenario("thesis_ch3", ["duration=0.2"]))
 
@@ -301,8 +301,8 @@ def test_an_interrupted_reproduce_does_not_claim_logs_it_did_not_write(
 def test_ctrl_c_while_the_figures_are_drawn_keeps_the_run_and_says_so(
     tmp_path, capsys, monkeypatch
 ):
-    from diagrams.outputs import verify_run_folder
-    from diagrams.studies import figures
+    from contour_tracking.diagrams.outputs import verify_run_folder
+    from contour_tracking.diagrams.studies import figures
 
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt

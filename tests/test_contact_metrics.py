@@ -4,15 +4,15 @@ bounces and lift-offs are placed by hand, and on a real run that never touches."
 import numpy as np
 import pytest
 
-from diagrams.build import simulate
-from diagrams.metrics import (
+from contour_tracking.diagrams.build import simulate
+from contour_tracking.diagrams.metrics import (
     SETTLE_AFTER_BOUNCING,
     compute_metrics,
     contact_events,
     torque_effort,
     torque_saturation,
 )
-from diagrams.scenario import load_scenario
+from contour_tracking.diagrams.scenario import load_scenario
 
 DT = 0.002  # s
 

@@ -16,7 +16,7 @@ import pytest
 from pydrake import symbolic
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
-from systems.contour import (
+from contour_tracking.systems.contour import (
     Circle,
     ContourParameters,
     FilletedPolyline,
@@ -24,7 +24,7 @@ from systems.contour import (
     SineWall,
     contour_geometry,
 )
-from systems.wall_line import PointNormalLine, ThesisLine
+from contour_tracking.systems.wall_line import PointNormalLine, ThesisLine
 
 RNG_SEED = 2013
 

@@ -8,12 +8,12 @@ import math
 import numpy as np
 import pytest
 
-from diagrams.build import simulate
-from diagrams.metrics import compute_metrics
-from diagrams.scenario import load_scenario
-from systems.contour import Circle
-from systems.hybrid_controller import HybridController, HybridControllerParameters
-from systems.port_layout import NamedPorts
+from contour_tracking.diagrams.build import simulate
+from contour_tracking.diagrams.metrics import compute_metrics
+from contour_tracking.diagrams.scenario import load_scenario
+from contour_tracking.systems.contour import Circle
+from contour_tracking.systems.hybrid_controller import HybridController, HybridControllerParameters
+from contour_tracking.systems.port_layout import NamedPorts
 
 L1, L2 = 0.4, 0.28  # m
 CENTRE, R = (0.6, 0.3), 0.1  # m, circle_convex's disc

@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 from pydrake.systems.framework import LeafSystem
 
-from diagrams.build import CONTROLLERS, build_diagram, simulate
-from diagrams.scenario import Scenario, load_scenario
-from systems.controller_contract import (
+from contour_tracking.diagrams.build import CONTROLLERS, build_diagram, simulate
+from contour_tracking.diagrams.scenario import Scenario, load_scenario
+from contour_tracking.systems.controller_contract import (
     INPUTS,
     OPTIONAL_OUTPUTS,
     TORQUE,

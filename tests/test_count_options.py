@@ -6,10 +6,10 @@ from pathlib import Path
 
 import pytest
 
-from diagrams.cli import main
-from diagrams.outputs import EXIT_BAD_INPUT
-from diagrams.studies import tuning
-from diagrams.studies.benchmark import CONTROLLER_FILE
+from contour_tracking.diagrams.cli import main
+from contour_tracking.diagrams.outputs import EXIT_BAD_INPUT
+from contour_tracking.diagrams.studies import tuning
+from contour_tracking.diagrams.studies.benchmark import CONTROLLER_FILE
 
 ROOT = Path(__file__).resolve().parents[1]
 PLAN = {  # the study's file, where it has one

@@ -6,9 +6,9 @@ from pathlib import Path
 
 import pytest
 
-from diagrams.scenario import load_scenario
-from diagrams.studies.derivative_study import CUTOFFS, stable_band
-from systems.hybrid_controller import LowPassDerivative
+from contour_tracking.diagrams.scenario import load_scenario
+from contour_tracking.diagrams.studies.derivative_study import CUTOFFS, stable_band
+from contour_tracking.systems.hybrid_controller import LowPassDerivative
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 

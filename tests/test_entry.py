@@ -10,7 +10,11 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-START = [sys.executable, "-c", "import sys; from diagrams.entry import main; sys.exit(main())"]
+START = [
+    sys.executable,
+    "-c",
+    "import sys; from contour_tracking.diagrams.entry import main; sys.exit(main())",
+]
 
 
 def _signal_after(delay: float, signum: int, tmp_path) -> subprocess.CompletedProcess:

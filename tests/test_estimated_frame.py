@@ -6,10 +6,10 @@ import math
 import numpy as np
 import pytest
 
-from diagrams.build import simulate
-from diagrams.metrics import compute_metrics
-from diagrams.scenario import load_scenario
-from systems.task_frame import EstimatedFrame, FrameEstimator
+from contour_tracking.diagrams.build import simulate
+from contour_tracking.diagrams.metrics import compute_metrics
+from contour_tracking.diagrams.scenario import load_scenario
+from contour_tracking.systems.task_frame import EstimatedFrame, FrameEstimator
 
 T = 0.002  # s
 
@@ -117,7 +117,10 @@ def test_d_a_fast_small_disc_keeps_contact_with_a_10_hz_filter():
 
 
 def test_an_estimated_run_gets_the_frame_error_figure(tmp_path):
-    from diagrams.studies.figures import frame_error_figure, write_chapter3_figures
+    from contour_tracking.diagrams.studies.figures import (
+        frame_error_figure,
+        write_chapter3_figures,
+    )
 
     logs, _ = _run("controller.frame=!EstimatedFrame {}", "duration=1")
     (line,) = frame_error_figure(logs).axes[0].get_lines()

@@ -6,12 +6,12 @@ import sys
 import numpy as np
 import pytest
 
-from diagrams.build import simulate
-from diagrams.cli import main
-from diagrams.export import MAT_NEEDS_SCIPY, column_headers, export_folder
-from diagrams.log_schema import SIGNALS, read_log, write_log
-from diagrams.outputs import EXIT_BAD_INPUT
-from diagrams.scenario import load_scenario
+from contour_tracking.diagrams.build import simulate
+from contour_tracking.diagrams.cli import main
+from contour_tracking.diagrams.export import MAT_NEEDS_SCIPY, column_headers, export_folder
+from contour_tracking.diagrams.log_schema import SIGNALS, read_log, write_log
+from contour_tracking.diagrams.outputs import EXIT_BAD_INPUT
+from contour_tracking.diagrams.scenario import load_scenario
 
 
 @pytest.fixture(scope="module")

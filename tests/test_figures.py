@@ -10,15 +10,20 @@ from matplotlib.contour import ContourSet
 from matplotlib.patches import Rectangle
 from matplotlib.quiver import Quiver, QuiverKey
 
-from diagrams.build import build_diagram, simulate
-from diagrams.log_schema import write_log
-from diagrams.metrics import TRANSIENT, contact_events, first_contact_time, statistics_start
-from diagrams.outputs import diagram_dot, write_diagram_picture
-from diagrams.scenario import load_scenario, scenario_to_yaml
-from diagrams.studies import claims, figures
-from systems.contour import Circle, as_surface
-from systems.fuzzy_tuner import FuzzyTunerParameters, MembershipCorners
-from systems.wall_line import WallLine
+from contour_tracking.diagrams.build import build_diagram, simulate
+from contour_tracking.diagrams.log_schema import write_log
+from contour_tracking.diagrams.metrics import (
+    TRANSIENT,
+    contact_events,
+    first_contact_time,
+    statistics_start,
+)
+from contour_tracking.diagrams.outputs import diagram_dot, write_diagram_picture
+from contour_tracking.diagrams.scenario import load_scenario, scenario_to_yaml
+from contour_tracking.diagrams.studies import claims, figures
+from contour_tracking.systems.contour import Circle, as_surface
+from contour_tracking.systems.fuzzy_tuner import FuzzyTunerParameters, MembershipCorners
+from contour_tracking.systems.wall_line import WallLine
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 WALL = WallLine()  # the thesis wall x = 0.5 m, solid at x > 0.5

@@ -8,8 +8,8 @@ import time
 
 import pytest
 
-from diagrams.cli import EXIT_WRITE_FAILED, main
-from diagrams.outputs import EXIT_BAD_INPUT
+from contour_tracking.diagrams.cli import EXIT_WRITE_FAILED, main
+from contour_tracking.diagrams.outputs import EXIT_BAD_INPUT
 
 
 def _mounted(path, options: str):

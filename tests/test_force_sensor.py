@@ -10,9 +10,9 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
-from diagrams.build import build_diagram, simulate
-from diagrams.scenario import load_scenario
-from systems.force_sensor import ForceSensor, ForceSensorParameters
+from contour_tracking.diagrams.build import build_diagram, simulate
+from contour_tracking.diagrams.scenario import load_scenario
+from contour_tracking.systems.force_sensor import ForceSensor, ForceSensorParameters
 
 SHORT = ["duration=1.5"]
 

@@ -2,7 +2,7 @@
 
 import pytest
 
-from systems.fuzzy_tuner import (
+from contour_tracking.systems.fuzzy_tuner import (
     ForgettingChattering,
     FuzzyFeedforwardTuner,
     FuzzyRules,
@@ -12,7 +12,7 @@ from systems.fuzzy_tuner import (
     mu_big,
     mu_small,
 )
-from systems.port_layout import NamedPorts
+from contour_tracking.systems.port_layout import NamedPorts
 
 E_CORNERS = MembershipCorners(0.1, 1.0)  # Table 4.3, E_Small, E_Big
 GAMMA_CORNERS = MembershipCorners(3.0, 200.0)  # Table 4.3, Γ_Small, Γ_Big

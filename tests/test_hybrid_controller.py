@@ -9,14 +9,14 @@ import math
 import numpy as np
 import pytest
 
-from systems.hybrid_controller import (
+from contour_tracking.systems.hybrid_controller import (
     HybridController,
     HybridControllerParameters,
     LowPassDerivative,
     RawDifference,
 )
-from systems.port_layout import NamedPorts
-from systems.wall_line import WallLine
+from contour_tracking.systems.port_layout import NamedPorts
+from contour_tracking.systems.wall_line import WallLine
 
 L1, L2 = 0.4, 0.28  # m, Table 3.1.1
 T = 0.002  # s, sampling period

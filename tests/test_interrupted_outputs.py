@@ -10,10 +10,10 @@ from types import SimpleNamespace
 
 import pytest
 
-from diagrams import outputs
-from diagrams.build import SimulationInterrupted, simulate
-from diagrams.cli import main
-from diagrams.outputs import (
+from contour_tracking.diagrams import outputs
+from contour_tracking.diagrams.build import SimulationInterrupted, simulate
+from contour_tracking.diagrams.cli import main
+from contour_tracking.diagrams.outputs import (
     EXIT_INTERRUPTED,
     KeptInterrupt,
     KeptSoFar,
@@ -21,8 +21,8 @@ from diagrams.outputs import (
     verify_run_folder,
     write_run,
 )
-from diagrams.scenario import load_scenario
-from diagrams.studies import (
+from contour_tracking.diagrams.scenario import load_scenario
+from contour_tracking.diagrams.studies import (
     ablation,
     benchmark,
     calibration,
@@ -32,8 +32,8 @@ from diagrams.studies import (
     reproduce,
     tuning,
 )
-from diagrams.studies import sweep as sw
-from diagrams.studies.results_table import RESULTS
+from contour_tracking.diagrams.studies import sweep as sw
+from contour_tracking.diagrams.studies.results_table import RESULTS
 
 ROOT = Path(__file__).resolve().parents[1]
 FROM_THE_TABLE = "the same command writes the rest from the table, rerunning no run"
@@ -149,7 +149,7 @@ def study(command, tmp_path, monkeypatch):
         written = [out / f"calibration.{ext}" for ext in ("md", "json", "png")]
         return [command, "--out", str(out)], table, 3, written
     if command == "study-claims":
-        from diagrams import build
+        from contour_tracking.diagrams import build
 
         monkeypatch.setattr(claim_robustness, "run_study", lambda *a, **k: [{}] * 3)
         monkeypatch.setattr(build, "simulate", interrupted)  # the claims' wording
@@ -195,7 +195,7 @@ def test_a_study_stopped_after_its_table_says_the_table_is_kept(
 
 
 def test_an_interrupted_catalogue_writes_no_half_table(tmp_path):
-    from diagrams import catalogue
+    from contour_tracking.diagrams import catalogue
 
     calls = []
 
@@ -339,7 +339,7 @@ def test_redrawing_an_older_folders_figures_stopped_says_each_is_whole(
 def test_a_run_stopped_before_it_simulates_writes_nothing_and_says_so(
     tmp_path, monkeypatch, capsys
 ):
-    from diagrams import cli
+    from contour_tracking.diagrams import cli
 
     monkeypatch.setattr(cli, "build_diagram", interrupted)
     out = tmp_path / "run"

@@ -6,9 +6,12 @@ import numpy as np
 import pytest
 from pydrake.systems.framework import DiagramBuilder
 
-from systems.analytic_arm import AnalyticScaraArm
-from systems.joint_friction import CoulombFrictionParameters, coulomb_friction_torque
-from systems.scara_arm import AddScaraArm, ArmParameters
+from contour_tracking.systems.analytic_arm import AnalyticScaraArm
+from contour_tracking.systems.joint_friction import (
+    CoulombFrictionParameters,
+    coulomb_friction_torque,
+)
+from contour_tracking.systems.scara_arm import AddScaraArm, ArmParameters
 
 RNG = np.random.default_rng(7)
 PARAMS = CoulombFrictionParameters(Fc1=2.0, Fc2=0.5, velocity_scale=1e-3)

@@ -13,6 +13,7 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
+PACKAGE = "contour_tracking"  # the installed name of the folders below (pyproject.toml)
 PACKAGES = ("systems", "urdf", "diagrams")
 CLI = {"diagrams.cli", "diagrams.catalogue", "diagrams.entry"}  # the catalogue runs the CLI's main
 
@@ -52,12 +53,14 @@ def imports(path: Path) -> list[tuple[str, list[str]]]:
             found += [(alias.name, []) for alias in node.names]
         elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
             names = [alias.name for alias in node.names]
-            # `from diagrams.studies import sweep` imports the module diagrams.studies.sweep
-            submodules = [n for n in names if f"{node.module}.{n}" in MODULES]
+            # `from contour_tracking.diagrams.studies import sweep` imports diagrams.studies.sweep
+            module = node.module.removeprefix(f"{PACKAGE}.")
+            submodules = [n for n in names if f"{module}.{n}" in MODULES]
             found += [(f"{node.module}.{n}", []) for n in submodules]
             rest = [n for n in names if n not in submodules]
             if rest:
                 found.append((node.module, rest))
+    found = [(m.removeprefix(f"{PACKAGE}."), names) for m, names in found]
     return [(m, names) for m, names in found if m.split(".")[0] in PACKAGES]
 
 
@@ -106,7 +109,10 @@ def test_the_checks_can_fail():
     # An upward import and a private name, written here, are caught by the same reading.
     sample = ROOT / "tests" / "_layer_sample.py"
     try:
-        sample.write_text("from diagrams.cli import main\nfrom diagrams.build import _first\n")
+        sample.write_text(
+            "from contour_tracking.diagrams.cli import main\n"
+            "from contour_tracking.diagrams.build import _first\n"
+        )
         (upward, _), (_, names) = imports(sample)
         assert layer(upward) > layer("diagrams.build")
         assert names == ["_first"]

@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from diagrams.build import simulate
-from diagrams.log_schema import (
+from contour_tracking.diagrams.build import simulate
+from contour_tracking.diagrams.log_schema import (
     LOG_SIGNALS,
     SCHEMA_KEY,
     SIGNALS,
@@ -18,7 +18,7 @@ from diagrams.log_schema import (
     read_log,
     write_log,
 )
-from diagrams.scenario import load_scenario
+from contour_tracking.diagrams.scenario import load_scenario
 
 README = Path(__file__).resolve().parents[1] / "README.md"
 

@@ -6,11 +6,11 @@ import re
 
 import pytest
 
-from diagrams.outputs import OutputError, plain_name
-from diagrams.scenario import ScenarioError
-from diagrams.studies import benchmark
-from diagrams.studies.ablation import AblationPlan, load_plan, run_ablation
-from diagrams.studies.sweep import SweepError, sweep_from_yaml
+from contour_tracking.diagrams.outputs import OutputError, plain_name
+from contour_tracking.diagrams.scenario import ScenarioError
+from contour_tracking.diagrams.studies import benchmark
+from contour_tracking.diagrams.studies.ablation import AblationPlan, load_plan, run_ablation
+from contour_tracking.diagrams.studies.sweep import SweepError, sweep_from_yaml
 
 BAD = ["", "/etc", "a/b", "a\\b", "..", "../x", "a..b", "x\0y", ".hidden", "a b", "C:x"]
 GOOD = ["fuzzy", "constant_1.5", "joints-contact", "hybrid_fuzzy_tuned", "v2", "_x", "1.0"]
@@ -111,7 +111,7 @@ def test_two_benchmark_cases_in_one_folder_are_refused(tmp_path):
 def test_the_repositorys_own_files_pass():
     from pathlib import Path
 
-    from diagrams.studies.sweep import load_sweep
+    from contour_tracking.diagrams.studies.sweep import load_sweep
 
     root = Path(__file__).resolve().parents[1]
     for plan in (root / "ablations").glob("*.yaml"):
@@ -217,7 +217,7 @@ def test_a_name_the_study_writes_itself_is_refused_case_aside():
 
 @pytest.mark.parametrize("name", [*OWN, "Results.CSV"])
 def test_an_ablation_variant_named_as_the_studys_own_output_is_refused(tmp_path, name):
-    from diagrams.studies.ablation import TAKEN
+    from contour_tracking.diagrams.studies.ablation import TAKEN
 
     plan = tmp_path / "x.yaml"
     plan.write_text(f"scenario: thesis_ch3\nvariants:\n  ok: []\n  {name}: []\n")
@@ -236,7 +236,7 @@ def test_an_ablation_variant_named_as_the_studys_own_output_is_refused(tmp_path,
 
 @pytest.mark.parametrize("fmt", ["png", "pdf"])
 def test_what_an_ablation_writes_beside_its_variants_is_all_taken(tmp_path, fmt):
-    from diagrams.studies.ablation import TAKEN
+    from contour_tracking.diagrams.studies.ablation import TAKEN
 
     plan = AblationPlan("thesis_ch3", ["duration=0.3"], {"a": [], "b": ["duration=0.4"]})
     out = tmp_path / "out"

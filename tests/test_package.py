@@ -2,6 +2,9 @@
 only what the repository holds."""
 
 import re
+import subprocess
+import sys
+import zipfile
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -32,3 +35,19 @@ def test_the_readme_links_only_files_in_the_repository():
     assert links, "the README links its docs"
     missing = [link for link in links if "://" not in link and not (ROOT / link).exists()]
     assert missing == []
+
+
+def test_the_wheel_installs_one_top_level_package(tmp_path):
+    # The repository's systems/, diagrams/ and urdf/ install as contour_tracking.*, so
+    # no top-level name clashes with PyPI's `systems` or `diagrams` packages.
+    subprocess.run(
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(tmp_path), str(ROOT)],
+        check=True,
+        capture_output=True,
+    )
+    (wheel,) = tmp_path.glob("contour_tracking-*.whl")
+    names = zipfile.ZipFile(wheel).namelist()
+    top = {name.split("/")[0] for name in names if ".dist-info/" not in name}
+    assert top == {"contour_tracking"}
+    assert "contour_tracking/urdf/scara_arm.urdf" in names
+    assert "contour_tracking/diagrams/scenarios/thesis_ch3.yaml" in names

@@ -5,14 +5,29 @@ controller and the tuner, so the names a reader sees are the signals the law use
 import numpy as np
 import pytest
 
-from diagrams.scenario import load_scenario
-from systems.admittance_controller import AdmittanceController, AdmittanceControllerParameters
-from systems.fuzzy_tuner import FuzzyFeedforwardTuner, FuzzyTunerParameters
-from systems.hybrid_controller import HybridController, HybridControllerParameters
-from systems.impedance_controller import ImpedanceController, ImpedanceControllerParameters
-from systems.parallel_controller import ParallelController, ParallelControllerParameters
-from systems.port_layout import STACKED_INPUT, STACKED_STATE, Layout, NamedPorts, with_named_ports
-from systems.task_frame import EstimatedFrame
+from contour_tracking.diagrams.scenario import load_scenario
+from contour_tracking.systems.admittance_controller import (
+    AdmittanceController,
+    AdmittanceControllerParameters,
+)
+from contour_tracking.systems.fuzzy_tuner import FuzzyFeedforwardTuner, FuzzyTunerParameters
+from contour_tracking.systems.hybrid_controller import HybridController, HybridControllerParameters
+from contour_tracking.systems.impedance_controller import (
+    ImpedanceController,
+    ImpedanceControllerParameters,
+)
+from contour_tracking.systems.parallel_controller import (
+    ParallelController,
+    ParallelControllerParameters,
+)
+from contour_tracking.systems.port_layout import (
+    STACKED_INPUT,
+    STACKED_STATE,
+    Layout,
+    NamedPorts,
+    with_named_ports,
+)
+from contour_tracking.systems.task_frame import EstimatedFrame
 
 WALL = load_scenario("circle_convex").wall.geometry()
 

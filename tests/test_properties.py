@@ -11,12 +11,18 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from pydrake.systems.analysis import GetIntegrationSchemes
 
-from diagrams.scenario import ScenarioError, load_scenario
-from diagrams.validation import validate_scenario
-from systems.contour import LineGeometry
-from systems.fuzzy_tuner import FuzzyRules, MembershipCorners, fuzzy_gain_change, mu_big, mu_small
-from systems.wall_contact import wall_normal_force
-from systems.wall_line import WallLine
+from contour_tracking.diagrams.scenario import ScenarioError, load_scenario
+from contour_tracking.diagrams.validation import validate_scenario
+from contour_tracking.systems.contour import LineGeometry
+from contour_tracking.systems.fuzzy_tuner import (
+    FuzzyRules,
+    MembershipCorners,
+    fuzzy_gain_change,
+    mu_big,
+    mu_small,
+)
+from contour_tracking.systems.wall_contact import wall_normal_force
+from contour_tracking.systems.wall_line import WallLine
 
 # Few examples, no deadline (the machine may be busy), no example database on disk.
 PROPERTY = settings(max_examples=60, deadline=None, database=None)

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from diagrams.push_to_wall import PushScenario, simulate_push
+from contour_tracking.diagrams.push_to_wall import PushScenario, simulate_push
 
 
 @pytest.fixture(scope="module")

@@ -4,9 +4,14 @@ hand-computed values."""
 import numpy as np
 import pytest
 
-from diagrams.build import simulate
-from diagrams.scenario import ScenarioError, load_scenario, scenario_from_yaml, scenario_to_yaml
-from systems.references import (
+from contour_tracking.diagrams.build import simulate
+from contour_tracking.diagrams.scenario import (
+    ScenarioError,
+    load_scenario,
+    scenario_from_yaml,
+    scenario_to_yaml,
+)
+from contour_tracking.systems.references import (
     ContactReferences,
     ForceRamp,
     ForceSine,

@@ -10,9 +10,9 @@ import shutil
 import numpy as np
 import pytest
 
-from diagrams.build import simulate
-from diagrams.log_schema import write_log
-from diagrams.replay import (
+from contour_tracking.diagrams.build import simulate
+from contour_tracking.diagrams.log_schema import write_log
+from contour_tracking.diagrams.replay import (
     CONTOUR_PATH,
     FORCE_PATH,
     TRACE_PATH,
@@ -20,8 +20,8 @@ from diagrams.replay import (
     replay_folder,
     write_replay,
 )
-from diagrams.scenario import load_scenario, scenario_to_yaml
-from diagrams.typed_yaml import ScenarioError
+from contour_tracking.diagrams.scenario import load_scenario, scenario_to_yaml
+from contour_tracking.diagrams.typed_yaml import ScenarioError
 
 MAX_BYTES = 10 * 1024 * 1024
 LINKS = [

@@ -10,10 +10,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from diagrams.metrics import compute_metrics
-from diagrams.scenario import load_scenario, scenario_to_yaml
-from diagrams.studies import reproduce
-from diagrams.studies.claims import WINDOW_RULES, all_claims
+from contour_tracking.diagrams.metrics import compute_metrics
+from contour_tracking.diagrams.scenario import load_scenario, scenario_to_yaml
+from contour_tracking.diagrams.studies import reproduce
+from contour_tracking.diagrams.studies.claims import WINDOW_RULES, all_claims
 
 ROOT = Path(__file__).resolve().parents[1]
 RUNS = {

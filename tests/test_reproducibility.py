@@ -10,12 +10,12 @@ import threading
 import numpy as np
 import pytest
 
-from diagrams.build import simulate
-from diagrams.cli import main
-from diagrams.outputs import EXIT_INTERRUPTED
-from diagrams.scenario import load_scenario, scenario_from_yaml, scenario_to_yaml
-from diagrams.studies.figures import regenerate
-from diagrams.studies.runner import simulate_scenarios
+from contour_tracking.diagrams.build import simulate
+from contour_tracking.diagrams.cli import main
+from contour_tracking.diagrams.outputs import EXIT_INTERRUPTED
+from contour_tracking.diagrams.scenario import load_scenario, scenario_from_yaml, scenario_to_yaml
+from contour_tracking.diagrams.studies.figures import regenerate
+from contour_tracking.diagrams.studies.runner import simulate_scenarios
 
 SHORT = ["duration=2.0"]
 

@@ -8,10 +8,10 @@ from pathlib import Path
 
 import pytest
 
-from diagrams.build import simulate
-from diagrams.metrics import compute_metrics
-from diagrams.scenario import load_scenario
-from diagrams.studies.claims import all_claims
+from contour_tracking.diagrams.build import simulate
+from contour_tracking.diagrams.metrics import compute_metrics
+from contour_tracking.diagrams.scenario import load_scenario
+from contour_tracking.diagrams.studies.claims import all_claims
 
 DOCS = Path(__file__).resolve().parent.parent / "docs" / "reproduction"
 # Measured on this machine, not the model: they differ from run to run.

@@ -12,10 +12,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from diagrams import outputs
-from diagrams.build import SimulationInterrupted, build_diagram, simulate
-from diagrams.log_schema import read_log
-from diagrams.outputs import (
+from contour_tracking.diagrams import outputs
+from contour_tracking.diagrams.build import SimulationInterrupted, build_diagram, simulate
+from contour_tracking.diagrams.log_schema import read_log
+from contour_tracking.diagrams.outputs import (
     OutputError,
     RunFolder,
     check_out_dir,
@@ -26,9 +26,9 @@ from diagrams.outputs import (
     write_run,
     write_run_logs,
 )
-from diagrams.replay import write_replay
-from diagrams.scenario import load_scenario
-from diagrams.studies import figures
+from contour_tracking.diagrams.replay import write_replay
+from contour_tracking.diagrams.scenario import load_scenario
+from contour_tracking.diagrams.studies import figures
 
 
 def contour_run(out: Path, duration: float, with_figures=True, overwrite=True) -> dict:

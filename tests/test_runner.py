@@ -7,11 +7,11 @@ import math
 import numpy as np
 import pytest
 
-from diagrams.build import simulate
-from diagrams.cli import main as cli_main
-from diagrams.metrics import ROW, WALL_TIME, compute_metrics, metrics_row
-from diagrams.scenario import load_scenario
-from diagrams.studies import runner
+from contour_tracking.diagrams.build import simulate
+from contour_tracking.diagrams.cli import main as cli_main
+from contour_tracking.diagrams.metrics import ROW, WALL_TIME, compute_metrics, metrics_row
+from contour_tracking.diagrams.scenario import load_scenario
+from contour_tracking.diagrams.studies import runner
 
 SHORT = ["duration=0.5"]
 ODD = {"inf [-]": math.inf, "list [N·m]": [0.1, 1e-17], "none [s]": None, "flag": True}

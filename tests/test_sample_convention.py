@@ -11,10 +11,14 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, TrajectorySource
 from pydrake.trajectories import PiecewisePolynomial
 
-from systems.fuzzy_tuner import FuzzyFeedforwardTuner, FuzzyTunerParameters, fuzzy_gain_change
-from systems.hybrid_controller import HybridController, HybridControllerParameters
-from systems.port_layout import NamedPorts
-from systems.wall_line import WallLine
+from contour_tracking.systems.fuzzy_tuner import (
+    FuzzyFeedforwardTuner,
+    FuzzyTunerParameters,
+    fuzzy_gain_change,
+)
+from contour_tracking.systems.hybrid_controller import HybridController, HybridControllerParameters
+from contour_tracking.systems.port_layout import NamedPorts
+from contour_tracking.systems.wall_line import WallLine
 
 L1, L2 = 0.4, 0.28  # m
 T = 0.002  # s

@@ -7,9 +7,13 @@ import pytest
 from pydrake.multibody.tree import JacobianWrtVariable
 from pydrake.systems.framework import DiagramBuilder
 
-import urdf
-from systems.kinematics import inverse_kinematics, tool_tip_jacobian, tool_tip_position
-from systems.scara_arm import AddScaraArm, ArmParameters, arm_urdf
+from contour_tracking import urdf
+from contour_tracking.systems.kinematics import (
+    inverse_kinematics,
+    tool_tip_jacobian,
+    tool_tip_position,
+)
+from contour_tracking.systems.scara_arm import AddScaraArm, ArmParameters, arm_urdf
 
 P = ArmParameters()
 RNG = np.random.default_rng(20131)

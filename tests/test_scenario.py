@@ -2,7 +2,7 @@
 
 import pytest
 
-from diagrams.scenario import (
+from contour_tracking.diagrams.scenario import (
     ConstantGains,
     Scenario,
     ScenarioError,
@@ -11,8 +11,8 @@ from diagrams.scenario import (
     scenario_from_yaml,
     scenario_to_yaml,
 )
-from systems.fuzzy_tuner import FuzzyTunerParameters
-from systems.task_frame import EstimatedFrame, KnownFrame
+from contour_tracking.systems.fuzzy_tuner import FuzzyTunerParameters
+from contour_tracking.systems.task_frame import EstimatedFrame, KnownFrame
 
 
 def test_thesis_ch3_is_the_tables_with_constant_gains():

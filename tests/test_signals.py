@@ -17,8 +17,8 @@ from pathlib import Path
 
 import pytest
 
-from diagrams.outputs import EXIT_INTERRUPTED
-from diagrams.studies.results_table import RESULTS, STATUSES
+from contour_tracking.diagrams.outputs import EXIT_INTERRUPTED
+from contour_tracking.diagrams.studies.results_table import RESULTS, STATUSES
 
 pytestmark = pytest.mark.skipif(
     not sys.platform.startswith("linux"), reason="reads /proc; workers die by prctl"
@@ -73,7 +73,15 @@ def study(tmp_path):
     plan.write_text(PLAN)
     out = tmp_path / "out"
     err = tmp_path / "stderr.txt"
-    command = [sys.executable, "-m", "diagrams.cli", "sweep", str(plan), "--out", str(out)]
+    command = [
+        sys.executable,
+        "-m",
+        "contour_tracking.diagrams.cli",
+        "sweep",
+        str(plan),
+        "--out",
+        str(out),
+    ]
     with open(err, "w") as stderr:
         process = subprocess.Popen(
             [*command, "--workers", "2"], cwd=ROOT, stdout=subprocess.DEVNULL, stderr=stderr
@@ -153,8 +161,8 @@ STUDIES = {  # command → its file, whose two runs are never simulated (see bel
 def test_an_interrupted_study_says_what_it_kept_in_one_line(
     tmp_path, monkeypatch, capsys, command
 ):
-    from diagrams.cli import main
-    from diagrams.studies import runner
+    from contour_tracking.diagrams.cli import main
+    from contour_tracking.diagrams.studies import runner
 
     def interrupted(*args):  # Ctrl-C while the runs are in flight
         raise KeyboardInterrupt
@@ -176,9 +184,9 @@ def test_an_interrupted_study_says_what_it_kept_in_one_line(
 
 LONG_REPRODUCTION = """
 import sys
-from diagrams.cli import main
-from diagrams.studies import reproduce
-from diagrams.studies.runner import install_signal_handlers
+from contour_tracking.diagrams.cli import main
+from contour_tracking.diagrams.studies import reproduce
+from contour_tracking.diagrams.studies.runner import install_signal_handlers
 
 reproduce.RUNS = [(f, n, [*o, "duration=200"]) for f, n, o in reproduce.RUNS]
 install_signal_handlers()
@@ -188,9 +196,9 @@ sys.exit(main(sys.argv[1:]))
 SLOW_FIGURE = """
 import sys, time
 from pathlib import Path
-from diagrams.cli import main
-from diagrams.studies import sweep
-from diagrams.studies.runner import install_signal_handlers
+from contour_tracking.diagrams.cli import main
+from contour_tracking.diagrams.studies import sweep
+from contour_tracking.diagrams.studies.runner import install_signal_handlers
 
 def slow(rows, plan):
     Path(sys.argv[1]).touch()  # the table is complete: its figure is being drawn
@@ -213,7 +221,7 @@ def stop(process: subprocess.Popen, signum) -> int | None:
 
 
 def test_sigterm_while_reproduce_simulates_says_nothing_was_written(tmp_path):
-    from diagrams.studies.reproduce import RUNS
+    from contour_tracking.diagrams.studies.reproduce import RUNS
 
     out, err = tmp_path / "r", tmp_path / "stderr.txt"
     command = [sys.executable, "-c", LONG_REPRODUCTION, "reproduce", "--out", str(out)]

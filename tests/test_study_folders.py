@@ -11,13 +11,13 @@ from pathlib import Path
 
 import pytest
 
-from diagrams import outputs
-from diagrams.build import simulate
-from diagrams.outputs import RunFolder, read_metrics, verify_run_folder, write_run
-from diagrams.scenario import load_scenario
-from diagrams.studies import reproduce
-from diagrams.studies.ablation import run_variant
-from diagrams.studies.benchmark import run_case
+from contour_tracking.diagrams import outputs
+from contour_tracking.diagrams.build import simulate
+from contour_tracking.diagrams.outputs import RunFolder, read_metrics, verify_run_folder, write_run
+from contour_tracking.diagrams.scenario import load_scenario
+from contour_tracking.diagrams.studies import reproduce
+from contour_tracking.diagrams.studies.ablation import run_variant
+from contour_tracking.diagrams.studies.benchmark import run_case
 
 ROOT = Path(__file__).resolve().parents[1]
 SHORT = ["duration=0.3"]
@@ -72,9 +72,9 @@ def test_a_study_run_stopped_while_writing_leaves_the_previous_run(tmp_path, mon
 
 KILLED = """
 import os, signal, sys
-from diagrams import outputs
-from diagrams.scenario import load_scenario
-from diagrams.studies.benchmark import run_case
+from contour_tracking.diagrams import outputs
+from contour_tracking.diagrams.scenario import load_scenario
+from contour_tracking.diagrams.studies.benchmark import run_case
 
 outputs.scenario_to_yaml = lambda scenario: os.kill(os.getpid(), signal.SIGKILL)
 run_case(load_scenario("thesis_ch3", ["duration=0.3"]), sys.argv[1])

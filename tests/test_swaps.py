@@ -5,9 +5,9 @@ import pytest
 from pydrake.multibody.tree import ForceElementIndex
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
-from diagrams.build import build_diagram, simulate, start_positions
-from diagrams.metrics import compute_metrics
-from diagrams.scenario import load_scenario
+from contour_tracking.diagrams.build import build_diagram, simulate, start_positions
+from contour_tracking.diagrams.metrics import compute_metrics
+from contour_tracking.diagrams.scenario import load_scenario
 
 SHORT = ["duration=1.5"]
 

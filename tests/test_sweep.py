@@ -16,14 +16,14 @@ from pathlib import Path
 
 import pytest
 
-from diagrams.build import simulate
-from diagrams.metrics import WALL_TIME, compute_metrics
-from diagrams.scenario import load_scenario, scenario_to_yaml
-from diagrams.studies import runner
-from diagrams.studies import sweep as sw
-from diagrams.studies.progress import Progress
-from diagrams.studies.results_table import RESULTS, RUN_TIME
-from systems.fuzzy_tuner import FuzzyTunerParameters
+from contour_tracking.diagrams.build import simulate
+from contour_tracking.diagrams.metrics import WALL_TIME, compute_metrics
+from contour_tracking.diagrams.scenario import load_scenario, scenario_to_yaml
+from contour_tracking.diagrams.studies import runner
+from contour_tracking.diagrams.studies import sweep as sw
+from contour_tracking.diagrams.studies.progress import Progress
+from contour_tracking.diagrams.studies.results_table import RESULTS, RUN_TIME
+from contour_tracking.systems.fuzzy_tuner import FuzzyTunerParameters
 
 CONSTANT = "feedforward=!ConstantGains {k_V: 1.5, k_F: 1.5}"
 FUZZY = "feedforward=!FuzzyTunerParameters {}"
@@ -353,7 +353,7 @@ def test_the_sweep_files_errors_name_the_file_and_the_field(tmp_path, text, name
 
 
 def test_the_command_reports_a_bad_sweep_file_with_exit_code_2(tmp_path, capsys):
-    from diagrams.cli import main
+    from contour_tracking.diagrams.cli import main
 
     path = tmp_path / "bad_sweep.yaml"
     path.write_text("scenario: thesis_ch4\ngrid: {wall.k_wall: [1e4, stiff]}\n")
@@ -368,7 +368,15 @@ def test_the_same_sweep_on_a_local_dask_cluster_gives_the_same_rows(in_series, t
     out = tmp_path / "out"
     # In its own process, so that the cluster's threads never meet this process's forks.
     done = subprocess.run(
-        [sys.executable, "-m", "diagrams.cli", "sweep", str(path), "--out", str(out)]
+        [
+            sys.executable,
+            "-m",
+            "contour_tracking.diagrams.cli",
+            "sweep",
+            str(path),
+            "--out",
+            str(out),
+        ]
         + ["--dask-local", "2"],
         capture_output=True,
         text=True,
@@ -395,7 +403,7 @@ def test_ctrl_c_stops_a_sweep_keeping_finished_rows_and_a_rerun_completes_it(tmp
     command = [
         sys.executable,
         "-m",
-        "diagrams.cli",
+        "contour_tracking.diagrams.cli",
         "sweep",
         str(plan),
         "--out",
@@ -475,7 +483,7 @@ def test_a_huge_grid_is_refused_by_its_size_before_anything_is_listed():
     ],
 )
 def test_a_sweep_refused_by_its_arguments_writes_nothing(tmp_path, capsys, arguments, refusal):
-    from diagrams.cli import main
+    from contour_tracking.diagrams.cli import main
 
     path = tmp_path / "plan.yaml"
     path.write_text("scenario: thesis_ch3\ngrid: {duration: [0.01]}\n")
@@ -491,7 +499,7 @@ def test_a_sweep_refused_by_another_writing_its_folder_leaves_the_folder_unchang
 ):
     import fcntl
 
-    from diagrams.cli import main
+    from contour_tracking.diagrams.cli import main
 
     path = tmp_path / "plan.yaml"
     path.write_text("scenario: thesis_ch3\ngrid: {duration: [0.01]}\n")

@@ -11,9 +11,9 @@ from pathlib import Path
 
 import pytest
 
-from diagrams.cli import main
-from diagrams.studies import runner
-from diagrams.studies.results_table import RESULTS, read_results
+from contour_tracking.diagrams.cli import main
+from contour_tracking.diagrams.studies import runner
+from contour_tracking.diagrams.studies.results_table import RESULTS, read_results
 
 ROOT = Path(__file__).resolve().parents[1]
 STIFFNESSES = (1e4, 2e4, 3e4)
@@ -145,7 +145,15 @@ def test_a_second_study_into_a_folder_being_written_is_refused(tmp_path):
     plan = tmp_path / "plan.yaml"
     plan.write_text("scenario: thesis_ch3\ngrid: {duration: [0.5, 200, 201]}\n")
     out = tmp_path / "out"
-    command = [sys.executable, "-m", "diagrams.cli", "sweep", str(plan), "--out", str(out)]
+    command = [
+        sys.executable,
+        "-m",
+        "contour_tracking.diagrams.cli",
+        "sweep",
+        str(plan),
+        "--out",
+        str(out),
+    ]
     first = subprocess.Popen([*command, "--workers", "1"], cwd=ROOT, stderr=subprocess.DEVNULL)
     try:
         deadline = time.monotonic() + 20
@@ -210,7 +218,7 @@ server = socket.create_server(("127.0.0.1", 0))
 accepted = []
 threading.Thread(target=lambda: [accepted.append(server.accept()) for _ in iter(int, 1)],
                  daemon=True).start()
-from diagrams.studies import runner
+from contour_tracking.diagrams.studies import runner
 runner.DASK_CONNECT_TIMEOUT = 1.0  # s; 10 s is the study's
 job = runner.job({"a": 1}, ("thesis_ch3", ["duration=0.1"]))
 start = time.monotonic()

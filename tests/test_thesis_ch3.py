@@ -5,10 +5,10 @@ import json
 import numpy as np
 import pytest
 
-from diagrams.build import simulate, start_positions
-from diagrams.cli import EXIT_BAD_INPUT, EXIT_DIVERGED, main
-from diagrams.metrics import compute_metrics
-from diagrams.scenario import load_scenario
+from contour_tracking.diagrams.build import simulate, start_positions
+from contour_tracking.diagrams.cli import EXIT_BAD_INPUT, EXIT_DIVERGED, main
+from contour_tracking.diagrams.metrics import compute_metrics
+from contour_tracking.diagrams.scenario import load_scenario
 
 # Without friction, and at a pose where the frictionless loop keeps contact (at the
 # calibrated pose it bounces without friction: docs/calibration.md).

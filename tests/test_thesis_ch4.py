@@ -3,9 +3,9 @@
 import numpy as np
 import pytest
 
-from diagrams.build import simulate
-from diagrams.metrics import compute_metrics
-from diagrams.scenario import load_scenario
+from contour_tracking.diagrams.build import simulate
+from contour_tracking.diagrams.metrics import compute_metrics
+from contour_tracking.diagrams.scenario import load_scenario
 
 # Without friction, and at a pose where the frictionless loop keeps contact (at the
 # calibrated pose it bounces without friction: docs/calibration.md).

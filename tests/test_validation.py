@@ -6,20 +6,30 @@ from pathlib import Path
 
 import pytest
 
-from diagrams import catalogue
-from diagrams.catalogue import BAD_INPUTS, BadInput, render_catalogue, try_bad_input
-from diagrams.cli import main
-from diagrams.outputs import EXIT_BAD_INPUT
-from diagrams.scenario import ScenarioError, apply_override, known_scenarios, load_scenario
-from diagrams.studies.sweep import Sweep, SweepError, check_scenarios
-from diagrams.validation import validate_scenario
-from systems.analytic_arm import AnalyticScaraArm
-from systems.fuzzy_tuner import FuzzyFeedforwardTuner
-from systems.hybrid_controller import HybridController
-from systems.parameter_checks import ParameterError
-from systems.references import ContactReferences
-from systems.wall_contact import WallContact
-from systems.wall_line import WallLine
+from contour_tracking.diagrams import catalogue
+from contour_tracking.diagrams.catalogue import (
+    BAD_INPUTS,
+    BadInput,
+    render_catalogue,
+    try_bad_input,
+)
+from contour_tracking.diagrams.cli import main
+from contour_tracking.diagrams.outputs import EXIT_BAD_INPUT
+from contour_tracking.diagrams.scenario import (
+    ScenarioError,
+    apply_override,
+    known_scenarios,
+    load_scenario,
+)
+from contour_tracking.diagrams.studies.sweep import Sweep, SweepError, check_scenarios
+from contour_tracking.diagrams.validation import validate_scenario
+from contour_tracking.systems.analytic_arm import AnalyticScaraArm
+from contour_tracking.systems.fuzzy_tuner import FuzzyFeedforwardTuner
+from contour_tracking.systems.hybrid_controller import HybridController
+from contour_tracking.systems.parameter_checks import ParameterError
+from contour_tracking.systems.references import ContactReferences
+from contour_tracking.systems.wall_contact import WallContact
+from contour_tracking.systems.wall_line import WallLine
 
 CATALOGUE = Path(__file__).resolve().parents[1] / "docs" / "bad_inputs.md"
 

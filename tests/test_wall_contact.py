@@ -9,11 +9,17 @@ from pydrake.symbolic import Expression, Variable
 from pydrake.systems.framework import DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import SymbolicVectorSystem
 
-from systems.contour import Circle, FilletedPolyline, LineGeometry, PolynomialWall, SineWall
-from systems.kinematics import inverse_kinematics
-from systems.scara_arm import AddScaraArm
-from systems.wall_contact import WallContact, WallParameters, wall_normal_force
-from systems.wall_line import PointNormalLine, WallLine
+from contour_tracking.systems.contour import (
+    Circle,
+    FilletedPolyline,
+    LineGeometry,
+    PolynomialWall,
+    SineWall,
+)
+from contour_tracking.systems.kinematics import inverse_kinematics
+from contour_tracking.systems.scara_arm import AddScaraArm
+from contour_tracking.systems.wall_contact import WallContact, WallParameters, wall_normal_force
+from contour_tracking.systems.wall_line import PointNormalLine, WallLine
 
 L1, L2 = 0.4, 0.28  # m, Table 3.1.1
 THESIS_WALL = WallLine.from_thesis(0.0, -2.0, 0.5, 0.5)  # Table 3.2.3: x = 0.5 m

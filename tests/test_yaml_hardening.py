@@ -5,8 +5,8 @@ import time
 
 import pytest
 
-from diagrams.scenario import ScenarioError, load_scenario
-from diagrams.studies.sweep import load_sweep
+from contour_tracking.diagrams.scenario import ScenarioError, load_scenario
+from contour_tracking.diagrams.studies.sweep import load_sweep
 
 BOMB = "\n".join(
     ['a: &a ["lol", "lol", "lol", "lol", "lol", "lol", "lol", "lol", "lol"]']

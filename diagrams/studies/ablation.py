@@ -19,18 +19,22 @@ from pathlib import Path
 
 import numpy as np
 
-from diagrams.log_schema import read_log
-from diagrams.metrics import SETTLE_AFTER_BOUNCING, contact_events, statistics_start
-from diagrams.outputs import (
+from contour_tracking.diagrams.log_schema import read_log
+from contour_tracking.diagrams.metrics import (
+    SETTLE_AFTER_BOUNCING,
+    contact_events,
+    statistics_start,
+)
+from contour_tracking.diagrams.outputs import (
     EXIT_DIVERGED,
     atomic_write,
     atomic_write_text,
     plain_name,
     write_run_folder,
 )
-from diagrams.scenario import ScenarioError
-from diagrams.studies.results_table import write_table
-from diagrams.studies.runner import (
+from contour_tracking.diagrams.scenario import ScenarioError
+from contour_tracking.diagrams.studies.results_table import write_table
+from contour_tracking.diagrams.studies.runner import (
     SIMULATION_ROW,
     STUDY_FILES,
     after_the_runs,
@@ -38,7 +42,7 @@ from diagrams.studies.runner import (
     result_row,
     run_jobs,
 )
-from diagrams.typed_yaml import typed_from_file
+from contour_tracking.diagrams.typed_yaml import typed_from_file
 
 OVERLAY_FORMATS = ("png", "svg", "pdf")
 ERRORS = ("force", "tangential")  # the overlaid plots, OUT/<error>_error.<format>
@@ -77,7 +81,7 @@ def check_names(plan: AblationPlan, where: str = "variants") -> None:
 
 def run_variant(scenario, folder: str) -> dict:
     """One variant in its worker: simulate, write its folder whole, return its row."""
-    from diagrams.build import simulate
+    from contour_tracking.diagrams.build import simulate
 
     result = simulate(scenario)
     return result_row(result, write_run_folder(result, scenario, Path(folder)))

@@ -32,12 +32,28 @@ from pathlib import Path
 
 import numpy as np
 
-from diagrams.log_schema import read_log
-from diagrams.metrics import EFFORT_ROW, metrics_row
-from diagrams.outputs import atomic_write, atomic_write_text, plain_name, write_run_folder
-from diagrams.scenario import Scenario, ScenarioError, known_scenarios, load_scenario
-from diagrams.studies.runner import SIMULATION_ROW, after_the_runs, job, result_row, run_jobs
-from diagrams.typed_yaml import typed_from_file
+from contour_tracking.diagrams.log_schema import read_log
+from contour_tracking.diagrams.metrics import EFFORT_ROW, metrics_row
+from contour_tracking.diagrams.outputs import (
+    atomic_write,
+    atomic_write_text,
+    plain_name,
+    write_run_folder,
+)
+from contour_tracking.diagrams.scenario import (
+    Scenario,
+    ScenarioError,
+    known_scenarios,
+    load_scenario,
+)
+from contour_tracking.diagrams.studies.runner import (
+    SIMULATION_ROW,
+    after_the_runs,
+    job,
+    result_row,
+    run_jobs,
+)
+from contour_tracking.diagrams.typed_yaml import typed_from_file
 
 CONTROLLER_FILE = Path(__file__).resolve().parent.parent / "controllers.yaml"
 COLUMNS = (*SIMULATION_ROW, *(c.name for c in EFFORT_ROW))
@@ -186,7 +202,7 @@ def plan_runs(suite: BenchmarkSuite, controllers: dict[str, list[str]], out: Pat
 def run_case(scenario, folder: str) -> dict:
     """One controller on one case, in its worker: simulate, write the folder whole, the
     row."""
-    from diagrams.build import simulate
+    from contour_tracking.diagrams.build import simulate
 
     result = simulate(scenario)
     metrics = write_run_folder(result, scenario, Path(folder))

@@ -25,9 +25,15 @@ import math
 import time
 from pathlib import Path
 
-from diagrams.metrics import STABILITY_ROW
-from diagrams.studies.results_table import RESULTS, RUN_TIME
-from diagrams.studies.runner import SIMULATION_ROW, after_the_runs, job, judged_row, run_jobs
+from contour_tracking.diagrams.metrics import STABILITY_ROW
+from contour_tracking.diagrams.studies.results_table import RESULTS, RUN_TIME
+from contour_tracking.diagrams.studies.runner import (
+    SIMULATION_ROW,
+    after_the_runs,
+    job,
+    judged_row,
+    run_jobs,
+)
 
 SCENARIO = "thesis_ch3"
 GRID = {
@@ -102,8 +108,8 @@ def overrides(setting: dict) -> list[str]:
 
 def calibration_row(scenario) -> dict:
     """One run's row, stability, torque smoothness and score, in the worker."""
-    from diagrams.build import simulate
-    from diagrams.metrics import compute_metrics, torque_smoothness
+    from contour_tracking.diagrams.build import simulate
+    from contour_tracking.diagrams.metrics import compute_metrics, torque_smoothness
 
     result = simulate(scenario)
     metrics = compute_metrics(result.logs, diverged=result.diverged is not None)
@@ -301,7 +307,7 @@ def stability_counts(rows: list[dict]) -> dict:
 
 
 def _stability_text(rows: list[dict]) -> str:
-    from diagrams.metrics import STABLE_FORCE_STD
+    from contour_tracking.diagrams.metrics import STABLE_FORCE_STD
 
     c = stability_counts(rows)
     head = (
@@ -577,7 +583,7 @@ def _flank_text(rows: list[dict], chosen: dict) -> str:
 
 
 def _markdown(rows: list[dict], chosen: dict | None, wall_time: float, workers: int) -> str:
-    from diagrams.metrics import (
+    from contour_tracking.diagrams.metrics import (
         SETTLE_AFTER_BOUNCING,
         SETTLED_CONTACT,
         SMOOTH_GROWTH,
@@ -703,8 +709,8 @@ def _markdown(rows: list[dict], chosen: dict | None, wall_time: float, workers: 
 
 
 def main(out_dir: str | None = None, **options) -> int:
-    from diagrams.metrics import STABILITY_TAIL, STABLE_FORCE_STD
-    from diagrams.outputs import atomic_write, atomic_write_text
+    from contour_tracking.diagrams.metrics import STABILITY_TAIL, STABLE_FORCE_STD
+    from contour_tracking.diagrams.outputs import atomic_write, atomic_write_text
 
     out = Path(out_dir or "out")
     workers = options.get("workers", 2)

@@ -22,8 +22,8 @@ import json
 import time
 from pathlib import Path
 
-from diagrams.studies.results_table import RESULTS, RUN_TIME
-from diagrams.studies.runner import RunnerError, after_the_runs, job, run_jobs
+from contour_tracking.diagrams.studies.results_table import RESULTS, RUN_TIME
+from contour_tracking.diagrams.studies.runner import RunnerError, after_the_runs, job, run_jobs
 
 # What `contour calibrate` writes by default; the repo's record is docs/calibration.json.
 DEFAULT_CALIBRATION = Path("out") / "calibration.json"
@@ -44,8 +44,8 @@ def judge_setting(constant, fuzzy) -> dict:
     """Both thesis experiments (loaded scenarios) at one setting, every claim under every
     window rule (what each worker runs): a row of one verdict column per window rule;
     status diverged when either run did (its claims judged on the logs up to then)."""
-    from diagrams.build import simulate
-    from diagrams.studies.claims import WINDOW_RULES, all_claims
+    from contour_tracking.diagrams.build import simulate
+    from contour_tracking.diagrams.studies.claims import WINDOW_RULES, all_claims
 
     runs = dict(zip(CHAPTERS, (simulate(constant), simulate(fuzzy)), strict=True))
     diverged = [f"{n}: {r.diverged}" for n, r in runs.items() if r.diverged is not None]
@@ -64,8 +64,8 @@ def run_study(settings: list[dict], out_dir, **options) -> list[dict]:
     """judge_setting at every setting into OUT/results.csv (`options` go to
     runner.run_jobs); {"setting", "verdicts": {rule label: [holds, ...]}, "diverged"} in
     setting order."""
-    from diagrams.studies.calibration import overrides
-    from diagrams.studies.claims import WINDOW_RULES
+    from contour_tracking.diagrams.studies.calibration import overrides
+    from contour_tracking.diagrams.studies.claims import WINDOW_RULES
 
     jobs = [job(s, *((name, overrides(s)) for name in CHAPTERS)) for s in settings]
     columns = [_column(label) for label, _ in WINDOW_RULES]
@@ -115,7 +115,7 @@ def never_together(results: list[dict], label: str) -> list[tuple[int, int]]:
 
 
 def _markdown(results: list[dict], claims, chosen: dict, wall_time: float) -> str:
-    from diagrams.studies.claims import WINDOW_RULES
+    from contour_tracking.diagrams.studies.claims import WINDOW_RULES
 
     labels = [label for label, _ in WINDOW_RULES]
     headline = labels[0]
@@ -189,7 +189,7 @@ def write_outputs(
 ) -> str:
     """claim_robustness.md and .json in `out`, each marked done in `kept` (a KeptSoFar)
     once written; returns the markdown."""
-    from diagrams.outputs import atomic_write_text
+    from contour_tracking.diagrams.outputs import atomic_write_text
 
     text = _markdown(results, claims, chosen, wall_time)
     record = {
@@ -207,9 +207,9 @@ def write_outputs(
 
 
 def main(out_dir: str | None = None, calibration_path: str | None = None, **options) -> int:
-    from diagrams.build import simulate
-    from diagrams.scenario import load_scenario
-    from diagrams.studies.claims import all_claims
+    from contour_tracking.diagrams.build import simulate
+    from contour_tracking.diagrams.scenario import load_scenario
+    from contour_tracking.diagrams.studies.claims import all_claims
 
     path = Path(calibration_path or DEFAULT_CALIBRATION)
     if not path.is_file():

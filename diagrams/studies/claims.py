@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from diagrams.metrics import (
+from contour_tracking.diagrams.metrics import (
     SETTLE_AFTER_BOUNCING,
     SMOOTH_GROWTH,
     compute_metrics,

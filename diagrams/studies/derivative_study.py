@@ -18,10 +18,16 @@ from pathlib import Path
 
 import numpy as np
 
-from diagrams.metrics import SETTLED_CONTACT, STABILITY_ROW, STABLE_FORCE_STD
-from diagrams.scenario import load_scenario
-from diagrams.studies.results_table import RESULTS
-from diagrams.studies.runner import SIMULATION_ROW, after_the_runs, job, judged_row, run_jobs
+from contour_tracking.diagrams.metrics import SETTLED_CONTACT, STABILITY_ROW, STABLE_FORCE_STD
+from contour_tracking.diagrams.scenario import load_scenario
+from contour_tracking.diagrams.studies.results_table import RESULTS
+from contour_tracking.diagrams.studies.runner import (
+    SIMULATION_ROW,
+    after_the_runs,
+    job,
+    judged_row,
+    run_jobs,
+)
 
 CUTOFFS = [1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 10.0, 15.0, 20.0, 50.0, 100.0, 200.0]  # Hz
 SCENARIOS = ["thesis_ch3", "thesis_ch4"]
@@ -42,8 +48,8 @@ COLUMNS = (*SIMULATION_ROW, *(c.name for c in STABILITY_ROW))
 
 def derivative_row(scenario) -> dict:
     """One run's row and its stability verdict, in the worker."""
-    from diagrams.build import simulate
-    from diagrams.metrics import compute_metrics
+    from contour_tracking.diagrams.build import simulate
+    from contour_tracking.diagrams.metrics import compute_metrics
 
     result = simulate(scenario)
     return judged_row(result, compute_metrics(result.logs, diverged=result.diverged is not None))
@@ -137,7 +143,7 @@ def _figure(rows: list[dict], path: Path) -> None:
 
 
 def main(out_dir: str | None = None, **options) -> int:
-    from diagrams.outputs import atomic_write, atomic_write_text
+    from contour_tracking.diagrams.outputs import atomic_write, atomic_write_text
 
     out = Path(out_dir or "out")
     rows = run_study(out / "derivative_study", **options)

@@ -33,21 +33,26 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
-from diagrams import log_schema
-from diagrams.metrics import TRANSIENT, contact_events, first_contact_time, statistics_start
-from diagrams.outputs import atomic_write
-from diagrams.scenario import Scenario, scenario_from_yaml
-from diagrams.studies.claims import ERROR_BAND, FORCE_BAND
-from systems.contour import ContourGeometry, LineGeometry, as_surface
-from systems.fuzzy_tuner import (
+from contour_tracking.diagrams import log_schema
+from contour_tracking.diagrams.metrics import (
+    TRANSIENT,
+    contact_events,
+    first_contact_time,
+    statistics_start,
+)
+from contour_tracking.diagrams.outputs import atomic_write
+from contour_tracking.diagrams.scenario import Scenario, scenario_from_yaml
+from contour_tracking.diagrams.studies.claims import ERROR_BAND, FORCE_BAND
+from contour_tracking.systems.contour import ContourGeometry, LineGeometry, as_surface
+from contour_tracking.systems.fuzzy_tuner import (
     FuzzyTunerParameters,
     MembershipCorners,
     fuzzy_gain_change,
     mu_big,
     mu_small,
 )
-from systems.references import ReferenceParameters
-from systems.wall_line import WallLine
+from contour_tracking.systems.references import ReferenceParameters
+from contour_tracking.systems.wall_line import WallLine
 
 DPI = 110
 SINGLE = (7.0, 4.2)  # in, one panel

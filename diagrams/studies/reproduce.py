@@ -13,9 +13,9 @@ from pathlib import Path
 
 import numpy as np
 
-from diagrams.build import build_diagram
-from diagrams.metrics import SETTLE_AFTER_BOUNCING, SETTLED_CONTACT
-from diagrams.outputs import (
+from contour_tracking.diagrams.build import build_diagram
+from contour_tracking.diagrams.metrics import SETTLE_AFTER_BOUNCING, SETTLED_CONTACT
+from contour_tracking.diagrams.outputs import (
     KeptSoFar,
     RunFolder,
     atomic_write_text,
@@ -24,11 +24,16 @@ from diagrams.outputs import (
     write_diagram_picture,
     write_run_logs,
 )
-from diagrams.replay import write_replay
-from diagrams.scenario import Scenario, load_scenario
-from diagrams.studies.calibration import settings
-from diagrams.studies.claims import WINDOW_RULES, Claim, all_claims, chapter4_claims
-from diagrams.studies.runner import simulate_scenarios
+from contour_tracking.diagrams.replay import write_replay
+from contour_tracking.diagrams.scenario import Scenario, load_scenario
+from contour_tracking.diagrams.studies.calibration import settings
+from contour_tracking.diagrams.studies.claims import (
+    WINDOW_RULES,
+    Claim,
+    all_claims,
+    chapter4_claims,
+)
+from contour_tracking.diagrams.studies.runner import simulate_scenarios
 
 # The other reading of which error tunes k_V (FuzzyTunerParameters.velocity_gain_error).
 VELOCITY_ERROR = ["feedforward.velocity_gain_error=velocity"]
@@ -160,7 +165,7 @@ def _robustness_section(claims: list[Claim], robustness: dict | None) -> str:
 
 
 def _shares_table(claims: list[Claim], robustness: dict) -> str:
-    from diagrams.studies.claim_robustness import (
+    from contour_tracking.diagrams.studies.claim_robustness import (
         held_counts,
         never_holding,
         never_together,
@@ -193,7 +198,7 @@ def _shares_table(claims: list[Claim], robustness: dict) -> str:
 
 
 def _unknowns_section(s3: Scenario, logs3: dict, logs4: dict, velocity: tuple) -> str:
-    from diagrams.studies.claims import STEADY_WINDOW
+    from contour_tracking.diagrams.studies.claims import STEADY_WINDOW
 
     duration = s3.duration
     _, logs_v, m_v = velocity
@@ -377,7 +382,10 @@ def main(
     `claim_robustness` a claim study's JSON whose shares the report then shows. A
     Ctrl-C or SIGTERM says which of them are written (KeptSoFar); the others are as a
     previous reproduction left them."""
-    from diagrams.studies.figures import write_chapter3_figures, write_chapter4_figures
+    from contour_tracking.diagrams.studies.figures import (
+        write_chapter3_figures,
+        write_chapter4_figures,
+    )
 
     robustness = json.loads(Path(claim_robustness).read_text()) if claim_robustness else None
     start = time.perf_counter()

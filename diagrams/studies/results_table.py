@@ -18,8 +18,8 @@ import os
 import sys
 from pathlib import Path
 
-from diagrams.metrics import STATUSES as RUN_STATUSES
-from diagrams.scenario import ScenarioError
+from contour_tracking.diagrams.metrics import STATUSES as RUN_STATUSES
+from contour_tracking.diagrams.scenario import ScenarioError
 
 RESULTS = "results.csv"
 STATUSES = (*RUN_STATUSES, "failed")  # failed: the job raised, or its process died
@@ -181,7 +181,7 @@ def decoded(row: dict[str, str], label_columns: list[str]) -> dict:
 
 
 def write_table(path: Path, head: list[str], rows: list[dict]) -> None:
-    from diagrams.outputs import atomic_write
+    from contour_tracking.diagrams.outputs import atomic_write
 
     def write(tmp: Path):
         with open(tmp, "w", newline="", encoding="utf-8") as f:

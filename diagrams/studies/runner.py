@@ -43,7 +43,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from urllib.parse import urlsplit
 
-from diagrams.metrics import (
+from contour_tracking.diagrams.metrics import (
     ROW,
     STABILITY_ROW,
     WALL_TIME,
@@ -51,10 +51,20 @@ from diagrams.metrics import (
     metrics_row,
     stability,
 )
-from diagrams.outputs import KeptInterrupt, KeptSoFar, atomic_write_text, provenance
-from diagrams.scenario import ScenarioError, load_scenario, scenario_from_yaml, scenario_to_yaml
-from diagrams.studies.progress import Progress, duration_text
-from diagrams.studies.results_table import (
+from contour_tracking.diagrams.outputs import (
+    KeptInterrupt,
+    KeptSoFar,
+    atomic_write_text,
+    provenance,
+)
+from contour_tracking.diagrams.scenario import (
+    ScenarioError,
+    load_scenario,
+    scenario_from_yaml,
+    scenario_to_yaml,
+)
+from contour_tracking.diagrams.studies.progress import Progress, duration_text
+from contour_tracking.diagrams.studies.results_table import (
     RESULTS,
     RUN_TIME,
     STATUSES,
@@ -66,7 +76,7 @@ from diagrams.studies.results_table import (
     read_results,
     write_table,
 )
-from diagrams.typed_yaml import read_text
+from contour_tracking.diagrams.typed_yaml import read_text
 
 SCENARIOS = "scenarios"  # OUT/scenarios/<stem>.yaml: each base scenario, every field
 PROVENANCE = "provenance.json"  # OUT/provenance.json: the versions that made the rows
@@ -162,7 +172,7 @@ def result_row(result, metrics: dict | None = None) -> dict:
 
 def simulation_row(scenario) -> dict:
     """The default worker: simulate one scenario, return its row (no logs)."""
-    from diagrams.build import simulate
+    from contour_tracking.diagrams.build import simulate
 
     return result_row(simulate(scenario))
 
@@ -763,7 +773,7 @@ def simulate_scenarios(specs: list[tuple[str, list[str]]], workers: int = 1) -> 
     in this process with workers=1, else on the runner's worker processes. No table; a
     bad override raises ScenarioError, a run that raises or kills its process
     RunnerError."""
-    from diagrams.build import simulate
+    from contour_tracking.diagrams.build import simulate
 
     jobs = [job({"index": i}, spec) for i, spec in enumerate(specs)]
     if workers == 1:

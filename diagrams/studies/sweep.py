@@ -30,11 +30,11 @@ from pathlib import Path
 
 import numpy as np
 
-from diagrams.metrics import ROW, WALL_TIME
-from diagrams.outputs import plain_name
-from diagrams.scenario import ScenarioError, load_scenario
-from diagrams.studies.results_table import RESULTS, RUN_TIME
-from diagrams.studies.runner import (
+from contour_tracking.diagrams.metrics import ROW, WALL_TIME
+from contour_tracking.diagrams.outputs import plain_name
+from contour_tracking.diagrams.scenario import ScenarioError, load_scenario
+from contour_tracking.diagrams.studies.results_table import RESULTS, RUN_TIME
+from contour_tracking.diagrams.studies.runner import (
     SIMULATION_ROW,
     Job,
     Outcome,
@@ -43,7 +43,7 @@ from diagrams.studies.runner import (
     run_jobs,
     simulation_row,
 )
-from diagrams.typed_yaml import read_text, typed_from_yaml
+from contour_tracking.diagrams.typed_yaml import read_text, typed_from_yaml
 
 FIGURE = "sweep.png"
 MAX_RUNS = 100_000  # a day and more on 2 workers at ~150 runs/min
@@ -385,7 +385,7 @@ def plot_figure(rows: list[dict], sweep: Sweep):
 
 def write_plot(rows: list[dict], sweep: Sweep, path: Path) -> Path | None:
     """sweep.png from the rows (None when there are none)."""
-    from diagrams.outputs import atomic_write
+    from contour_tracking.diagrams.outputs import atomic_write
 
     if not rows:
         return None

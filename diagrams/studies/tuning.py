@@ -25,9 +25,9 @@ from pathlib import Path
 
 import numpy as np
 
-from diagrams.outputs import atomic_write_text
-from diagrams.studies.benchmark import CONTROLLER_FILE
-from diagrams.studies.runner import after_the_runs, check_count, job, run_jobs
+from contour_tracking.diagrams.outputs import atomic_write_text
+from contour_tracking.diagrams.studies.benchmark import CONTROLLER_FILE
+from contour_tracking.diagrams.studies.runner import after_the_runs, check_count, job, run_jobs
 
 TUNING_CASE = "thesis_ch3"
 BUDGET = 24  # runs per tunable controller, its defaults included
