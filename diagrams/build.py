@@ -6,10 +6,14 @@ the diagram picture use the same names:
 
     arm (MultibodyPlant, joint friction inside) ─state─► wall
         ▲  ▲                                              │ │
-        │  └──────────── contact_joint_torque ────────────┘ │ normal_force_measured
+        │  └──────────── contact_joint_torque ────────────┘ │ tool_tip_force
         │                                                   ▼
+        │                                             sensor (force_measured)
         └──joint_torque_command── controller ◄── references, feedforward
                                         └─u_pid, tracking_errors─► feedforward (fuzzy)
+
+The wall's normal_contact_force, the true F_N, goes to the logs and metrics only; a
+controller reads the sensor.
 """
 
 import math
@@ -20,50 +24,32 @@ import numpy as np
 from pydrake.common import RandomGenerator
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder, System
-from pydrake.systems.primitives import (
-    ConstantVectorSource,
-    LogVectorOutput,
-    Multiplexer,
-    VectorLogSink,
-)
+from pydrake.systems.primitives import LogVectorOutput, Multiplexer, VectorLogSink
 
 from contour_tracking.diagrams.log_schema import check_logs
 from contour_tracking.diagrams.scenario import (
     AnalyticPlant,
-    ConstantGains,
-    NoFeedforward,
     NoFriction,
     Scenario,
     UrdfPlant,
 )
-from contour_tracking.systems.admittance_controller import (
-    AdmittanceController,
-    AdmittanceControllerParameters,
-)
 from contour_tracking.systems.analytic_arm import AnalyticScaraArm
 from contour_tracking.systems.chattering import chattering_of_samples
+from contour_tracking.systems.choices import CONTROLLERS, FEEDFORWARD
 from contour_tracking.systems.controller_contract import (
     ControllerContractError,
     check_controller,
     feeds_through,
 )
+from contour_tracking.systems.feedforward import NoFeedforward
 from contour_tracking.systems.force_sensor import ForceSensor
-from contour_tracking.systems.fuzzy_tuner import FuzzyFeedforwardTuner, FuzzyTunerParameters
-from contour_tracking.systems.hybrid_controller import HybridController, HybridControllerParameters
-from contour_tracking.systems.impedance_controller import (
-    ImpedanceController,
-    ImpedanceControllerParameters,
-)
+from contour_tracking.systems.fuzzy_tuner import FuzzyTunerParameters
 from contour_tracking.systems.joint_friction import CoulombFrictionParameters
 from contour_tracking.systems.kinematics import inverse_kinematics, tool_tip_position
-from contour_tracking.systems.parallel_controller import (
-    ParallelController,
-    ParallelControllerParameters,
-)
-from contour_tracking.systems.port_layout import NamedPorts, with_named_ports
+from contour_tracking.systems.port_layout import with_named_ports
 from contour_tracking.systems.references import ContactReferences
 from contour_tracking.systems.scara_arm import AddScaraArm
-from contour_tracking.systems.wall_contact import WallContact
+from contour_tracking.systems.wall_contact import WallContact, sensed_normal_force
 
 # The log is taken at the controller's period (2 ms in the thesis), so that row k is the
 # controller's sample k; logging faster would add integrator stops (periodic events cap
@@ -118,7 +104,8 @@ class BuiltDiagram:
 
 
 def _add_feedforward(builder: DiagramBuilder, scenario: Scenario, controller):
-    """The feedforward-gains source on the controller's `feedforward_gains` port; None
+    """The feedforward-gains source on the controller's `feedforward_gains` port, its
+    inputs connected by name from the controller's outputs (systems/choices.py); None
     for a controller without that input (the scenario must then say NoFeedforward)."""
     choice = scenario.feedforward
     if not controller.HasInputPort("feedforward_gains"):
@@ -128,56 +115,24 @@ def _add_feedforward(builder: DiagramBuilder, scenario: Scenario, controller):
                 f"feedforward is !{type(choice).__name__}; set feedforward=!NoFeedforward {{}}"
             )
         return None
-    if isinstance(choice, ConstantGains):
-        source = builder.AddNamedSystem(
-            "feedforward", ConstantVectorSource([choice.k_V, choice.k_F])
-        )
-    elif isinstance(choice, NoFeedforward):
-        source = builder.AddNamedSystem("feedforward", ConstantVectorSource([0.0, 0.0]))
-    elif isinstance(choice, FuzzyTunerParameters):
-        source = builder.AddNamedSystem(
-            "feedforward", with_named_ports(FuzzyFeedforwardTuner(params=choice))
-        )
-        builder.Connect(controller.GetOutputPort("u_pid"), source.GetInputPort("u_pid"))
-        builder.Connect(
-            controller.GetOutputPort("tracking_errors"), source.GetInputPort("tracking_errors")
-        )
-    else:
-        raise TypeError(f"feedforward: unsupported choice {type(choice).__name__}")
+    source = builder.AddNamedSystem(
+        "feedforward", with_named_ports(FEEDFORWARD.for_parameters(choice).factory(scenario))
+    )
+    for i in range(source.num_input_ports()):
+        name = source.get_input_port(i).get_name()
+        builder.Connect(controller.GetOutputPort(name), source.get_input_port(i))
     builder.Connect(source.get_output_port(0), controller.GetInputPort("feedforward_gains"))
     return source
 
 
-# The built-in controllers: the parameter type of the scenario's `controller` choice →
-# how to build it. A new controller adds its parameters to Scenario.controller's union
-# and an entry here; a user's own comes through build_diagram's `controller`.
-CONTROLLERS = {
-    params: (
-        lambda scenario, surface, system=system: NamedPorts(
-            system(
-                l1=scenario.arm.l1, l2=scenario.arm.l2, wall=surface, params=scenario.controller
-            )
-        )
-    )
-    for params, system in (
-        (HybridControllerParameters, HybridController),
-        (ImpedanceControllerParameters, ImpedanceController),
-        (AdmittanceControllerParameters, AdmittanceController),
-        (ParallelControllerParameters, ParallelController),
-    )
-}
-
-
 def _add_controller(builder: DiagramBuilder, scenario: Scenario, controller):
     """The controller, named "controller", held to the contract
-    (systems/controller_contract.py): the scenario's choice, or `controller`, a System
-    or a factory scenario → System; one with a stacked input (the built-in controllers)
-    is shown with named ports (systems/port_layout.py)."""
+    (systems/controller_contract.py): the scenario's registered choice
+    (systems/choices.py), or `controller`, a System or a factory scenario → System; one
+    with a stacked input (the built-in controllers) is shown with named ports
+    (systems/port_layout.py)."""
     if controller is None:
-        make = CONTROLLERS.get(type(scenario.controller))
-        if make is None:
-            raise TypeError(f"controller: unsupported choice {type(scenario.controller).__name__}")
-        system = make(scenario, scenario.wall.geometry())
+        system = CONTROLLERS.for_parameters(scenario.controller).factory(scenario)
     elif isinstance(controller, System):
         system = controller
     elif callable(controller):
@@ -235,6 +190,20 @@ def _add_sensor(builder: DiagramBuilder, scenario: Scenario, contact_force):
     return sensor.get_output_port()
 
 
+def _add_sensed_normal(builder: DiagramBuilder, scenario: Scenario, state, force_measured):
+    """The sensor's reading projected on the contour's normal at the tip (the contract's
+    normal_force_measured), computed in C++ from the arm state and the reading."""
+    arm = scenario.arm
+    both = builder.AddNamedSystem("state_and_sensor", Multiplexer([4, 2]))
+    builder.Connect(state, both.get_input_port(0))
+    builder.Connect(force_measured, both.get_input_port(1))
+    normal = builder.AddNamedSystem(
+        "sensed_normal_force", sensed_normal_force(scenario.wall.geometry(), arm.l1, arm.l2)
+    )
+    builder.Connect(both.get_output_port(), normal.get_input_port())
+    return normal.get_output_port()
+
+
 def start_positions(scenario: Scenario) -> tuple[float, float]:
     """Joint angles [rad] of the start pose."""
     arm, start = scenario.arm, scenario.start
@@ -270,10 +239,13 @@ def build_diagram(scenario: Scenario, controller=None) -> BuiltDiagram:
     force_measured = _add_sensor(builder, scenario, wall.GetOutputPort("tool_tip_force"))
     sources = {
         "arm_state": state,
-        "normal_force_measured": wall.GetOutputPort("normal_force_measured"),
         "force_measured": force_measured,
         "references": references.GetOutputPort("references"),
     }
+    if controller.HasInputPort("normal_force_measured"):
+        sources["normal_force_measured"] = _add_sensed_normal(
+            builder, scenario, state, force_measured
+        )
     for name, source in sources.items():
         if controller.HasInputPort(name):
             builder.Connect(source, controller.GetInputPort(name))
@@ -283,7 +255,7 @@ def build_diagram(scenario: Scenario, controller=None) -> BuiltDiagram:
 
     logged = {  # name: (port, lag), see LoggedSignal
         "arm_state": (state, 0),
-        "F_N": (wall.GetOutputPort("normal_force_measured"), 0),
+        "F_N": (wall.GetOutputPort("normal_contact_force"), 0),  # the true F_N
         # The sensor's reading at t_k: its noise is the sample's, drawn at t_{k−1}.
         "force_measured": (force_measured, 0),
         "references": (references.GetOutputPort("references"), 0),  # ref_n, ref_t, s_ref

@@ -228,15 +228,9 @@ BAD_INPUTS = [
         _CH4,
     ),
     _set(
-        "zero tuner period",
-        "feedforward.period=0",
-        "feedforward.period = 0.0: must be > 0 s",
-        _CH4,
-    ),
-    _set(
-        "tuner period not the controller's",
+        "a tuner period (an older file's)",
         "feedforward.period=0.004",
-        "feedforward.period = 0.004: must be equal to controller.period = 0.002 s",
+        "feedforward.period: the sample period is given once, as controller.period",
         _CH4,
     ),
     _set(

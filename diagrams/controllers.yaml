@@ -10,7 +10,8 @@ controllers:
     - "feedforward=!ConstantGains {k_V: 1.5, k_F: 1.5}"
   hybrid_none:
     - "feedforward=!NoFeedforward {}"
-  hybrid_fuzzy_tuned:  # score 1.4091
+  hybrid:  # score 1.4091
+    - "controller=!HybridControllerParameters {}"
     - "feedforward=!FuzzyTunerParameters {}"
     - "controller.k_Pf=2.148375619065765"
     - "controller.k_Df=0.1177880217396835"

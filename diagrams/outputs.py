@@ -115,7 +115,7 @@ def diagram_dot(diagram, logged_names=None) -> str:
     Drake's GetGraphvizString() draws every port (a MultibodyPlant's dozens) and names
     the logger bundle's inputs u0, u1, ...; here the bundle (LOGGED_SIGNALS) names each
     input by `logged_names` (see _logger_input_names; without them, by the output port
-    that feeds it, "wall.normal_force_measured").
+    that feeds it, "wall.normal_contact_force").
     """
     from html import escape
 

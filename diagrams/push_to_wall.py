@@ -61,7 +61,7 @@ def simulate_push(s: PushScenario) -> dict[str, np.ndarray]:
     builder.Connect(zero_torque.get_output_port(), plant.get_actuation_input_port())
 
     state_log = LogVectorOutput(plant.get_state_output_port(), builder, LOG_PERIOD)
-    force_log = LogVectorOutput(wall.GetOutputPort("normal_force_measured"), builder, LOG_PERIOD)
+    force_log = LogVectorOutput(wall.GetOutputPort("normal_contact_force"), builder, LOG_PERIOD)
     diagram = builder.Build()
 
     simulator = Simulator(diagram)

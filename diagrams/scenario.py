@@ -14,6 +14,7 @@ import yaml
 from pydrake.common.yaml import yaml_dump_typed
 from pydrake.systems.analysis import SimulatorConfig
 
+from contour_tracking.diagrams import plugins
 from contour_tracking.diagrams.typed_yaml import (
     ScenarioError,
     field_types,
@@ -23,31 +24,16 @@ from contour_tracking.diagrams.typed_yaml import (
     union_structs,
 )
 from contour_tracking.diagrams.validation import validate_scenario
-from contour_tracking.systems.admittance_controller import AdmittanceControllerParameters
+from contour_tracking.systems.choices import CONTROLLERS, FEEDFORWARD
+from contour_tracking.systems.feedforward import ConstantGains, NoFeedforward  # noqa: F401 (the scenario's)
 from contour_tracking.systems.force_sensor import ForceSensorParameters
-from contour_tracking.systems.fuzzy_tuner import FuzzyTunerParameters
 from contour_tracking.systems.hybrid_controller import HybridControllerParameters
-from contour_tracking.systems.impedance_controller import ImpedanceControllerParameters
 from contour_tracking.systems.joint_friction import CoulombFrictionParameters
-from contour_tracking.systems.parallel_controller import ParallelControllerParameters
 from contour_tracking.systems.references import ReferenceParameters
 from contour_tracking.systems.scara_arm import ArmParameters
 from contour_tracking.systems.wall_contact import WallParameters
 
 SCENARIO_DIR = Path(__file__).with_name("scenarios")
-
-
-@dataclass
-class ConstantGains:
-    """Constant feedforward gains K_R = diag(k_V, k_F) (Table 3.2.1)."""
-
-    k_V: float = 1.5
-    k_F: float = 1.5
-
-
-@dataclass
-class NoFeedforward:
-    """K_R = 0: the PID terms alone (an ablation)."""
 
 
 @dataclass
@@ -80,7 +66,9 @@ class StartPose:
 @dataclass
 class Scenario:
     """One simulation. A field typed as a union is a choice of subsystem, made in YAML
-    with a tag (`feedforward: !FuzzyTunerParameters {}`); build.py dispatches on it."""
+    with a tag (`feedforward: !FuzzyTunerParameters {}`); build.py dispatches on it.
+    `controller`, `feedforward` and `wall.contour` take any choice of their registry
+    (systems/choices.py, systems/contour.py), user plug-ins' included (`plugins`)."""
 
     arm: ArmParameters = field(default_factory=ArmParameters)
     plant: UrdfPlant | AnalyticPlant = field(default_factory=UrdfPlant)
@@ -88,26 +76,37 @@ class Scenario:
     friction: CoulombFrictionParameters | NoFriction = field(
         default_factory=CoulombFrictionParameters
     )
-    # The force controller (the thesis's hybrid one, or a baseline: systems/*_controller.py).
-    controller: (
-        HybridControllerParameters
-        | ImpedanceControllerParameters
-        | AdmittanceControllerParameters
-        | ParallelControllerParameters
-    ) = field(default_factory=HybridControllerParameters)
+    # The force controller (the thesis's hybrid one, a baseline, or a plug-in's); its
+    # `period` is the loop's sample period, which the tuner, sensor and logger share.
+    controller: CONTROLLERS.union() = field(default_factory=HybridControllerParameters)
     references: ReferenceParameters = field(default_factory=ReferenceParameters)
-    feedforward: ConstantGains | FuzzyTunerParameters | NoFeedforward = field(
-        default_factory=ConstantGains
-    )
+    feedforward: FEEDFORWARD.union() = field(default_factory=ConstantGains)
     start: StartPose = field(default_factory=StartPose)
     sensor: ForceSensorParameters = field(default_factory=ForceSensorParameters)
     duration: float = 10.0  # s
     simulator: SimulatorConfig = field(default_factory=SimulatorConfig)
+    # Modules (or .py files) that register choices (diagrams/plugins.py), loaded before
+    # the rest of the file is read.
+    plugins: list[str] = field(default_factory=list)
+
+
+CONTROLLERS.bind(Scenario, "controller")
+FEEDFORWARD.bind(Scenario, "feedforward")
 
 
 def scenario_from_yaml(text: str, source: str = "scenario", base: Scenario | None = None):
-    """Scenario from YAML text, on top of `base` (default: the thesis defaults)."""
-    return typed_from_yaml(text, Scenario, source, base)
+    """Scenario from YAML text, on top of `base` (default: the thesis defaults); the
+    installed plug-ins and those the text lists under `plugins` are loaded first."""
+    return typed_from_yaml(text, Scenario, source, base, before=load_listed_plugins)
+
+
+def load_listed_plugins(raw: dict) -> None:
+    """Loads the installed plug-ins, then those of a parsed file's `plugins` list."""
+    plugins.load_installed()
+    listed = raw.get("plugins") or []
+    if not isinstance(listed, list):
+        raise ScenarioError(f"plugins: expected a list of modules, got {listed!r}")
+    plugins.load(listed)
 
 
 def known_scenarios() -> list[str]:
@@ -128,6 +127,8 @@ def load_scenario(name_or_path: str, overrides: list[str] = ()) -> Scenario:
     scenario = scenario_from_yaml(read_text(path), source=str(path))
     for override in overrides:
         scenario = apply_override(scenario, override)
+    # What this process loaded (the file's, --plugin's), so scenario.yaml rebuilds it.
+    scenario.plugins = list(dict.fromkeys([*scenario.plugins, *plugins.loaded()]))
     validate_scenario(scenario)  # once, after every override: each field in its range
     return scenario
 

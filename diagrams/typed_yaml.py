@@ -90,6 +90,15 @@ def union_structs(schema) -> list:
     return [o for o in typing.get_args(schema) if is_struct(o)]
 
 
+# Fields an older file may set that now live elsewhere: path → where, in one line.
+MOVED_FIELDS = {
+    "feedforward.period": (
+        "the sample period is given once, as controller.period; the tuner, the sensor "
+        "and the logger take it from there (remove this key)"
+    ),
+}
+
+
 def _check(value, schema, path: str) -> None:
     """Raise ScenarioError if `value` (plain YAML data) does not fit `schema`.
 
@@ -118,6 +127,9 @@ def _check(value, schema, path: str) -> None:
         known = field_types(schema)
         for key, item in value.items():
             if key not in known:
+                moved = MOVED_FIELDS.get(f"{path + '.' if path else ''}{key}")
+                if moved:
+                    raise ScenarioError(f"{path + '.' if path else ''}{key}: {moved}")
                 fields = f"has: {', '.join(known)}" if known else "has no fields"
                 raise ScenarioError(
                     f"{path + '.' if path else ''}{key}: unknown key; {where} {fields}"
@@ -227,12 +239,16 @@ def read_text(path) -> str:
         ) from None
 
 
-def typed_from_yaml(text: str, schema, source: str, base=None):
+def typed_from_yaml(text: str, schema, source: str, base=None, before=None):
     """An instance of the dataclass `schema` from YAML text, on top of `base` (default:
-    schema()); any error is a ScenarioError naming `source` and the field's path."""
+    schema()); any error is a ScenarioError naming `source` and the field's path.
+    `before`, when given, is called with the parsed mapping before the schema check (a
+    scenario's plug-ins are loaded there, so that their tags are known)."""
     raw = _parse_yaml(text, source)
     if raw is None:
         raise ScenarioError(f"{source}: empty: no YAML mapping of {_type_name(schema)} fields")
+    if before is not None and isinstance(raw, dict):
+        before(raw)
     try:
         _check(raw, schema, "")
     except ScenarioError as error:

@@ -23,7 +23,7 @@ It walks the scenario's fields (dataclasses, the union choices made, lists):
    (HybridControllerParameters); the force reference ≥ 0, the speed > 0, ramp times ≥ 0
    (0: a jump to the speed) and the ramps within `distance`, a force profile's values ≥ 0,
    durations and frequencies > 0, a sine's amplitude ≤ normal_force (ReferenceParameters);
-   the tuner's corners small < big, λ and rule strengths ≥ 0, period > 0, forgetting
+   the tuner's corners small < big, λ and rule strengths ≥ 0, forgetting
    factor in [0, 1], two initial gains, k_V's error input position or velocity
    (FuzzyTunerParameters). Each refuses NaN and ±inf.
 2. The fields that are no system's, here: the plant step ≥ 0, the start tip an (x, y)
@@ -34,9 +34,8 @@ It walks the scenario's fields (dataclasses, the union choices made, lists):
 3. Across fields, each once the fields it reads are in range: the start tip within the
    arm's reach, |l1 − l2| ≤ r ≤ l1 + l2, within START_DISTANCE of the wall, and on the
    free side of the wall or contour; the move along the contour inside the reach too
-   (penetration
-   < 0); the tuner's period equal to the controller's (each tuner update takes exactly
-   one controller sample); with a discrete plant, the controller's period a whole
+   (penetration < 0); feedforward gains only for a controller that takes them; with a
+   discrete plant, the controller's period a whole
    multiple of its step (to 1e-9 relative), since a sample between plant steps reads a
    state up to one step old; duration (the end time of the run) after
    simulator.start_time.
@@ -59,8 +58,8 @@ from functools import partial
 from pydrake.systems.analysis import GetIntegrationSchemes
 
 from contour_tracking.diagrams.typed_yaml import ScenarioError, field_types, is_struct
-from contour_tracking.systems.fuzzy_tuner import FuzzyTunerParameters
-from contour_tracking.systems.hybrid_controller import HybridControllerParameters
+from contour_tracking.systems.choices import CONTROLLERS
+from contour_tracking.systems.feedforward import NoFeedforward
 from contour_tracking.systems.kinematics import inverse_kinematics
 from contour_tracking.systems.parameter_checks import (
     Checked,
@@ -185,25 +184,17 @@ def _travel_errors(scenario) -> list[ParameterError]:
     return []
 
 
-def _tuner_period_errors(scenario) -> list[ParameterError]:
-    """The tuner sampled with the controller: each of its updates sees exactly one new
-    controller sample (FuzzyFeedforwardTuner)."""
-    tuner, period = scenario.feedforward, scenario.controller.period
-    if not isinstance(tuner, FuzzyTunerParameters) or tuner.period == period:
-        return []
-    allowed = f"equal to controller.period = {period!r}"
-    note = " (the tuner takes one controller sample per update)"
-    return [ParameterError("feedforward.period", tuner.period, allowed, "s", note)]
-
-
 def _feedforward_errors(scenario) -> list[ParameterError]:
-    """Feedforward gains (constant or tuned) only for a controller that takes them: the
-    hybrid controller's K_R·R (eq. 3.2.3); a baseline has no such term."""
+    """Feedforward gains (constant or tuned) only for a controller that takes them
+    (its registry entry's uses_feedforward: the hybrid controller's K_R·R, eq. 3.2.3)."""
     controller, feedforward = scenario.controller, scenario.feedforward
-    gains = type(feedforward).__name__ != "NoFeedforward"  # scenario.py's, not importable here
-    if isinstance(controller, HybridControllerParameters) or not gains:
+    if (
+        isinstance(feedforward, NoFeedforward)
+        or CONTROLLERS.for_parameters(controller).uses_feedforward
+    ):
         return []
-    allowed = "!NoFeedforward {} (only the hybrid controller takes feedforward gains)"
+    takers = ", ".join(f"!{c.tag}" for c in CONTROLLERS if c.uses_feedforward)
+    allowed = f"!NoFeedforward {{}} (only {takers} take feedforward gains)"
     note = f" with controller !{type(controller).__name__}"
     return [ParameterError("feedforward", f"!{type(feedforward).__name__}", allowed, note=note)]
 
@@ -237,7 +228,6 @@ _ACROSS = [
         ("arm.l1", "arm.l2", "start", "wall.line", "wall.contour", "references"),
         _travel_errors,
     ),
-    (("feedforward.period", "controller.period"), _tuner_period_errors),
     (("feedforward", "controller"), _feedforward_errors),
     (("controller.period",), _controller_period_errors),
     (("controller.period", "plant.time_step"), _plant_step_errors),

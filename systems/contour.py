@@ -35,14 +35,15 @@ from contour_tracking.systems.parameter_checks import (
     pair,
     positive,
 )
+from contour_tracking.systems.registry import Choice, Registry
 from contour_tracking.systems.wall_line import PointNormalLine, ThesisLine, WallLine
 
 __all__ = [
     "Circle",
     "CircleGeometry",
+    "CONTOURS",
     "ContourFrame",
     "ContourGeometry",
-    "ContourParameters",
     "FilletedPolyline",
     "GraphWallGeometry",
     "LineGeometry",
@@ -153,12 +154,16 @@ def as_surface(wall) -> ContourGeometry:
     return LineGeometry(wall) if isinstance(wall, WallLine) else wall
 
 
-ContourParameters = (
-    ThesisLine | PointNormalLine | Circle | FilletedPolyline | SineWall | PolynomialWall
-)
+# The contour seam's registry (systems/choices.py states the contract): a contour's
+# parameters have geometry() and errors(path); the wall's `contour` field takes any.
+CONTOURS = Registry("contour", "parameters.geometry() -> ContourGeometry")
+CONTOURS.register(Choice("circle", Circle))
+CONTOURS.register(Choice("filleted_polyline", FilletedPolyline))
+CONTOURS.register(Choice("sine_wall", SineWall))
+CONTOURS.register(Choice("polynomial_wall", PolynomialWall))
 
 
-def contour_geometry(params: ContourParameters) -> ContourGeometry:
+def contour_geometry(params) -> ContourGeometry:
     """The geometry of any contour's parameters (validated), the two line forms included."""
     if isinstance(params, ThesisLine | PointNormalLine):
         return LineGeometry(params.geometry())

@@ -8,8 +8,11 @@ plant, the wall, the references, the feedforward, the logs, the metrics, the div
 guard and the figures stay as they are. Stated here once; `check_controller` enforces
 it and tests/test_controller_contract.py holds every built-in controller to it.
 
-- Inputs: any of INPUTS, by name and size; build_diagram connects those it finds
-  (`normal_force_measured` is the true F_N, `force_measured` the sensor's 2-D reading).
+- Inputs: any of INPUTS, by name and size; build_diagram connects those it finds. Both
+  force inputs are the force sensor's reading, as a real controller has it (its noise,
+  bias and lag included): `force_measured` the 2-D vector, `normal_force_measured` its
+  component along the contour's outward normal at the tool tip. The true contact force
+  reaches only the logs and metrics (the log's F_N).
 - Output `joint_torque_command` (2) [N·m], required: the torque to the motors (the plant
   clamps it at their capacities).
 - Outputs `u_pid`, `tracking_errors`: optional; logged when present; the fuzzy tuner
@@ -34,7 +37,7 @@ class PortSpec:
 
 INPUTS = (
     PortSpec("arm_state", 4, "rad, rad, rad/s, rad/s", "(q1, q2, q̇1, q̇2), the arm's state"),
-    PortSpec("normal_force_measured", 1, "N", "F_N, the wall's normal force on the tool"),
+    PortSpec("normal_force_measured", 1, "N", "the sensor's reading along the contour's normal"),
     PortSpec("force_measured", 2, "N", "the force sensor's reading of the contact force"),
     PortSpec(
         "references",

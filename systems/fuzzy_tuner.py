@@ -14,6 +14,7 @@ from contour_tracking.systems.parameter_checks import (
     one_of,
     pair,
     positive,
+    raise_first,
 )
 from contour_tracking.systems.port_layout import STACKED_INPUT, Layout
 
@@ -98,8 +99,6 @@ class FuzzyTunerParameters(Checked):
     velocity_gain_error: str = "position"
     rules: FuzzyRules = field(default_factory=FuzzyRules)
     initial_gains: list[float] = field(default_factory=lambda: [1.0, 1.0])  # (k_V, k_F)
-    period: float = 0.002  # s, sampling period: the controller's, so each update sees
-    # exactly one new controller sample
     chattering: CumulativeChattering | ForgettingChattering = field(
         default_factory=CumulativeChattering
     )
@@ -114,7 +113,6 @@ class FuzzyTunerParameters(Checked):
             *one_of(f"{path}.velocity_gain_error", self.velocity_gain_error, VELOCITY_GAIN_ERRORS),
             *self.rules.errors(f"{path}.rules"),
             *pair(f"{path}.initial_gains", self.initial_gains, "(k_V, k_F)"),
-            *positive(f"{path}.period", self.period, "s"),
             *self.chattering.errors(f"{path}.chattering"),
         ]
 
@@ -203,17 +201,20 @@ class FuzzyFeedforwardTuner(LeafSystem):
     direct feedthrough from u_pid and tracking_errors, with no algebraic loop because
     the controller's outputs are its state. chattering is Γ(k−1), the Γ that K(k) used.
     Between t_k and t_{k+1} both outputs already show the next sample's values (K(k+1),
-    Γ(k)). The periodic update (params.period, offset 0) stores the same step.
+    Γ(k)). The periodic update (`period`, offset 0) stores the same step.
 
     Discrete state, one vector, STATE_LAYOUT: [Γ1, Γ2, k_V, k_F, U_PID_V, U_PID_F,
     samples seen]; Γ1 is from U_PID_F, Γ2 from U_PID_V. tuner_state outputs it as it
     is: after the update at sample k it holds Γ(k−1) and K(k).
     """
 
-    def __init__(self, *, params: FuzzyTunerParameters | None = None):
+    def __init__(self, *, params: FuzzyTunerParameters | None = None, period: float = 0.002):
+        """period [s]: the controller's sample period (build passes controller.period),
+        so each update sees exactly one new controller sample."""
         super().__init__()
         params = copy.deepcopy(params or FuzzyTunerParameters())  # immune to later edits
         params.validate()
+        raise_first(positive("period", period, "s"))
         self._params = params
         chattering = params.chattering
         self._forgetting = (
@@ -229,7 +230,7 @@ class FuzzyFeedforwardTuner(LeafSystem):
         self._inputs = self.DeclareVectorInputPort(STACKED_INPUT, self.input_layout.size)
         initial = [0.0, 0.0, *params.initial_gains, 0.0, 0.0, 0.0]  # STATE_LAYOUT
         self._state_index = self.DeclareDiscreteState(BasicVector(initial))
-        self.DeclarePeriodicDiscreteUpdateEvent(params.period, 0.0, self._update)
+        self.DeclarePeriodicDiscreteUpdateEvent(period, 0.0, self._update)
         # The step, computed once per sample: when the controller's update reads
         # feedforward_gains at t_k; the tuner's update then reads the same output, which
         # Drake has cached (one Python call a sample for both, not two).

@@ -7,17 +7,17 @@ from pydrake.systems.framework import Diagram, DiagramBuilder
 from pydrake.systems.primitives import Demultiplexer, Multiplexer, SymbolicVectorSystem
 
 from contour_tracking.systems.contour import (
-    Circle,
+    CONTOURS,
     ContourGeometry,
     FilletedPolyline,
     LineGeometry,
-    PolynomialWall,
     SineWall,
     contour_geometry,
 )
 from contour_tracking.systems.contour_frame import SYMBOLIC
 from contour_tracking.systems.kinematics import (
     jacobian_transpose_times,
+    tool_tip_position,
     tool_tip_position_and_jacobian,
     tool_tip_velocity,
 )
@@ -36,7 +36,7 @@ class WallParameters(Checked):
     solid instead of the straight `line` (systems/contour.py, SPEC §8)."""
 
     line: ThesisLine | PointNormalLine = field(default_factory=ThesisLine)
-    contour: Circle | FilletedPolyline | SineWall | PolynomialWall | None = None
+    contour: CONTOURS.union(type(None)) = None  # any registered contour (CONTOURS.bind below)
     k_wall: float = 1e5  # N/m, spring on penetration depth
     k_b_wall: float = 200.0  # N·s/m, damper on penetration velocity
     # Coulomb friction along the tangent, F_t = −μ·F_N·tanh(v_t / v_s) (SPEC §8);
@@ -61,6 +61,9 @@ class WallParameters(Checked):
             *non_negative(f"{path}.friction_coefficient", self.friction_coefficient),
             *positive(f"{path}.friction_velocity_scale", self.friction_velocity_scale, "m/s"),
         ]
+
+
+CONTOURS.bind(WallParameters, "contour", type(None))
 
 
 def wall_normal_force(
@@ -181,14 +184,14 @@ class WallContact(Diagram):
         output_ports:
         - contact_joint_torque
         - tool_tip_force
-        - normal_force_measured
+        - normal_contact_force
 
     arm_state is (q1, q2, q̇1, q̇2). tool_tip_force is the wall's force on the tool tip
     in the world frame [N]: F_N along the outward normal, plus contact friction along the
     tangent when μ > 0; contact_joint_torque is J_Mᵀ of it [N·m], the
     generalized force that the plant's applied_generalized_force input takes, i.e. the
-    −J_Mᵀ F_e term of eq. 3.1.1 moved to the right-hand side. normal_force_measured is
-    F_N [N], what the force sensor reads.
+    −J_Mᵀ F_e term of eq. 3.1.1 moved to the right-hand side. normal_contact_force is the
+    true F_N [N], for the logs and metrics; a controller reads the force sensor instead.
 
     The law is Drake SymbolicVectorSystems (LeafSystems evaluated in C++) of the
     kinematics and contact_law written symbolically: "torque_law" gives τ = J_Mᵀ F at
@@ -229,16 +232,7 @@ class WallContact(Diagram):
         builder = DiagramBuilder()
 
         def add_law(name, inputs, outputs):
-            unused = symbolic.Variable(f"{name}_unused")
-            return builder.AddNamedSystem(
-                name,
-                SymbolicVectorSystem(
-                    state=[unused],
-                    dynamics=[symbolic.Expression(0.0)],
-                    input=inputs,
-                    output=outputs,
-                ),
-            )
+            return builder.AddNamedSystem(name, law_system(name, inputs, outputs))
 
         arm_state = symbolic.MakeVectorContinuousVariable(4, "arm_state")
         q1, q2, v1, v2 = (symbolic.Expression(v) for v in arm_state)
@@ -286,5 +280,26 @@ class WallContact(Diagram):
         builder.Connect(force.get_output_port(), split.get_input_port())
         builder.ExportOutput(torque.get_output_port(), "contact_joint_torque")
         builder.ExportOutput(split.get_output_port(1), "tool_tip_force")
-        builder.ExportOutput(split.get_output_port(0), "normal_force_measured")
+        builder.ExportOutput(split.get_output_port(0), "normal_contact_force")
         builder.BuildInto(self)
+
+
+def law_system(name: str, inputs, outputs) -> SymbolicVectorSystem:
+    """A stateless law `outputs`(inputs) in C++; it carries one constant state, since
+    Drake calls every subsystem's time derivatives and a stateless one refuses them."""
+    unused = symbolic.Variable(f"{name}_unused")
+    return SymbolicVectorSystem(
+        state=[unused], dynamics=[symbolic.Expression(0.0)], input=inputs, output=outputs
+    )
+
+
+def sensed_normal_force(surface: ContourGeometry, l1: float, l2: float) -> SymbolicVectorSystem:
+    """F_s·n [N]: the force sensor's reading F_s projected on the contour's outward
+    normal n at the tool tip; input (q1, q2, q̇1, q̇2, F_s,x, F_s,y), output 1. The
+    normal component a controller reads: with an ideal sensor it is F_N (F = F_N·n +
+    F_t·t, n·t = 0), with a real one it carries the sensor's noise, bias and lag."""
+    inputs = symbolic.MakeVectorContinuousVariable(6, "state_and_sensor")
+    q1, q2, _, _, Fx, Fy = (symbolic.Expression(v) for v in inputs)
+    x, y = tool_tip_position(q1, q2, l1, l2)
+    _, (nx, ny) = surface_at(surface, x, y)
+    return law_system("sensed_normal_force", inputs, [Fx * nx + Fy * ny])

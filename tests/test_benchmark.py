@@ -10,6 +10,7 @@ import pytest
 
 from contour_tracking.diagrams.log_schema import read_log
 from contour_tracking.diagrams.studies import benchmark, tuning
+from contour_tracking.systems.parallel_controller import ParallelControllerParameters
 
 SUITE = """
 cases:
@@ -124,22 +125,24 @@ def test_an_unknown_controller_is_named(tmp_path):
 
 def test_the_shipped_controller_file_holds_every_tuning_entry():
     shipped = benchmark.load_controllers()
-    assert list(shipped) == [t.name for t in tuning.CONTROLLERS]
-    for tunable in tuning.CONTROLLERS:
+    assert list(shipped) == [t.name for t in tuning.tunables()]
+    for tunable in tuning.tunables():
         assert shipped[tunable.name][: len(tunable.base)] == list(tunable.base)
         gains = shipped[tunable.name][len(tunable.base) :]
         assert [g.split("=")[0] for g in gains] == list(tunable.gains)
 
 
 def test_the_tuning_draws_are_seeded_and_inside_the_box():
-    parallel = next(t for t in tuning.CONTROLLERS if t.name == "parallel")
+    parallel = next(t for t in tuning.tunables() if t.name == "parallel")
     first, again = tuning.candidates(parallel), tuning.candidates(parallel)
     assert first == again and len(first) == tuning.BUDGET
-    assert first[0] == parallel.gains  # the defaults are one of the candidates
+    defaults = ParallelControllerParameters()
+    for path, value in first[0].items():  # the defaults are one of the candidates
+        assert value == pytest.approx(getattr(defaults, path.removeprefix("controller.")))
     for point in first[1:]:
         for path, value in point.items():
-            ratio = value / parallel.gains[path]
-            assert 1 / tuning.SPAN <= ratio <= tuning.SPAN
+            ratio = value / first[0][path]
+            assert 1 / 10 <= ratio <= 10  # the built-ins' range, default/10 to 10·default
     assert len({json.dumps(p) for p in first}) == len(first)
 
 

@@ -17,8 +17,8 @@ from pydrake import symbolic
 from pydrake.common.yaml import yaml_dump_typed, yaml_load_typed
 
 from contour_tracking.systems.contour import (
+    CONTOURS,
     Circle,
-    ContourParameters,
     FilletedPolyline,
     PolynomialWall,
     SineWall,
@@ -503,7 +503,7 @@ def test_two_fillets_must_fit_in_the_segment_they_share():
 def test_shapes_load_from_tagged_yaml():
     @dataclass
     class Holder:
-        contour: ContourParameters = field(default_factory=ThesisLine)
+        contour: CONTOURS.union(ThesisLine, PointNormalLine) = field(default_factory=ThesisLine)
 
     text = "contour: !FilletedPolyline {points: [[0.5, 0.3], [0.5, 0.7]], fillet_radius: 0.03}"
     loaded = yaml_load_typed(schema=Holder, data=text).contour

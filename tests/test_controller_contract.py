@@ -9,8 +9,9 @@ import numpy as np
 import pytest
 from pydrake.systems.framework import LeafSystem
 
-from contour_tracking.diagrams.build import CONTROLLERS, build_diagram, simulate
+from contour_tracking.diagrams.build import build_diagram, simulate
 from contour_tracking.diagrams.scenario import Scenario, load_scenario
+from contour_tracking.systems.choices import CONTROLLERS
 from contour_tracking.systems.controller_contract import (
     INPUTS,
     OPTIONAL_OUTPUTS,
@@ -18,15 +19,16 @@ from contour_tracking.systems.controller_contract import (
     ControllerContractError,
     check_controller,
 )
+from contour_tracking.systems.port_layout import with_named_ports
 
 README = Path(__file__).resolve().parents[1] / "README.md"
 T = 0.002
 
 
-@pytest.mark.parametrize("params_type", list(CONTROLLERS), ids=lambda t: t.__name__)
-def test_every_built_in_controller_keeps_the_contract(params_type):
-    scenario = Scenario(controller=params_type())
-    system = CONTROLLERS[params_type](scenario, scenario.wall.line.geometry())
+@pytest.mark.parametrize("choice", list(CONTROLLERS), ids=lambda c: c.name)
+def test_every_built_in_controller_keeps_the_contract(choice):
+    scenario = Scenario(controller=choice.parameters())
+    system = with_named_ports(choice.factory(scenario))
     tuned = system.HasInputPort("feedforward_gains")  # the fuzzy tuner can drive it
     check_controller(system, period=scenario.controller.period, tuned=tuned)
     names = {system.get_input_port(i).get_name() for i in range(system.num_input_ports())}
@@ -106,3 +108,27 @@ def test_the_readme_example_runs_and_presses_on_the_wall(capsys):
     assert "RMS force error" in capsys.readouterr().out
     # The hybrid controller does not run here: the PI's torque is what the plant got.
     assert namespace["result"].logs.keys().isdisjoint({"u_pid", "k_V", "gamma"})
+
+
+def test_a_user_controller_reads_the_sensor_not_the_truth():
+    # The README's PI controller, as a user writes it, reads normal_force_measured: the
+    # sensor's reading. With sensor noise its force error grows; the log's F_N (the true
+    # force) is never what it was given.
+    text = README.read_text().split("<!-- example: own controller -->")[1]
+    code = text.split("```python\n")[1].split("scenario = load_scenario")[0]
+    namespace = {}
+    exec(compile(code, "README example", "exec"), namespace)  # noqa: S102 (our README)
+    errors = {}
+    for noise in (0.0, 0.5):
+        scenario = load_scenario(
+            "thesis_ch3",
+            ["feedforward=!NoFeedforward {}", "duration=2", f"sensor.noise_std={noise}"],
+        )
+        built = build_diagram(scenario, controller=namespace["PIForceController"])
+        logs = simulate(scenario, built).logs
+        errors[noise] = logs["F_ref"] - logs["F_N"]
+    assert not np.array_equal(errors[0.0], errors[0.5])
+    # Noise of 0.5 N RMS on what the PI integrates moves the true force by a visible
+    # amount after the first contact, not by rounding.
+    window = slice(500, None)
+    assert np.sqrt(np.mean((errors[0.5][window] - errors[0.0][window]) ** 2)) > 0.01

@@ -664,7 +664,7 @@ def test_diagram_picture_names_the_logger_inputs_from_a_list_or_their_sources(tm
     logger = _logger_node(diagram_dot(built.diagram, names))
     assert all(f">{name}<" in logger for name in names)
     unnamed = _logger_node(diagram_dot(built.diagram))
-    assert ">wall.normal_force_measured<" in unnamed and ">F_N<" not in unnamed
+    assert ">wall.normal_contact_force<" in unnamed and ">F_N<" not in unnamed
     with pytest.raises(ValueError, match="logged names"):
         diagram_dot(built.diagram, names[:-1])
     written = write_diagram_picture(built.diagram, tmp_path, built.layout)

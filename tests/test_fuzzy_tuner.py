@@ -2,6 +2,8 @@
 
 import pytest
 
+from contour_tracking.diagrams.build import build_diagram
+from contour_tracking.diagrams.scenario import load_scenario
 from contour_tracking.systems.fuzzy_tuner import (
     ForgettingChattering,
     FuzzyFeedforwardTuner,
@@ -313,7 +315,6 @@ def test_outputs_feed_through_from_the_controllers_latest_sample():
     "kwargs, field",
     [
         (dict(learning_rate=-1e-4), "learning_rate"),
-        (dict(period=0.0), "period"),
         (dict(chattering=ForgettingChattering(1.01)), r"chattering\.factor"),
         (dict(chattering=ForgettingChattering(-0.5)), r"chattering\.factor"),
         (dict(initial_gains=[1.0]), "initial_gains"),
@@ -323,6 +324,15 @@ def test_outputs_feed_through_from_the_controllers_latest_sample():
 def test_parameter_validation(kwargs, field):
     with pytest.raises(ValueError, match=field):
         FuzzyFeedforwardTuner(params=FuzzyTunerParameters(**kwargs))
+
+
+def test_the_period_comes_from_the_controller():
+    # One period, controller.period: the tuner takes it from build, and refuses 0.
+    with pytest.raises(ValueError, match="period"):
+        FuzzyFeedforwardTuner(params=FuzzyTunerParameters(), period=0.0)
+    built = build_diagram(load_scenario("thesis_ch4", ["controller.period=0.004"]))
+    tuner = built.diagram.GetSubsystemByName("feedforward")
+    assert tuner.GetUniquePeriodicDiscreteUpdateAttribute().period_sec() == 0.004
 
 
 @pytest.mark.parametrize(

@@ -167,7 +167,7 @@ def study(command, tmp_path, monkeypatch):
     assert command == "tune"
     monkeypatch.setattr(tuning, "run_jobs", fake_outcome)
     monkeypatch.setattr(tuning, "score", interrupted)
-    runs = sum(len(tuning.candidates(t, 2)) for t in tuning.CONTROLLERS if t.gains)
+    runs = sum(len(tuning.candidates(t, 2)) for t in tuning.tunables() if t.gains)
     written = [tuning.CONTROLLER_FILE]
     return [command, "--budget", "2", "--out", str(out)], out / RESULTS, runs, written
 

@@ -2,6 +2,7 @@
 only what the repository holds."""
 
 import re
+import shutil
 import subprocess
 import sys
 import zipfile
@@ -40,12 +41,20 @@ def test_the_readme_links_only_files_in_the_repository():
 def test_the_wheel_installs_one_top_level_package(tmp_path):
     # The repository's systems/, diagrams/ and urdf/ install as contour_tracking.*, so
     # no top-level name clashes with PyPI's `systems` or `diagrams` packages.
+    # Built from a copy: setuptools leaves a build/ folder beside the sources.
+    source = tmp_path / "source"
+    source.mkdir()
+    for name in ("pyproject.toml", "README.md", "LICENSE"):
+        shutil.copy(ROOT / name, source / name)
+    for name in ("contour_tracking", "systems", "diagrams", "urdf"):
+        shutil.copytree(ROOT / name, source / name, ignore=shutil.ignore_patterns("__pycache__"))
+    wheels = tmp_path / "wheels"
     subprocess.run(
-        [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(tmp_path), str(ROOT)],
+        [sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(wheels), str(source)],
         check=True,
         capture_output=True,
     )
-    (wheel,) = tmp_path.glob("contour_tracking-*.whl")
+    (wheel,) = wheels.glob("contour_tracking-*.whl")
     names = zipfile.ZipFile(wheel).namelist()
     top = {name.split("/")[0] for name in names if ".dist-info/" not in name}
     assert top == {"contour_tracking"}

@@ -207,7 +207,6 @@ OUT_OF_RANGE = [
     *[(f"references.{n}", zero_or_below, None) for n in ("cruise_speed", "distance")],
     *[(f"references.{n}", below_zero, None) for n in ("accel_time", "decel_time")],  # 0: a jump
     ("feedforward.learning_rate", below_zero, None),
-    ("feedforward.period", zero_or_below, None),
     *[(f"feedforward.rules.dK_{n}", below_zero, None) for n in ("SS", "SB", "BS", "BB")],
     ("feedforward.initial_gains", not_a_pair, None),
     ("feedforward.velocity_gain_error", st.text(max_size=12), None),

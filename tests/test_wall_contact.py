@@ -96,7 +96,7 @@ def wall_outputs(q, v):
     context = wall.CreateDefaultContext()
     wall.GetInputPort("arm_state").FixValue(context, [*q, *v])
     return (
-        wall.GetOutputPort("normal_force_measured").Eval(context)[0],
+        wall.GetOutputPort("normal_contact_force").Eval(context)[0],
         wall.GetOutputPort("tool_tip_force").Eval(context),
         wall.GetOutputPort("contact_joint_torque").Eval(context),
     )
@@ -156,7 +156,7 @@ def test_outputs_match_an_independent_multibody_computation_on_an_inclined_wall(
         depth_rate = -(J @ v) @ n
         F_N = K * depth + KB * max(depth_rate, 0.0) if depth > 0 else 0.0
         wall.GetInputPort("arm_state").FixValue(context, [*q, *v])
-        measured = wall.GetOutputPort("normal_force_measured").Eval(context)[0]
+        measured = wall.GetOutputPort("normal_contact_force").Eval(context)[0]
         assert measured == pytest.approx(F_N, rel=1e-9, abs=1e-9)
         np.testing.assert_allclose(
             wall.GetOutputPort("tool_tip_force").Eval(context), F_N * n, rtol=1e-9, atol=1e-9
@@ -208,7 +208,7 @@ def test_contact_friction_opposes_the_sliding_along_the_tangent():
     np.testing.assert_allclose(
         wall.GetOutputPort("contact_joint_torque").Eval(context), J.T @ force, rtol=1e-9
     )
-    assert wall.GetOutputPort("normal_force_measured").Eval(context)[0] == pytest.approx(F_N)
+    assert wall.GetOutputPort("normal_contact_force").Eval(context)[0] == pytest.approx(F_N)
     # μ = 0, the default: no tangential force at all.
     frictionless, context = _wall_at(WallParameters(), q, qdot)
     assert frictionless.GetOutputPort("tool_tip_force").Eval(context)[1] == 0.0
@@ -257,7 +257,7 @@ def test_a_curved_contours_staged_law_matches_its_frame_in_floats(name):
         F_N = K * depth + KB * max(-(p_dot @ n), 0.0) if depth > 0 else 0.0
         force = F_N * n - mu * F_N * np.tanh((p_dot @ t) / v_s) * t
         wall.GetInputPort("arm_state").FixValue(context, [*q, *v])
-        assert wall.GetOutputPort("normal_force_measured").Eval(context)[0] == pytest.approx(
+        assert wall.GetOutputPort("normal_contact_force").Eval(context)[0] == pytest.approx(
             F_N, rel=1e-9, abs=1e-9
         )
         np.testing.assert_allclose(
@@ -317,6 +317,6 @@ def test_the_force_outputs_zeros_are_positive(friction):
     for tip in ((0.47, 0.2), (0.501, 0.2)):  # off the wall, 1 mm in; at rest
         wall, context = _wall_at(params, inverse_kinematics(*tip, L1, L2), (0.0, 0.0))
         force = wall.GetOutputPort("tool_tip_force").Eval(context)
-        F_N = wall.GetOutputPort("normal_force_measured").Eval(context)
+        F_N = wall.GetOutputPort("normal_contact_force").Eval(context)
         values = np.concatenate([force, F_N])
         assert (values == 0.0).any() and not np.signbit(values[values == 0.0]).any()

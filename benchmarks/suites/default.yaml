@@ -28,7 +28,7 @@ controllers:
   - hybrid_fuzzy
   - hybrid_constant
   - hybrid_none
-  - hybrid_fuzzy_tuned
+  - hybrid
   - impedance
   - admittance
   - parallel

@@ -54,6 +54,7 @@ from contour_tracking.diagrams.studies.runner import (
     run_jobs,
 )
 from contour_tracking.diagrams.typed_yaml import typed_from_file
+from contour_tracking.systems.choices import CONTROLLERS
 
 CONTROLLER_FILE = Path(__file__).resolve().parent.parent / "controllers.yaml"
 COLUMNS = (*SIMULATION_ROW, *(c.name for c in EFFORT_ROW))
@@ -101,7 +102,8 @@ def load_controllers(path: str | Path = CONTROLLER_FILE) -> dict[str, list[str]]
 
 # The baselines the speed and accuracy targets cover besides the shipped scenarios: each
 # on the thesis line and the convex disc, and the one that can, with an estimated frame.
-BASELINES = ("impedance", "admittance", "parallel")
+NO_FEEDFORWARD = "feedforward=!NoFeedforward {}"
+BASELINES = tuple(c.name for c in CONTROLLERS if not c.uses_feedforward)
 BASELINE_SCENARIOS = ("thesis_ch3", "circle_convex")
 ESTIMATED_BASELINE = ("parallel", "circle_convex_estimated")
 
@@ -135,13 +137,30 @@ def load_suite(path: str | Path) -> tuple[BenchmarkSuite, dict[str, list[str]]]:
             raise BenchmarkError(f"{path}: cases.{name}.scenario: missing")
     check_names(suite, str(path))
     where = path.parent / suite.controller_file if suite.controller_file else CONTROLLER_FILE
-    known = load_controllers(where)
+    known = {**registered_controllers(), **load_controllers(where)}
     unknown = [c for c in suite.controllers if c not in known]
     if unknown:
         raise BenchmarkError(
-            f"{path}: controllers: unknown {', '.join(unknown)}; {where} has {', '.join(known)}"
+            f"{path}: controllers: unknown {', '.join(unknown)}; {where} has "
+            f"{', '.join(load_controllers(where))} and the registry "
+            f"{', '.join(CONTROLLERS.names())}"
         )
     return suite, {name: known[name] for name in suite.controllers}
+
+
+def choice_overrides(choice) -> tuple[str, ...]:
+    """The overrides that choose a registered controller at its default gains: with the
+    fuzzy tuner (the thesis's method) if it takes feedforward gains, else none."""
+    feedforward = (
+        "feedforward=!FuzzyTunerParameters {}" if choice.uses_feedforward else NO_FEEDFORWARD
+    )
+    return (f"controller=!{choice.tag} {{}}", feedforward)
+
+
+def registered_controllers() -> dict[str, list[str]]:
+    """Every registered controller (plug-ins included) by its registry name, at its
+    default gains; a controller file's entry of the same name (tuned gains) wins."""
+    return {choice.name: list(choice_overrides(choice)) for choice in CONTROLLERS}
 
 
 def check_names(suite: BenchmarkSuite, source: str) -> None:

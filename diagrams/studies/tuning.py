@@ -2,9 +2,10 @@
 budget for every controller, written to diagrams/controllers.yaml.
 
 The procedure (one for all): on the tuning case, the thesis line of thesis_ch3 (its
-calibrated joint friction, start pose and 10 N / 5 cm references), each tunable
-controller runs at its default gains and at BUDGET − 1 points drawn log-uniformly from
-[default/10, 10·default] for every gain it tunes (seed SEED). Its score is
+calibrated joint friction, start pose and 10 N / 5 cm references), each registered
+controller (systems/choices.py, user plug-ins included) runs at its default gains and at
+BUDGET − 1 points drawn log-uniformly from each gain's range in its registry entry (the
+built-ins': [default/10, 10·default]), seed SEED. Its score is
 
     score = RMS(F_ref − F_N) [N] + 100 N/m · RMS(e_s) [m] + 1 N/s · time off the wall [s]
 
@@ -14,7 +15,8 @@ Without that term a gain set that bounced the tool off the wall for 7.7 s of its
 then settled, won on the errors of its short window alone. A run that is not `ok`
 scores infinity. The lowest score wins; its gains are written.
 The thesis's hybrid controller keeps Table 3.2.2's gains in its own entries
-(hybrid_fuzzy, hybrid_constant, hybrid_none) and appears re-tuned as hybrid_fuzzy_tuned.
+(hybrid_fuzzy, hybrid_constant, hybrid_none) and appears re-tuned, with the fuzzy tuner,
+under its registry name, hybrid.
 Every run goes through the runner (diagrams/studies/runner.py) into OUT/results.csv.
 """
 
@@ -26,89 +28,66 @@ from pathlib import Path
 import numpy as np
 
 from contour_tracking.diagrams.outputs import atomic_write_text
-from contour_tracking.diagrams.studies.benchmark import CONTROLLER_FILE
+from contour_tracking.diagrams.studies.benchmark import (
+    CONTROLLER_FILE,
+    NO_FEEDFORWARD,
+    choice_overrides,
+)
 from contour_tracking.diagrams.studies.runner import after_the_runs, check_count, job, run_jobs
+from contour_tracking.systems.choices import CONTROLLERS
 
 TUNING_CASE = "thesis_ch3"
 BUDGET = 24  # runs per tunable controller, its defaults included
 SEED = 0
-SPAN = 10.0  # each gain is searched over [default/SPAN, default·SPAN]
 TANGENTIAL_WEIGHT = 100.0  # N/m: the score's weight on RMS(e_s)
 OFF_WALL_WEIGHT = 1.0  # N/s: the score's weight on the time off the wall after first contact
-NO_FEEDFORWARD = "feedforward=!NoFeedforward {}"
 
 
 @dataclass(frozen=True)
 class Tunable:
     name: str
     base: tuple[str, ...]  # the overrides that choose the controller
-    gains: dict  # override path → default gain (the search's centre); {} keeps the base
+    gains: dict  # override path → (low, high) of its log-uniform range; {} keeps the base
 
 
-# The benchmark's controllers, in the order the file lists them.
-CONTROLLERS = (
-    # The thesis's own: Table 3.2.2 gains, the three feedforward choices.
+# The thesis's own hybrid controller at Table 3.2.2's gains, one entry per feedforward.
+THESIS_ENTRIES = (
     Tunable("hybrid_fuzzy", ("feedforward=!FuzzyTunerParameters {}",), {}),
     Tunable("hybrid_constant", ("feedforward=!ConstantGains {k_V: 1.5, k_F: 1.5}",), {}),
     Tunable("hybrid_none", (NO_FEEDFORWARD,), {}),
-    Tunable(
-        "hybrid_fuzzy_tuned",
-        ("feedforward=!FuzzyTunerParameters {}",),
-        {
-            "controller.k_Pf": 2.0,
-            "controller.k_Df": 0.1,
-            "controller.k_Pv": 1000.0,
-            "controller.k_Iv": 100.0,
-            "controller.k_Dv": 3.0,
-        },
-    ),
-    Tunable(
-        "impedance",
-        ("controller=!ImpedanceControllerParameters {}", NO_FEEDFORWARD),
-        {
-            "controller.stiffness_normal": 2000.0,
-            "controller.stiffness_tangent": 2000.0,
-            "controller.damping_normal": 100.0,
-            "controller.damping_tangent": 100.0,
-        },
-    ),
-    Tunable(
-        "admittance",
-        ("controller=!AdmittanceControllerParameters {}", NO_FEEDFORWARD),
-        {
-            "controller.stiffness": 5000.0,
-            "controller.damping": 150.0,
-            "controller.force_proportional": 1e-4,
-            "controller.force_integral": 1e-3,
-        },
-    ),
-    Tunable(
-        "parallel",
-        ("controller=!ParallelControllerParameters {}", NO_FEEDFORWARD),
-        {
-            "controller.stiffness_tangent": 2000.0,
-            "controller.stiffness_normal": 200.0,
-            "controller.damping": 100.0,
-            "controller.force_proportional": 0.5,
-            "controller.force_integral": 5.0,
-        },
-    ),
 )
 
 
+def tunables() -> tuple[Tunable, ...]:
+    """The thesis's entries, then every registered controller (user plug-ins included)
+    over the gains its registry entry declares, in registration order."""
+    tuned = tuple(
+        Tunable(
+            choice.name,
+            choice_overrides(choice),
+            {f"controller.{gain}": span for gain, span in choice.gains.items()},
+        )
+        for choice in CONTROLLERS
+        if choice.gains
+    )
+    return THESIS_ENTRIES + tuned
+
+
 def candidates(tunable: Tunable, budget: int = BUDGET, seed: int = SEED) -> list[dict]:
-    """The defaults, then budget − 1 log-uniform draws (one generator per controller,
-    seeded by its name, so adding a controller does not move another's draws)."""
+    """The centre of every range (the registry's default gains), then budget − 1
+    log-uniform draws (one generator per controller, seeded by its name, so adding a
+    controller does not move another's draws)."""
     if not tunable.gains:
         return [{}]
     rng = np.random.default_rng([seed, *tunable.name.encode()])
-    points = [dict(tunable.gains)]
+    spans = list(tunable.gains.values())
+    points = [{path: math.sqrt(low * high) for path, (low, high) in tunable.gains.items()}]
     for _ in range(budget - 1):
-        u = rng.uniform(-1.0, 1.0, len(tunable.gains))
+        u = rng.uniform(0.0, 1.0, len(spans))
         points.append(
             {
-                path: float(g * SPAN**x)
-                for (path, g), x in zip(tunable.gains.items(), u, strict=True)
+                path: float(low * (high / low) ** x)
+                for (path, (low, high)), x in zip(tunable.gains.items(), u, strict=True)
             }
         )
     return points
@@ -148,7 +127,7 @@ def tune(out_dir: Path, budget: int = BUDGET, controller_path: Path = CONTROLLER
     returns (chosen overrides, scores)."""
     check_count("--budget", budget)
     jobs, meta = [], {}
-    for tunable in CONTROLLERS:
+    for tunable in tunables():
         if not tunable.gains:
             continue
         for i, point in enumerate(candidates(tunable, budget)):
@@ -167,7 +146,7 @@ def tune(out_dir: Path, budget: int = BUDGET, controller_path: Path = CONTROLLER
             if tunable.name not in best or value < best[tunable.name][0]:
                 best[tunable.name] = (value, point)
         chosen, scores = {}, {}
-        for tunable in CONTROLLERS:
+        for tunable in tunables():
             if tunable.name in best:
                 scores[tunable.name], point = best[tunable.name]
                 chosen[tunable.name] = _overrides(tunable, point)
