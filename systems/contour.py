@@ -1,4 +1,4 @@
-"""Contour models: the solid the tool slides on, beyond the thesis's straight wall (SPEC §8).
+"""Contour models: the solid the tool slides on, beyond the thesis's wall (docs/model.md §6).
 
 Each shape's parameters dataclass (Checked, plain fields for the tagged YAML) has
 `geometry()`, a ContourGeometry whose `frame(x, y)` gives ContourFrame(penetration δ,

@@ -1,6 +1,6 @@
 """What every contour model gives at the tool tip, and the arithmetic it is written in.
 
-SPEC §8: for the tip p = (x, y) and the closest contour point c, ContourFrame holds
+docs/model.md §6.1: for the tip p = (x, y) and the closest contour point c, ContourFrame holds
 
 - penetration δ = (c − p)·n [m], > 0 inside the solid;
 - normal n, the outward unit normal (out of the solid);

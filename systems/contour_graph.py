@@ -1,4 +1,4 @@
-"""A graph wall x = g(y) in its own frame, solid at x > g(y), to first order (SPEC §8).
+"""A graph wall x = g(y) in its own frame, solid at x > g(y), to first order (docs/model.md §6.4).
 
 The wall's frame has its origin at `origin` and is turned by `angle` [rad] from the
 world: a world point is origin + Rot(angle)·(u, v), the wall u = g(v) with the solid at
@@ -6,7 +6,7 @@ u > g(v). With angle 0, origin (0.5, 0) and g = 0 this is the thesis wall x = 0.
 
 For the tip at (u, v), with m = g′(v) and L = √(1 + m²):
 
-- δ = (u − g(v))/L, SPEC §8's first-order penetration;
+- δ = (u − g(v))/L, docs/model.md §6.4's first-order penetration;
 - the first-order foot of the perpendicular, v_f = v + δ·m/L, gives n = (−1, g′)/L
   (world: turned by `angle`), t = (n_y, −n_x) (v increasing), κ = g″/L³ and
   s = ∫₀^{v_f} √(1 + g′²) dv, so s = 0 at the wall's origin.
@@ -128,7 +128,7 @@ class GraphWallGeometry(ContourGeometry):
         u, v = c * dx + s * dy, c * dy - s * dx
         g, slope, _ = self.profile.values(ops, v)
         root = ops.sqrt(1.0 + slope * slope)
-        depth = (u - g) / root  # SPEC §8, first order
+        depth = (u - g) / root  # docs/model.md §6.4, first order
         return depth, v + depth * slope / root
 
     def frame_on_wall(self, ops: Ops, depth, v) -> ContourFrame:

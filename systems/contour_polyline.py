@@ -1,4 +1,4 @@
-"""A polyline whose corners are rounded by fillets of one radius (SPEC §8).
+"""A polyline whose corners are rounded by fillets of one radius (docs/model.md §6.5).
 
 The contour runs from points[0] to points[-1]; the solid is on the right of that
 direction of travel (n = t turned counter-clockwise). Each interior corner turning by θ

@@ -1,5 +1,5 @@
 """A force sensor at the tool: the 2-D contact force in the world frame, as measured
-(SPEC §8). Each imperfection is optional and off by default: a first-order lag, a
+(docs/model.md §11). Each imperfection is optional and off by default: a first-order lag, a
 constant bias, and seeded Gaussian noise sampled at the controller's period."""
 
 from dataclasses import dataclass, field
@@ -41,7 +41,7 @@ class ForceSensorParameters(Checked):
 
 class ForceSensor(Diagram):
     """F_measured = lag(F) + bias + σ·w_k, w_k standard normal per axis, held over each
-    sampling period (SPEC §8).
+    sampling period (docs/model.md §11).
 
     .. pydrake_system::
         name: ForceSensor

@@ -48,7 +48,7 @@ class LowPassDerivative(Checked):
 @dataclass
 class RawDifference(Checked):
     """E' as the raw one-step difference (e_k − e_{k−1}) / T: unstable at the thesis's
-    k_Df = 0.1 (SPEC section 3), kept selectable to show it."""
+    k_Df = 0.1 (docs/model.md §8.2), kept selectable to show it."""
 
     def errors(self, path: str) -> list[ParameterError]:
         return []  # no fields
@@ -56,7 +56,7 @@ class RawDifference(Checked):
 
 @dataclass
 class HybridControllerParameters(Checked):
-    """Table 3.2.2 gains, matched to their signal by name (SPEC section 3)."""
+    """Table 3.2.2 gains, matched to their signal by name (docs/model.md §8.5)."""
 
     k_Pf: float = 2.0  # force P gain, N/N (dimensionless)
     k_If: float = 0.0  # force I gain, N/(N·s) = 1/s
@@ -66,7 +66,7 @@ class HybridControllerParameters(Checked):
     k_Dv: float = 3.0  # velocity D gain, N·s²/m
     period: float = 0.002  # s, sampling period T (the thesis's DSP rate)
     derivative: LowPassDerivative | RawDifference = field(default_factory=LowPassDerivative)
-    # The task frame (n̂, t̂): the contour's at the measured tip, or estimated (SPEC §8).
+    # The task frame (n̂, t̂): the contour's at the measured tip, or estimated (docs/model.md §7).
     frame: KnownFrame | EstimatedFrame = field(default_factory=KnownFrame)
     # N·m, (base, elbow) saturation, e.g. (200.0, 40.0) for the motor capacities;
     # None applies no saturation.
@@ -104,7 +104,7 @@ class HybridController(LeafSystem):
     systems/port_layout.py); in a diagram it sits inside NamedPorts, whose ports carry
     the names below. Inputs: arm_state (q1, q2, q̇1, q̇2) [rad, rad/s]; force_measured,
     the sensed contact force F on the tool [N], world frame, whose component along the
-    controller's own normal is its F_N = F·n (SPEC §8; on the thesis wall exactly the
+    controller's own normal is its F_N = F·n (docs/model.md §8.1; on the thesis wall exactly the
     wall's F_N); references (ref_n [N], ref_t [m/s], s_ref [m]), s_ref a position along
     the wall tangent t (systems/references.py); feedforward_gains (k_V, k_F), read at each
     sample instant t_k as the gains K(k) of that sample (the fuzzy tuner computes them at
@@ -138,7 +138,7 @@ class HybridController(LeafSystem):
             if isinstance(params.derivative, LowPassDerivative)
             else 0.0
         )
-        # The task frame (SPEC §8): the contour's at the measured tip, or estimated, with
+        # The task frame (docs/model.md §7): the contour's at the measured tip, or estimated, with
         # its entry in the state (systems/task_frame.py).
         self._frame = TaskFrame(params.frame, as_surface(wall), params.period)
 

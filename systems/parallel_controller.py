@@ -32,7 +32,7 @@ class ParallelControllerParameters(Checked):
     force_proportional: float = 0.5  # k_PF, N/N
     force_integral: float = 5.0  # k_IF, 1/s
     period: float = 0.002  # s, sampling period T
-    # The task frame (n̂, t̂): the contour's at the measured tip, or estimated (SPEC §8).
+    # The task frame (n̂, t̂): the contour's at the measured tip, or estimated (docs/model.md §7).
     frame: KnownFrame | EstimatedFrame = field(default_factory=KnownFrame)
     # N·m, (base, elbow) saturation; None applies no saturation.
     torque_limits: list[float] | None = None

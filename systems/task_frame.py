@@ -1,4 +1,4 @@
-"""The controller's task frame (n̂, t̂) at each sample (SPEC §8): known from the contour
+"""The controller's task frame (n̂, t̂) at each sample (docs/model.md §7): known from the contour
 model, or estimated from measurements only.
 
 The estimate is an angle θ of n̂ = (cos θ, sin θ), t̂ = (sin θ, −cos θ) (n̂ turned
@@ -31,7 +31,7 @@ class KnownFrame(Checked):
 
 @dataclass
 class EstimatedFrame(Checked):
-    """n̂ from the measured force, or t̂ from the measured tip velocity (SPEC §8)."""
+    """n̂ from the measured force, or t̂ from the measured tip velocity (docs/model.md §7.2)."""
 
     source: str = "force"  # "force": n̂ = F/|F|; "velocity": t̂ = ṗ/|ṗ|
     force_threshold: float = 3.0  # N: |F| below it is no contact (0.5 N noise: not 1 N)
@@ -83,7 +83,7 @@ class FrameEstimator:
         n_x, n_y = math.cos(theta), math.sin(theta)
         v_t = vx * n_y - vy * n_x  # along t̂ = (n_y, −n_x)
         if p.source == "force":
-            # F = F_N·(n − μ·tanh(v_t/v_s)·t) (the wall's friction law, SPEC §8): its
+            # F = F_N·(n − μ·tanh(v_t/v_s)·t) (the wall's friction law, docs/model.md §5.3): its
             # angle is θ + atan(μ·tanh(v_t/v_s)); at rest there is no tilt to undo.
             slip = math.tanh(v_t / p.friction_velocity_scale)
             measured = math.atan2(Fy, Fx) - math.atan(p.assumed_friction * slip)

@@ -28,13 +28,13 @@ from systems.wall_line import PointNormalLine, ThesisLine
 @dataclass
 class WallParameters(Checked):
     """Table 3.2.3: where the wall is and how stiff; `contour`, when given, a curved
-    solid instead of the straight `line` (systems/contour.py, SPEC §8)."""
+    solid instead of the straight `line` (systems/contour.py, docs/model.md §6)."""
 
     line: ThesisLine | PointNormalLine = field(default_factory=ThesisLine)
     contour: Circle | FilletedPolyline | SineWall | PolynomialWall | None = None
     k_wall: float = 1e5  # N/m, spring on penetration depth
     k_b_wall: float = 200.0  # N·s/m, damper on penetration velocity
-    # Coulomb friction along the tangent, F_t = −μ·F_N·tanh(v_t / v_s) (SPEC §8);
+    # Coulomb friction along the tangent, F_t = −μ·F_N·tanh(v_t / v_s) (docs/model.md §5.3);
     # μ = 0, the thesis model, leaves the law as it was.
     friction_coefficient: float = 0.0  # μ [–]
     friction_velocity_scale: float = 1e-3  # v_s [m/s], where tanh replaces sgn
@@ -65,7 +65,7 @@ def wall_normal_force(
 
     The tip position (x, y) [m] and velocity (vx, vy) [m/s] may be symbolic or floats (a
     constant Expression: .Evaluate() gives F_N). δ and the outward normal n come from
-    the surface at the tip (SPEC §8).
+    the surface at the tip (docs/model.md §6.1).
     """
     depth, normal = surface_at(surface, x, y)
     return normal_force(k_wall, k_b_wall, depth, normal, (vx, vy))
@@ -83,7 +83,7 @@ def normal_force(k_wall: float, k_b_wall: float, depth, normal, velocity):
 
 
 def contact_friction(mu: float, velocity_scale: float, F_N, v_t):
-    """F_t = −μ·F_N·tanh(v_t / v_s) [N] along the tangent (SPEC §8): Coulomb friction
+    """F_t = −μ·F_N·tanh(v_t / v_s) [N] along the tangent (docs/model.md §5.3): Coulomb friction
     against the sliding, smooth as the joints' is."""
     return -mu * F_N * symbolic.tanh(v_t / velocity_scale)
 
