@@ -1,4 +1,4 @@
-"""Contour models (SPEC §8) against closed forms and an independent brute-force closest point.
+"""Contour models (docs/model.md §6) against closed forms and a separate brute-force closest point.
 
 The references here rebuild each curve by its own construction (the fillet centres from
 offset lines, the arc lengths by Simpson's rule) as pieces c(τ) with c′ and c″; the

@@ -1,4 +1,4 @@
-# A concave contour (SPEC §8): chapter 3's experiment (constant k_V = k_F = 1.5, the
+# A concave contour (docs/model.md §6.3): chapter 3's experiment (constant k_V = k_F = 1.5, the
 # calibrated friction and derivative filter) with the tool inside a hole of radius 0.1 m
 # centred at (0.4, 0.3) m, pressing outward on the solid around it. The controller's
 # frame is the hole's normal and tangent at the measured tip (the known frame). s = 0 at

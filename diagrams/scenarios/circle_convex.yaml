@@ -1,4 +1,4 @@
-# A convex contour (SPEC §8): chapter 3's experiment (constant k_V = k_F = 1.5, the
+# A convex contour (docs/model.md §6.3): chapter 3's experiment (constant k_V = k_F = 1.5, the
 # calibrated friction, start pose and derivative filter of thesis_ch3.yaml) on a solid
 # disc of radius 0.1 m centred at (0.6, 0.3) m instead of the straight wall. The
 # controller's frame is the disc's normal and tangent at the measured tip each sample

@@ -1,4 +1,4 @@
-# circle_convex.yaml with the task frame estimated from measurements only (SPEC §8,
+# circle_convex.yaml with the task frame estimated from measurements only (docs/model.md §7.2,
 # systems/task_frame.py): n̂ from the measured contact force, unwrapped and low-passed
 # at 5 Hz, the approach normal [-1.0, 0.0] (the contour's at the start) until |F| > 3 N.
 # Everything else is circle_convex.yaml's (tests/test_scenario.py holds the two together).

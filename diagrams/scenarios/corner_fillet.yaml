@@ -1,4 +1,4 @@
-# A convex corner (SPEC §8): chapter 3's experiment (constant k_V = k_F = 1.5, the
+# A convex corner (docs/model.md §6.5): chapter 3's experiment (constant k_V = k_F = 1.5, the
 # calibrated friction and derivative filter) on a polyline up x = 0.5 m to y = 0.35 m,
 # then right along y = 0.35 m, the corner rounded with a 2 cm fillet and the solid on the
 # right of travel (x > 0.5, then y < 0.35). The 8 cm reference runs from y = 0.3 m round

@@ -1,4 +1,4 @@
-# A straight wall turned 30° (SPEC §8): chapter 3's experiment (constant k_V = k_F = 1.5,
+# A straight wall at 30° (docs/model.md §6.2): chapter 3's experiment (constant k_V = k_F = 1.5,
 # the calibrated friction and derivative filter) on the line through (0.5, 0.35) m with
 # outward normal (−cos 30°, sin 30°); the 5 cm move runs along its tangent
 # (sin 30°, cos 30°), up and to the right. The tool starts 3 cm off along the normal,

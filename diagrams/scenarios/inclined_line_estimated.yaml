@@ -1,4 +1,4 @@
-# inclined_line.yaml with the task frame estimated from measurements only (SPEC §8,
+# inclined_line.yaml with the task frame estimated from measurements only (docs/model.md §7.2,
 # systems/task_frame.py): n̂ from the measured contact force, unwrapped and low-passed
 # at 5 Hz, the approach normal (−cos 30°, sin 30°) (the wall's) until |F| > 3 N.
 # Everything else is inclined_line.yaml's (tests/test_scenario.py holds the two together).

@@ -1,4 +1,4 @@
-# A rippled wall (SPEC §8): chapter 3's experiment (constant k_V = k_F = 1.5, the
+# A rippled wall (docs/model.md §6.4): chapter 3's experiment (constant k_V = k_F = 1.5, the
 # calibrated friction and derivative filter) on x = 0.5 + 0.005·sin(2π·y / 0.2) m, the
 # solid at larger x: the thesis wall with a 5 mm ripple of 20 cm wavelength (slopes up
 # to 9°). s is the arc length from (0.5, 0). The tool starts where thesis_ch3's does,

@@ -3,7 +3,7 @@
 # is the thesis's table: arm Table 3.1.1, wall Table 3.2.3, gains Table 3.2.2, references
 # of section 3.2 (10 N; 1 cm/s trapezoid with 1 s ramps over 5 cm in +y).
 #
-# What the thesis does not give (SPEC section 7), chosen here:
+# What the thesis does not give (docs/model.md §15), chosen here:
 # - Coulomb friction (tanh-smoothed), start pose and the derivative filter's cut-off:
 #   chosen together by the calibration study against the chapter 3 numbers only
 #   (`contour calibrate`, docs/calibration.md): the admissible grid point whose force
