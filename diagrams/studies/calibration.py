@@ -1,4 +1,4 @@
-"""Calibrating the unknowns against the chapter 3 numbers only (SPEC §3, §6-7).
+"""Calibrating the unknowns against the chapter 3 numbers only (docs/model.md §8.2, §14.6, §15).
 
 The thesis gives neither the joints' Coulomb friction, the start pose, nor how the
 derivative of the force error is taken (the low-pass cut-off the 2 ms loop needs). This
@@ -627,7 +627,7 @@ def _markdown(rows: list[dict], chosen: dict | None, wall_time: float, workers: 
         "rather than edit.\n\n"
         "## How it works\n\n"
         "The thesis does not give the joints' Coulomb friction, the start pose, or how the "
-        "force-error derivative is taken (SPEC §3, §7; with k_Df = 0.1 at 2 ms the raw "
+        "force-error derivative is taken (docs/model.md §15; with k_Df = 0.1 at 2 ms the raw "
         "difference diverges, so a low-pass cut-off must be chosen). They are settled here "
         f"once, jointly, by running `{SCENARIO}` (constant k_V = k_F = 1.5) at every point "
         "of a grid and comparing it with the chapter 3 numbers **only**; chapter 4 is then "

@@ -1,4 +1,4 @@
-"""The thesis's numbers and claims (SPEC §6), each measured on our logs and judged.
+"""The thesis's numbers and claims (docs/model.md §14.6), each measured on our logs and judged.
 
 Each claim states its test in words next to the code, so the report's "holds" column is
 traceable: a thesis number, our number, and the criterion that compares them.

@@ -1,4 +1,4 @@
-"""What the thesis's k_Df = 0.1 does at 2 ms: raw difference vs low-pass cut-offs (SPEC §3).
+"""The thesis's k_Df = 0.1 at 2 ms: raw difference vs low-pass cut-offs (docs/model.md §8.2).
 
 Runs both thesis scenarios with the raw one-step difference, with a first-order low-pass
 filter at each cut-off of CUTOFFS, and with the derivative term off (k_Df = 0) as the

@@ -240,7 +240,7 @@ def _calibration_section(scenario: Scenario) -> str:
     )
     sim = scenario.simulator
     rows = [
-        "| unknown (SPEC §7) | assumed value | how it was chosen |",
+        "| unknown (docs/model.md §15) | assumed value | how it was chosen |",
         "|---|---|---|",
         f"| Coulomb friction F_c1, F_c2 | {f.Fc1:g}, {f.Fc2:g} N·m (tanh, scale "
         f"{f.velocity_scale:g} rad/s) | {how} |",
