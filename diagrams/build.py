@@ -95,6 +95,7 @@ class BuiltDiagram:
     logger: VectorLogSink  # every logged signal, stacked
     layout: dict[str, LoggedSignal] = field(default_factory=dict)  # log name → rows, lag
     period: float = 0.002  # s, the log's (and the controller's) sampling period
+    controller: dict = field(default_factory=dict)  # what ran (controller_provenance)
 
     @property
     def max_lag(self) -> int:
@@ -235,6 +236,7 @@ def build_diagram(scenario: Scenario, controller=None) -> BuiltDiagram:
             until=scenario.duration + 1.0,  # a sine's knots cover the run and its last lags
         ),
     )
+    ran = controller_provenance(scenario, controller)
     controller = _add_controller(builder, scenario, controller)
     force_measured = _add_sensor(builder, scenario, wall.GetOutputPort("tool_tip_force"))
     sources = {
@@ -298,7 +300,21 @@ def build_diagram(scenario: Scenario, controller=None) -> BuiltDiagram:
     logger.set_name("log")
     diagram = builder.Build()
     diagram.set_name("contour_tracking")
-    return BuiltDiagram(diagram=diagram, logger=logger, layout=layout, period=period)
+    return BuiltDiagram(
+        diagram=diagram, logger=logger, layout=layout, period=period, controller=ran
+    )
+
+
+def controller_provenance(scenario: Scenario, controller=None) -> dict:
+    """What runs as the controller: the scenario's registered choice (its registry name
+    and `module:Class`), or a user's System or factory given to build_diagram, which the
+    run folder's scenario.yaml cannot rebuild."""
+    if controller is None:
+        choice = CONTROLLERS.for_parameters(scenario.controller)
+        return {"name": choice.name, "source": choice.source, "rebuildable": True}
+    kind = type(controller) if isinstance(controller, System) else controller
+    name = f"{kind.__module__}:{getattr(kind, '__qualname__', type(kind).__name__)}"
+    return {"name": name, "source": name, "rebuildable": False}
 
 
 def _first_violation(states: np.ndarray, surface, arm) -> tuple[int, str] | None:
@@ -388,6 +404,7 @@ class SimulationResult:
     steps: int = 0  # integrator steps taken
     derivative_evaluations: int = 0  # evaluations of the diagram's time derivatives
     diverged: DivergenceError | None = None  # set when the run stopped early
+    controller: dict = field(default_factory=dict)  # what ran (controller_provenance)
     interrupted: bool = False  # stopped by Ctrl-C: the logs end where it stopped
 
     @property
@@ -464,6 +481,7 @@ def simulate(
         derivative_evaluations=integrator.get_num_derivative_evaluations(),
         diverged=diverged,
         interrupted=interrupted,
+        controller=built.controller,
     )
     if interrupted:
         raise SimulationInterrupted(result) from None

@@ -13,6 +13,7 @@ import sys
 import time
 from pathlib import Path
 
+from contour_tracking.diagrams import plugins
 from contour_tracking.diagrams.build import SimulationInterrupted, build_diagram, simulate
 from contour_tracking.diagrams.export import FORMATS, ExportError, export_folder
 from contour_tracking.diagrams.outputs import (
@@ -24,6 +25,7 @@ from contour_tracking.diagrams.outputs import (
     OutputError,
     RunFolder,
     finish_run,
+    not_rebuildable,
     read_metrics,
     run_manifest,
     verify_run_folder,
@@ -234,6 +236,7 @@ def _cmd_figures(args) -> int:
     reproduce = (folder / "thesis_ch3").is_dir() and (folder / "thesis_ch4").is_dir()
     for run in [folder / "thesis_ch3", folder / "thesis_ch4"] if reproduce else [folder]:
         _check_run_folder(run)
+        _say_controller(run)
     if reproduce:  # figures/ redrawn in a copy that replaces it whole, as a run's folder
         with RunFolder(folder / "figures", overwrite=True, copy_existing=True) as staging:
             written = regenerate(folder, fmt=args.format, into=staging)
@@ -269,8 +272,23 @@ def _check_run_folder(run: Path) -> None:
 
 
 def _cmd_replay(args) -> int:
+    _say_controller(Path(args.folder))
     print(f"wrote {replay_folder(args.folder)}")
     return 0
+
+
+def _say_controller(folder: Path) -> None:
+    """Names the controller that ran in a run folder (its metrics.json), and says in one
+    line when the folder cannot rebuild it."""
+    try:
+        ran = read_metrics(folder).get("controller")
+    except (OSError, ValueError):
+        return  # the folder's own checks report it
+    if not ran:
+        return
+    print(f"controller: {ran['name']}")
+    if not ran.get("rebuildable", True):
+        print(f"note: {not_rebuildable(ran)}", file=sys.stderr)
 
 
 def _cmd_export(args) -> int:
@@ -334,8 +352,23 @@ def build_parser() -> argparse.ArgumentParser:
     )
     subparsers = parser.add_subparsers(dest="command", required=True)
 
+    # Every command loads the plug-ins it is given (diagrams/plugins.py) before it reads
+    # a scenario, so their tags work wherever a built-in's does.
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument(
+        "--plugin",
+        action="append",
+        default=[],
+        metavar="MODULE",
+        help="a module or .py file that registers controllers, feedforward choices or "
+        "contours (repeatable; installed packages' entry points load by themselves) "
+        "(default: none)",
+    )
+
     def command(name: str, help: str) -> argparse.ArgumentParser:
-        return subparsers.add_parser(name, help=help, formatter_class=HelpFormatter)
+        return subparsers.add_parser(
+            name, help=help, formatter_class=HelpFormatter, parents=[common]
+        )
 
     run = command("run", "simulate a scenario and write its folder")
     run.add_argument("scenario", help="a scenario name (e.g. thesis_ch3) or a YAML file")
@@ -450,6 +483,8 @@ def _dispatch(argv) -> int:
     args = build_parser().parse_args(argv)
     try:
         _check_out_place(getattr(args, "out", None))
+        plugins.load_installed()
+        plugins.load(args.plugin)
         return args.handler(args)
     except (ScenarioError, ExportError, CommandError, OutputError) as error:
         print(f"error: {error}", file=sys.stderr)

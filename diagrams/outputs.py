@@ -8,6 +8,7 @@ lists every other file of the run with its checksum (verify_run_folder checks th
 """
 
 import contextlib
+import dataclasses
 import errno
 import fcntl
 import hashlib
@@ -271,8 +272,22 @@ def write_run_logs(result: SimulationResult, scenario: Scenario, folder: Path) -
     finish_run writes once every other file of the run is written."""
     folder = Path(folder)
     atomic_write(folder / "log.npz", lambda tmp: write_log(tmp, result.logs))
-    atomic_write_text(folder / "scenario.yaml", scenario_to_yaml(scenario))
-    return run_metrics(result)
+    ran = dict(result.controller) or {"name": "unknown", "rebuildable": False}
+    text = scenario_to_yaml(scenario)
+    if ran["rebuildable"]:
+        ran["parameters"] = dataclasses.asdict(scenario.controller)
+    else:  # the file's own controller did not run: say so where a rerun would read it
+        text = f"# {not_rebuildable(ran)}\n{text}"
+    atomic_write_text(folder / "scenario.yaml", text)
+    return {**run_metrics(result), "controller": ran}
+
+
+def not_rebuildable(controller: dict) -> str:
+    """The one line a folder whose controller cannot be rebuilt carries."""
+    return (
+        f"the controller that ran is {controller['name']}, given to build_diagram; this "
+        "scenario's `controller` did not run, and this folder cannot rebuild the run"
+    )
 
 
 def finish_run(folder: Path, metrics: dict) -> dict:

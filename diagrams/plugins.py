@@ -24,6 +24,7 @@ it; a study's worker processes load them before they build (the runner passes th
 import importlib
 import importlib.metadata
 import importlib.util
+import os
 import sys
 from pathlib import Path
 
@@ -48,10 +49,12 @@ def module_name(spec: str) -> str:
 def load(specs) -> None:
     """Imports each plug-in of `specs` once; ScenarioError names one that fails."""
     for spec in specs:
-        if spec in _loaded:
-            continue
         if not isinstance(spec, str) or not spec.strip():
             raise ScenarioError(f"plugins: {spec!r}: expected a module name or a .py file")
+        if spec.endswith(".py"):
+            spec = str(Path(spec).resolve())  # recorded so that any folder can rebuild it
+        if spec in _loaded:
+            continue
         try:
             _loaded[spec] = _import(spec)
         except ScenarioError:
@@ -64,9 +67,11 @@ def load(specs) -> None:
 
 def _import(spec: str) -> str:
     if not spec.endswith(".py"):
+        if "" not in sys.path and os.getcwd() not in sys.path:
+            sys.path.append(os.getcwd())  # a module beside the user, as `python -m` finds it
         importlib.import_module(spec)
         return spec
-    path = Path(spec).resolve()
+    path = Path(spec)
     if not path.is_file():
         raise ScenarioError(f"plugin {spec!r}: no such file")
     name = path.stem

@@ -32,6 +32,7 @@ from pathlib import Path
 
 import numpy as np
 
+from contour_tracking.diagrams import plugins
 from contour_tracking.diagrams.log_schema import read_log
 from contour_tracking.diagrams.metrics import EFFORT_ROW, metrics_row
 from contour_tracking.diagrams.outputs import (
@@ -82,8 +83,9 @@ class Case:
 class BenchmarkSuite:
     cases: dict[str, Case] = field(default_factory=dict)
     variations: dict[str, dict[str, list[str]]] = field(default_factory=dict)
-    controllers: list[str] = field(default_factory=list)
+    controllers: list[str] = field(default_factory=list)  # controller-file or registry names
     controller_file: str = ""  # default: diagrams/controllers.yaml
+    plugins: list[str] = field(default_factory=list)  # modules or .py files (plugins.py)
 
 
 class BenchmarkError(ScenarioError):
@@ -125,6 +127,8 @@ def load_suite(path: str | Path) -> tuple[BenchmarkSuite, dict[str, list[str]]]:
     """The suite and the overrides of each of its controllers, checked."""
     path = Path(path)
     suite = typed_from_file(path, BenchmarkSuite)
+    # A suite's plug-ins, a relative file path read from the suite's folder.
+    plugins.load([str(path.parent / p) if p.endswith(".py") else p for p in suite.plugins])
     if not suite.cases:
         raise BenchmarkError(f"{path}: cases: at least one case is needed")
     if not suite.controllers:

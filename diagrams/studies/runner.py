@@ -43,6 +43,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from urllib.parse import urlsplit
 
+from contour_tracking.diagrams import plugins
 from contour_tracking.diagrams.metrics import (
     ROW,
     STABILITY_ROW,
@@ -473,6 +474,8 @@ def _run_dask(jobs: list[Job], task, scheduler: str, record) -> str:
     with contextlib.ExitStack() as stack:
         client, cluster = _dask_client(scheduler, stack)
         try:
+            for path in plugins.file_plugins():  # installed plug-ins are the workers' own
+                client.upload_file(str(path))
             threads = sum(client.nthreads().values())
             futures = {}
             for job in jobs:
