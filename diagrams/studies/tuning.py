@@ -1,5 +1,6 @@
 """`contour tune`: each benchmark controller's gains chosen by one procedure, the same
-budget for every controller, written to diagrams/controllers.yaml.
+budget for every controller, written to OUT/controllers.yaml (promoted by hand to
+diagrams/controllers.yaml, the benchmark's default).
 
 The procedure (one for all): on the tuning case, the thesis line of thesis_ch3 (its
 calibrated joint friction, start pose and 10 N / 5 cm references), each registered
@@ -157,8 +158,13 @@ def tune(out_dir: Path, budget: int = BUDGET, controller_path: Path = CONTROLLER
 
 
 def main(out_dir: str | None = None, budget: int = BUDGET, **options) -> int:
-    chosen, scores = tune(Path(out_dir or "out/tuning"), budget, **options)
+    """Tunes into OUT (never inside the installed package): OUT/controllers.yaml holds
+    the winners; `cp OUT/controllers.yaml diagrams/controllers.yaml` in a checkout
+    promotes them to the benchmark's default (README, "Tuning")."""
+    out = Path(out_dir or "out/tuning")
+    written = out / CONTROLLER_FILE.name
+    chosen, scores = tune(out, budget, controller_path=written, **options)
     for name, value in scores.items():
         print(f"{name}: score {value:.4f}")
-    print(f"wrote {CONTROLLER_FILE}")
+    print(f"wrote {written}")
     return 0
