@@ -29,6 +29,8 @@ import sys
 from pathlib import Path
 
 from contour_tracking.diagrams.typed_yaml import ScenarioError
+from contour_tracking.systems.choices import CONTROLLERS, FEEDFORWARD
+from contour_tracking.systems.contour import CONTOURS
 
 ENTRY_POINT_GROUP = "contour_tracking.plugins"
 
@@ -107,3 +109,17 @@ def load_installed() -> None:
 def file_plugins() -> list[Path]:
     """The loaded plug-ins given as files: what a Dask cluster's workers are sent."""
     return [Path(spec).resolve() for spec in _loaded if spec.endswith(".py")]
+
+
+def choices_table() -> str:
+    """The registries' choices as the README's table rows: seam field, then each choice's
+    tag and registry name, built-ins first, plug-ins loaded in this process after."""
+    rows = []
+    for field, registry, lead in (
+        ("controller", CONTROLLERS, ""),
+        ("feedforward", FEEDFORWARD, ""),
+        ("wall.contour", CONTOURS, "none (the line), "),
+    ):
+        listed = ", ".join(f"`!{c.tag} {{...}}` ({c.name})" for c in registry)
+        rows.append(f"| `{field}` | {lead}{listed} |")
+    return "\n".join(rows)

@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pytest
 
+from contour_tracking.diagrams.plugins import choices_table
 from contour_tracking.diagrams.scenario import Scenario
 from contour_tracking.systems.choices import CONTROLLERS, FEEDFORWARD
 from contour_tracking.systems.contour import CONTOURS
@@ -137,3 +138,9 @@ def test_every_feedforward_choice_builds_a_gain_source():
     for choice in FEEDFORWARD:
         system = with_named_ports(choice.factory(Scenario(feedforward=choice.parameters())))
         assert system.get_output_port(0).size() == 2, choice.name
+
+
+def test_the_readme_table_is_the_registries():
+    readme = (ROOT / "README.md").read_text()
+    block = readme.split("<!-- registered choices -->\n")[1].split("\n\n")[0]
+    assert block.splitlines()[2:] == choices_table().splitlines()
