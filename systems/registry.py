@@ -82,11 +82,16 @@ class Registry:
         return typing.Union[(*self.parameter_types(), *extra)]  # noqa: UP007
 
     def register(self, choice: Choice) -> Choice:
-        """Adds `choice`; registering the same entry again is a no-op."""
-        if self._choices.get(choice.name) == choice:
-            return choice
+        """Adds `choice`. The same entry again is a no-op, and the same class's entry from
+        a module imported anew (importlib.reload, a Dask worker's upload_file) replaces
+        the old one."""
         if not isinstance(choice, Choice):
             raise RegistryError(f"{self.seam}: {choice!r} is not a Choice")
+        previous = self._choices.get(choice.name)
+        if previous == choice:
+            return choice
+        if previous is not None and previous.source == choice.source:
+            del self._choices[choice.name]
         if not dataclasses.is_dataclass(choice.parameters):
             raise RegistryError(
                 f"{self.seam} {choice.name!r}: parameters {choice.parameters!r} must be a "
