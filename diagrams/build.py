@@ -24,7 +24,7 @@ import numpy as np
 from pydrake.common import RandomGenerator
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder, System
-from pydrake.systems.primitives import LogVectorOutput, Multiplexer, VectorLogSink
+from pydrake.systems.primitives import Adder, LogVectorOutput, Multiplexer, VectorLogSink
 
 from contour_tracking.diagrams.log_schema import check_logs
 from contour_tracking.diagrams.scenario import (
@@ -104,7 +104,7 @@ class BuiltDiagram:
         return max(signal.lag for signal in self.layout.values())
 
 
-def _add_feedforward(builder: DiagramBuilder, scenario: Scenario, controller):
+def _add_feedforward(builder: DiagramBuilder, scenario: Scenario, controller, signals: dict):
     """The feedforward-gains source on the controller's `feedforward_gains` port, its
     inputs connected by name from the controller's outputs (systems/choices.py); None
     for a controller without that input (the scenario must then say NoFeedforward)."""
@@ -121,9 +121,22 @@ def _add_feedforward(builder: DiagramBuilder, scenario: Scenario, controller):
     )
     for i in range(source.num_input_ports()):
         name = source.get_input_port(i).get_name()
-        builder.Connect(controller.GetOutputPort(name), source.get_input_port(i))
+        signal = signals[name] if name in signals else controller.GetOutputPort(name)
+        builder.Connect(signal, source.get_input_port(i))
     builder.Connect(source.get_output_port(0), controller.GetInputPort("feedforward_gains"))
     return source
+
+
+def _motor_command(builder: DiagramBuilder, controller, feedforward):
+    """The torque to the motors: the controller's command, plus the feedforward's
+    `feedforward_torque` when it has one (a C++ Adder)."""
+    command = controller.GetOutputPort("joint_torque_command")
+    if feedforward is None or not feedforward.HasOutputPort("feedforward_torque"):
+        return command
+    total = builder.AddNamedSystem("command_plus_feedforward", Adder(2, command.size()))
+    builder.Connect(command, total.get_input_port(0))
+    builder.Connect(feedforward.GetOutputPort("feedforward_torque"), total.get_input_port(1))
+    return total.get_output_port()
 
 
 def _add_controller(builder: DiagramBuilder, scenario: Scenario, controller):
@@ -251,9 +264,10 @@ def build_diagram(scenario: Scenario, controller=None) -> BuiltDiagram:
     for name, source in sources.items():
         if controller.HasInputPort(name):
             builder.Connect(source, controller.GetInputPort(name))
-    torque = controller.GetOutputPort("joint_torque_command")
-    builder.Connect(torque, plant.GetInputPort("actuation"))
-    feedforward = _add_feedforward(builder, scenario, controller)
+    feedforward = _add_feedforward(builder, scenario, controller, sources)
+    builder.Connect(
+        _motor_command(builder, controller, feedforward), plant.GetInputPort("actuation")
+    )
 
     logged = {  # name: (port, lag), see LoggedSignal
         "arm_state": (state, 0),
@@ -274,6 +288,8 @@ def build_diagram(scenario: Scenario, controller=None) -> BuiltDiagram:
             logged[name] = (controller.GetOutputPort(port_name), lag)
     if controller.HasOutputPort("task_frame"):  # (n̂_x, n̂_y, θ, ŝ) of the latest sample
         logged["task_frame"] = (controller.GetOutputPort("task_frame"), 1)
+    if feedforward is not None and feedforward.HasOutputPort("feedforward_torque"):
+        logged["tau_ff"] = (feedforward.GetOutputPort("feedforward_torque"), 1)  # held state
     if feedforward is not None and feedforward.HasOutputPort("tuner_state"):
         # The tuner's state after its update at sample k holds Γ(k−1) and K(k): K(k) is
         # read a publish later (lag 1), Γ(k) two (lag 2). A state output is read in C++;
@@ -362,7 +378,8 @@ def _logs_as_arrays(built: BuiltDiagram, context, scenario: Scenario) -> dict[st
     # What the motors apply: the command clamped at their capacities (the URDF's effort
     # limits, which the plant always applies; tests/test_swaps.py checks it against the
     # MultibodyPlant's net actuation).
-    tau = np.clip(tau_cmd, [-arm.tau1_max, -arm.tau2_max], [arm.tau1_max, arm.tau2_max])
+    applied = tau_cmd + column["tau_ff"].T if "tau_ff" in column else tau_cmd
+    tau = np.clip(applied, [-arm.tau1_max, -arm.tau2_max], [arm.tau1_max, arm.tau2_max])
     logs = {
         "t": t[:rows],
         "q": q,
@@ -379,6 +396,8 @@ def _logs_as_arrays(built: BuiltDiagram, context, scenario: Scenario) -> dict[st
         # Γ of the applied torques (eq. 4.1, thesis figures 4.6-4.7).
         "gamma_tau": chattering_of_samples(tau),
     }
+    if "tau_ff" in column:
+        logs["tau_ff"] = column["tau_ff"].T
     if "u_pid" in column:
         logs["u_pid"] = column["u_pid"].T
     if "tracking_errors" in column:

@@ -43,7 +43,17 @@ LOG_SIGNALS = (
         "the controller's torque command of sample k, held over [t_k, t_k+1)",
     ),
     LogSignal(
-        "tau", ("base", "elbow"), "N·m", "the torque the motors apply: tau_cmd clamped at 200, 40"
+        "tau_ff",
+        ("base", "elbow"),
+        "N·m",
+        "the feedforward's joint torque of sample k, added to tau_cmd before the motors",
+        "the feedforward has a feedforward_torque output",
+    ),
+    LogSignal(
+        "tau",
+        ("base", "elbow"),
+        "N·m",
+        "the torque the motors apply: tau_cmd (+ tau_ff) clamped at 200, 40",
     ),
     LogSignal(
         "u_pid",

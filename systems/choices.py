@@ -6,9 +6,12 @@ The contracts, stated once:
   systems/controller_contract.py (its ports; sampled at `scenario.controller.period`).
   Its parameters dataclass has a `period` [s] field, the loop's sample period.
 - A **feedforward**'s factory takes the Scenario and returns a System whose output 0 is
-  (k_V, k_F), read by the controller's `feedforward_gains`, and whose inputs, if any,
-  are among the controller's optional outputs (`u_pid`, `tracking_errors`), connected by
-  name. It samples at `scenario.controller.period`, if it samples at all.
+  (k_V, k_F), read by the controller's `feedforward_gains`; an optional output
+  `feedforward_torque` (2, N·m) is added to the controller's joint_torque_command before
+  the motors (for any controller). Its inputs, if any, are connected by name: the
+  controller's outputs (`joint_torque_command`, `u_pid`, `tracking_errors`) or the
+  loop's signals (`arm_state`, `force_measured`, `references`). It samples at
+  `scenario.controller.period`, if it samples at all.
 - A **contour**'s parameters have `geometry()` → a systems/contour.py ContourGeometry
   and `errors(path)`; they are registered in systems/contour.py.
 
@@ -20,8 +23,22 @@ from contour_tracking.systems.admittance_controller import (
     AdmittanceController,
     AdmittanceControllerParameters,
 )
+from contour_tracking.systems.disturbance_observer import (
+    DisturbanceObserver,
+    DisturbanceObserverParameters,
+)
 from contour_tracking.systems.feedforward import ConstantGains, NoFeedforward, constant_gains
+from contour_tracking.systems.friction_feedforward import (
+    AdaptiveFriction,
+    AdaptiveFrictionParameters,
+    FrictionModelFeedforward,
+    FrictionModelParameters,
+)
 from contour_tracking.systems.fuzzy_tuner import FuzzyFeedforwardTuner, FuzzyTunerParameters
+from contour_tracking.systems.gradient_tuner import (
+    GradientFeedforwardTuner,
+    GradientTunerParameters,
+)
 from contour_tracking.systems.hybrid_controller import (
     HybridController,
     HybridControllerParameters,
@@ -98,3 +115,39 @@ FEEDFORWARD.register(
     )
 )
 FEEDFORWARD.register(Choice("none", NoFeedforward, lambda s: constant_gains(s.feedforward)))
+FEEDFORWARD.register(
+    Choice(
+        "gradient",
+        GradientTunerParameters,
+        lambda s: GradientFeedforwardTuner(params=s.feedforward, period=s.controller.period),
+    )
+)
+
+
+def _friction_model(s):
+    """The model-based friction feedforward on the scenario's own friction and damping."""
+    friction = s.friction
+    return FrictionModelFeedforward(
+        Fc=(getattr(friction, "Fc1", 0.0), getattr(friction, "Fc2", 0.0)),
+        B=(s.arm.B1, s.arm.B2),
+        velocity_scale=getattr(friction, "velocity_scale", 1e-3),
+        params=s.feedforward,
+        period=s.controller.period,
+    )
+
+
+FEEDFORWARD.register(Choice("friction_model", FrictionModelParameters, _friction_model))
+FEEDFORWARD.register(
+    Choice(
+        "adaptive_friction",
+        AdaptiveFrictionParameters,
+        lambda s: AdaptiveFriction(arm=s.arm, params=s.feedforward, period=s.controller.period),
+    )
+)
+FEEDFORWARD.register(
+    Choice(
+        "disturbance_observer",
+        DisturbanceObserverParameters,
+        lambda s: DisturbanceObserver(arm=s.arm, params=s.feedforward, period=s.controller.period),
+    )
+)
