@@ -1,5 +1,5 @@
 """The generalized-momentum observer of the SCARA arm, and the disturbance observer and
-the adaptive friction compensation built on it (docs/model.md §21.3–16.4).
+the adaptive friction compensation built on it (docs/model.md §16.3–16.4).
 
 With p = M(q)·q̇ the joint momentum, eq. 3.1.1 gives ṗ = τ − B·q̇ + β(q, q̇) + τ_d,
 β = Ṁ·q̇ − C(q, q̇)·q̇ (M depends on q2 only: Ṁ = ∂M/∂q2·q̇2), and τ_d every joint

@@ -1,5 +1,5 @@
 """Friction feedforward, the fuzzy tuner's peers that remove the joints' friction
-directly (docs/model.md §21.2–16.3): from a friction model, and adapted online.
+directly (docs/model.md §16.2–16.3): from a friction model, and adapted online.
 
 - FrictionModelFeedforward: τ_ff = s·(F_c·tanh(q̇/v_s) + B·q̇) each sample, with the
   arm's Coulomb levels F_c and viscous B (the scenario's own: the true parameters, an

@@ -1,5 +1,5 @@
 """Gradient (MIT-rule) tuning of the feedforward gains k_V, k_F: the fuzzy tuner's most
-direct peer, the same two knobs under a different rule (docs/model.md §21.1).
+direct peer, the same two knobs under a different rule (docs/model.md §16.1).
 
 K_R·R enters the hybrid controller's force as k_V·ref_t along t and k_F·ref_n into the
 wall (eq. 3.2.3), so the sensitivity of each error to its gain is, to first order, the
