@@ -109,21 +109,22 @@ def _add_feedforward(builder: DiagramBuilder, scenario: Scenario, controller, si
     inputs connected by name from the controller's outputs (systems/choices.py); None
     for a controller without that input (the scenario must then say NoFeedforward)."""
     choice = scenario.feedforward
-    if not controller.HasInputPort("feedforward_gains"):
-        if not isinstance(choice, NoFeedforward):
-            raise ControllerContractError(
-                f"controller {controller.get_name()}: no feedforward_gains input, but "
-                f"feedforward is !{type(choice).__name__}; set feedforward=!NoFeedforward {{}}"
-            )
+    entry = FEEDFORWARD.for_parameters(choice)
+    takes_gains = controller.HasInputPort("feedforward_gains")
+    if not takes_gains and isinstance(choice, NoFeedforward):
         return None
-    source = builder.AddNamedSystem(
-        "feedforward", with_named_ports(FEEDFORWARD.for_parameters(choice).factory(scenario))
-    )
+    if not takes_gains and not entry.adds_torque:
+        raise ControllerContractError(
+            f"controller {controller.get_name()}: no feedforward_gains input, but "
+            f"feedforward is !{type(choice).__name__}; set feedforward=!NoFeedforward {{}}"
+        )
+    source = builder.AddNamedSystem("feedforward", with_named_ports(entry.factory(scenario)))
     for i in range(source.num_input_ports()):
         name = source.get_input_port(i).get_name()
         signal = signals[name] if name in signals else controller.GetOutputPort(name)
         builder.Connect(signal, source.get_input_port(i))
-    builder.Connect(source.get_output_port(0), controller.GetInputPort("feedforward_gains"))
+    if takes_gains:
+        builder.Connect(source.get_output_port(0), controller.GetInputPort("feedforward_gains"))
     return source
 
 
@@ -295,7 +296,7 @@ def build_diagram(scenario: Scenario, controller=None) -> BuiltDiagram:
         # read a publish later (lag 1), Γ(k) two (lag 2). A state output is read in C++;
         # its feedthrough outputs would cost two Python calls a sample.
         logged["tuner_state"] = (feedforward.GetOutputPort("tuner_state"), 0)
-    elif feedforward is not None:
+    elif feedforward is not None and controller.HasInputPort("feedforward_gains"):
         logged["gains"] = (feedforward.get_output_port(0), 0)  # [k_V, k_F] of sample k
     # One logger of all the logged signals side by side: one publish event per sample
     # instead of one per signal (eight loggers cost ~6 % more of a thesis run), and a

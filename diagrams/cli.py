@@ -309,6 +309,18 @@ def _cmd_study_derivative(args) -> int:
     return study_main(args.out, **_runner_options(args))
 
 
+def _cmd_study_peers(args) -> int:
+    from contour_tracking.diagrams.studies.runner import check_count
+    from contour_tracking.diagrams.studies.tuner_peers import main as peers_main
+
+    check_count("--passes", args.passes)
+    if args.settings is not None:
+        check_count("--settings", args.settings)
+    return peers_main(
+        args.out, args.passes, args.settings, args.calibration, **_runner_options(args)
+    )
+
+
 def _cmd_calibrate(args) -> int:
     from contour_tracking.diagrams.studies.calibration import main as calibration_main
 
@@ -428,6 +440,20 @@ def build_parser() -> argparse.ArgumentParser:
     study = command("study-derivative", "the derivative-filter stability study")
     _add_runner_flags(study, "folder for the table and figure (default: out; docs to regenerate)")
     study.set_defaults(handler=_cmd_study_derivative)
+    peers = command("study-peers", "the fuzzy tuner against its peers (docs/model.md §16)")
+    peers.add_argument("--passes", type=int, default=4, help="passes of the repeated task")
+    peers.add_argument(
+        "--settings",
+        type=int,
+        help="admissible settings to run, evenly spread (default: none given, all of them)",
+    )
+    peers.add_argument(
+        "--calibration",
+        help="a calibration.json (default: out/calibration.json; the repository's is "
+        "docs/calibration.json)",
+    )
+    _add_runner_flags(peers, "folder for the report and tables (default: out; docs to regenerate)")
+    peers.set_defaults(handler=_cmd_study_peers)
     calibrate = command(
         "calibrate", "calibrate friction, start pose and derivative cut-off against chapter 3"
     )

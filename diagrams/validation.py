@@ -58,7 +58,7 @@ from functools import partial
 from pydrake.systems.analysis import GetIntegrationSchemes
 
 from contour_tracking.diagrams.typed_yaml import ScenarioError, field_types, is_struct
-from contour_tracking.systems.choices import CONTROLLERS
+from contour_tracking.systems.choices import CONTROLLERS, FEEDFORWARD
 from contour_tracking.systems.feedforward import NoFeedforward
 from contour_tracking.systems.kinematics import inverse_kinematics
 from contour_tracking.systems.parameter_checks import (
@@ -185,16 +185,22 @@ def _travel_errors(scenario) -> list[ParameterError]:
 
 
 def _feedforward_errors(scenario) -> list[ParameterError]:
-    """Feedforward gains (constant or tuned) only for a controller that takes them
-    (its registry entry's uses_feedforward: the hybrid controller's K_R·R, eq. 3.2.3)."""
+    """Feedforward gains (constant or tuned) only for a controller that takes them (its
+    registry entry's uses_feedforward: the hybrid controller's K_R·R, eq. 3.2.3); a
+    feedforward that only adds a joint torque (adds_torque) fits any controller."""
     controller, feedforward = scenario.controller, scenario.feedforward
     if (
         isinstance(feedforward, NoFeedforward)
         or CONTROLLERS.for_parameters(controller).uses_feedforward
+        or FEEDFORWARD.for_parameters(feedforward).adds_torque
     ):
         return []
     takers = ", ".join(f"!{c.tag}" for c in CONTROLLERS if c.uses_feedforward)
-    allowed = f"!NoFeedforward {{}} (only {takers} take feedforward gains)"
+    torques = ", ".join(f"!{c.tag}" for c in FEEDFORWARD if c.adds_torque)
+    allowed = (
+        f"!NoFeedforward {{}} or a torque feedforward ({torques}); only {takers} take "
+        "feedforward gains"
+    )
     note = f" with controller !{type(controller).__name__}"
     return [ParameterError("feedforward", f"!{type(feedforward).__name__}", allowed, note=note)]
 

@@ -47,6 +47,10 @@ from contour_tracking.systems.impedance_controller import (
     ImpedanceController,
     ImpedanceControllerParameters,
 )
+from contour_tracking.systems.iterative_learning import (
+    IterativeLearning,
+    IterativeLearningParameters,
+)
 from contour_tracking.systems.parallel_controller import (
     ParallelController,
     ParallelControllerParameters,
@@ -112,6 +116,7 @@ FEEDFORWARD.register(
         "fuzzy",
         FuzzyTunerParameters,
         lambda s: FuzzyFeedforwardTuner(params=s.feedforward, period=s.controller.period),
+        around_defaults(FuzzyTunerParameters, ("learning_rate",)),
     )
 )
 FEEDFORWARD.register(Choice("none", NoFeedforward, lambda s: constant_gains(s.feedforward)))
@@ -120,6 +125,7 @@ FEEDFORWARD.register(
         "gradient",
         GradientTunerParameters,
         lambda s: GradientFeedforwardTuner(params=s.feedforward, period=s.controller.period),
+        around_defaults(GradientTunerParameters, ("learning_rate",)),
     )
 )
 
@@ -136,12 +142,16 @@ def _friction_model(s):
     )
 
 
-FEEDFORWARD.register(Choice("friction_model", FrictionModelParameters, _friction_model))
+FEEDFORWARD.register(
+    Choice("friction_model", FrictionModelParameters, _friction_model, adds_torque=True)
+)
 FEEDFORWARD.register(
     Choice(
         "adaptive_friction",
         AdaptiveFrictionParameters,
         lambda s: AdaptiveFriction(arm=s.arm, params=s.feedforward, period=s.controller.period),
+        {"adaptation_rate": (2.0, 200.0), "bandwidth": (1.0, 100.0)},  # γ ≤ 250/s, in range
+        adds_torque=True,
     )
 )
 FEEDFORWARD.register(
@@ -149,5 +159,28 @@ FEEDFORWARD.register(
         "disturbance_observer",
         DisturbanceObserverParameters,
         lambda s: DisturbanceObserver(arm=s.arm, params=s.feedforward, period=s.controller.period),
+    )
+)
+
+
+def _iterative_learning(s):
+    """The learning feedforward over the stretch the references repeat."""
+    surface = s.wall.geometry()
+    return IterativeLearning(
+        arm=s.arm,
+        surface=surface,
+        start_s=surface.frame(*s.start.tip).s,
+        distance=s.references.distance,
+        params=s.feedforward,
+        period=s.controller.period,
+    )
+
+
+FEEDFORWARD.register(
+    Choice(
+        "iterative_learning",
+        IterativeLearningParameters,
+        _iterative_learning,
+        adds_torque=True,
     )
 )

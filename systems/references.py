@@ -36,6 +36,7 @@ from contour_tracking.systems.parameter_checks import (
     finite,
     non_negative,
     positive,
+    within,
 )
 
 PUSH = " (the wall can only push)"
@@ -102,6 +103,10 @@ class ReferenceParameters(Checked):
     decel_time: float = 1.0
     distance: float = 0.05  # m, travelled along the wall tangent
     start_time: float = 0.0  # s, when both references begin
+    # A repeated task (grinding, deburring): the move done `passes` times, back and
+    # forth along the same stretch, at rest for `dwell` between passes.
+    passes: int = 1
+    dwell: float = 0.5  # s
     # None: ref_n is normal_force from start_time on (the thesis's); else a step, a ramp
     # or a sine from normal_force, ref_n still 0 before start_time.
     force_profile: ForceStep | ForceRamp | ForceSine | None = None
@@ -114,6 +119,8 @@ class ReferenceParameters(Checked):
             *non_negative(f"{path}.decel_time", self.decel_time, "s"),
             *positive(f"{path}.distance", self.distance, "m"),
             *finite(f"{path}.start_time", self.start_time),
+            *within(f"{path}.passes", self.passes, 1, 1000, " passes"),
+            *non_negative(f"{path}.dwell", self.dwell, "s"),
         ]
         if not errors:  # the ramps' distance below needs every field in range
             speed, accel, decel = self.cruise_speed, self.accel_time, self.decel_time
@@ -169,12 +176,16 @@ def _motion(
     """
     cruise_end, _ = _phases(params)
     c = params.cruise_speed
-    phases = [  # (duration [s], change of ref_t over it [m/s])
-        (REST_SHOWN, 0.0),
-        (params.accel_time, c),  # 0 s long: ref_t jumps to cruise_speed
-        (cruise_end - params.accel_time, 0.0),  # 0 s long for a triangular profile
-        (params.decel_time, -c),  # 0 s long: ref_t drops to 0 (the rest segment's)
-    ]
+    phases = [(REST_SHOWN, 0.0)]  # (duration [s], change of ref_t over it [m/s])
+    for i in range(params.passes):  # pass i goes forward for even i, back for odd
+        c = params.cruise_speed if i % 2 == 0 else -params.cruise_speed
+        if i > 0:
+            phases.append((params.dwell, 0.0))  # at rest between passes
+        phases += [
+            (params.accel_time, c),  # 0 s long: ref_t jumps to cruise_speed
+            (cruise_end - params.accel_time, 0.0),  # 0 s long for a triangular profile
+            (params.decel_time, -c),  # 0 s long: ref_t drops to 0 (the rest segment's)
+        ]
     t, v, s = params.start_time - REST_SHOWN, 0.0, float(start_tangential_position)
     breaks, segments = [t], []
     for duration, change in phases:
@@ -185,8 +196,10 @@ def _motion(
         segments.append((v, a, s))
         t, s, v = t + duration, s + v * duration + 0.5 * a * duration**2, v + a * duration
         breaks.append(t)
-    # At rest after the move, exactly at the end of the distance.
-    segments.append((0.0, 0.0, float(start_tangential_position) + params.distance))
+    # At rest after the move, exactly at the end of the distance (back at the start
+    # after an even number of passes).
+    end = params.distance if params.passes % 2 == 1 else 0.0
+    segments.append((0.0, 0.0, float(start_tangential_position) + end))
     breaks.append(t + REST_SHOWN)
     return breaks, segments
 
@@ -353,3 +366,17 @@ class ContactReferences(Diagram):
             builder.Connect(motion.get_output_port(), mux.get_input_port(1))
             builder.ExportOutput(mux.get_output_port(0), "references")
         builder.BuildInto(self)
+
+
+def pass_windows(params: ReferenceParameters) -> list[tuple[float, float]]:
+    """Each pass's cruise at constant speed, (start, end) [s]: pass i's ramps excluded,
+    so that an error per pass compares like with like (docs/model.md §16.5)."""
+    cruise_end, move_end = _phases(params)
+    period = move_end + params.dwell
+    return [
+        (
+            params.start_time + i * period + params.accel_time,
+            params.start_time + i * period + cruise_end,
+        )
+        for i in range(params.passes)
+    ]

@@ -28,7 +28,9 @@ class Choice:
     factory: builds its system; the seam states the signature (systems/choices.py);
     gains: for a controller, the tunable fields → (low, high), the range `contour tune`
       searches log-uniformly;
-    uses_feedforward: for a controller, whether it reads `feedforward_gains`.
+    uses_feedforward: for a controller, whether it reads `feedforward_gains`;
+    adds_torque: for a feedforward, whether it only adds a joint torque (its gains need
+      no `feedforward_gains` input, so it fits any controller).
     """
 
     name: str
@@ -36,6 +38,7 @@ class Choice:
     factory: Callable | None = None
     gains: dict[str, tuple[float, float]] = field(default_factory=dict)
     uses_feedforward: bool = False
+    adds_torque: bool = False
     description: str = ""
 
     @property

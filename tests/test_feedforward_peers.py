@@ -188,3 +188,46 @@ def test_each_peer_runs_in_the_thesis_loop(feedforward):
         expected = np.clip(logs["tau_cmd"] + logs["tau_ff"], np.negative(limits), limits)
         assert np.array_equal(logs["tau"], expected)
         assert np.abs(logs["tau_ff"]).max() > 0.1  # it does compensate something
+
+
+def test_the_repeated_task_goes_back_and_forth():
+    from contour_tracking.systems.references import (
+        ReferenceParameters,
+        pass_windows,
+        reference_trajectory,
+    )
+
+    params = ReferenceParameters(passes=3, dwell=0.5)
+    trajectory = reference_trajectory(params, 0.35)
+    # Each pass: 1 s ramp, 4 s cruise, 1 s ramp (5 cm at 1 cm/s); 0.5 s between passes.
+    assert pass_windows(params) == [(1.0, 5.0), (7.5, 11.5), (14.0, 18.0)]
+    for (start, end), sign in zip(pass_windows(params), (1, -1, 1), strict=True):
+        ref_t = trajectory.value((start + end) / 2)[1, 0]
+        assert ref_t == pytest.approx(sign * 0.01)
+    assert trajectory.value(6.25)[2, 0] == pytest.approx(0.40)  # the dwell at the far end
+    assert trajectory.value(12.75)[2, 0] == pytest.approx(0.35)  # back at the start
+    assert trajectory.value(25.0)[2, 0] == pytest.approx(0.40)  # after the third pass
+
+
+def _pass_force_errors(feedforward: str) -> list[float]:
+    from contour_tracking.systems.references import pass_windows
+
+    scenario = load_scenario(
+        "thesis_ch3", ["references.passes=3", "duration=19", f"feedforward={feedforward}"]
+    )
+    logs = simulate(scenario).logs
+    errors = []
+    for start, end in pass_windows(scenario.references):
+        window = (logs["t"] >= start) & (logs["t"] < end)
+        errors.append(float(np.sqrt(np.mean((logs["F_ref"] - logs["F_N"])[window] ** 2))))
+    return errors
+
+
+def test_iterative_learning_lowers_the_error_from_pass_1_to_pass_3():
+    # The thesis line with its joint friction: passes 1 and 3 go the same way, and the
+    # learning's pass 3 beats its own pass 1 and the same gains without learning.
+    learned = _pass_force_errors("!IterativeLearningParameters {}")
+    fixed = _pass_force_errors("!ConstantGains {k_V: 1.0, k_F: 1.0}")
+    assert learned[0] == pytest.approx(fixed[0], rel=1e-9)  # nothing learned yet
+    assert learned[2] < 0.9 * learned[0]
+    assert learned[2] < 0.9 * fixed[2]

@@ -289,7 +289,7 @@ def _differences(claims: list[Claim], m3: dict, scenario4: Scenario, logs4: dict
         big = tuner.gamma_corners.big
         over = np.flatnonzero(logs4["gamma"][:, 0] >= big)
         k_F = logs4["k_F"]
-        rate = tuner.learning_rate * tuner.rules.dK_BB / tuner.period
+        rate = tuner.learning_rate * tuner.rules.dK_BB / scenario4.controller.period
         if over.size:
             lines.append(
                 f"With the calibrated friction the fuzzy tuner does not lower the normal force "

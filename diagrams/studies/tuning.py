@@ -35,7 +35,7 @@ from contour_tracking.diagrams.studies.benchmark import (
     choice_overrides,
 )
 from contour_tracking.diagrams.studies.runner import after_the_runs, check_count, job, run_jobs
-from contour_tracking.systems.choices import CONTROLLERS
+from contour_tracking.systems.choices import CONTROLLERS, FEEDFORWARD, HYBRID
 
 TUNING_CASE = "thesis_ch3"
 BUDGET = 24  # runs per tunable controller, its defaults included
@@ -61,8 +61,11 @@ THESIS_ENTRIES = (
 
 def tunables() -> tuple[Tunable, ...]:
     """The thesis's entries, then every registered controller (user plug-ins included)
-    over the gains its registry entry declares, in registration order."""
-    tuned = tuple(
+    over the gains its registry entry declares, then the hybrid controller (Table
+    3.2.2's gains) with each feedforward that declares gains of its own, over those
+    (hybrid_<feedforward>: the fuzzy tuner's λ, its peers' rates and bandwidths), each
+    in registration order."""
+    controllers = tuple(
         Tunable(
             choice.name,
             choice_overrides(choice),
@@ -71,7 +74,16 @@ def tunables() -> tuple[Tunable, ...]:
         for choice in CONTROLLERS
         if choice.gains
     )
-    return THESIS_ENTRIES + tuned
+    feedforwards = tuple(
+        Tunable(
+            f"hybrid_{choice.name}_tuned",
+            (f"controller=!{HYBRID.tag} {{}}", f"feedforward=!{choice.tag} {{}}"),
+            {f"feedforward.{gain}": span for gain, span in choice.gains.items()},
+        )
+        for choice in FEEDFORWARD
+        if choice.gains
+    )
+    return THESIS_ENTRIES + controllers + feedforwards
 
 
 def candidates(tunable: Tunable, budget: int = BUDGET, seed: int = SEED) -> list[dict]:
