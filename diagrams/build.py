@@ -43,7 +43,7 @@ from contour_tracking.systems.controller_contract import (
 )
 from contour_tracking.systems.feedforward import NoFeedforward
 from contour_tracking.systems.force_sensor import ForceSensor
-from contour_tracking.systems.fuzzy_tuner import FuzzyTunerParameters
+from contour_tracking.systems.fuzzy_tuner import STATE_LAYOUT, FuzzyTunerParameters
 from contour_tracking.systems.joint_friction import CoulombFrictionParameters
 from contour_tracking.systems.kinematics import inverse_kinematics, tool_tip_position
 from contour_tracking.systems.port_layout import with_named_ports
@@ -290,9 +290,10 @@ def build_diagram(scenario: Scenario, controller=None) -> BuiltDiagram:
         layout[name] = LoggedSignal(slice(row, row + sizes[i]), lag)
         row += sizes[i]
     if "tuner_state" in layout:
-        start = layout.pop("tuner_state").rows.start  # [Γ1, Γ2, k_V, k_F, ...]
-        layout["gains"] = LoggedSignal(slice(start + 2, start + 4), 1)
-        layout["gamma"] = LoggedSignal(slice(start, start + 2), 2)
+        start = layout.pop("tuner_state").rows.start
+        for name, entry, lag in (("gains", "feedforward_gains", 1), ("gamma", "chattering", 2)):
+            rows = STATE_LAYOUT.slice(entry)
+            layout[name] = LoggedSignal(slice(start + rows.start, start + rows.stop), lag)
     period = scenario.controller.period
     logger = LogVectorOutput(bundle.get_output_port(), builder, period)
     logger.set_name("log")

@@ -5,6 +5,7 @@ import pytest
 from contour_tracking.diagrams.build import build_diagram
 from contour_tracking.diagrams.scenario import load_scenario
 from contour_tracking.systems.fuzzy_tuner import (
+    STATE_LAYOUT,
     ForgettingChattering,
     FuzzyFeedforwardTuner,
     FuzzyRules,
@@ -14,7 +15,7 @@ from contour_tracking.systems.fuzzy_tuner import (
     mu_big,
     mu_small,
 )
-from contour_tracking.systems.port_layout import NamedPorts
+from contour_tracking.systems.port_layout import Layout, NamedPorts
 
 E_CORNERS = MembershipCorners(0.1, 1.0)  # Table 4.3, E_Small, E_Big
 GAMMA_CORNERS = MembershipCorners(3.0, 200.0)  # Table 4.3, Γ_Small, Γ_Big
@@ -364,3 +365,21 @@ def test_tuner_keeps_its_own_copy_of_the_parameters():
     params.initial_gains[0] = 5.0
     context = system.CreateDefaultContext()
     assert system.GetOutputPort("feedforward_gains").Eval(context)[0] == 1.0
+
+
+def test_the_logged_gains_and_gamma_come_from_the_tuners_state_layout(monkeypatch):
+    # build splits the logged tuner_state by STATE_LAYOUT, not by offsets of its own:
+    # with the entries in another order, the logged rows move with them.
+    from contour_tracking.diagrams import build
+
+    before = build_diagram(load_scenario("thesis_ch4")).layout
+    shuffled = Layout(tuple(reversed(STATE_LAYOUT.entries)))
+    monkeypatch.setattr(build, "STATE_LAYOUT", shuffled)
+    after = build_diagram(load_scenario("thesis_ch4")).layout
+    for name, entry in (("gains", "feedforward_gains"), ("gamma", "chattering")):
+        moved = shuffled.slice(entry).start - STATE_LAYOUT.slice(entry).start
+        assert after[name].rows.start - before[name].rows.start == moved != 0
+        assert (
+            after[name].rows.stop - after[name].rows.start
+            == shuffled.slice(entry).stop - shuffled.slice(entry).start
+        )
