@@ -353,13 +353,14 @@ def _logs_as_arrays(built: BuiltDiagram, context, scenario: Scenario) -> dict[st
         "q": q,
         "x": x,
         "y": y,
-        "y_ref": column["references"][2],
+        "s": s,
+        "s_ref": column["references"][2],
         "F_N": column["F_N"][0],
         "F_measured": column["force_measured"].T,
         "F_ref": column["references"][0],
         "tau_cmd": tau_cmd,
         "tau": tau,
-        # Tangential position error along the contour, s_ref − s (y_ref − y on the thesis wall).
+        # Tangential position error along the contour, s_ref − s (on the thesis wall s = y).
         "e_s": column["references"][2] - s,
         # Γ of the applied torques (eq. 4.1, thesis figures 4.6-4.7).
         "gamma_tau": chattering_of_samples(tau),

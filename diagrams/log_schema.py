@@ -27,7 +27,15 @@ LOG_SIGNALS = (
     LogSignal("q", ("q1", "q2"), "rad", "joint angles: q1 from world +x, q2 relative to link 1"),
     LogSignal("x", (), "m", "tool-tip x in the world frame"),
     LogSignal("y", (), "m", "tool-tip y in the world frame"),
-    LogSignal("y_ref", (), "m", "tangential position reference s_ref along the wall's tangent"),
+    LogSignal(
+        "s",
+        (),
+        "m",
+        "the tip's arc length: s of the contour's point closest to the tip (y on the thesis wall)",
+    ),
+    LogSignal(
+        "s_ref", (), "m", "tangential position reference: an arc length along the contour, as s"
+    ),
     LogSignal("F_N", (), "N", "the wall's normal force on the tool (> 0 in contact)"),
     LogSignal("F_ref", (), "N", "normal force reference ref_n"),
     LogSignal(
@@ -59,7 +67,7 @@ LOG_SIGNALS = (
         "tangential velocity error ref_t − t·ṗ at sample k",
         "the controller has a tracking_errors output",
     ),
-    LogSignal("e_s", (), "m", "tangential position error s_ref − t·p"),
+    LogSignal("e_s", (), "m", "tangential position error s_ref − s"),
     LogSignal(
         "k_V",
         (),
@@ -139,10 +147,20 @@ def write_log(path, logs: dict[str, np.ndarray]) -> None:
     np.savez(path, **logs, **{SCHEMA_KEY: np.array(schema)})
 
 
+# A log.npz written before s was logged names s_ref `y_ref` (issue 24).
+FORMER_NAMES = {"y_ref": "s_ref"}
+
+
 def read_log(path) -> dict[str, np.ndarray]:
-    """The signals of a log.npz (without its schema entry), checked against the schema."""
+    """The signals of a log.npz (without its schema entry), checked against the schema.
+
+    An older log is read in today's names: its `y_ref` is s_ref, and the s it lacks is
+    s_ref − e_s (the logged s to rounding)."""
     with np.load(path) as log:
-        return check_logs({key: log[key] for key in log.files if key != SCHEMA_KEY})
+        logs = {FORMER_NAMES.get(key, key): log[key] for key in log.files if key != SCHEMA_KEY}
+    if "s" not in logs and {"s_ref", "e_s"} <= logs.keys():
+        logs["s"] = logs["s_ref"] - logs["e_s"]
+    return check_logs(logs)
 
 
 def markdown_table() -> str:

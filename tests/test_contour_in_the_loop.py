@@ -81,9 +81,10 @@ def test_the_tool_slides_the_references_arc_length_round_the_disc(circle_run):
     s = R * ((2 * math.pi - angle) % (2 * math.pi) - math.pi)
     assert s.min() < 0.0
     end = logs["t"] >= 8.0
-    assert logs["y_ref"][-1] == pytest.approx(0.05)  # the 5 cm move, done by t = 6 s
-    assert np.all(np.abs(s[end] - logs["y_ref"][end]) < 0.012)  # within the thesis's band
-    np.testing.assert_allclose(logs["e_s"], logs["y_ref"] - s, atol=1e-12)
+    assert logs["s_ref"][-1] == pytest.approx(0.05)  # the 5 cm move, done by t = 6 s
+    assert np.all(np.abs(s[end] - logs["s_ref"][end]) < 0.012)  # within the thesis's band
+    np.testing.assert_allclose(logs["s"], s, atol=1e-12)  # the logged s is that arc length
+    np.testing.assert_allclose(logs["e_s"], logs["s_ref"] - s, atol=1e-12)
     # The reference's 29° of arc, less the ~1 cm lag: the tip went round the disc.
     assert np.degrees(math.pi - angle[-1]) > 20.0
 
@@ -107,7 +108,7 @@ def test_the_other_shipped_contours_keep_contact(name, depth_of):
     after = logs["t"] >= metrics["window"][0]
     depth = depth_of(logs["x"], logs["y"])
     assert np.all(depth[after] > 0.0) and np.all(depth[after] < 1e-3)
-    assert logs["y_ref"][-1] == pytest.approx(logs["y_ref"][0] + 0.05)  # the 5 cm move
+    assert logs["s_ref"][-1] == pytest.approx(logs["s_ref"][0] + 0.05)  # the 5 cm move
     assert abs(logs["e_s"][-1]) < 0.03  # the tool got there, along the contour
 
 

@@ -3,12 +3,14 @@ signals with the schema's columns, bad logs are refused by name, and the README'
 is the schema."""
 
 import json
+from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from contour_tracking.diagrams.build import simulate
+from contour_tracking.diagrams.cli import main
 from contour_tracking.diagrams.log_schema import (
     LOG_SIGNALS,
     SCHEMA_KEY,
@@ -76,3 +78,50 @@ def test_log_npz_carries_the_schema_of_its_signals(fuzzy_logs, tmp_path):
     assert back.keys() == fuzzy_logs.keys()
     for name in fuzzy_logs:
         np.testing.assert_array_equal(back[name], fuzzy_logs[name])
+
+
+@pytest.fixture(scope="module")
+def thesis_run():
+    scenario = load_scenario("thesis_ch3", ["duration=1"])
+    return scenario, simulate(scenario).logs
+
+
+def test_the_log_holds_s_ref_and_the_tips_arc_length_s(thesis_run):
+    scenario, logs = thesis_run
+    assert {"s", "s_ref"} <= logs.keys() and "y_ref" not in logs
+    # On the thesis wall (x = 0.5 m, tangent +y) s is the tip's y: here from the joint
+    # angles by the arm's forward kinematics, written out.
+    (q1, q2), arm = logs["q"].T, scenario.arm
+    y = arm.l1 * np.sin(q1) + arm.l2 * np.sin(q1 + q2)
+    np.testing.assert_allclose(logs["s"], y, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(logs["e_s"], logs["s_ref"] - logs["s"])
+    assert logs["s_ref"][0] == pytest.approx(scenario.start.tip[1])  # the move starts there
+
+
+def _write_former_log(path, logs):
+    """log.npz as written before s was logged: s_ref named y_ref, no s."""
+    former = {("y_ref" if name == "s_ref" else name): v for name, v in logs.items() if name != "s"}
+    entries = [
+        {**asdict(SIGNALS["s_ref"]), "name": "y_ref"} if n == "y_ref" else asdict(SIGNALS[n])
+        for n in former
+    ]
+    np.savez(path, **former, **{SCHEMA_KEY: np.array(json.dumps(entries))})
+
+
+def test_a_former_log_is_read_in_todays_names(thesis_run, tmp_path):
+    _, logs = thesis_run
+    _write_former_log(tmp_path / "log.npz", logs)
+    back = read_log(tmp_path / "log.npz")
+    assert back.keys() - {"s"} == logs.keys() - {"s"} and "s" in back
+    np.testing.assert_array_equal(back["s_ref"], logs["s_ref"])  # the former y_ref
+    np.testing.assert_allclose(back["s"], logs["s"], rtol=0, atol=1e-15)  # s_ref − e_s
+    for name in logs.keys() - {"s"}:
+        np.testing.assert_array_equal(back[name], logs[name])
+
+
+def test_a_former_run_folder_is_exported_in_todays_names(thesis_run, tmp_path):
+    _, logs = thesis_run
+    _write_former_log(tmp_path / "log.npz", logs)
+    assert main(["export", str(tmp_path), "--format", "csv"]) == 0
+    header = (tmp_path / "log.csv").read_text().splitlines()[0].split(",")
+    assert "s_ref [m]" in header and "s [m]" in header and "y_ref [m]" not in header

@@ -100,8 +100,8 @@ def test_inclined_wall_is_tracked_along_its_tangent():
     # ... and slides along the tangent: reference minus travelled is the logged error.
     travelled = (tip[-1] - start) @ t
     assert travelled > 0.5 * scenario.references.distance
-    assert logs["y_ref"][-1] - (tip[-1] @ t) == pytest.approx(logs["e_s"][-1], abs=1e-12)
-    assert logs["y_ref"][-1] - start @ t == pytest.approx(scenario.references.distance)
+    assert logs["s_ref"][-1] - (tip[-1] @ t) == pytest.approx(logs["e_s"][-1], abs=1e-12)
+    assert logs["s_ref"][-1] - start @ t == pytest.approx(scenario.references.distance)
 
 
 @pytest.mark.parametrize("name", ["thesis_ch3", "thesis_ch4"])

@@ -96,7 +96,7 @@ def test_with_friction_the_force_stays_within_what_friction_can_shift(ch3):
 def test_tool_follows_the_tangential_move(ch3):
     scenario, logs = ch3
     ref, y0 = scenario.references, scenario.start.tip[1]
-    assert logs["y_ref"][-1] == pytest.approx(y0 + ref.distance)
+    assert logs["s_ref"][-1] == pytest.approx(y0 + ref.distance)
     # To slide, the velocity loop's integral (k_Iv = 100 N/m on the position error) must
     # overcome the tangential force friction can hold, so the lag is at most that force
     # over k_Iv (1.5 cm at the thesis pose), plus 2 mm for the proportional transient.
@@ -111,7 +111,7 @@ def test_cli_run_writes_the_folder(tmp_path, capsys):
     code = main(["run", "thesis_ch3", "--set", "duration=1.0", "--no-figures", "--out", str(out)])
     assert code == 0
     with np.load(out / "log.npz") as log:
-        keys = {"t", "q", "x", "y", "y_ref", "F_N", "F_ref", "tau", "u_pid", "k_V", "k_F"}
+        keys = {"t", "q", "x", "y", "s", "s_ref", "F_N", "F_ref", "tau", "u_pid", "k_V", "k_F"}
         assert keys <= set(log.files)
         assert log["t"][-1] == pytest.approx(1.0)
     metrics = json.loads((out / "metrics.json").read_text())
