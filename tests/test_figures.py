@@ -2,6 +2,7 @@
 short simulated run on a disc."""
 
 import math
+import re
 
 import matplotlib.pyplot as plt
 import numpy as np
@@ -64,8 +65,8 @@ def _synthetic_logs(n: int = 300, seed: int = 0, fuzzy: bool = False) -> dict:
     t = 0.002 * np.arange(n)  # s
     approach = np.minimum(t / 0.1, 1.0)
     x = 0.47 + 0.0301 * approach  # m, ends 0.1 mm into the wall
-    y_ref = 0.2 + 0.01 * t  # m
-    y = y_ref + 0.002 * np.sin(20 * t)  # m
+    s_ref = 0.2 + 0.01 * t  # m
+    y = s_ref + 0.002 * np.sin(20 * t)  # m, on the thesis wall s = y
     F_N = np.where(x > 0.5, 10.0 + 2.0 * np.sin(30 * t) + rng.normal(0, 0.1, n), 0.0)  # N
     q = np.column_stack([-0.17 + 0.05 * t, 1.47 - 0.1 * approach])  # rad
     tau = np.column_stack([5 * np.sin(7 * t), 3 * np.cos(5 * t)]) + rng.normal(0, 0.2, (n, 2))
@@ -75,21 +76,22 @@ def _synthetic_logs(n: int = 300, seed: int = 0, fuzzy: bool = False) -> dict:
         "q": q,
         "x": x,
         "y": y,
-        "y_ref": y_ref,
+        "s": y,
+        "s_ref": s_ref,
         "F_N": F_N,
         "F_ref": np.full(n, 10.0),
         "tau": tau,  # N·m
         "tau_cmd": tau,
         "F_measured": np.column_stack([-F_N, np.zeros(n)]),  # N, into the wall's normal
         "u_pid": rng.normal(0, 1, (n, 2)),  # N
-        "e_s": y_ref - y,
+        "e_s": s_ref - y,
         "k_V": np.full(n, 1.5),
         "k_F": np.full(n, 1.5),
         "gamma_tau": gamma_tau,
     }
     if fuzzy:  # tracks y a little better: the two runs' errors differ
-        logs["y"] = y_ref + 0.0015 * np.sin(20 * t)
-        logs["e_s"] = y_ref - logs["y"]
+        logs["y"] = logs["s"] = s_ref + 0.0015 * np.sin(20 * t)
+        logs["e_s"] = s_ref - logs["y"]
         logs["k_V"] = 1.0 + 1e-4 * np.arange(n)
         logs["k_F"] = 1.0 - 5e-5 * np.arange(n)
         logs["gamma"] = np.abs(rng.normal(0, 1, (n, 2))).cumsum(axis=0)
@@ -242,8 +244,8 @@ def test_error_comparison_plots_reference_minus_actual(
         expected_fuzzy = ch4_logs["F_ref"] - ch4_logs["F_N"]
         expected_constant = ch3_logs["F_ref"] - ch3_logs["F_N"]
     else:
-        expected_fuzzy = ch4_logs["y_ref"] - ch4_logs["y"]
-        expected_constant = ch3_logs["y_ref"] - ch3_logs["y"]
+        expected_fuzzy = ch4_logs["s_ref"] - ch4_logs["s"]
+        expected_constant = ch3_logs["s_ref"] - ch3_logs["s"]
     fuzzy, constant = _line(ax, "fuzzy tuning"), _line(ax, "constant gains")
     np.testing.assert_allclose(fuzzy.get_ydata(), expected_fuzzy)
     np.testing.assert_allclose(fuzzy.get_xdata(), ch4_logs["t"])
@@ -347,8 +349,8 @@ def test_force_arrows_are_the_measured_force_at_samples_in_contact(disc_run):
     start = statistics_start(contact_events(logs))
     assert all(logs["t"][k] >= start for k in samples)
     contact = np.flatnonzero((logs["F_N"] > 0.0) & (logs["t"] >= start))
-    s_all = (logs["y_ref"] - logs["e_s"])[contact]
-    s_arrows = np.sort((logs["y_ref"] - logs["e_s"])[samples])
+    s_all = logs["s"][contact]
+    s_arrows = np.sort(logs["s"][samples])
     spacing = np.ptp(s_all) / (figures.ARROWS - 1)
     assert s_arrows[0] - s_all.min() < spacing and s_all.max() - s_arrows[-1] < spacing
     assert np.max(np.diff(s_arrows)) < 2 * spacing
@@ -370,7 +372,7 @@ def test_force_along_a_straight_wall_is_against_s_from_first_contact(ch3_logs):
     after = _after_first_contact(ch3_logs)
     assert 0 < after.sum() < after.size  # the approach is left out
     actual = _line(top, "actual")
-    np.testing.assert_array_equal(actual.get_xdata(), (ch3_logs["y_ref"] - ch3_logs["e_s"])[after])
+    np.testing.assert_array_equal(actual.get_xdata(), ch3_logs["s"][after])
     np.testing.assert_array_equal(actual.get_ydata(), ch3_logs["F_N"][after])
     np.testing.assert_array_equal(_line(top, "reference").get_ydata(), ch3_logs["F_ref"][after])
     assert top.get_xlabel() == figures.S_LABEL
@@ -381,7 +383,7 @@ def test_force_along_a_straight_wall_is_against_s_from_first_contact(ch3_logs):
 def test_force_along_the_disc_is_against_a_continuous_s(disc_run):
     logs, _ = disc_run
     s = figures.force_along_contour_figure(logs).axes[0].get_lines()[0].get_xdata()
-    np.testing.assert_array_equal(s, (logs["y_ref"] - logs["e_s"])[_after_first_contact(logs)])
+    np.testing.assert_array_equal(s, logs["s"][_after_first_contact(logs)])
     # The tip lands behind the disc's start, at s < 0 (a circle's s is in [−πR, πR)), and
     # s runs on without a jump of a turn there.
     assert s.min() < 0.0
@@ -393,7 +395,7 @@ def test_tangential_error_is_e_s_against_s_from_first_contact(ch3_logs, disc_run
     after = _after_first_contact(ch3_logs)
     (line,) = ax.get_lines()[:1]
     np.testing.assert_array_equal(line.get_ydata(), ch3_logs["e_s"][after])
-    np.testing.assert_array_equal(line.get_xdata(), (ch3_logs["y_ref"] - ch3_logs["e_s"])[after])
+    np.testing.assert_array_equal(line.get_xdata(), ch3_logs["s"][after])
     assert ax.get_ylabel() == "e_s [m]"
     # On the disc: e_s as logged, within centimetres (not a turn of 2πR = 0.63 m).
     logs, _ = disc_run
@@ -455,8 +457,6 @@ def test_the_bands_are_the_thesis_numbers_of_claims():
     [
         (lambda logs: figures.normal_force_figure(logs, "3.2.2"), 0),
         (figures.y_and_force_figure, 1),
-        (figures.force_along_contour_figure, 0),
-        (figures.force_along_contour_figure, 1),
     ],
 )
 def test_force_figures_shade_the_thesis_force_band(impact_logs, make, panel):
@@ -475,15 +475,61 @@ def test_force_figures_shade_the_thesis_force_band(impact_logs, make, panel):
 def test_position_figures_shade_the_band_around_the_reference(ch3_logs, make, panel):
     ax = make(ch3_logs).axes[panel]
     band = figures.ERROR_BAND
-    _assert_band_around(ax, figures.ERROR_BAND_LABEL, ch3_logs["t"], ch3_logs["y_ref"], band)
+    _assert_band_around(ax, figures.ERROR_BAND_LABEL, ch3_logs["t"], ch3_logs["s_ref"], band)
 
 
-def test_tangential_error_figures_shade_the_band_around_zero(ch3_logs, ch4_logs):
+def test_the_thesis_comparison_shades_the_band_around_zero(ch3_logs, ch4_logs):
     band = figures.ERROR_BAND
     top = figures.error_comparison_figure(ch3_logs, ch4_logs, "y").axes[0]
     _assert_constant_band(top, figures.ERROR_BAND_LABEL, -band, band)
-    (ax,) = figures.tangential_error_figure(ch3_logs).axes
-    _assert_constant_band(ax, figures.ERROR_BAND_LABEL, -band, band)
+
+
+def _thesis_bands(figure) -> list[str]:
+    """The labels of the thesis's bands on any axes of figure."""
+    labels = (figures.FORCE_BAND_LABEL, figures.ERROR_BAND_LABEL)
+    return [
+        a.get_label()
+        for ax in figure.axes
+        for a in [*ax.patches, *ax.collections]
+        if a.get_label() in labels
+    ]
+
+
+@pytest.mark.parametrize(
+    "make",
+    [
+        figures.normal_force_figure,
+        figures.y_position_figure,
+        lambda logs: figures.y_and_force_figure(logs, None),
+        lambda logs: figures.error_comparison_figure(logs, logs, "y", thesis=False),
+        figures.force_along_contour_figure,
+        figures.tangential_error_figure,
+    ],
+)
+def test_a_figure_that_is_not_the_thesiss_draws_no_thesis_band(impact_logs, make):
+    assert _thesis_bands(make(impact_logs)) == []
+
+
+def _svg_texts(paths) -> str:
+    """Every text of the SVG files (matplotlib writes each as a comment beside its glyphs)."""
+    return "\n".join(t for p in paths for t in re.findall(r"<!-- (.*?) -->", p.read_text()))
+
+
+def test_only_the_thesiss_scenarios_figure_files_carry_its_numbers(ch3_logs, disc_run, tmp_path):
+    # The thesis's band values and figure numbers are in the thesis run's files, and in
+    # no file of a run on another wall or with other references.
+    thesis = figures.write_run_figures(ch3_logs, load_scenario("thesis_ch3"), tmp_path, "svg")
+    text = _svg_texts(thesis)
+    assert figures.FORCE_BAND_LABEL in text and figures.ERROR_BAND_LABEL in text
+    assert "Figure 3.2.2" in text
+    others = [
+        (ch3_logs, load_scenario("thesis_ch3", ["references.normal_force=15"])),
+        (disc_run[0], load_scenario("circle_convex")),
+    ]
+    for i, (logs, scenario) in enumerate(others):
+        text = _svg_texts(figures.write_run_figures(logs, scenario, tmp_path / str(i), "svg"))
+        for number in ("thesis band", "7.8–12.9", "±0.01", "Figure "):
+            assert number not in text, (scenario.wall, number)
 
 
 # --- one axis per joint's torque ---

@@ -4,9 +4,10 @@ Each `*_figure` function takes logs as returned by `diagrams.build.simulate` (a 
 numpy arrays sampled every 2 ms, see `_logs_as_arrays` there) and returns a matplotlib
 `Figure`. Given a thesis figure number it is titled "Figure N: <thesis caption>"; given
 None (a scenario other than the thesis's) it gets a plain descriptive title. Where the
-thesis states a number for what a figure shows, the figure shades it as a band: the
-normal force within FORCE_BAND, the tangential position within ±ERROR_BAND of its
-reference (claims.py's band).
+thesis states a number for what one of its figures shows, that figure of a thesis run
+(one given a figure number) shades it as a band: the normal force within FORCE_BAND,
+the tangential position within ±ERROR_BAND of its reference (claims.py's band). A run
+of another scenario shows no band and no thesis number.
 
 `write_run_figures(logs, scenario, out_dir, fmt)` writes the figures that fit one run:
 the chapter-3 set for constant (or no) feedforward gains, the chapter-4 set for a run
@@ -92,11 +93,11 @@ BAND_STYLE = {"color": "C2", "alpha": 0.18, "linewidth": 0, "zorder": 0}
 # quantity of the error comparison → (thesis figure, error of the logs, y-axis label,
 # the thesis's band of that error or None, plain title)
 ERRORS = {
-    # e_s = s_ref − s along the contour: y_ref − y on the thesis wall.
+    # e_s = s_ref − s along the contour: the y error on the thesis wall, where s = y.
     "y": (
         "4.9",
         lambda logs: logs["e_s"],
-        "tangential error s_ref − s (y_ref − y) [m]",
+        "tangential error s_ref − s [m]",
         (-ERROR_BAND, ERROR_BAND),
         "Tangential error, constant gains and fuzzy tuning",
     ),
@@ -179,11 +180,6 @@ def _tangential_band(ax, x=None, centre=None) -> tuple[float, float]:
 # The tip's position along the wall: s, the arc length of its closest contour point (on
 # the thesis wall x = 0.5 m, s is y, as the thesis plots it).
 S_LABEL = "position along the wall s (y on the thesis wall) [m]"
-
-
-def _arc_length(logs: dict) -> np.ndarray:
-    """s = s_ref − e_s [m]: the tip's arc length on the contour."""
-    return logs["y_ref"] - logs["e_s"]
 
 
 def path_figure(logs: dict, wall: ContourGeometry | WallLine, number=None) -> Figure:
@@ -277,24 +273,37 @@ def _fit_ylim(ax, kept: list[np.ndarray], whole: list[np.ndarray], include=None)
         )
 
 
-def normal_force_figure(logs: dict, number=None) -> Figure:
-    """F_N vs F_ref over time (thesis 3.2.2), over the thesis's force band."""
-    figure, (ax,) = _new_figure(_thesis_title(number, "Actual and reference normal force"))
+def _force_panel(ax, logs: dict, thesis: bool) -> None:
+    """F_N vs F_ref over time on ax, over the thesis's force band if `thesis`, fitted
+    after the first-contact transient."""
     lines = _with_reference(logs["F_N"], logs["F_ref"])
     _plot_time_series(ax, logs["t"], lines, f"normal force {log_schema.label('F_N')}")
-    band = _force_band(ax)
+    band = _force_band(ax) if thesis else None
     _focus_after_transient(ax, (logs, logs["F_N"]), (logs, logs["F_ref"]), include=band)
+
+
+def _position_panel(ax, logs: dict, thesis: bool) -> None:
+    """s vs s_ref over time on ax, the thesis's ±ERROR_BAND around s_ref if `thesis`."""
+    t = logs["t"]
+    _plot_time_series(ax, t, _with_reference(logs["s"], logs["s_ref"]), S_LABEL)
+    if thesis:
+        _tangential_band(ax, t, logs["s_ref"])
+
+
+def normal_force_figure(logs: dict, number=None) -> Figure:
+    """F_N vs F_ref over time (thesis 3.2.2), over the thesis's force band when it is
+    the thesis's figure (a number)."""
+    figure, (ax,) = _new_figure(_thesis_title(number, "Actual and reference normal force"))
+    _force_panel(ax, logs, number is not None)
     return figure
 
 
 def y_position_figure(logs: dict, number=None) -> Figure:
     """Tool-tip position along the wall vs its reference over time (thesis 3.2.3), the
-    thesis's ±ERROR_BAND around the reference shaded."""
+    thesis's ±ERROR_BAND around the reference shaded when it is the thesis's figure."""
     plain = "Actual and reference position along the wall"
     figure, (ax,) = _new_figure(_thesis_title(number, plain))
-    t = logs["t"]
-    _plot_time_series(ax, t, _with_reference(_arc_length(logs), logs["y_ref"]), S_LABEL)
-    _tangential_band(ax, t, logs["y_ref"])
+    _position_panel(ax, logs, number is not None)
     return figure
 
 
@@ -324,16 +333,11 @@ def joint_torques_figure(logs: dict, number=None) -> Figure:
 
 def y_and_force_figure(logs: dict, number="4.4") -> Figure:
     """Thesis 4.4: position along the wall vs reference (top), F_N vs reference
-    (bottom), each over the thesis's band."""
+    (bottom), each over the thesis's band when it is the thesis's figure (a number)."""
     plain = "Actual and reference position along the wall (top) and normal force (bottom)"
     figure, (top, bottom) = _new_figure(_thesis_title(number, plain), rows=2, size=DOUBLE)
-    t = logs["t"]
-    _plot_time_series(top, t, _with_reference(_arc_length(logs), logs["y_ref"]), S_LABEL)
-    _tangential_band(top, t, logs["y_ref"])
-    lines = _with_reference(logs["F_N"], logs["F_ref"])
-    _plot_time_series(bottom, t, lines, f"normal force {log_schema.label('F_N')}")
-    band = _force_band(bottom)
-    _focus_after_transient(bottom, (logs, logs["F_N"]), (logs, logs["F_ref"]), include=band)
+    _position_panel(top, logs, number is not None)
+    _force_panel(bottom, logs, number is not None)
     top.set_xlabel("")
     return figure
 
@@ -403,17 +407,19 @@ def _difference(constant_logs: dict, fuzzy_logs: dict, error) -> tuple[np.ndarra
 def error_comparison_figure(
     constant_logs: dict, fuzzy_logs: dict, quantity: str, thesis: bool = True
 ) -> Figure:
-    """Thesis 4.9 (quantity "y": y_ref − y [m]) and 4.10 ("force": F_ref − F_N [N]).
+    """Thesis 4.9 (quantity "y": s_ref − s [m], y_ref − y on the thesis wall) and 4.10
+    ("force": F_ref − F_N [N]).
 
     Top: constant gains (chapter 3) and fuzzy tuning (chapter 4), each against its own
     time samples, over the thesis's band of that error (4.9's ±ERROR_BAND). Bottom:
     fuzzy − constant, at the fuzzy run's samples within the constant run's span (the
     two curves lie within a fraction of a millimetre of each other on the top panel).
-    Titled with the thesis's figure number unless `thesis` is False.
+    Titled with the thesis's figure number, and banded, unless `thesis` is False.
     """
     if quantity not in ERRORS:
         raise ValueError(f"quantity must be one of {sorted(ERRORS)}, got {quantity!r}")
     number, error, ylabel, band, plain = ERRORS[quantity]
+    band = band if thesis else None
     title = _thesis_title(number if thesis else None, plain)
     figure, (top, bottom) = _new_figure(title, rows=2, size=DOUBLE)
     for logs, label, style in (
@@ -556,7 +562,7 @@ def _arrow_samples(logs: dict) -> np.ndarray:
 def _spread_in_s(logs: dict, samples: np.ndarray) -> np.ndarray:
     """Up to ARROWS of `samples`, the nearest to evenly spaced s (once each): the tool
     rests at the end of its move, and arrows evenly spaced in time would pile up there."""
-    s = _arc_length(logs)[samples]
+    s = logs["s"][samples]
     order = np.argsort(s, kind="stable")
     targets = np.linspace(s.min(), s.max(), ARROWS)
     nearest = np.clip(np.searchsorted(s[order], targets), 0, s.size - 1)
@@ -602,8 +608,8 @@ def contour_forces_figure(logs: dict, wall: ContourGeometry | WallLine) -> Figur
 
 
 def force_along_contour_figure(logs: dict) -> Figure:
-    """F_N and F_ref against s from the first contact on (top) and over time (bottom),
-    over the thesis's force band."""
+    """F_N and F_ref against s from the first contact on (top) and over time (bottom):
+    a contour other than the thesis's, so no thesis band."""
     figure, (top, bottom) = _new_figure(
         "Normal force along the contour (top) and over time (bottom)",
         rows=2,
@@ -613,24 +619,22 @@ def force_along_contour_figure(logs: dict) -> Figure:
     ylabel = f"normal force {log_schema.label('F_N')}"
     after = _after_contact(logs)
     lines = _with_reference(logs["F_N"][after], logs["F_ref"][after])
-    _plot_time_series(top, _arc_length(logs)[after], lines, ylabel)
+    _plot_time_series(top, logs["s"][after], lines, ylabel)
     top.set_xlabel(S_LABEL)
-    _plot_time_series(bottom, logs["t"], _with_reference(logs["F_N"], logs["F_ref"]), ylabel)
-    for ax in (top, bottom):
-        band = _force_band(ax)
-        _focus_after_transient(ax, (logs, logs["F_N"]), (logs, logs["F_ref"]), include=band)
+    _focus_after_transient(top, (logs, logs["F_N"]), (logs, logs["F_ref"]))
+    _force_panel(bottom, logs, thesis=False)
     return figure
 
 
 def tangential_error_figure(logs: dict) -> Figure:
-    """e_s = s_ref − s against s from the first contact on, over the thesis's band."""
+    """e_s = s_ref − s against s from the first contact on (a contour other than the
+    thesis's: no thesis band)."""
     figure, (ax,) = _new_figure("Tangential error along the contour")
     after = _after_contact(logs)
     lines = [(logs["e_s"][after], "s_ref − s", "-")]
-    _plot_time_series(ax, _arc_length(logs)[after], lines, log_schema.label("e_s"))
+    _plot_time_series(ax, logs["s"][after], lines, log_schema.label("e_s"))
     ax.set_xlabel(S_LABEL)
     ax.axhline(0.0, color="k", linewidth=0.6)
-    _tangential_band(ax)
     return figure
 
 
