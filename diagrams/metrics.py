@@ -91,6 +91,23 @@ def contact_status(contact: dict, diverged: bool = False) -> str:
     return "ok"
 
 
+def statistics_note(
+    contact: dict, window_start: float | None, samples: int, diverged: bool = False
+) -> str | None:
+    """Why a run's error statistics are empty (None when its window holds `samples` > 0):
+    it never touched the wall, its first-contact bouncing never ends (no window), or its
+    log ends before the window starts."""
+    if samples:
+        return None
+    if contact["first_contact_time"] is None:
+        return "never touched the wall"
+    if window_start is None:
+        return "the first-contact bouncing never ends"
+    if diverged:
+        return f"the run diverged before the statistics window (from {window_start:.3f} s)"
+    return f"no samples in the statistics window (from {window_start:.3f} s)"
+
+
 def _stats(values: np.ndarray) -> dict[str, float]:
     if values.size == 0:
         return {"min": None, "max": None, "rms": None}
@@ -111,14 +128,16 @@ def torque_saturation(logs: dict[str, np.ndarray]) -> list[float]:
 def compute_metrics(
     logs: dict[str, np.ndarray], window_start: float | None = None, diverged: bool = False
 ) -> dict:
-    """Contact events, the run's status, and the errors over [window_start, end of log].
+    """Contact events, the run's status, and the errors over [window_start, end of log]:
+    the keys docs/model.md §14 lists, in its order.
 
     window_start defaults to statistics_start (after the first-contact bouncing); a run
     whose bouncing never ends has an empty window. normal_force_error is F_ref − F_N
-    [N]; tangential_position_error is the reference minus the actual tool-tip position
-    along the wall [m] (y_ref − y for the thesis). torque_saturation: per joint, the
-    fraction of samples the motors clamp. With an estimated frame, normal_angle_error
-    [deg]: from the contour's normal at the tip to the controller's n̂, over the window.
+    [N]; tangential_position_error is e_s = s_ref − s [m] (y_ref − y on the thesis
+    wall). Over an empty window every statistic is None and statistics_note says why
+    (None when there are statistics). torque_saturation: per joint, the fraction of
+    samples the motors clamp. With an estimated frame, normal_angle_error [deg]: from
+    the contour's normal at the tip to the controller's n̂, over the window.
     """
     t = logs["t"]
     contact = contact_events(logs)
@@ -133,6 +152,9 @@ def compute_metrics(
         "normal_force": _stats(logs["F_N"][window]),
         "normal_force_error": _stats((logs["F_ref"] - logs["F_N"])[window]),
         "tangential_position_error": _stats(logs["e_s"][window]),
+        "statistics_note": statistics_note(
+            contact, window_start, int(np.count_nonzero(window)), diverged
+        ),
         "torque_saturation": torque_saturation(logs),
     }
     metrics.update(torque_effort(logs, window))

@@ -1,6 +1,9 @@
 """Contact events, the run's status and the statistics window, on synthetic F_N whose
 bounces and lift-offs are placed by hand, and on a real run that never touches."""
 
+import re
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -89,6 +92,7 @@ def test_bouncing_that_never_ends_has_no_window():
     assert metrics["status"] == "lost_contact"
     assert metrics["bouncing_end_time"] is None
     assert metrics["window"][0] is None and metrics["normal_force"]["rms"] is None
+    assert metrics["statistics_note"] == "the first-contact bouncing never ends"
     assert metrics["impact_peak_force"] == 15.0
 
 
@@ -118,6 +122,8 @@ def test_a_run_that_never_touches_says_so():
     metrics = compute_metrics(simulate(scenario).logs)
     assert metrics["status"] == "never_touched"
     assert metrics["first_contact_time"] is None and metrics["lift_offs"] == 0
+    assert metrics["tangential_position_error"] == {"min": None, "max": None, "rms": None}
+    assert metrics["statistics_note"] == "never touched the wall"
 
 
 def test_torque_chattering_and_effort_over_the_window_by_hand():
@@ -130,3 +136,30 @@ def test_torque_chattering_and_effort_over_the_window_by_hand():
     # Σ τ²·T from sample 1 on: (1 + 5 + 5 + 1 + 0)·0.002
     assert effort["torque_effort"] == pytest.approx(12.0 * 0.002)
     assert torque_effort({"t": t, "tau": tau}, np.zeros(6, bool))["torque_effort"] is None
+
+
+def test_statistics_that_exist_need_no_note():
+    assert compute_metrics(_logs(_bouncing()))["statistics_note"] is None
+
+
+@pytest.mark.parametrize(
+    "diverged, note",
+    [
+        (False, "no samples in the statistics window (from 0.528 s)"),
+        (True, "the run diverged before the statistics window (from 0.528 s)"),
+    ],
+)
+def test_a_log_that_ends_before_the_window_says_so(diverged, note):
+    # Settled at 0.328 s, the log ends at 0.5 s: before the window opens at 0.528 s.
+    F = _bouncing()[:251]
+    metrics = compute_metrics(_logs(F), diverged=diverged)
+    assert metrics["normal_force"]["min"] is None
+    assert metrics["statistics_note"] == note
+
+
+def test_compute_metrics_returns_the_keys_the_model_document_lists():
+    text = (Path(__file__).resolve().parents[1] / "docs" / "model.md").read_text()
+    listed = text.split("`compute_metrics(logs)` returns, in this order:")[1].split("\n\n")[0]
+    keys = re.findall(r"`(\w+)`", listed)
+    logs = dict(_logs(_bouncing()), normal_angle_error=np.zeros(1001))  # an estimated frame
+    assert list(compute_metrics(logs)) == keys

@@ -142,20 +142,15 @@ def failed_row(error: BaseException | str) -> dict:
 
 
 def status_message(metrics: dict) -> str:
-    """Why a run is not `ok`, in a few words ("" when it is and has a window)."""
-    status = metrics["status"]
-    if status == "never_touched":
-        return "never touched the wall"
-    if status == "lost_contact":
-        if metrics["bouncing_end_time"] is None:
-            return "the first-contact bouncing never ends"
+    """Why a run is not `ok` or has no statistics, in a few words ("" when it is `ok`
+    and has them): the lift-offs of a run that lost contact after its bouncing, else
+    compute_metrics' statistics_note."""
+    if metrics["status"] == "lost_contact" and metrics["bouncing_end_time"] is not None:
         return (
             f"{metrics['lift_offs_after_bouncing']} lift-offs after the bouncing, "
             f"{metrics['time_off_wall']:.3f} s off the wall"
         )
-    if status == "ok" and metrics["normal_force"]["min"] is None:
-        return "no samples after the first-contact bouncing"
-    return ""
+    return metrics["statistics_note"] or ""
 
 
 def result_row(result, metrics: dict | None = None) -> dict:
