@@ -33,10 +33,12 @@ def fuzzy_logs():
 
 def test_a_fuzzy_run_logs_every_signal_of_the_schema(fuzzy_logs):
     # The hybrid controller with the fuzzy tuner and an estimated frame has every
-    # optional port.
-    assert set(fuzzy_logs) == set(SIGNALS)
+    # optional port but a torque feedforward's (tau_ff: tests/test_feedforward_peers.py).
+    assert set(fuzzy_logs) == set(SIGNALS) - {"tau_ff"}
     rows = fuzzy_logs["t"].size
     for signal in LOG_SIGNALS:
+        if signal.name not in fuzzy_logs:
+            continue
         values = fuzzy_logs[signal.name]
         assert values.shape == ((rows, len(signal.columns)) if signal.columns else (rows,))
 
