@@ -92,7 +92,7 @@ class AdmittanceController(SampledController):
         p = self._params
         self._gains = (p.stiffness, p.damping, p.force_proportional, p.force_integral, p.period)
 
-    def _law(self, k: Sample, memory: list[float]) -> tuple[float, float, list[float]]:
+    def _law(self, k: Sample, memory: list[float]) -> tuple[float, float, tuple, list[float]]:
         K_p, K_d, k_P, k_I, T = self._gains
         (I_F,) = memory
         I_F += T * k.e_F  # Σ e_F·T [N·s]
@@ -101,4 +101,4 @@ class AdmittanceController(SampledController):
         _, (ncx, ncy), (tcx, tcy), _, _ = self._surface.frame_at(k.ref_s)
         f_x = K_p * (cx - shift * ncx - k.x) + K_d * (k.ref_t * tcx - k.vx)
         f_y = K_p * (cy - shift * ncy - k.y) + K_d * (k.ref_t * tcy - k.vy)
-        return f_x, f_y, [I_F]
+        return f_x, f_y, (), [I_F]

@@ -6,19 +6,10 @@ mapped to a Cartesian tip force along the wall's tangent and into the wall, then
 torque. Sampled every `period` with the torque held in between (zero-order hold).
 """
 
-import copy
 import math
 from dataclasses import dataclass, field
 
-from pydrake.systems.framework import LeafSystem
-
-from contour_tracking.systems.contour import ContourGeometry, as_surface
-from contour_tracking.systems.controller_contract import stacked_inputs
-from contour_tracking.systems.kinematics import (
-    jacobian_transpose_times,
-    tool_tip_position_and_jacobian,
-    tool_tip_velocity,
-)
+from contour_tracking.systems.contour import ContourGeometry
 from contour_tracking.systems.parameter_checks import (
     Checked,
     ParameterError,
@@ -26,8 +17,8 @@ from contour_tracking.systems.parameter_checks import (
     positive,
     torque_limits,
 )
-from contour_tracking.systems.port_layout import STACKED_INPUT, STACKED_STATE, Layout
-from contour_tracking.systems.task_frame import EstimatedFrame, KnownFrame, TaskFrame
+from contour_tracking.systems.sampled_controller import Sample, SampledController
+from contour_tracking.systems.task_frame import EstimatedFrame, KnownFrame
 from contour_tracking.systems.wall_line import WallLine
 
 
@@ -89,7 +80,7 @@ class HybridControllerParameters(Checked):
         return errors
 
 
-class HybridController(LeafSystem):
+class HybridController(SampledController):
     """Hybrid force/velocity control law with feedforward (thesis eq. 3.2.3-3.2.13).
 
     .. pydrake_system::
@@ -99,21 +90,22 @@ class HybridController(LeafSystem):
         output_ports:
         - state
 
-    One stacked input and one discrete state vector, as `input_layout` and
-    `state_layout` say (a LeafSystem pays per port and per state group it touches,
-    systems/port_layout.py); in a diagram it sits inside NamedPorts, whose ports carry
-    the names below. Inputs: arm_state (q1, q2, q̇1, q̇2) [rad, rad/s]; force_measured,
-    the sensed contact force F on the tool [N], world frame, whose component along the
-    controller's own normal is its F_N = F·n (docs/model.md §8.1; on the thesis wall exactly the
-    wall's F_N); references (ref_n [N], ref_t [m/s], s_ref [m]), s_ref a position along
-    the wall tangent t (systems/references.py); feedforward_gains (k_V, k_F), read at each
-    sample instant t_k as the gains K(k) of that sample (the fuzzy tuner computes them at
-    t_k from this controller's sample k − 1, eq. 4.2).
-    Outputs, slices of the state: joint_torque_command τ [N·m] (saturated when
-    torque_limits is set), u_pid (U_PID_V, U_PID_F) [N], tracking_errors (e_V [m/s],
-    e_F [N], e_s [m]) with e_s = s_ref − s, s the arc length of the contour point closest
-    to the tip (t·p on a straight wall), and with an estimated frame task_frame (n̂_x,
-    n̂_y, θ, ŝ). The normal n and tangent t are the wall's at the measured tip.
+    A SampledController (systems/sampled_controller.py): the base reads the inputs,
+    forms the sample (tip, frame, F_N = F·n, the errors) and holds τ = J_Mᵀ F_cmd,
+    saturated when torque_limits is set; this class holds the law. In a diagram it sits
+    inside NamedPorts, whose ports carry the names below. Inputs: arm_state (q1, q2, q̇1,
+    q̇2) [rad, rad/s]; force_measured, the sensed contact force F on the tool [N], world
+    frame, whose component along the controller's own normal is its F_N = F·n
+    (docs/model.md §8.1; on the thesis wall exactly the wall's F_N); references (ref_n
+    [N], ref_t [m/s], s_ref [m]), s_ref a position along the wall tangent t
+    (systems/references.py); feedforward_gains (k_V, k_F), read at each sample instant
+    t_k as the gains K(k) of that sample (the fuzzy tuner computes them at t_k from this
+    controller's sample k − 1, eq. 4.2).
+    Outputs, slices of the state: joint_torque_command τ [N·m], u_pid (U_PID_V, U_PID_F)
+    [N], tracking_errors (e_V [m/s], e_F [N], e_s [m]) with e_s = s_ref − s, s the arc
+    length of the contour point closest to the tip (t·p on a straight wall), and with an
+    estimated frame task_frame (n̂_x, n̂_y, θ, ŝ). The normal n and tangent t are the
+    wall's at the measured tip.
 
     Every output is state updated each period, so none has direct feedthrough. The
     state's `memory` is (∫e_V, ∫e_F, d_V, d_F, has_previous); tracking_errors' e_V, e_F
@@ -128,72 +120,36 @@ class HybridController(LeafSystem):
         wall: ContourGeometry | WallLine,
         params: HybridControllerParameters,
     ):
-        super().__init__()
-        params.validate()
-        self._l1, self._l2 = l1, l2
-        self._params = copy.deepcopy(params)  # immune to later edits of the caller's
+        super().__init__(
+            l1=l1,
+            l2=l2,
+            wall=wall,
+            params=params,
+            memory_size=4,  # ∫e_V [m], ∫e_F [N·s], d_V [m/s²], d_F [N/s]
+            extra_inputs=("feedforward_gains",),
+            law_outputs=(("u_pid", 2),),
+        )
         # α = exp(−2π f_c T): pole of the first-order low-pass; α = 0 is the raw difference.
         self._alpha = (
             math.exp(-2.0 * math.pi * params.derivative.cutoff * params.period)
             if isinstance(params.derivative, LowPassDerivative)
             else 0.0
         )
-        # The task frame (docs/model.md §7): the contour's at the measured tip, or estimated, with
-        # its entry in the state (systems/task_frame.py).
-        self._frame = TaskFrame(params.frame, as_surface(wall), params.period)
 
-        self.input_layout = stacked_inputs(
-            "arm_state", "force_measured", "references", "feedforward_gains"
-        )
-        # The order _update unpacks and stores.
-        self.state_layout = Layout(
-            (
-                ("joint_torque_command", 2),
-                ("u_pid", 2),
-                ("tracking_errors", 3),
-                ("memory", 5),  # ∫e_V [m], ∫e_F [N·s], d_V [m/s²], d_F [N/s], has_previous
-                *self._frame.state_entries,
-            )
-        )
-        shown = tuple(name for name in self.state_layout.names if name != "memory")
-        self.split_outputs = {STACKED_STATE: (self.state_layout, shown)}
-        self._inputs = self.DeclareVectorInputPort(STACKED_INPUT, self.input_layout.size)
-        state = self.DeclareDiscreteState(self.state_layout.size)
-        self.DeclareStateOutputPort(STACKED_STATE, state)
-        # Offset 0: the first sample is at t = 0; τ is held until the next (ZOH).
-        self.DeclarePeriodicDiscreteUpdateEvent(params.period, 0.0, self._update)
-
-    def _update(self, context, discrete_state):
-        # Runs every sample (5 000 times in a thesis run): Python floats, one Eval of
-        # the stacked input and one view of the state: 6.8 µs an update against 20.6 µs
-        # with four ports and four state groups (measured alone, inputs fixed).
+    def _law(
+        self, k: Sample, memory: list[float]
+    ) -> tuple[float, float, tuple[float, float], list[float]]:
         p = self._params
         T, alpha = p.period, self._alpha
-        q1, q2, v1, v2, Fx, Fy, ref_n, ref_t, ref_s, k_V, k_F = self._inputs.Eval(context).tolist()
-        # Drake fills discrete_state with the state before the update, sample k − 1's
-        # (LeafSystem::DispatchDiscreteVariableUpdateHandler), so it is read from there.
-        state = discrete_state.get_mutable_value()
-        _, _, _, _, e_V_prev, e_F_prev, _, I_V, I_F, d_V, d_F, has_previous, *frame = (
-            state.tolist()
-        )
-        has_previous = has_previous > 0.5
-
-        (x, y), J = tool_tip_position_and_jacobian(q1, q2, self._l1, self._l2)
-        vx, vy = tool_tip_velocity(J, v1, v2)
-        (nx, ny), (tx, ty), s, frame = self._frame.sample(
-            frame, has_previous, ref_s, x, y, Fx, Fy, vx, vy
-        )
-        F_N = Fx * nx + Fy * ny  # the measured force along the frame's normal
-        e_V = ref_t - (tx * vx + ty * vy)  # eq. 3.2.7, tangential component of J_M q̇
-        e_F = ref_n - F_N  # eq. 3.2.8
-        e_s = ref_s - s  # along the contour: s_ref − s
+        I_V, I_F, d_V, d_F = memory
+        e_V, e_F = k.e_V, k.e_F  # eq. 3.2.7 (tangential component of J_M q̇), eq. 3.2.8
+        e_V_prev, e_F_prev, _ = k.previous
+        k_V, k_F = k.extra
         I_V += T * e_V
         I_F += T * e_F
         # E' (eq. 3.2.10): d_k = α·d_{k-1} + (1 − α)·(e_k − e_{k-1})/T, α = 0 the raw
-        # difference; 0 at the first sample, which has no e_{k-1}. A has_previous flag in
-        # the state (not an initialization event) keeps this right for any Context,
-        # including ones stepped by hand with EvalUniquePeriodicDiscreteUpdate.
-        if has_previous:
+        # difference; 0 at the first sample, which has no e_{k-1}.
+        if k.has_previous:
             d_V = alpha * d_V + (1.0 - alpha) * (e_V - e_V_prev) / T
             d_F = alpha * d_F + (1.0 - alpha) * (e_F - e_F_prev) / T
         else:
@@ -203,13 +159,8 @@ class HybridController(LeafSystem):
         u_V = p.k_Pv * e_V + p.k_Iv * I_V + p.k_Dv * d_V
         u_F = p.k_Pf * e_F + p.k_If * I_F + p.k_Df * d_F
 
-        # eq. 3.2.3: U_PID + K_R·R along (t, −n), then τ = J_Mᵀ F.
-        f_t = u_V + k_V * ref_t
-        f_n = u_F + k_F * ref_n  # pushes into the solid, along −n
-        tau1, tau2 = jacobian_transpose_times(J, f_t * tx - f_n * nx, f_t * ty - f_n * ny)
-        if p.torque_limits is not None:
-            lim1, lim2 = p.torque_limits
-            tau1 = min(max(tau1, -lim1), lim1)
-            tau2 = min(max(tau2, -lim2), lim2)
-
-        state[:] = (tau1, tau2, u_V, u_F, e_V, e_F, e_s, I_V, I_F, d_V, d_F, 1.0, *frame)
+        # eq. 3.2.3: U_PID + K_R·R along (t, −n); the base maps F to τ = J_Mᵀ F.
+        f_t = u_V + k_V * k.ref_t
+        f_n = u_F + k_F * k.ref_n  # pushes into the solid, along −n
+        f_x, f_y = f_t * k.tx - f_n * k.nx, f_t * k.ty - f_n * k.ny
+        return f_x, f_y, (u_V, u_F), [I_V, I_F, d_V, d_F]

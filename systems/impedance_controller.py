@@ -104,7 +104,7 @@ class ImpedanceController(SampledController):
             compliance,
         )
 
-    def _law(self, k: Sample, memory: list[float]) -> tuple[float, float, list[float]]:
+    def _law(self, k: Sample, memory: list[float]) -> tuple[float, float, tuple, list[float]]:
         K_n, K_t, D_n, D_t, compliance = self._gains
         cx, cy = self._surface.point_at(k.ref_s)
         _, (ncx, ncy), (tcx, tcy), _, _ = self._surface.frame_at(k.ref_s)
@@ -113,4 +113,4 @@ class ImpedanceController(SampledController):
         wx, wy = k.ref_t * tcx - k.vx, k.ref_t * tcy - k.vy  # v_r − ṗ
         f_n = K_n * (ex * k.nx + ey * k.ny) + D_n * (wx * k.nx + wy * k.ny)
         f_t = K_t * (ex * k.tx + ey * k.ty) + D_t * (wx * k.tx + wy * k.ty)
-        return f_n * k.nx + f_t * k.tx, f_n * k.ny + f_t * k.ty, memory
+        return f_n * k.nx + f_t * k.tx, f_n * k.ny + f_t * k.ty, (), memory

@@ -102,7 +102,7 @@ class ParallelController(SampledController):
             p.period,
         )
 
-    def _law(self, k: Sample, memory: list[float]) -> tuple[float, float, list[float]]:
+    def _law(self, k: Sample, memory: list[float]) -> tuple[float, float, tuple, list[float]]:
         K_pt, K_pn, K_d, k_PF, k_IF, T = self._gains
         (I_F,) = memory
         I_F += T * k.e_F  # Σ e_F·T [N·s]
@@ -116,4 +116,4 @@ class ParallelController(SampledController):
         f_t = K_pt * e_t
         f_x = f_n * k.nx + f_t * k.tx + K_d * (k.ref_t * k.tx - k.vx)
         f_y = f_n * k.ny + f_t * k.ty + K_d * (k.ref_t * k.ty - k.vy)
-        return f_x, f_y, [I_F]
+        return f_x, f_y, (), [I_F]

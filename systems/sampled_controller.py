@@ -47,6 +47,8 @@ class Sample(NamedTuple):
     e_F: float  # N, ref_n − F_N
     e_s: float  # m, s_ref − s
     has_previous: bool  # False at the first sample of a context
+    previous: tuple[float, float, float]  # (e_V, e_F, e_s) of sample k − 1 (0 at the first)
+    extra: tuple[float, ...]  # the values of the subclass's `extra_inputs`, in order
 
 
 def sampling_errors(path: str, params, needs_contour: tuple[str, str] | None = None) -> list:
@@ -65,7 +67,7 @@ def sampling_errors(path: str, params, needs_contour: tuple[str, str] | None = N
 
 
 class SampledController(LeafSystem):
-    """Base of the baseline controllers: ports, state, sample, saturation, hold.
+    """Base of every built-in controller: ports, state, sample, saturation, hold.
 
     One stacked input and one discrete state vector, as `input_layout` and
     `state_layout` say; in a diagram it sits inside NamedPorts (systems/port_layout.py),
@@ -80,8 +82,11 @@ class SampledController(LeafSystem):
     including ones stepped by hand.
 
     Subclasses set `params` (a dataclass with period, frame, torque_limits) and implement
-    `_law(sample, memory) -> (f_x, f_y, memory)`: F_cmd [N] in the world frame and the
-    law's new memory (a list of `memory_size` floats).
+    `_law(sample, memory) -> (f_x, f_y, outputs, memory)`: F_cmd [N] in the world frame,
+    the values of their `law_outputs` (state entries shown as outputs between
+    joint_torque_command and tracking_errors, e.g. the hybrid controller's u_pid) and the
+    law's new memory (a list of `memory_size` floats). `extra_inputs` names inputs
+    stacked after references (e.g. feedforward_gains), read into Sample.extra.
     """
 
     def __init__(
@@ -92,6 +97,8 @@ class SampledController(LeafSystem):
         wall: ContourGeometry | WallLine,
         params,
         memory_size: int,
+        extra_inputs: tuple[str, ...] = (),
+        law_outputs: tuple[tuple[str, int], ...] = (),
     ):
         super().__init__()
         params.validate()
@@ -100,13 +107,18 @@ class SampledController(LeafSystem):
         self._surface = as_surface(wall)
         self._limits = None if params.torque_limits is None else tuple(params.torque_limits)
         self._memory_size = memory_size
+        # State offsets: τ (2), the law's outputs, tracking_errors (3), memory.
+        self._errors_start = 2 + sum(size for _, size in law_outputs)
         self._frame = TaskFrame(params.frame, self._surface, params.period)
 
-        self.input_layout = stacked_inputs("arm_state", "force_measured", "references")
+        self.input_layout = stacked_inputs(
+            "arm_state", "force_measured", "references", *extra_inputs
+        )
         # The order _update unpacks and stores.
         self.state_layout = Layout(
             (
                 ("joint_torque_command", 2),
+                *law_outputs,
                 ("tracking_errors", 3),
                 ("memory", memory_size + 1),  # the law's memory, then has_previous
                 *self._frame.state_entries,
@@ -125,18 +137,23 @@ class SampledController(LeafSystem):
         """A copy of the parameters the controller was built with."""
         return copy.deepcopy(self._params)
 
-    def _law(self, k: Sample, memory: list[float]) -> tuple[float, float, list[float]]:
+    def _law(
+        self, k: Sample, memory: list[float]
+    ) -> tuple[float, float, tuple[float, ...], list[float]]:
         raise NotImplementedError
 
     def _update(self, context, discrete_state):
-        # Python floats throughout, one Eval and one state view, as the hybrid
-        # controller's update: it runs every sample, 5 000 times in a 10 s run.
-        q1, q2, v1, v2, Fx, Fy, ref_n, ref_t, ref_s = self._inputs.Eval(context).tolist()
-        # Drake fills discrete_state with the state before the update (sample k − 1's).
+        # Runs every sample (5 000 times in a thesis run): Python floats, one Eval of
+        # the stacked input and one view of the state: 6.8 µs an update against 20.6 µs
+        # with four ports and four state groups (measured alone, inputs fixed).
+        q1, q2, v1, v2, Fx, Fy, ref_n, ref_t, ref_s, *extra = self._inputs.Eval(context).tolist()
+        # Drake fills discrete_state with the state before the update, sample k − 1's
+        # (LeafSystem::DispatchDiscreteVariableUpdateHandler), so it is read from there.
         state = discrete_state.get_mutable_value()
         values = state.tolist()
-        memory_end = 5 + self._memory_size
-        memory, has_previous = values[5:memory_end], values[memory_end] > 0.5
+        memory_start = self._errors_start + 3
+        memory_end = memory_start + self._memory_size
+        memory, has_previous = values[memory_start:memory_end], values[memory_end] > 0.5
         (x, y), J = tool_tip_position_and_jacobian(q1, q2, self._l1, self._l2)
         vx, vy = tool_tip_velocity(J, v1, v2)
         (nx, ny), (tx, ty), s, frame = self._frame.sample(
@@ -146,10 +163,12 @@ class SampledController(LeafSystem):
         e_V = ref_t - (tx * vx + ty * vy)
         e_F = ref_n - F_N
         e_s = ref_s - s
+        previous = tuple(values[self._errors_start : memory_start])
         k = Sample(
-            x, y, vx, vy, nx, ny, tx, ty, s, ref_n, ref_t, ref_s, F_N, e_V, e_F, e_s, has_previous
+            *(x, y, vx, vy, nx, ny, tx, ty, s, ref_n, ref_t, ref_s, F_N, e_V, e_F, e_s),
+            *(has_previous, previous, tuple(extra)),
         )
-        f_x, f_y, memory = self._law(k, memory)
+        f_x, f_y, outputs, memory = self._law(k, memory)
 
         tau1, tau2 = jacobian_transpose_times(J, f_x, f_y)  # τ = J_Mᵀ F_cmd
         if self._limits is not None:
@@ -157,4 +176,4 @@ class SampledController(LeafSystem):
             tau1 = min(max(tau1, -lim1), lim1)
             tau2 = min(max(tau2, -lim2), lim2)
 
-        state[:] = (tau1, tau2, e_V, e_F, e_s, *memory, 1.0, *frame)
+        state[:] = (tau1, tau2, *outputs, e_V, e_F, e_s, *memory, 1.0, *frame)
