@@ -3,3 +3,4 @@
 from pathlib import Path
 
 SCARA_ARM_URDF = Path(__file__).with_name("scara_arm.urdf")
+PLANAR_3LINK_URDF = Path(__file__).with_name("planar_3link.urdf")
