@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from pydrake.common import RandomGenerator
+from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 from pydrake.systems.framework import Diagram, DiagramBuilder, System
 from pydrake.systems.primitives import LogVectorOutput, Multiplexer, VectorLogSink
@@ -46,6 +47,7 @@ from contour_tracking.systems.force_sensor import ForceSensor
 from contour_tracking.systems.fuzzy_tuner import FuzzyTunerParameters
 from contour_tracking.systems.joint_friction import CoulombFrictionParameters
 from contour_tracking.systems.kinematics import inverse_kinematics, tool_tip_position
+from contour_tracking.systems.planar_arm import PlanarChain, UrdfArm, load_arm, start_pose
 from contour_tracking.systems.port_layout import with_named_ports
 from contour_tracking.systems.references import ContactReferences
 from contour_tracking.systems.scara_arm import AddScaraArm
@@ -148,6 +150,7 @@ def _add_controller(builder: DiagramBuilder, scenario: Scenario, controller):
         system,
         period=scenario.controller.period,
         tuned=isinstance(scenario.feedforward, FuzzyTunerParameters),
+        joints=2 if not isinstance(scenario.arm, UrdfArm) else load_arm(scenario.arm).chain.n,
     )
     return builder.AddSystem(system)
 
@@ -167,6 +170,11 @@ def _add_plant(builder: DiagramBuilder, scenario: Scenario):
     `applied_generalized_force`, `state` and a SetPositions(context, q) method, whichever
     the choice."""
     choice, friction = scenario.plant, _friction(scenario)
+    if isinstance(scenario.arm, UrdfArm):  # any planar arm: its URDF's damping, no Coulomb
+        plant = builder.AddSystem(MultibodyPlant(time_step=choice.time_step))
+        plant.set_name("arm")
+        load_arm(scenario.arm, plant)
+        return plant
     if isinstance(choice, UrdfPlant):
         return AddScaraArm(
             builder, params=scenario.arm, time_step=choice.time_step, friction=friction
@@ -193,20 +201,38 @@ def _add_sensor(builder: DiagramBuilder, scenario: Scenario, contact_force):
 def _add_sensed_normal(builder: DiagramBuilder, scenario: Scenario, state, force_measured):
     """The sensor's reading projected on the contour's normal at the tip (the contract's
     normal_force_measured), computed in C++ from the arm state and the reading."""
-    arm = scenario.arm
-    both = builder.AddNamedSystem("state_and_sensor", Multiplexer([4, 2]))
+    arm, chain = scenario.arm, arm_chain(scenario)
+    both = builder.AddNamedSystem("state_and_sensor", Multiplexer([state.size(), 2]))
     builder.Connect(state, both.get_input_port(0))
     builder.Connect(force_measured, both.get_input_port(1))
-    normal = builder.AddNamedSystem(
-        "sensed_normal_force", sensed_normal_force(scenario.wall.geometry(), arm.l1, arm.l2)
+    law = (
+        sensed_normal_force(scenario.wall.geometry(), arm.l1, arm.l2)
+        if chain is None
+        else sensed_normal_force(scenario.wall.geometry(), chain=chain)
     )
+    normal = builder.AddNamedSystem("sensed_normal_force", law)
     builder.Connect(both.get_output_port(), normal.get_input_port())
     return normal.get_output_port()
 
 
-def start_positions(scenario: Scenario) -> tuple[float, float]:
+def arm_chain(scenario: Scenario) -> PlanarChain | None:
+    """The UrdfArm's kinematic chain; None for the SCARA (its closed form)."""
+    return load_arm(scenario.arm).chain if isinstance(scenario.arm, UrdfArm) else None
+
+
+def tip_positions(scenario: Scenario, q):
+    """Tool-tip (x, y) [m] of joint positions q (n floats, or n arrays)."""
+    chain = arm_chain(scenario)
+    if chain is None:
+        return tool_tip_position(q[0], q[1], scenario.arm.l1, scenario.arm.l2)
+    return chain.tip_and_jacobian(list(q))[0]
+
+
+def start_positions(scenario: Scenario) -> tuple[float, ...]:
     """Joint angles [rad] of the start pose."""
     arm, start = scenario.arm, scenario.start
+    if isinstance(arm, UrdfArm):
+        return tuple(start_pose(arm, arm_chain(scenario), start.tip, start.elbow_sign))
     return inverse_kinematics(start.tip[0], start.tip[1], arm.l1, arm.l2, start.elbow_sign)
 
 
@@ -218,7 +244,13 @@ def build_diagram(scenario: Scenario, controller=None) -> BuiltDiagram:
     arm = scenario.arm
     plant = _add_plant(builder, scenario)
     surface = scenario.wall.geometry()
-    wall = builder.AddNamedSystem("wall", WallContact(l1=arm.l1, l2=arm.l2, params=scenario.wall))
+    chain = arm_chain(scenario)
+    wall = builder.AddNamedSystem(
+        "wall",
+        WallContact(l1=arm.l1, l2=arm.l2, params=scenario.wall)
+        if chain is None
+        else WallContact(params=scenario.wall, chain=chain),
+    )
     state = plant.GetOutputPort("state")
     builder.Connect(state, wall.GetInputPort("arm_state"))
     # The −J_Mᵀ F_e term of eq. 3.1.1, moved to the right-hand side.
@@ -226,7 +258,7 @@ def build_diagram(scenario: Scenario, controller=None) -> BuiltDiagram:
         wall.GetOutputPort("contact_joint_torque"), plant.GetInputPort("applied_generalized_force")
     )
 
-    x0, y0 = tool_tip_position(*start_positions(scenario), arm.l1, arm.l2)
+    x0, y0 = tip_positions(scenario, start_positions(scenario))
     references = builder.AddNamedSystem(
         "references",
         ContactReferences(
@@ -301,12 +333,12 @@ def build_diagram(scenario: Scenario, controller=None) -> BuiltDiagram:
     return BuiltDiagram(diagram=diagram, logger=logger, layout=layout, period=period)
 
 
-def _first_violation(states: np.ndarray, surface, arm) -> tuple[int, str] | None:
+def _first_violation(states: np.ndarray, surface, scenario) -> tuple[int, str] | None:
     """(index, cause) of the first logged arm state (columns q1, q2, q̇1, q̇2) outside
     the physical range, or None. Vectorised: it runs on each new stretch of the log."""
-    q1, q2, v1, v2 = states
-    speed = np.maximum(np.abs(v1), np.abs(v2))
-    x, y = tool_tip_position(q1, q2, arm.l1, arm.l2)
+    n = states.shape[0] // 2
+    speed = np.max(np.abs(states[n:]), axis=0)
+    x, y = tip_positions(scenario, list(states[:n]))
     with np.errstate(invalid="ignore", divide="ignore"):  # a non-finite state: below
         depth = np.nan_to_num(surface.frame(x, y).penetration)
     checks = [
@@ -338,15 +370,19 @@ def _logs_as_arrays(built: BuiltDiagram, context, scenario: Scenario) -> dict[st
         name: data[signal.rows, signal.lag : signal.lag + rows]
         for name, signal in built.layout.items()
     }
-    q = column["arm_state"][:2].T
-    x, y = tool_tip_position(q[:, 0], q[:, 1], scenario.arm.l1, scenario.arm.l2)
+    n = column["arm_state"].shape[0] // 2
+    q = column["arm_state"][:n].T
+    x, y = tip_positions(scenario, list(q.T))
     s = scenario.wall.geometry().frame(x, y).s  # arc length of the closest contour point
     tau_cmd = column["tau_cmd"].T
     arm = scenario.arm
     # What the motors apply: the command clamped at their capacities (the URDF's effort
     # limits, which the plant always applies; tests/test_swaps.py checks it against the
     # MultibodyPlant's net actuation).
-    tau = np.clip(tau_cmd, [-arm.tau1_max, -arm.tau2_max], [arm.tau1_max, arm.tau2_max])
+    limits = (
+        load_arm(arm).effort_limits if isinstance(arm, UrdfArm) else [arm.tau1_max, arm.tau2_max]
+    )
+    tau = np.clip(tau_cmd, np.negative(limits), limits)
     logs = {
         "t": t[:rows],
         "q": q,
@@ -441,7 +477,7 @@ def simulate(
         checked, chunks = 0, math.ceil(round(end / CHECK_PERIOD, 9))
         for k in range(1, chunks + 1):
             simulator.AdvanceTo(min(end, k * CHECK_PERIOD))
-            violation = _first_violation(log.data()[state_rows, checked:], surface, scenario.arm)
+            violation = _first_violation(log.data()[state_rows, checked:], surface, scenario)
             if violation is not None:
                 index, cause = violation
                 t = float(log.sample_times()[checked + index])

@@ -100,6 +100,8 @@ LOG_SIGNALS = (
     ),
 )
 SIGNALS = {signal.name: signal for signal in LOG_SIGNALS}
+# One column per joint: the SCARA's two as named above, any planar arm's n (§11).
+PER_JOINT = {"q", "tau_cmd", "tau", "gamma_tau"}
 
 
 def check_logs(logs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
@@ -110,7 +112,7 @@ def check_logs(logs: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         if signal is None:
             raise ValueError(f"log {name!r} is not in the log schema (diagrams/log_schema.py)")
         columns = values.shape[1] if values.ndim == 2 else 0
-        if columns != len(signal.columns):
+        if columns != len(signal.columns) and not (name in PER_JOINT and columns >= 2):
             raise ValueError(
                 f"log {name!r} has {columns or 1} columns, the schema {len(signal.columns) or 1}"
             )

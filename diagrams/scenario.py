@@ -29,6 +29,7 @@ from contour_tracking.systems.feedforward import ConstantGains, NoFeedforward  #
 from contour_tracking.systems.force_sensor import ForceSensorParameters
 from contour_tracking.systems.hybrid_controller import HybridControllerParameters
 from contour_tracking.systems.joint_friction import CoulombFrictionParameters
+from contour_tracking.systems.planar_arm import UrdfArm
 from contour_tracking.systems.references import ReferenceParameters
 from contour_tracking.systems.scara_arm import ArmParameters
 from contour_tracking.systems.wall_contact import WallParameters
@@ -70,7 +71,8 @@ class Scenario:
     `controller`, `feedforward` and `wall.contour` take any choice of their registry
     (systems/choices.py, systems/contour.py), user plug-ins' included (`plugins`)."""
 
-    arm: ArmParameters = field(default_factory=ArmParameters)
+    # The thesis SCARA (its Table 3.1.1) or any planar arm from a URDF (docs/model.md §11).
+    arm: ArmParameters | UrdfArm = field(default_factory=ArmParameters)
     plant: UrdfPlant | AnalyticPlant = field(default_factory=UrdfPlant)
     wall: WallParameters = field(default_factory=WallParameters)
     friction: CoulombFrictionParameters | NoFriction = field(

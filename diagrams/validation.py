@@ -71,6 +71,12 @@ from contour_tracking.systems.parameter_checks import (
     pair,
     positive,
 )
+from contour_tracking.systems.planar_arm import (
+    UrdfArm,
+    chain_inverse_kinematics,
+    load_arm,
+    start_pose,
+)
 
 # Values that are valid but would make a run take hours with no output: refused. A run's
 # cost is its integrator steps and controller updates (~20 µs each in Python).
@@ -147,8 +153,19 @@ START_DISTANCE = 0.1  # m, how far off the wall a run may start (the thesis's: 3
 def _start_errors(scenario) -> list[ParameterError]:
     arm, start = scenario.arm, scenario.start
     x, y = start.tip
+    if isinstance(arm, UrdfArm):
+        try:
+            start_pose(arm, load_arm(arm).chain, start.tip, start.elbow_sign)
+        except ValueError as error:
+            return [
+                ParameterError(
+                    "start.tip", start.tip, "within the arm's reach", note=f" ({error})"
+                )
+            ]
+        arm = None
     try:
-        inverse_kinematics(x, y, arm.l1, arm.l2, start.elbow_sign)
+        if arm is not None:
+            inverse_kinematics(x, y, arm.l1, arm.l2, start.elbow_sign)
     except ValueError:  # out of reach
         reach = f"within the arm's reach, {abs(arm.l1 - arm.l2):.4f} m to {arm.l1 + arm.l2:.4f} m"
         note = f" from the base (it is {math.hypot(x, y):.4f} m)"
@@ -169,9 +186,21 @@ def _travel_errors(scenario) -> list[ParameterError]:
     references.distance, checked at 1 mm steps (a disc far out meets the reach limit
     after part of its arc)."""
     arm, surface = scenario.arm, scenario.wall.geometry()
-    inner, outer = abs(arm.l1 - arm.l2), arm.l1 + arm.l2
     start = surface.frame(*scenario.start.tip).s
     distance = scenario.references.distance
+    if isinstance(arm, UrdfArm):  # any arm: the IK along the contour, at 5 mm steps
+        chain = load_arm(arm).chain
+        q = start_pose(arm, chain, scenario.start.tip, scenario.start.elbow_sign)
+        for step in range(int(distance / 5e-3) + 1):
+            s_k = start + min(step * 5e-3, distance)
+            try:
+                q = chain_inverse_kinematics(chain, surface.point_at(s_k), q)
+            except ValueError as error:
+                allowed = "a move that stays inside the arm's reach"
+                note = f" (the contour leaves it at s = {s_k:.3f} m: {error})"
+                return [ParameterError("references.distance", distance, allowed, "m", note)]
+        return []
+    inner, outer = abs(arm.l1 - arm.l2), arm.l1 + arm.l2
     for step in range(int(distance / 1e-3) + 1):
         x, y = surface.point_at(start + min(step * 1e-3, distance))
         if not inner <= math.hypot(x, y) <= outer:

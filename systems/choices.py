@@ -34,6 +34,7 @@ from contour_tracking.systems.parallel_controller import (
     ParallelController,
     ParallelControllerParameters,
 )
+from contour_tracking.systems.planar_arm import UrdfArm
 from contour_tracking.systems.registry import Choice, Registry, around_defaults
 
 CONTROLLERS = Registry("controller", "factory(scenario) -> System keeping the contract")
@@ -41,8 +42,15 @@ FEEDFORWARD = Registry("feedforward", "factory(scenario) -> System, output 0 = (
 
 
 def _on_the_arm(system):
-    """A built-in controller's factory: the system on the scenario's arm and wall."""
-    return lambda s: system(l1=s.arm.l1, l2=s.arm.l2, wall=s.wall.geometry(), params=s.controller)
+    """A built-in controller's factory: the system on the scenario's arm (the SCARA's
+    l1, l2, or a UrdfArm) and wall."""
+
+    def factory(s):
+        if isinstance(s.arm, UrdfArm):
+            return system(wall=s.wall.geometry(), params=s.controller, arm=s.arm)
+        return system(l1=s.arm.l1, l2=s.arm.l2, wall=s.wall.geometry(), params=s.controller)
+
+    return factory
 
 
 HYBRID, IMPEDANCE, ADMITTANCE, PARALLEL = (

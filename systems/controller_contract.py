@@ -54,11 +54,11 @@ OPTIONAL_OUTPUTS = (
 )
 
 
-def stacked_inputs(*names: str) -> Layout:
+def stacked_inputs(*names: str, joints: int = 2) -> Layout:
     """The contract's inputs `names`, in this order, as one stacked vector: the input
-    layout of a controller wrapped in NamedPorts."""
-    specs = {spec.name: spec for spec in INPUTS}
-    return Layout(tuple((name, specs[name].size) for name in names))
+    layout of a controller wrapped in NamedPorts; arm_state has 2·joints entries."""
+    sizes = {**{spec.name: spec.size for spec in INPUTS}, "arm_state": 2 * joints}
+    return Layout(tuple((name, sizes[name]) for name in names))
 
 
 class ControllerContractError(ValueError):
@@ -70,16 +70,20 @@ def _ports(system, count, get):
     return {port.get_name(): port for port in ports}
 
 
-def check_controller(system, *, period: float, tuned: bool) -> None:
+def check_controller(system, *, period: float, tuned: bool, joints: int = 2) -> None:
     """Raise ControllerContractError unless `system` keeps the contract above.
 
     period [s]: the scenario's controller period; tuned: the fuzzy tuner will read the
-    controller's u_pid and tracking_errors.
+    controller's u_pid and tracking_errors; joints: the arm's (arm_state has 2·joints
+    entries, joint_torque_command joints).
     """
     name = system.get_name() or type(system).__name__
     inputs = _ports(system, system.num_input_ports(), system.get_input_port)
     outputs = _ports(system, system.num_output_ports(), system.get_output_port)
     known = {spec.name: spec for spec in INPUTS}
+    if joints != 2:
+        known["arm_state"] = PortSpec("arm_state", 2 * joints, "rad, rad/s", "(q, q̇)")
+    torque = PortSpec(TORQUE.name, joints, TORQUE.units, TORQUE.meaning)
     for port_name, port in inputs.items():
         spec = known.get(port_name)
         if spec is None:
@@ -92,9 +96,9 @@ def check_controller(system, *, period: float, tuned: bool) -> None:
                 f"controller {name}: input {port_name!r} has size {port.size()}, the "
                 f"contract's is {spec.size} ({spec.units})"
             )
-    for spec in (TORQUE, *OPTIONAL_OUTPUTS):
+    for spec in (torque, *OPTIONAL_OUTPUTS):
         port = outputs.get(spec.name)
-        if port is None and spec is TORQUE:
+        if port is None and spec is torque:
             raise ControllerContractError(
                 f"controller {name}: no output {TORQUE.name!r} ({TORQUE.size}, {TORQUE.units})"
             )

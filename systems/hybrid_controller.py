@@ -17,6 +17,7 @@ from contour_tracking.systems.parameter_checks import (
     positive,
     torque_limits,
 )
+from contour_tracking.systems.planar_arm import UrdfArm
 from contour_tracking.systems.sampled_controller import Sample, SampledController
 from contour_tracking.systems.task_frame import EstimatedFrame, KnownFrame
 from contour_tracking.systems.wall_line import WallLine
@@ -115,10 +116,11 @@ class HybridController(SampledController):
     def __init__(
         self,
         *,
-        l1: float,
-        l2: float,
+        l1: float | None = None,
+        l2: float | None = None,
         wall: ContourGeometry | WallLine,
         params: HybridControllerParameters,
+        arm: UrdfArm | None = None,
     ):
         super().__init__(
             l1=l1,
@@ -128,6 +130,7 @@ class HybridController(SampledController):
             memory_size=4,  # ∫e_V [m], ∫e_F [N·s], d_V [m/s²], d_F [N/s]
             extra_inputs=("feedforward_gains",),
             law_outputs=(("u_pid", 2),),
+            arm=arm,
         )
         # α = exp(−2π f_c T): pole of the first-order low-pass; α = 0 is the raw difference.
         self._alpha = (

@@ -15,6 +15,7 @@ from contour_tracking.systems.parameter_checks import (
     non_negative,
     positive,
 )
+from contour_tracking.systems.planar_arm import UrdfArm
 from contour_tracking.systems.sampled_controller import Sample, SampledController, sampling_errors
 from contour_tracking.systems.task_frame import EstimatedFrame, KnownFrame
 from contour_tracking.systems.wall_line import WallLine
@@ -88,12 +89,13 @@ class ImpedanceController(SampledController):
     def __init__(
         self,
         *,
-        l1: float,
-        l2: float,
+        l1: float | None = None,
+        l2: float | None = None,
         wall: ContourGeometry | WallLine,
         params: ImpedanceControllerParameters,
+        arm: UrdfArm | None = None,
     ):
-        super().__init__(l1=l1, l2=l2, wall=wall, params=params, memory_size=0)
+        super().__init__(l1=l1, l2=l2, wall=wall, params=params, arm=arm, memory_size=0)
         p = self._params
         compliance = 1.0 / p.stiffness_normal + 1.0 / p.wall_stiffness  # m/N, d / ref_n
         self._gains = (

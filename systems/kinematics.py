@@ -52,11 +52,10 @@ def tool_tip_velocity(
     return (J[0][0] * v1 + J[0][1] * v2, J[1][0] * v1 + J[1][1] * v2)
 
 
-def jacobian_transpose_times(
-    J: tuple[tuple[float, float], tuple[float, float]], fx: float, fy: float
-) -> tuple[float, float]:
-    """J_Mᵀ F: the joint torques [N·m] that balance a Cartesian tip force F [N]."""
-    return (J[0][0] * fx + J[1][0] * fy, J[0][1] * fx + J[1][1] * fy)
+def jacobian_transpose_times(J, fx: float, fy: float) -> tuple:
+    """J_Mᵀ F: the joint torques [N·m] that balance a Cartesian tip force F [N]; J has
+    two rows of any number of columns (one per joint)."""
+    return tuple(a * fx + b * fy for a, b in zip(J[0], J[1], strict=True))
 
 
 def inverse_kinematics(

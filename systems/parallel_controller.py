@@ -14,6 +14,7 @@ from contour_tracking.systems.parameter_checks import (
     ParameterError,
     non_negative,
 )
+from contour_tracking.systems.planar_arm import UrdfArm
 from contour_tracking.systems.sampled_controller import Sample, SampledController, sampling_errors
 from contour_tracking.systems.task_frame import EstimatedFrame, KnownFrame
 from contour_tracking.systems.wall_line import WallLine
@@ -85,12 +86,13 @@ class ParallelController(SampledController):
     def __init__(
         self,
         *,
-        l1: float,
-        l2: float,
+        l1: float | None = None,
+        l2: float | None = None,
         wall: ContourGeometry | WallLine,
         params: ParallelControllerParameters,
+        arm: UrdfArm | None = None,
     ):
-        super().__init__(l1=l1, l2=l2, wall=wall, params=params, memory_size=1)
+        super().__init__(l1=l1, l2=l2, wall=wall, params=params, arm=arm, memory_size=1)
         p = self._params
         self._known = isinstance(p.frame, KnownFrame)
         self._gains = (

@@ -36,6 +36,9 @@ from contour_tracking.systems.parameter_checks import (
     positive,
 )
 from contour_tracking.systems.scara_arm import _joint, _link, _transmission
+from contour_tracking.urdf import SCARA_ARM_URDF
+
+URDF_DIR = SCARA_ARM_URDF.parent
 
 GRAVITY = 9.81  # m/s², along the plane's −y when the plane is vertical
 _PLANAR = 1e-9  # tolerance on an axis or a rotation leaving the plane
@@ -53,7 +56,9 @@ class UrdfArm(Checked):
     them); the URDF's damping is the joints' viscous friction. A redundant arm (more
     joints than the tool's two task directions) gets the null-space term of §11.3."""
 
-    path: str = ""  # URDF file; relative paths from the current directory
+    # URDF file; a relative path from the current directory, else a shipped arm's file
+    # name in the package's urdf/ folder (planar_3link.urdf).
+    path: str = ""
     tool_frame: str = "tool_tip"  # the frame (a link) whose origin is the tool tip
     plane: str = "horizontal"  # horizontal | vertical (gravity along the plane's −y)
     # rad, a joint-space posture, one per joint (metres for a prismatic joint): the
@@ -79,6 +84,8 @@ class UrdfArm(Checked):
                     f"{path}.path", self.path, "a planar serial arm", note=f" ({error})"
                 )
             ]
+        if self.posture_stiffness > 0.0 and not self.posture:
+            return [ParameterError(f"{path}.posture", [], "the spring's rest pose, one per joint")]
         if self.posture and len(self.posture) != chain.n:
             return [
                 ParameterError(
@@ -167,6 +174,8 @@ def _number(text: str) -> bool:
 
 def _parse(plant: MultibodyPlant, path: str) -> None:
     file = Path(path)
+    if not file.is_file() and (URDF_DIR / path).is_file():  # a shipped arm, by name
+        file = URDF_DIR / path
     if not file.is_file():
         raise ArmModelError(f"no file {path!r}")
     try:
@@ -277,7 +286,7 @@ def load_arm(arm: UrdfArm, plant: MultibodyPlant | None = None) -> ArmModel:
     )
 
 
-def inverse_kinematics(
+def chain_inverse_kinematics(
     chain: PlanarChain, tip: tuple[float, float], preference, limits=None
 ) -> list[float]:
     """Joint positions that put the tool tip at `tip` [m], closest to the joint-space
@@ -386,3 +395,51 @@ def planar_chain_urdf(links, name: str = "planar_arm") -> str:
         f'    <origin xyz="{links[-1].length} 0 0"/>\n'
         "  </joint>\n" + transmissions + "</robot>\n"
     )
+
+
+class ArmLaw:
+    """What a sampled controller does with the arm each sample (docs/model.md §11.2-11.3):
+    ṗ = J q̇, and τ = Jᵀ F_cmd + Nᵀ τ_0 + g(q) clamped at the effort limits, with
+    τ_0 = K_null (q_posture − q) − D_null q̇ and N = I − J⁺J, J⁺ = Jᵀ(JJᵀ)⁻¹ (only on a
+    redundant arm, n > 2). g(q) from the controller's own copy of the plant, in a
+    vertical plane with gravity_compensation; zero in a horizontal one."""
+
+    def __init__(self, arm: UrdfArm, torque_limits):
+        model = load_arm(arm)
+        self.chain, self.n = model.chain, model.chain.n
+        self._model = model
+        self._context = model.plant.CreateDefaultContext()
+        limits = model.effort_limits if torque_limits is None else torque_limits
+        self._limits = np.array(limits, dtype=float)
+        self._gravity = arm.plane == "vertical" and arm.gravity_compensation
+        self._redundant = self.n > 2 and (arm.posture_stiffness > 0.0 or arm.null_damping > 0.0)
+        self._posture = np.array(arm.posture, dtype=float) if arm.posture else None
+        self._K, self._D = arm.posture_stiffness, arm.null_damping
+
+    @staticmethod
+    def velocity(J, v) -> tuple[float, float]:
+        """ṗ = J q̇ [m/s]."""
+        return (
+            sum(a * b for a, b in zip(J[0], v, strict=True)),
+            sum(a * b for a, b in zip(J[1], v, strict=True)),
+        )
+
+    def torque(self, J, q, v, f_x: float, f_y: float) -> list[float]:
+        J = np.array(J)
+        tau = J.T @ np.array([f_x, f_y])
+        if self._redundant:
+            q, v = np.array(q), np.array(v)
+            pinv = J.T @ np.linalg.inv(J @ J.T)
+            N = np.eye(self.n) - pinv @ J
+            posture = 0.0 if self._posture is None else self._K * (self._posture - q)
+            tau += N.T @ (posture - self._D * v)
+        if self._gravity:
+            tau += self._model.gravity_torque(self._context, q)
+        return np.clip(tau, -self._limits, self._limits).tolist()
+
+
+def start_pose(arm: UrdfArm, chain: PlanarChain, tip, elbow_sign: int) -> list[float]:
+    """The start's joint positions: the IK of `tip` closest to arm.posture, or with no
+    posture to every joint after the first bent 1 rad by elbow_sign (docs/model.md §11.4)."""
+    preference = arm.posture or [0.0] + [float(elbow_sign)] * (chain.n - 1)
+    return chain_inverse_kinematics(chain, tip, preference)

@@ -22,6 +22,7 @@ from contour_tracking.systems.kinematics import (
     tool_tip_velocity,
 )
 from contour_tracking.systems.parameter_checks import ParameterError, positive, torque_limits
+from contour_tracking.systems.planar_arm import ArmLaw, UrdfArm
 from contour_tracking.systems.port_layout import STACKED_INPUT, STACKED_STATE, Layout
 from contour_tracking.systems.task_frame import EstimatedFrame, TaskFrame
 from contour_tracking.systems.wall_line import WallLine
@@ -92,13 +93,14 @@ class SampledController(LeafSystem):
     def __init__(
         self,
         *,
-        l1: float,
-        l2: float,
+        l1: float | None = None,
+        l2: float | None = None,
         wall: ContourGeometry | WallLine,
         params,
         memory_size: int,
         extra_inputs: tuple[str, ...] = (),
         law_outputs: tuple[tuple[str, int], ...] = (),
+        arm: UrdfArm | None = None,
     ):
         super().__init__()
         params.validate()
@@ -107,17 +109,20 @@ class SampledController(LeafSystem):
         self._surface = as_surface(wall)
         self._limits = None if params.torque_limits is None else tuple(params.torque_limits)
         self._memory_size = memory_size
-        # State offsets: τ (2), the law's outputs, tracking_errors (3), memory.
-        self._errors_start = 2 + sum(size for _, size in law_outputs)
+        # None: the thesis SCARA's closed form (l1, l2); else any planar arm (§11).
+        self._arm = None if arm is None else ArmLaw(arm, params.torque_limits)
+        n = 2 if arm is None else self._arm.n
+        # State offsets: τ (n), the law's outputs, tracking_errors (3), memory.
+        self._errors_start = n + sum(size for _, size in law_outputs)
         self._frame = TaskFrame(params.frame, self._surface, params.period)
 
         self.input_layout = stacked_inputs(
-            "arm_state", "force_measured", "references", *extra_inputs
+            "arm_state", "force_measured", "references", *extra_inputs, joints=n
         )
         # The order _update unpacks and stores.
         self.state_layout = Layout(
             (
-                ("joint_torque_command", 2),
+                ("joint_torque_command", n),
                 *law_outputs,
                 ("tracking_errors", 3),
                 ("memory", memory_size + 1),  # the law's memory, then has_previous
@@ -130,7 +135,8 @@ class SampledController(LeafSystem):
         state = self.DeclareDiscreteState(self.state_layout.size)
         self.DeclareStateOutputPort(STACKED_STATE, state)
         # Offset 0: the first sample is at t = 0; τ is held until the next (ZOH).
-        self.DeclarePeriodicDiscreteUpdateEvent(params.period, 0.0, self._update)
+        update = self._update if arm is None else self._update_arm
+        self.DeclarePeriodicDiscreteUpdateEvent(params.period, 0.0, update)
 
     @property
     def params(self):
@@ -156,6 +162,24 @@ class SampledController(LeafSystem):
         memory, has_previous = values[memory_start:memory_end], values[memory_end] > 0.5
         (x, y), J = tool_tip_position_and_jacobian(q1, q2, self._l1, self._l2)
         vx, vy = tool_tip_velocity(J, v1, v2)
+        f_x, f_y, outputs, errors, memory, frame = self._sample(
+            values, memory, has_previous, x, y, vx, vy, Fx, Fy, ref_n, ref_t, ref_s, extra
+        )
+        tau1, tau2 = jacobian_transpose_times(J, f_x, f_y)  # τ = J_Mᵀ F_cmd
+        if self._limits is not None:
+            lim1, lim2 = self._limits
+            tau1 = min(max(tau1, -lim1), lim1)
+            tau2 = min(max(tau2, -lim2), lim2)
+
+        state[:] = (tau1, tau2, *outputs, *errors, *memory, 1.0, *frame)
+
+    def _sample(
+        self, values, memory, has_previous, x, y, vx, vy, Fx, Fy, ref_n, ref_t, ref_s, extra
+    ):
+        """The frame, errors and law of one sample: (f_x, f_y, outputs, (e_V, e_F, e_s),
+        memory, frame state)."""
+        memory_start = self._errors_start + 3
+        memory_end = memory_start + self._memory_size
         (nx, ny), (tx, ty), s, frame = self._frame.sample(
             values[memory_end + 1 :], has_previous, ref_s, x, y, Fx, Fy, vx, vy
         )
@@ -170,10 +194,26 @@ class SampledController(LeafSystem):
         )
         f_x, f_y, outputs, memory = self._law(k, memory)
 
-        tau1, tau2 = jacobian_transpose_times(J, f_x, f_y)  # τ = J_Mᵀ F_cmd
-        if self._limits is not None:
-            lim1, lim2 = self._limits
-            tau1 = min(max(tau1, -lim1), lim1)
-            tau2 = min(max(tau2, -lim2), lim2)
+        return f_x, f_y, outputs, (e_V, e_F, e_s), memory, frame
 
-        state[:] = (tau1, tau2, *outputs, e_V, e_F, e_s, *memory, 1.0, *frame)
+    def _update_arm(self, context, discrete_state):
+        """The update on any planar arm (docs/model.md §11): τ = Jᵀ F_cmd, plus the
+        null-space term on a redundant arm and g(q) in a vertical plane, clamped at the
+        joints' effort limits."""
+        arm = self._arm
+        n = arm.n
+        inputs = self._inputs.Eval(context).tolist()
+        q, v = inputs[:n], inputs[n : 2 * n]
+        Fx, Fy, ref_n, ref_t, ref_s, *extra = inputs[2 * n :]
+        state = discrete_state.get_mutable_value()
+        values = state.tolist()
+        memory_start = self._errors_start + 3
+        memory_end = memory_start + self._memory_size
+        memory, has_previous = values[memory_start:memory_end], values[memory_end] > 0.5
+        (x, y), J = arm.chain.tip_and_jacobian(q)
+        vx, vy = arm.velocity(J, v)
+        f_x, f_y, outputs, errors, memory, frame = self._sample(
+            values, memory, has_previous, x, y, vx, vy, Fx, Fy, ref_n, ref_t, ref_s, extra
+        )
+        tau = arm.torque(J, q, v, f_x, f_y)
+        state[:] = (*tau, *outputs, *errors, *memory, 1.0, *frame)

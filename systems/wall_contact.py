@@ -27,6 +27,7 @@ from contour_tracking.systems.parameter_checks import (
     non_negative,
     positive,
 )
+from contour_tracking.systems.planar_arm import ArmLaw, PlanarChain
 from contour_tracking.systems.wall_line import PointNormalLine, ThesisLine
 
 
@@ -224,7 +225,14 @@ class WallContact(Diagram):
     against 0.39 s.
     """
 
-    def __init__(self, *, l1: float, l2: float, params: WallParameters | None = None):
+    def __init__(
+        self,
+        *,
+        l1: float | None = None,
+        l2: float | None = None,
+        params: WallParameters | None = None,
+        chain: PlanarChain | None = None,
+    ):
         super().__init__()
         params = params or WallParameters()
         params.validate()
@@ -234,10 +242,17 @@ class WallContact(Diagram):
         def add_law(name, inputs, outputs):
             return builder.AddNamedSystem(name, law_system(name, inputs, outputs))
 
-        arm_state = symbolic.MakeVectorContinuousVariable(4, "arm_state")
-        q1, q2, v1, v2 = (symbolic.Expression(v) for v in arm_state)
-        (x, y), J = tool_tip_position_and_jacobian(q1, q2, l1, l2)
-        velocity = tool_tip_velocity(J, v1, v2)
+        # chain: any planar arm (systems/planar_arm.py); None: the SCARA's l1, l2.
+        n = 2 if chain is None else chain.n
+        arm_state = symbolic.MakeVectorContinuousVariable(2 * n, "arm_state")
+        state = [symbolic.Expression(v) for v in arm_state]
+        if chain is None:
+            q1, q2, v1, v2 = state
+            (x, y), J = tool_tip_position_and_jacobian(q1, q2, l1, l2)
+            velocity = tool_tip_velocity(J, v1, v2)
+        else:
+            (x, y), J = chain.tip_and_jacobian(state[:n])
+            velocity = ArmLaw.velocity(J, state[n:])
         if isinstance(surface, LineGeometry):
             # A straight wall: the law is one expression of the arm state.
             law_input, law_source = arm_state, None
@@ -249,20 +264,20 @@ class WallContact(Diagram):
             # to the frame, a Multiplexer joins its (δ, n) to (ṗ, J_M) for the law.
             kinematics = add_law("tip_kinematics", arm_state, [x, y, *velocity, *J[0], *J[1]])
             builder.ExportInput(kinematics.get_input_port(), "arm_state")
-            tip = builder.AddNamedSystem("tip_split", Demultiplexer([2, 6]))  # p | ṗ, J_M
+            tip = builder.AddNamedSystem("tip_split", Demultiplexer([2, 2 + 2 * n]))  # p | ṗ, J
             builder.Connect(kinematics.get_output_port(), tip.get_input_port())
             frame_output = tip.get_output_port(0)
             for name, inputs, outputs in frame_stages(params.contour):
                 stage = add_law(name, inputs, outputs)
                 builder.Connect(frame_output, stage.get_input_port())
                 frame_output = stage.get_output_port()
-            contact = builder.AddNamedSystem("law_input", Multiplexer([3, 6]))
+            contact = builder.AddNamedSystem("law_input", Multiplexer([3, 2 + 2 * n]))
             builder.Connect(frame_output, contact.get_input_port(0))
             builder.Connect(tip.get_output_port(1), contact.get_input_port(1))
             law_source = contact.get_output_port()
-            law_input = symbolic.MakeVectorContinuousVariable(9, "contact")  # δ, n, ṗ, J_M
-            d, nx, ny, vx, vy, J00, J01, J10, J11 = (symbolic.Expression(v) for v in law_input)
-            tau, force_out = contact_law(params, d, (nx, ny), (vx, vy), ((J00, J01), (J10, J11)))
+            law_input = symbolic.MakeVectorContinuousVariable(5 + 2 * n, "contact")  # δ, n, ṗ, J
+            d, nx, ny, vx, vy, *Js = (symbolic.Expression(v) for v in law_input)
+            tau, force_out = contact_law(params, d, (nx, ny), (vx, vy), (Js[:n], Js[n:]))
         # F's zeros as +0.0, as the sums of the MatrixGains that split (F_N, F) before
         # the Demultiplexer gave them (F_N·n_x is −0.0 out of contact where n_x < 0, and
         # a sign of zero reaches atan2 downstream). Evaluated only where F is read.
@@ -293,13 +308,23 @@ def law_system(name: str, inputs, outputs) -> SymbolicVectorSystem:
     )
 
 
-def sensed_normal_force(surface: ContourGeometry, l1: float, l2: float) -> SymbolicVectorSystem:
+def sensed_normal_force(
+    surface: ContourGeometry,
+    l1: float | None = None,
+    l2: float | None = None,
+    chain: PlanarChain | None = None,
+) -> SymbolicVectorSystem:
     """F_s·n [N]: the force sensor's reading F_s projected on the contour's outward
     normal n at the tool tip; input (q1, q2, q̇1, q̇2, F_s,x, F_s,y), output 1. The
     normal component a controller reads: with an ideal sensor it is F_N (F = F_N·n +
     F_t·t, n·t = 0), with a real one it carries the sensor's noise, bias and lag."""
-    inputs = symbolic.MakeVectorContinuousVariable(6, "state_and_sensor")
-    q1, q2, _, _, Fx, Fy = (symbolic.Expression(v) for v in inputs)
-    x, y = tool_tip_position(q1, q2, l1, l2)
+    n = 2 if chain is None else chain.n
+    inputs = symbolic.MakeVectorContinuousVariable(2 * n + 2, "state_and_sensor")
+    values = [symbolic.Expression(v) for v in inputs]
+    Fx, Fy = values[-2:]
+    if chain is None:
+        x, y = tool_tip_position(values[0], values[1], l1, l2)
+    else:
+        (x, y), _ = chain.tip_and_jacobian(values[:n])
     _, (nx, ny) = surface_at(surface, x, y)
     return law_system("sensed_normal_force", inputs, [Fx * nx + Fy * ny])

@@ -48,7 +48,7 @@ def test_constant_gains_log_no_chattering_of_a_tuner():
     ("change", "message"),
     [
         (lambda logs: logs.update(wrench=np.zeros(3)), "'wrench' is not in the log schema"),
-        (lambda logs: logs.update(tau=np.zeros((3, 3))), "'tau' has 3 columns, the schema 2"),
+        (lambda logs: logs.update(tau=np.zeros((3, 1))), "'tau' has 1 columns, the schema 2"),
         (lambda logs: logs.pop("F_N"), "logs lack F_N"),
     ],
 )

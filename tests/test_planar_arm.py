@@ -12,7 +12,7 @@ from contour_tracking.systems.planar_arm import (
     THREE_LINK,
     LinkParameters,
     UrdfArm,
-    inverse_kinematics,
+    chain_inverse_kinematics,
     load_arm,
     planar_chain_urdf,
 )
@@ -104,12 +104,12 @@ def test_numpy_and_symbolic_forms_agree_with_the_floats():
 def test_inverse_kinematics_reaches_the_tip_near_the_preference():
     model = load_arm(UrdfArm(path=str(PLANAR_3LINK_URDF)))
     preference = [0.2, -1.2, -0.8]
-    q = inverse_kinematics(model.chain, (0.47, 0.35), preference)
+    q = chain_inverse_kinematics(model.chain, (0.47, 0.35), preference)
     (x, y), _ = model.chain.tip_and_jacobian(q)
     assert math.hypot(x - 0.47, y - 0.35) < 1e-10
     assert np.sign(q[1]) == -1 and np.sign(q[2]) == -1  # the elbows keep their preference
     with pytest.raises(ValueError, match="out of the arm's reach"):
-        inverse_kinematics(model.chain, (0.9, 0.0), preference)
+        chain_inverse_kinematics(model.chain, (0.9, 0.0), preference)
 
 
 def _error(arm):
