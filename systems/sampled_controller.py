@@ -109,7 +109,7 @@ class SampledController(LeafSystem):
         self._surface = as_surface(wall)
         self._limits = None if params.torque_limits is None else tuple(params.torque_limits)
         self._memory_size = memory_size
-        # None: the thesis SCARA's closed form (l1, l2); else any planar arm (§11).
+        # None: the thesis SCARA's closed form (l1, l2); else any planar arm (§16).
         self._arm = None if arm is None else ArmLaw(arm, params.torque_limits)
         n = 2 if arm is None else self._arm.n
         # State offsets: τ (n), the law's outputs, tracking_errors (3), memory.
@@ -197,7 +197,7 @@ class SampledController(LeafSystem):
         return f_x, f_y, outputs, (e_V, e_F, e_s), memory, frame
 
     def _update_arm(self, context, discrete_state):
-        """The update on any planar arm (docs/model.md §11): τ = Jᵀ F_cmd, plus the
+        """The update on any planar arm (docs/model.md §16): τ = Jᵀ F_cmd, plus the
         null-space term on a redundant arm and g(q) in a vertical plane, clamped at the
         joints' effort limits."""
         arm = self._arm

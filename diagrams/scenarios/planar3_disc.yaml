@@ -1,0 +1,21 @@
+# The shipped 3-link arm (docs/model.md §16) on circle_convex's disc, horizontal.
+# k_Pv = 200 N·s/m for the sampled velocity loop's bound, as planar3_line.yaml says.
+arm: !UrdfArm
+  path: planar_3link.urdf
+  plane: horizontal
+  posture: [0.2, -1.2, -0.8]
+  posture_stiffness: 5.0
+  null_damping: 1.0
+controller:
+  k_Pv: 200.0
+friction: !NoFriction {}
+wall:
+  contour: !Circle
+    centre: [0.6, 0.3]
+    radius: 0.1
+    solid: disc
+    start_angle: 3.141592653589793
+start:
+  tip: [0.47, 0.3]
+  elbow_sign: -1
+duration: 10.0
