@@ -54,7 +54,7 @@ class UrdfArm(Checked):
 
     Its joints' effort limits are the motors' capacities (the controllers saturate at
     them); the URDF's damping is the joints' viscous friction. A redundant arm (more
-    joints than the tool's two task directions) gets the null-space term of §16.2."""
+    joints than the tool's two task directions) gets the null-space term of docs/model.md §16.2."""
 
     # URDF file; a relative path from the current directory, else a shipped arm's file
     # name in the package's urdf/ folder (planar_3link.urdf).

@@ -17,7 +17,6 @@ from pydrake.systems.framework import LeafSystem
 from contour_tracking.systems.contour import ContourGeometry, as_surface
 from contour_tracking.systems.controller_contract import stacked_inputs
 from contour_tracking.systems.kinematics import (
-    jacobian_transpose_times,
     tool_tip_position_and_jacobian,
     tool_tip_velocity,
 )
@@ -109,7 +108,7 @@ class SampledController(LeafSystem):
         self._surface = as_surface(wall)
         self._limits = None if params.torque_limits is None else tuple(params.torque_limits)
         self._memory_size = memory_size
-        # None: the thesis SCARA's closed form (l1, l2); else any planar arm (§16).
+        # None: the thesis SCARA's closed form (l1, l2); else any planar arm (docs/model.md §16).
         self._arm = None if arm is None else ArmLaw(arm, params.torque_limits)
         n = 2 if arm is None else self._arm.n
         # State offsets: τ (n), the law's outputs, tracking_errors (3), memory.
@@ -135,8 +134,7 @@ class SampledController(LeafSystem):
         state = self.DeclareDiscreteState(self.state_layout.size)
         self.DeclareStateOutputPort(STACKED_STATE, state)
         # Offset 0: the first sample is at t = 0; τ is held until the next (ZOH).
-        update = self._update if arm is None else self._update_arm
-        self.DeclarePeriodicDiscreteUpdateEvent(params.period, 0.0, update)
+        self.DeclarePeriodicDiscreteUpdateEvent(params.period, 0.0, self._update)
 
     @property
     def params(self):
@@ -150,9 +148,21 @@ class SampledController(LeafSystem):
 
     def _update(self, context, discrete_state):
         # Runs every sample (5 000 times in a thesis run): Python floats, one Eval of
-        # the stacked input and one view of the state: 6.8 µs an update against 20.6 µs
-        # with four ports and four state groups (measured alone, inputs fixed).
-        q1, q2, v1, v2, Fx, Fy, ref_n, ref_t, ref_s, *extra = self._inputs.Eval(context).tolist()
+        # the stacked input, one view of the state and one call, the law's. The thesis
+        # SCARA takes its closed form inline (docs/model.md §3.3); any other planar arm
+        # its chain, null-space term and gravity (docs/model.md §16.2).
+        arm = self._arm
+        inputs = self._inputs.Eval(context).tolist()
+        if arm is None:
+            q1, q2, v1, v2, Fx, Fy, ref_n, ref_t, ref_s, *extra = inputs
+            (x, y), J = tool_tip_position_and_jacobian(q1, q2, self._l1, self._l2)
+            vx, vy = tool_tip_velocity(J, v1, v2)
+        else:
+            n = arm.n
+            q, v = inputs[:n], inputs[n : 2 * n]
+            Fx, Fy, ref_n, ref_t, ref_s, *extra = inputs[2 * n :]
+            (x, y), J = arm.chain.tip_and_jacobian(q)
+            vx, vy = arm.velocity(J, v)
         # Drake fills discrete_state with the state before the update, sample k − 1's
         # (LeafSystem::DispatchDiscreteVariableUpdateHandler), so it is read from there.
         state = discrete_state.get_mutable_value()
@@ -160,26 +170,6 @@ class SampledController(LeafSystem):
         memory_start = self._errors_start + 3
         memory_end = memory_start + self._memory_size
         memory, has_previous = values[memory_start:memory_end], values[memory_end] > 0.5
-        (x, y), J = tool_tip_position_and_jacobian(q1, q2, self._l1, self._l2)
-        vx, vy = tool_tip_velocity(J, v1, v2)
-        f_x, f_y, outputs, errors, memory, frame = self._sample(
-            values, memory, has_previous, x, y, vx, vy, Fx, Fy, ref_n, ref_t, ref_s, extra
-        )
-        tau1, tau2 = jacobian_transpose_times(J, f_x, f_y)  # τ = J_Mᵀ F_cmd
-        if self._limits is not None:
-            lim1, lim2 = self._limits
-            tau1 = min(max(tau1, -lim1), lim1)
-            tau2 = min(max(tau2, -lim2), lim2)
-
-        state[:] = (tau1, tau2, *outputs, *errors, *memory, 1.0, *frame)
-
-    def _sample(
-        self, values, memory, has_previous, x, y, vx, vy, Fx, Fy, ref_n, ref_t, ref_s, extra
-    ):
-        """The frame, errors and law of one sample: (f_x, f_y, outputs, (e_V, e_F, e_s),
-        memory, frame state)."""
-        memory_start = self._errors_start + 3
-        memory_end = memory_start + self._memory_size
         (nx, ny), (tx, ty), s, frame = self._frame.sample(
             values[memory_end + 1 :], has_previous, ref_s, x, y, Fx, Fy, vx, vy
         )
@@ -194,26 +184,11 @@ class SampledController(LeafSystem):
         )
         f_x, f_y, outputs, memory = self._law(k, memory)
 
-        return f_x, f_y, outputs, (e_V, e_F, e_s), memory, frame
-
-    def _update_arm(self, context, discrete_state):
-        """The update on any planar arm (docs/model.md §16): τ = Jᵀ F_cmd, plus the
-        null-space term on a redundant arm and g(q) in a vertical plane, clamped at the
-        joints' effort limits."""
-        arm = self._arm
-        n = arm.n
-        inputs = self._inputs.Eval(context).tolist()
-        q, v = inputs[:n], inputs[n : 2 * n]
-        Fx, Fy, ref_n, ref_t, ref_s, *extra = inputs[2 * n :]
-        state = discrete_state.get_mutable_value()
-        values = state.tolist()
-        memory_start = self._errors_start + 3
-        memory_end = memory_start + self._memory_size
-        memory, has_previous = values[memory_start:memory_end], values[memory_end] > 0.5
-        (x, y), J = arm.chain.tip_and_jacobian(q)
-        vx, vy = arm.velocity(J, v)
-        f_x, f_y, outputs, errors, memory, frame = self._sample(
-            values, memory, has_previous, x, y, vx, vy, Fx, Fy, ref_n, ref_t, ref_s, extra
-        )
-        tau = arm.torque(J, q, v, f_x, f_y)
-        state[:] = (*tau, *outputs, *errors, *memory, 1.0, *frame)
+        if arm is None:  # τ = J_Mᵀ F_cmd
+            tau = [J[0][0] * f_x + J[1][0] * f_y, J[0][1] * f_x + J[1][1] * f_y]
+            if self._limits is not None:
+                lim1, lim2 = self._limits
+                tau = [min(max(tau[0], -lim1), lim1), min(max(tau[1], -lim2), lim2)]
+        else:
+            tau = arm.torque(J, q, v, f_x, f_y)
+        state[:] = (*tau, *outputs, e_V, e_F, e_s, *memory, 1.0, *frame)
