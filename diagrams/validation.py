@@ -60,6 +60,7 @@ from pydrake.systems.analysis import GetIntegrationSchemes
 from contour_tracking.diagrams.typed_yaml import ScenarioError, field_types, is_struct
 from contour_tracking.systems.choices import CONTROLLERS
 from contour_tracking.systems.feedforward import NoFeedforward
+from contour_tracking.systems.joint_friction import CoulombFrictionParameters
 from contour_tracking.systems.kinematics import inverse_kinematics
 from contour_tracking.systems.parameter_checks import (
     Checked,
@@ -250,6 +251,19 @@ def _duration_errors(scenario) -> list[ParameterError]:
     return [ParameterError("duration", scenario.duration, allowed, "s", note)]
 
 
+def _friction_errors(scenario) -> list[ParameterError]:
+    """Coulomb joint friction (docs/model.md §4) is the SCARA's; a URDF arm's joint
+    friction is its URDF's damping (docs/model.md §16.6, A3)."""
+    if not (
+        isinstance(scenario.arm, UrdfArm)
+        and isinstance(scenario.friction, CoulombFrictionParameters)
+    ):
+        return []
+    allowed = "!NoFriction {} with arm !UrdfArm"
+    note = " (a URDF arm's joint friction is its URDF's <dynamics damping>)"
+    return [ParameterError("friction", f"!{type(scenario.friction).__name__}", allowed, note=note)]
+
+
 # Checks across fields, each with the fields it reads: it runs only when they are in range.
 _ACROSS = [
     (("arm.l1", "arm.l2", "start", "wall.line", "wall.contour"), _start_errors),
@@ -258,6 +272,7 @@ _ACROSS = [
         _travel_errors,
     ),
     (("feedforward", "controller"), _feedforward_errors),
+    (("arm", "friction"), _friction_errors),
     (("controller.period",), _controller_period_errors),
     (("controller.period", "plant.time_step"), _plant_step_errors),
     (("duration", "simulator.start_time"), _duration_errors),
