@@ -100,7 +100,7 @@ LOG_SIGNALS = (
     ),
 )
 SIGNALS = {signal.name: signal for signal in LOG_SIGNALS}
-# One column per joint: the SCARA's two as named above, any planar arm's n (docs/model.md §16).
+# One column per joint: the SCARA's two as named above, any planar arm's n (docs/model.md §17).
 PER_JOINT = {"q", "tau_cmd", "tau", "gamma_tau"}
 
 

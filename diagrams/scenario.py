@@ -71,7 +71,7 @@ class Scenario:
     `controller`, `feedforward` and `wall.contour` take any choice of their registry
     (systems/choices.py, systems/contour.py), user plug-ins' included (`plugins`)."""
 
-    # The thesis SCARA (its Table 3.1.1) or any planar arm from a URDF (docs/model.md §16).
+    # The thesis SCARA (its Table 3.1.1) or any planar arm from a URDF (docs/model.md §17).
     arm: ArmParameters | UrdfArm = field(default_factory=ArmParameters)
     plant: UrdfPlant | AnalyticPlant = field(default_factory=UrdfPlant)
     wall: WallParameters = field(default_factory=WallParameters)

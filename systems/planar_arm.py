@@ -1,5 +1,5 @@
 """Any planar serial arm from its URDF: the model, its kinematics, gravity and start pose
-(docs/model.md §16).
+(docs/model.md §17).
 
 The class: a chain from the world to the tool frame of revolute joints about the URDF's
 z axis and prismatic joints along x-y, with fixed joints between, so the tool moves in
@@ -50,11 +50,11 @@ class ArmModelError(ValueError):
 
 @dataclass
 class UrdfArm(Checked):
-    """A planar serial arm from a URDF file (docs/model.md §16).
+    """A planar serial arm from a URDF file (docs/model.md §17).
 
     Its joints' effort limits are the motors' capacities (the controllers saturate at
     them); the URDF's damping is the joints' viscous friction. A redundant arm (more
-    joints than the tool's two task directions) gets the null-space term of docs/model.md §16.2."""
+    joints than the tool's two task directions) gets the null-space term of docs/model.md §17.2."""
 
     # URDF file; a relative path from the current directory, else a shipped arm's file
     # name in the package's urdf/ folder (planar_3link.urdf).
@@ -290,7 +290,7 @@ def chain_inverse_kinematics(
     chain: PlanarChain, tip: tuple[float, float], preference, limits=None
 ) -> list[float]:
     """Joint positions that put the tool tip at `tip` [m], closest to the joint-space
-    `preference` (docs/model.md §16.4): damped least squares from the preference, each
+    `preference` (docs/model.md §17.4): damped least squares from the preference, each
     step Δq = Jᵀ(JJᵀ + λ²I)⁻¹ e plus the null-space pull (I − J⁺J)(q_pref − q), which
     keeps the redundant joints near the preference (the first 100 steps; the last 100
     are pure Newton steps, since the damping lets the pull leak into the task). ValueError
@@ -398,7 +398,7 @@ def planar_chain_urdf(links, name: str = "planar_arm") -> str:
 
 
 class ArmLaw:
-    """What a sampled controller does with the arm each sample (docs/model.md §16.2):
+    """What a sampled controller does with the arm each sample (docs/model.md §17.2):
     ṗ = J q̇, and τ = Jᵀ F_cmd + Nᵀ τ_0 + g(q) clamped at the effort limits, with
     τ_0 = K_null (q_posture − q) − D_null q̇ and N = I − J⁺J, J⁺ = Jᵀ(JJᵀ)⁻¹ (only on a
     redundant arm, n > 2). g(q) from the controller's own copy of the plant, in a
@@ -440,6 +440,6 @@ class ArmLaw:
 
 def start_pose(arm: UrdfArm, chain: PlanarChain, tip, elbow_sign: int) -> list[float]:
     """The start's joint positions: the IK of `tip` closest to arm.posture, or with no
-    posture to every joint after the first bent 1 rad by elbow_sign (docs/model.md §16.4)."""
+    posture to every joint after the first bent 1 rad by elbow_sign (docs/model.md §17.4)."""
     preference = arm.posture or [0.0] + [float(elbow_sign)] * (chain.n - 1)
     return chain_inverse_kinematics(chain, tip, preference)

@@ -108,7 +108,7 @@ class SampledController(LeafSystem):
         self._surface = as_surface(wall)
         self._limits = None if params.torque_limits is None else tuple(params.torque_limits)
         self._memory_size = memory_size
-        # None: the thesis SCARA's closed form (l1, l2); else any planar arm (docs/model.md §16).
+        # None: the thesis SCARA's closed form (l1, l2); else any planar arm (docs/model.md §17).
         self._arm = None if arm is None else ArmLaw(arm, params.torque_limits)
         n = 2 if arm is None else self._arm.n
         # State offsets: τ (n), the law's outputs, tracking_errors (3), memory.
@@ -150,7 +150,7 @@ class SampledController(LeafSystem):
         # Runs every sample (5 000 times in a thesis run): Python floats, one Eval of
         # the stacked input, one view of the state and one call, the law's. The thesis
         # SCARA takes its closed form inline (docs/model.md §3.3); any other planar arm
-        # its chain, null-space term and gravity (docs/model.md §16.2).
+        # its chain, null-space term and gravity (docs/model.md §17.2).
         arm = self._arm
         inputs = self._inputs.Eval(context).tolist()
         if arm is None:

@@ -1,4 +1,4 @@
-"""The generic planar arm (systems/planar_arm.py, docs/model.md §16): kinematics against
+"""The generic planar arm (systems/planar_arm.py, docs/model.md §17): kinematics against
 the plant's own CalcPointsPositions, the SCARA's closed form, IK, and bad URDFs."""
 
 import math

@@ -1,4 +1,4 @@
-"""The 3-link arm in the loop (docs/model.md §16): gravity compensation, the hybrid's
+"""The 3-link arm in the loop (docs/model.md §17): gravity compensation, the hybrid's
 contact with the arm's k_Pv, and the refusal of Coulomb friction on a URDF arm."""
 
 import numpy as np
@@ -39,7 +39,7 @@ def test_vertical_arm_holds_its_pose_with_gravity_compensation_and_drops_without
 
 @pytest.mark.parametrize("name", ["planar3_line", "planar3_disc_vertical"])
 def test_hybrid_keeps_contact_on_the_3link_arm_at_its_closed_form_force(name):
-    # k_Pv = 200 (docs/model.md §16.5); Table 3.2.2's 1000 bounces (16.8 N RMS error).
+    # k_Pv = 200 (docs/model.md §17.5); Table 3.2.2's 1000 bounces (16.8 N RMS error).
     scenario = load_scenario(name)
     logs = simulate(scenario, build_diagram(scenario)).logs
     F_N, t = logs["F_N"], logs["t"]

@@ -1,4 +1,4 @@
-# The shipped 3-link arm (docs/model.md §16) on circle_convex's disc, horizontal.
+# The shipped 3-link arm (docs/model.md §17) on circle_convex's disc, horizontal.
 # k_Pv = 200 N·s/m for the sampled velocity loop's bound, as planar3_line.yaml says.
 arm: !UrdfArm
   path: planar_3link.urdf

@@ -1,5 +1,5 @@
 # planar3_disc in a vertical plane: gravity along −y, and every controller adds g(q)
-# from the plant (docs/model.md §16.3).
+# from the plant (docs/model.md §17.3).
 # k_Pv = 200 N·s/m for the sampled velocity loop's bound, as planar3_line.yaml says.
 arm: !UrdfArm
   path: planar_3link.urdf

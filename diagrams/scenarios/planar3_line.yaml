@@ -1,11 +1,11 @@
-# The shipped 3-link planar arm (urdf/planar_3link.urdf, docs/model.md §16) on the
+# The shipped 3-link planar arm (urdf/planar_3link.urdf, docs/model.md §17) on the
 # thesis line and move of thesis_ch3, in a horizontal plane: the hybrid controller, its
 # chapter 3 gains and constant k_V = k_F = 1.5, except k_Pv. The third joint is
 # redundant: the null space is damped (null_damping) and sprung to the start posture.
 #
 # k_Pv = 200 N·s/m, not Table 3.2.2's 1000: the sampled velocity loop adds
 # k_Pv·T·(J M⁻¹ Jᵀ)_tt to the tip's speed per unit error each sample, and it is stable
-# only below 2 (docs/model.md §16.5). On the thesis SCARA that is 1.84 at the start;
+# only below 2 (docs/model.md §17.5). On the thesis SCARA that is 1.84 at the start;
 # on this lighter arm the tip's inverse mass J M⁻¹ Jᵀ reaches 2.4 kg⁻¹, so 1000 gives
 # 4.8: a 250 Hz limit cycle with the torques at their limits and the tool bouncing off
 # the wall. 200 gives at most 0.96.
