@@ -13,6 +13,7 @@ from contour_tracking.systems.parameter_checks import (
     ParameterError,
     non_negative,
 )
+from contour_tracking.systems.planar_arm import UrdfArm
 from contour_tracking.systems.sampled_controller import Sample, SampledController, sampling_errors
 from contour_tracking.systems.task_frame import EstimatedFrame, KnownFrame
 from contour_tracking.systems.wall_line import WallLine
@@ -83,16 +84,17 @@ class AdmittanceController(SampledController):
     def __init__(
         self,
         *,
-        l1: float,
-        l2: float,
+        l1: float | None = None,
+        l2: float | None = None,
         wall: ContourGeometry | WallLine,
         params: AdmittanceControllerParameters,
+        arm: UrdfArm | None = None,
     ):
-        super().__init__(l1=l1, l2=l2, wall=wall, params=params, memory_size=1)
+        super().__init__(l1=l1, l2=l2, wall=wall, params=params, arm=arm, memory_size=1)
         p = self._params
         self._gains = (p.stiffness, p.damping, p.force_proportional, p.force_integral, p.period)
 
-    def _law(self, k: Sample, memory: list[float]) -> tuple[float, float, list[float]]:
+    def _law(self, k: Sample, memory: list[float]) -> tuple[float, float, tuple, list[float]]:
         K_p, K_d, k_P, k_I, T = self._gains
         (I_F,) = memory
         I_F += T * k.e_F  # Σ e_F·T [N·s]
@@ -101,4 +103,4 @@ class AdmittanceController(SampledController):
         _, (ncx, ncy), (tcx, tcy), _, _ = self._surface.frame_at(k.ref_s)
         f_x = K_p * (cx - shift * ncx - k.x) + K_d * (k.ref_t * tcx - k.vx)
         f_y = K_p * (cy - shift * ncy - k.y) + K_d * (k.ref_t * tcy - k.vy)
-        return f_x, f_y, [I_F]
+        return f_x, f_y, (), [I_F]

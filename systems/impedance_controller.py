@@ -15,6 +15,7 @@ from contour_tracking.systems.parameter_checks import (
     non_negative,
     positive,
 )
+from contour_tracking.systems.planar_arm import UrdfArm
 from contour_tracking.systems.sampled_controller import Sample, SampledController, sampling_errors
 from contour_tracking.systems.task_frame import EstimatedFrame, KnownFrame
 from contour_tracking.systems.wall_line import WallLine
@@ -88,12 +89,13 @@ class ImpedanceController(SampledController):
     def __init__(
         self,
         *,
-        l1: float,
-        l2: float,
+        l1: float | None = None,
+        l2: float | None = None,
         wall: ContourGeometry | WallLine,
         params: ImpedanceControllerParameters,
+        arm: UrdfArm | None = None,
     ):
-        super().__init__(l1=l1, l2=l2, wall=wall, params=params, memory_size=0)
+        super().__init__(l1=l1, l2=l2, wall=wall, params=params, arm=arm, memory_size=0)
         p = self._params
         compliance = 1.0 / p.stiffness_normal + 1.0 / p.wall_stiffness  # m/N, d / ref_n
         self._gains = (
@@ -104,7 +106,7 @@ class ImpedanceController(SampledController):
             compliance,
         )
 
-    def _law(self, k: Sample, memory: list[float]) -> tuple[float, float, list[float]]:
+    def _law(self, k: Sample, memory: list[float]) -> tuple[float, float, tuple, list[float]]:
         K_n, K_t, D_n, D_t, compliance = self._gains
         cx, cy = self._surface.point_at(k.ref_s)
         _, (ncx, ncy), (tcx, tcy), _, _ = self._surface.frame_at(k.ref_s)
@@ -113,4 +115,4 @@ class ImpedanceController(SampledController):
         wx, wy = k.ref_t * tcx - k.vx, k.ref_t * tcy - k.vy  # v_r − ṗ
         f_n = K_n * (ex * k.nx + ey * k.ny) + D_n * (wx * k.nx + wy * k.ny)
         f_t = K_t * (ex * k.tx + ey * k.ty) + D_t * (wx * k.tx + wy * k.ty)
-        return f_n * k.nx + f_t * k.tx, f_n * k.ny + f_t * k.ty, memory
+        return f_n * k.nx + f_t * k.tx, f_n * k.ny + f_t * k.ty, (), memory

@@ -14,6 +14,7 @@ from contour_tracking.systems.parameter_checks import (
     ParameterError,
     non_negative,
 )
+from contour_tracking.systems.planar_arm import UrdfArm
 from contour_tracking.systems.sampled_controller import Sample, SampledController, sampling_errors
 from contour_tracking.systems.task_frame import EstimatedFrame, KnownFrame
 from contour_tracking.systems.wall_line import WallLine
@@ -85,12 +86,13 @@ class ParallelController(SampledController):
     def __init__(
         self,
         *,
-        l1: float,
-        l2: float,
+        l1: float | None = None,
+        l2: float | None = None,
         wall: ContourGeometry | WallLine,
         params: ParallelControllerParameters,
+        arm: UrdfArm | None = None,
     ):
-        super().__init__(l1=l1, l2=l2, wall=wall, params=params, memory_size=1)
+        super().__init__(l1=l1, l2=l2, wall=wall, params=params, arm=arm, memory_size=1)
         p = self._params
         self._known = isinstance(p.frame, KnownFrame)
         self._gains = (
@@ -102,7 +104,7 @@ class ParallelController(SampledController):
             p.period,
         )
 
-    def _law(self, k: Sample, memory: list[float]) -> tuple[float, float, list[float]]:
+    def _law(self, k: Sample, memory: list[float]) -> tuple[float, float, tuple, list[float]]:
         K_pt, K_pn, K_d, k_PF, k_IF, T = self._gains
         (I_F,) = memory
         I_F += T * k.e_F  # Σ e_F·T [N·s]
@@ -116,4 +118,4 @@ class ParallelController(SampledController):
         f_t = K_pt * e_t
         f_x = f_n * k.nx + f_t * k.tx + K_d * (k.ref_t * k.tx - k.vx)
         f_y = f_n * k.ny + f_t * k.ty + K_d * (k.ref_t * k.ty - k.vy)
-        return f_x, f_y, [I_F]
+        return f_x, f_y, (), [I_F]
