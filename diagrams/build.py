@@ -35,7 +35,7 @@ from contour_tracking.diagrams.scenario import (
 )
 from contour_tracking.systems.analytic_arm import AnalyticScaraArm
 from contour_tracking.systems.chattering import chattering_of_samples
-from contour_tracking.systems.choices import CONTROLLERS, FEEDFORWARD
+from contour_tracking.systems.choices import APPROACH, CONTROLLERS, FEEDFORWARD
 from contour_tracking.systems.controller_contract import (
     ControllerContractError,
     check_controller,
@@ -149,7 +149,10 @@ def _add_controller(builder: DiagramBuilder, scenario: Scenario, controller):
         period=scenario.controller.period,
         tuned=isinstance(scenario.feedforward, FuzzyTunerParameters),
     )
-    return builder.AddSystem(system)
+    # A guarded approach wraps it (systems/guarded_approach.py); none returns it as is.
+    wrapped = APPROACH.for_parameters(scenario.approach).factory(scenario, system)
+    wrapped.set_name("controller")
+    return builder.AddSystem(wrapped)
 
 
 def _friction(scenario: Scenario) -> CoulombFrictionParameters | None:
@@ -270,6 +273,8 @@ def build_diagram(scenario: Scenario, controller=None) -> BuiltDiagram:
         if controller.HasOutputPort(port_name):
             lag = 0 if feeds_through(controller, port_name) else 1
             logged[name] = (controller.GetOutputPort(port_name), lag)
+    if controller.HasOutputPort("approach_state"):  # the supervisor's, held: lag 1
+        logged["approach_state"] = (controller.GetOutputPort("approach_state"), 1)
     if controller.HasOutputPort("task_frame"):  # (n̂_x, n̂_y, θ, ŝ) of the latest sample
         logged["task_frame"] = (controller.GetOutputPort("task_frame"), 1)
     if feedforward is not None and feedforward.HasOutputPort("tuner_state"):
@@ -371,6 +376,9 @@ def _logs_as_arrays(built: BuiltDiagram, context, scenario: Scenario) -> dict[st
         logs["k_V"], logs["k_F"] = column["gains"]
     if "gamma" in column:
         logs["gamma"] = column["gamma"].T
+    if "approach_state" in column:  # STATE's phase (0 approach, 1 contact) and w
+        logs["phase"] = column["approach_state"][0]
+        logs["handover"] = column["approach_state"][1]
     if "task_frame" in column:  # the estimated normal against the contour's at the tip
         n_hat = column["task_frame"][:2].T
         logs["n_hat"] = n_hat

@@ -98,6 +98,20 @@ LOG_SIGNALS = (
         "the tuner's Γ(k): Γ1 of U_PID_F, Γ2 of U_PID_V (eq. 4.1)",
         "feedforward is the fuzzy tuner",
     ),
+    LogSignal(
+        "phase",
+        (),
+        "—",
+        "the guarded approach's phase at sample k: 0 approach, 1 in contact",
+        "approach is !GuardedApproach",
+    ),
+    LogSignal(
+        "handover",
+        (),
+        "—",
+        "the handover weight w at sample k: 0 the approach law, 1 the controller's",
+        "approach is !GuardedApproach",
+    ),
 )
 SIGNALS = {signal.name: signal for signal in LOG_SIGNALS}
 

@@ -24,9 +24,10 @@ from contour_tracking.diagrams.typed_yaml import (
     union_structs,
 )
 from contour_tracking.diagrams.validation import validate_scenario
-from contour_tracking.systems.choices import CONTROLLERS, FEEDFORWARD
+from contour_tracking.systems.choices import APPROACH, CONTROLLERS, FEEDFORWARD
 from contour_tracking.systems.feedforward import ConstantGains, NoFeedforward  # noqa: F401 (the scenario's)
 from contour_tracking.systems.force_sensor import ForceSensorParameters
+from contour_tracking.systems.guarded_approach import NoApproach
 from contour_tracking.systems.hybrid_controller import HybridControllerParameters
 from contour_tracking.systems.joint_friction import CoulombFrictionParameters
 from contour_tracking.systems.references import ReferenceParameters
@@ -81,6 +82,9 @@ class Scenario:
     controller: CONTROLLERS.union() = field(default_factory=HybridControllerParameters)
     references: ReferenceParameters = field(default_factory=ReferenceParameters)
     feedforward: FEEDFORWARD.union() = field(default_factory=ConstantGains)
+    # How the tool reaches the wall: no approach phase (the thesis's) or a guarded one
+    # wrapped around the controller (systems/guarded_approach.py, docs/model.md §16).
+    approach: APPROACH.union() = field(default_factory=NoApproach)
     start: StartPose = field(default_factory=StartPose)
     sensor: ForceSensorParameters = field(default_factory=ForceSensorParameters)
     duration: float = 10.0  # s
@@ -92,6 +96,7 @@ class Scenario:
 
 CONTROLLERS.bind(Scenario, "controller")
 FEEDFORWARD.bind(Scenario, "feedforward")
+APPROACH.bind(Scenario, "approach")
 
 
 def scenario_from_yaml(text: str, source: str = "scenario", base: Scenario | None = None):

@@ -9,6 +9,8 @@ The contracts, stated once:
   (k_V, k_F), read by the controller's `feedforward_gains`, and whose inputs, if any,
   are among the controller's optional outputs (`u_pid`, `tracking_errors`), connected by
   name. It samples at `scenario.controller.period`, if it samples at all.
+- An **approach**'s factory takes the Scenario and the controller System and returns
+  the System that takes its place, keeping the same contract (systems/guarded_approach.py).
 - A **contour**'s parameters have `geometry()` → a systems/contour.py ContourGeometry
   and `errors(path)`; they are registered in systems/contour.py.
 
@@ -22,6 +24,11 @@ from contour_tracking.systems.admittance_controller import (
 )
 from contour_tracking.systems.feedforward import ConstantGains, NoFeedforward, constant_gains
 from contour_tracking.systems.fuzzy_tuner import FuzzyFeedforwardTuner, FuzzyTunerParameters
+from contour_tracking.systems.guarded_approach import (
+    GuardedApproach,
+    GuardedController,
+    NoApproach,
+)
 from contour_tracking.systems.hybrid_controller import (
     HybridController,
     HybridControllerParameters,
@@ -38,6 +45,7 @@ from contour_tracking.systems.registry import Choice, Registry, around_defaults
 
 CONTROLLERS = Registry("controller", "factory(scenario) -> System keeping the contract")
 FEEDFORWARD = Registry("feedforward", "factory(scenario) -> System, output 0 = (k_V, k_F)")
+APPROACH = Registry("approach", "factory(scenario, controller) -> System keeping the contract")
 
 
 def _on_the_arm(system):
@@ -98,3 +106,19 @@ FEEDFORWARD.register(
     )
 )
 FEEDFORWARD.register(Choice("none", NoFeedforward, lambda s: constant_gains(s.feedforward)))
+
+APPROACH.register(Choice("none", NoApproach, lambda s, controller: controller))
+APPROACH.register(
+    Choice(
+        "guarded",
+        GuardedApproach,
+        lambda s, controller: GuardedController(
+            controller,
+            l1=s.arm.l1,
+            l2=s.arm.l2,
+            surface=s.wall.geometry(),
+            params=s.approach,
+            period=s.controller.period,
+        ),
+    )
+)
