@@ -45,7 +45,11 @@ from contour_tracking.systems.feedforward import NoFeedforward
 from contour_tracking.systems.force_sensor import ForceSensor
 from contour_tracking.systems.fuzzy_tuner import FuzzyTunerParameters
 from contour_tracking.systems.joint_friction import CoulombFrictionParameters
-from contour_tracking.systems.kinematics import inverse_kinematics, tool_tip_position
+from contour_tracking.systems.kinematics import (
+    inverse_kinematics,
+    tool_tip_jacobian,
+    tool_tip_position,
+)
 from contour_tracking.systems.port_layout import with_named_ports
 from contour_tracking.systems.references import ContactReferences
 from contour_tracking.systems.scara_arm import AddScaraArm
@@ -345,7 +349,11 @@ def _logs_as_arrays(built: BuiltDiagram, context, scenario: Scenario) -> dict[st
     }
     q = column["arm_state"][:2].T
     x, y = tool_tip_position(q[:, 0], q[:, 1], scenario.arm.l1, scenario.arm.l2)
-    s = scenario.wall.geometry().frame(x, y).s  # arc length of the closest contour point
+    tip_frame = scenario.wall.geometry().frame(x, y)
+    s = tip_frame.s  # arc length of the closest contour point
+    v1, v2 = column["arm_state"][2:4]
+    (J00, J01), (J10, J11) = tool_tip_jacobian(q[:, 0], q[:, 1], scenario.arm.l1, scenario.arm.l2)
+    nx, ny = tip_frame.normal
     tau_cmd = column["tau_cmd"].T
     arm = scenario.arm
     # What the motors apply: the command clamped at their capacities (the URDF's effort
@@ -365,6 +373,8 @@ def _logs_as_arrays(built: BuiltDiagram, context, scenario: Scenario) -> dict[st
         "tau": tau,
         # Tangential position error along the contour, s_ref − s (y_ref − y on the thesis wall).
         "e_s": column["references"][2] - s,
+        # ṗ·n, the tip's speed along the contour's outward normal (< 0 towards the wall).
+        "v_n": (J00 * v1 + J01 * v2) * nx + (J10 * v1 + J11 * v2) * ny,
         # Γ of the applied torques (eq. 4.1, thesis figures 4.6-4.7).
         "gamma_tau": chattering_of_samples(tau),
     }

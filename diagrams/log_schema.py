@@ -60,6 +60,7 @@ LOG_SIGNALS = (
         "the controller has a tracking_errors output",
     ),
     LogSignal("e_s", (), "m", "tangential position error s_ref − t·p"),
+    LogSignal("v_n", (), "m/s", "tool-tip speed along the contour's outward normal, ṗ·n"),
     LogSignal(
         "k_V",
         (),

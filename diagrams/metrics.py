@@ -16,6 +16,10 @@ SETTLE_AFTER_BOUNCING = 0.2  # s
 TRANSIENT = 0.5  # s after first contact: the thesis's "chattering dies before 0.5 s"
 # (figure 4.5), which keeps this definition in claims.py
 
+# The settling band and how long F_N must stay in it (transient_metrics).
+SETTLING_BAND = 0.05  # of ref_n
+SETTLING_HOLD = 0.2  # s
+
 STATUSES = ("ok", "never_touched", "lost_contact", "diverged")
 
 
@@ -70,6 +74,39 @@ def contact_events(logs: dict[str, np.ndarray]) -> dict:
         "lift_offs_after_bouncing": (
             0 if end is None else int(np.count_nonzero(t[lift_off_indices] > end))
         ),
+    }
+
+
+def transient_metrics(logs: dict[str, np.ndarray], contact: dict) -> dict:
+    """The first contact's transient (docs/model.md §16.3).
+
+    settling_time [s]: from first contact to the first sample from which F_N stays
+    within ±SETTLING_BAND·ref_n of ref_n (the log's F_ref) for SETTLING_HOLD; None if
+    it never does. contact_normal_speed [m/s]: the largest speed of the tip along the
+    normal, |ṗ·n|, over the impact peak's window (first contact to the end of the
+    bouncing plus SETTLE_AFTER_BOUNCING): the speed of the arrival or of a rebound.
+    """
+    t0 = contact["first_contact_time"]
+    if t0 is None:
+        return {"settling_time": None, "contact_normal_speed": None}
+    t, F_N, F_ref = logs["t"], logs["F_N"], logs["F_ref"]
+    end = contact["bouncing_end_time"]
+    until = t[-1] if end is None else end + SETTLE_AFTER_BOUNCING
+    in_impact = (t >= t0) & (t <= until + 1e-12)
+    inside = np.abs(F_N - F_ref) <= SETTLING_BAND * np.abs(F_ref)
+    period = float(t[1] - t[0]) if t.size > 1 else 0.0
+    hold = round(SETTLING_HOLD / period) + 1 if period else 1  # samples spanning the hold
+    # Runs of samples inside the band: the first, after first contact, spanning `hold`.
+    after = np.flatnonzero(t >= t0)[0]
+    run, settled = 0, None
+    for i in range(after, t.size):
+        run = run + 1 if inside[i] else 0
+        if run == hold:
+            settled = i - hold + 1
+            break
+    return {
+        "settling_time": None if settled is None else float(t[settled] - t0),
+        "contact_normal_speed": float(np.abs(logs["v_n"][in_impact]).max()),
     }
 
 
@@ -129,6 +166,7 @@ def compute_metrics(
     metrics = {
         "status": contact_status(contact, diverged),
         **contact,
+        **transient_metrics(logs, contact),
         "window": [None if window_start is None else float(window_start), end],
         "normal_force": _stats(logs["F_N"][window]),
         "normal_force_error": _stats((logs["F_ref"] - logs["F_N"])[window]),
@@ -228,6 +266,16 @@ ROW = (
     Column("time_off_wall [s]", "time off the wall after first contact", ("time_off_wall",)),
     Column("bouncing_end [s]", "end of the first-contact bouncing", ("bouncing_end_time",)),
     Column("impact_peak [N]", "impact peak force", ("impact_peak_force",)),
+    Column(
+        "settling_time [s]",
+        "first contact until F_N stays within ±5 % of ref_n for 0.2 s",
+        ("settling_time",),
+    ),
+    Column(
+        "contact_normal_speed [m/s]",
+        "peak normal speed of the tip at contact",
+        ("contact_normal_speed",),
+    ),
     Column("window_start [s]", "start of the statistics window", ("window", 0)),
     Column(
         "force_error_rms [N]", "RMS normal-force error F_ref − F_N", ("normal_force_error", "rms")
