@@ -151,9 +151,7 @@ def _mix_systems():
     at = {name: sv[i] for i, name in enumerate(STATE)}
     f_c = -(at["h1"] * tau1 + at["h2"] * tau2)
     gap = (1.0 - at["w"]) * (f_c - at["f_app"])
-    torque = law_system(
-        "approach_torque", tau_in, [tau1 + gap * at["g1"], tau2 + gap * at["g2"]]
-    )
+    torque = law_system("approach_torque", tau_in, [tau1 + gap * at["g1"], tau2 + gap * at["g2"]])
     return references, torque
 
 

@@ -26,8 +26,34 @@ from contour_tracking.systems.parameter_checks import (
     ParameterError,
     non_negative,
     positive,
+    within,
 )
 from contour_tracking.systems.wall_line import PointNormalLine, ThesisLine
+
+
+@dataclass
+class SpringDamper(Checked):
+    """The thesis's law (eq. 3.2.15-3.2.17): F_N = k_wall·δ + k_b_wall·max(δ̇, 0)."""
+
+    def errors(self, path: str) -> list[ParameterError]:
+        return []  # no fields: k_wall and k_b_wall are the wall's
+
+
+@dataclass
+class HuntCrossley(Checked):
+    """F_N = max(k·δⁿ·(1 + α·δ̇), 0) for δ > 0 (Hunt & Crossley 1975, docs/model.md §16.4):
+    no force jump at impact (F_N → 0 as δ → 0) and no pull at separation."""
+
+    stiffness: float = 1e7  # k, N/mⁿ; 1e7 with n = 1.5 gives 10 N at δ = 0.1 mm, as the thesis's
+    exponent: float = 1.5  # n [–], 1.5 the Hertz contact of a sphere
+    damping: float = 2.0  # α, s/m
+
+    def errors(self, path: str) -> list[ParameterError]:
+        return [
+            *positive(f"{path}.stiffness", self.stiffness, "N/mⁿ"),
+            *within(f"{path}.exponent", self.exponent, 1.0, 3.0),
+            *non_negative(f"{path}.damping", self.damping, "s/m"),
+        ]
 
 
 @dataclass
@@ -43,6 +69,8 @@ class WallParameters(Checked):
     # μ = 0, the thesis model, leaves the law as it was.
     friction_coefficient: float = 0.0  # μ [–]
     friction_velocity_scale: float = 1e-3  # v_s [m/s], where tanh replaces sgn
+    # The normal law: the thesis's spring-damper (k_wall, k_b_wall) or Hunt–Crossley.
+    law: SpringDamper | HuntCrossley = field(default_factory=SpringDamper)
 
     def geometry(self) -> ContourGeometry:
         """The wall's surface: the contour if one is given, else the line."""
@@ -60,6 +88,7 @@ class WallParameters(Checked):
             *non_negative(f"{path}.k_b_wall", self.k_b_wall, "N·s/m"),
             *non_negative(f"{path}.friction_coefficient", self.friction_coefficient),
             *positive(f"{path}.friction_velocity_scale", self.friction_velocity_scale, "m/s"),
+            *self.law.errors(f"{path}.law"),
         ]
 
 
@@ -67,7 +96,7 @@ CONTOURS.bind(WallParameters, "contour", type(None))
 
 
 def wall_normal_force(
-    surface: ContourGeometry, k_wall: float, k_b_wall: float, x, y, vx, vy
+    surface: ContourGeometry, k_wall: float, k_b_wall: float, x, y, vx, vy, law=None
 ) -> symbolic.Expression:
     """F_N = F_k + F_b [N] (eq. 3.2.15-3.2.17) as a symbolic Expression; zero out of contact.
 
@@ -76,17 +105,23 @@ def wall_normal_force(
     the surface at the tip (docs/model.md §6.1).
     """
     depth, normal = surface_at(surface, x, y)
-    return normal_force(k_wall, k_b_wall, depth, normal, (vx, vy))
+    return normal_force(k_wall, k_b_wall, depth, normal, (vx, vy), law)
 
 
-def normal_force(k_wall: float, k_b_wall: float, depth, normal, velocity):
+def normal_force(k_wall: float, k_b_wall: float, depth, normal, velocity, law=None):
     """F_N [N] from the penetration δ [m], the outward normal n and the tip velocity
-    [m/s] (eq. 3.2.15-3.2.17), δ̇ = −ṗ·n. The damper acts only while penetrating and
-    moving inward, so the wall never pulls."""
+    [m/s], δ̇ = −ṗ·n. `law` None or SpringDamper: eq. 3.2.15-3.2.17, the damper acting
+    only while penetrating and moving inward, so the wall never pulls; HuntCrossley:
+    max(k·δⁿ·(1 + α·δ̇), 0)."""
     if not isinstance(depth, symbolic.Expression):
         depth = symbolic.Expression(depth)  # floats: a constant, so depth > 0 is a Formula
     depth_rate = -(velocity[0] * normal[0] + velocity[1] * normal[1])
-    force = k_wall * depth + k_b_wall * symbolic.max(depth_rate, 0.0)  # eq. 3.2.16-3.2.17
+    if isinstance(law, HuntCrossley):
+        # δⁿ only where δ > 0 (pow of a negative base is NaN in the branch not taken).
+        elastic = law.stiffness * symbolic.pow(symbolic.max(depth, 0.0), law.exponent)
+        force = symbolic.max(elastic * (1.0 + law.damping * depth_rate), 0.0)
+    else:
+        force = k_wall * depth + k_b_wall * symbolic.max(depth_rate, 0.0)  # eq. 3.2.16-3.2.17
     return symbolic.if_then_else(depth > 0.0, force, 0.0)
 
 
@@ -108,7 +143,7 @@ def contact_law(params: WallParameters, depth, normal, velocity, J):
     F = F_N·n, plus the contact friction F_t·t when μ > 0 (t = n turned clockwise).
     """
     nx, ny = normal
-    F_N = normal_force(params.k_wall, params.k_b_wall, depth, normal, velocity)
+    F_N = normal_force(params.k_wall, params.k_b_wall, depth, normal, velocity, params.law)
     Fx, Fy = F_N * nx, F_N * ny
     if params.friction_coefficient > 0.0:
         tx, ty = ny, -nx

@@ -18,7 +18,12 @@ from contour_tracking.systems.contour import (
 )
 from contour_tracking.systems.kinematics import inverse_kinematics
 from contour_tracking.systems.scara_arm import AddScaraArm
-from contour_tracking.systems.wall_contact import WallContact, WallParameters, wall_normal_force
+from contour_tracking.systems.wall_contact import (
+    HuntCrossley,
+    WallContact,
+    WallParameters,
+    wall_normal_force,
+)
 from contour_tracking.systems.wall_line import PointNormalLine, WallLine
 
 L1, L2 = 0.4, 0.28  # m, Table 3.1.1
@@ -320,3 +325,34 @@ def test_the_force_outputs_zeros_are_positive(friction):
         F_N = wall.GetOutputPort("normal_contact_force").Eval(context)
         values = np.concatenate([force, F_N])
         assert (values == 0.0).any() and not np.signbit(values[values == 0.0]).any()
+
+
+@pytest.mark.parametrize("exponent", [1.0, 1.5, 2.0])
+def test_hunt_crossley_against_its_closed_form(exponent):
+    """F_N = k·δⁿ·(1 + α·δ̇) in contact, 0 out of it, never a pull (docs/model.md §16.4)."""
+    law = HuntCrossley(stiffness=3e6, exponent=exponent, damping=2.0)
+    wall = LineGeometry(THESIS_WALL)
+    for depth, rate in [(1e-4, 0.0), (2e-4, 0.05), (3e-4, -0.3), (1e-4, -1.0), (-1e-4, 0.1)]:
+        # On the wall x = 0.5 (solid beyond, n = (−1, 0)): δ = x − 0.5, δ̇ = vx.
+        F_N = wall_normal_force(wall, K, KB, 0.5 + depth, 0.2, rate, 0.0, law).Evaluate()
+        closed = 3e6 * depth**exponent * (1.0 + 2.0 * rate) if depth > 0 else 0.0
+        assert F_N == pytest.approx(max(closed, 0.0), rel=1e-12, abs=1e-12)
+
+
+def test_hunt_crossley_in_the_wall_system():
+    """The WallContact system's F_N with law = HuntCrossley is the closed form at a state."""
+    params = WallParameters(law=HuntCrossley())
+    wall = WallContact(l1=L1, l2=L2, params=params)
+    context = wall.CreateDefaultContext()
+    q1, q2 = inverse_kinematics(0.5002, 0.35, L1, L2, -1)
+    J = np.array(
+        [
+            [-L1 * math.sin(q1) - L2 * math.sin(q1 + q2), -L2 * math.sin(q1 + q2)],
+            [L1 * math.cos(q1) + L2 * math.cos(q1 + q2), L2 * math.cos(q1 + q2)],
+        ]
+    )
+    qdot = np.linalg.solve(J, [0.01, 0.0])  # δ̇ = ẋ = 1 cm/s
+    wall.get_input_port().FixValue(context, [q1, q2, *qdot])
+    F_N = wall.GetOutputPort("normal_contact_force").Eval(context)[0]
+    law = params.law
+    assert F_N == pytest.approx(law.stiffness * 2e-4**law.exponent * (1 + law.damping * 0.01))
