@@ -4,6 +4,13 @@ A spring-damper between the tool and a reference point that moves along the cont
 placed inside the solid so deep that the springs in series (the controller's K_n and the
 wall's nominal stiffness) press with ref_n at rest. No force feedback: the force is
 whatever the impedance and the wall make of the reference's depth.
+
+At first contact behind a guarded approach (systems/guarded_approach.py, docs/model.md
+§16.2): the active damping is the approach law's b_a on the penetration rate while the
+handover weight w < 1, and the force reference ramps from the measured force to ref_n
+over ramp_time; its reference point lies on the contour at the switch (ref_n = F_s ≈ 0
+before it) and sinks to the depth of ref_n as the reference ramps; it has no integrator
+or filter.
 """
 
 from dataclasses import dataclass, field
