@@ -13,9 +13,10 @@ that keeps the same contract. It adds three systems beside the controller:
   f_c = −h·τ_c, replaced by (1 − w)·f_app + w·f_c:
   τ = τ_c + (1 − w)·(f_c − f_app)·g.
 
-Approach (phase 0): f_app = k_a·(δ_sp − δ) + b_a·(v − δ̇), a PD on the penetration δ
-whose set-point δ_sp moves into the wall at `speed` v (velocity control with an
-integral). The controller's own law acts along the tangent all the time, so the
+Approach (phase 0): f_app = k_a·(δ_sp − δ) + b_a·((1 − w)·v − δ̇), a PD on the
+penetration δ whose set-point δ_sp moves into the wall at `speed` v (velocity control
+with an integral); the damping's speed reference fades with w, so once the wall has
+stopped the tool the law does not push b_a·v more. The controller's own law acts along the tangent all the time, so the
 tangential reference is held by it. Contact (phase 1) begins at the sample whose sensed
 normal force passes `contact_force`; it ends when the force stays below it longer than
 `loss_time`, and the approach begins again from the tip's depth there. w moves towards
@@ -128,7 +129,9 @@ class ApproachSupervisor(LeafSystem):
             lost += T
             if lost > p.loss_time + 1e-12:
                 phase, lost, depth_sp = 0.0, 0.0, depth
-        f_app = p.stiffness * (depth_sp - depth) + p.damping * (p.speed - depth_rate)
+        # The damping's speed reference fades with the handover, (1 − w)·v: at rest
+        # against the wall the law then pushes k_a·(δ_sp − δ), not b_a·v more (§16.2).
+        f_app = p.stiffness * (depth_sp - depth) + p.damping * ((1.0 - w) * p.speed - depth_rate)
         (J00, J01), (J10, J11) = J
         det = J00 * J11 - J01 * J10
         g1, g2 = J00 * nx + J10 * ny, J01 * nx + J11 * ny  # J_Mᵀ n

@@ -76,3 +76,11 @@ def test_first_contact_without_lift_offs_at_5_mm_per_s(name):
     assert metrics["lift_offs"] == 0
     assert metrics["impact_peak_force"] <= 20.0
     assert metrics["contact_normal_speed"] <= 0.0055
+
+
+def test_damping_speed_reference_fades_with_the_handover():
+    # On the disc at 1 cm/s a constant speed reference pushes b_a·v = 20 N more once the
+    # wall has stopped the tool: the impact peak was 19.8 N with it, 17.4 N with (1 − w)·v.
+    metrics = compute_metrics(_run("circle_convex_guarded", "approach.speed=0.01"))
+    assert metrics["lift_offs"] == 0
+    assert metrics["impact_peak_force"] <= 18.5
