@@ -16,8 +16,8 @@ that keeps the same contract. It adds three systems beside the controller:
 Approach (phase 0): f_app = k_a·(δ_sp − δ) + b_a·((1 − w)·v − δ̇), a PD on the
 penetration δ whose set-point δ_sp moves into the wall at `speed` v (velocity control
 with an integral); the damping's speed reference fades with w, so once the wall has
-stopped the tool the law does not push b_a·v more. The controller's own law acts along the tangent all the time, so the
-tangential reference is held by it. Contact (phase 1) begins at the sample whose sensed
+stopped the tool the law does not push b_a·v more. The controller's own law acts along
+the tangent all the time, so the tangential reference is held by it. Contact (phase 1) begins at the sample whose sensed
 normal force passes `contact_force`; it ends when the force stays below it longer than
 `loss_time`, and the approach begins again from the tip's depth there. w moves towards
 the phase (1 in contact, 0 in approach) by T/ramp_time a sample, from the previous
