@@ -17,14 +17,14 @@ Approach (phase 0): f_app = k_a·(δ_sp − δ) + b_a·((1 − w)·v − δ̇), 
 penetration δ whose set-point δ_sp moves into the wall at `speed` v (velocity control
 with an integral); the damping's speed reference fades with w, so once the wall has
 stopped the tool the law does not push b_a·v more. The controller's own law acts along
-the tangent all the time, so the tangential reference is held by it. Contact (phase 1) begins at the sample whose sensed
-normal force passes `contact_force`; it ends when the force stays below it longer than
-`loss_time`, and the approach begins again from the tip's depth there. w moves towards
-the phase (1 in contact, 0 in approach) by T/ramp_time a sample, from the previous
-sample's phase, so it is 0 at the switch sample: the torque is continuous across the
-switch (bumpless), both ways, and the force reference ramps from the measured force to
-ref_n over ramp_time. While w < 1 the approach law's damping b_a on δ̇ is active damping
-of the first compression.
+the tangent all the time, so the tangential reference is held by it. Contact (phase 1)
+begins at the sample whose sensed normal force passes `contact_force`; it ends when the
+force stays below it longer than `loss_time`, and the approach begins again from the
+tip's depth there. w moves towards the phase (1 in contact, 0 in approach) by
+T/ramp_time a sample, from the previous sample's phase, so it is 0 at the switch sample:
+the torque is continuous across the switch (bumpless), both ways, and the force
+reference ramps from the measured force to ref_n over ramp_time. While w < 1 the
+approach law's damping b_a on δ̇ is active damping of the first compression.
 
 Initialisation of the controller at the switch: it runs through the approach with
 ref_n = F_s (e_F = 0), so its force integrators and filters hold what a zero force
