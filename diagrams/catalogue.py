@@ -134,6 +134,42 @@ BAD_INPUTS = [
         "wall.line.point = [0.5]: must be two finite numbers",
     ),
     _set("NaN wall stiffness", "wall.k_wall=.nan", "wall.k_wall = nan: must be a finite number"),
+    # The contact law and the guarded approach (docs/model.md §16).
+    _set(
+        "an unknown contact law",
+        "wall.law=!Foo {}",
+        "wall.law: unknown choice !Foo; allowed: !SpringDamper, !HuntCrossley",
+    ),
+    _set(
+        "a Hunt–Crossley exponent out of range",
+        "wall.law=!HuntCrossley {exponent: 0}",
+        "wall.law.exponent = 0.0: must be in [1, 3]",
+    ),
+    _set(
+        "negative Hunt–Crossley damping",
+        "wall.law=!HuntCrossley {damping: -1}",
+        "wall.law.damping = -1.0: must be >= 0 s/m",
+    ),
+    _set(
+        "an unknown approach",
+        "approach=!Foo {}",
+        "approach: unknown choice !Foo; allowed: !NoApproach, !GuardedApproach",
+    ),
+    _set(
+        "a zero approach speed",
+        "approach=!GuardedApproach {speed: 0}",
+        "approach.speed = 0.0: must be > 0 m/s",
+    ),
+    _set(
+        "a negative handover ramp",
+        "approach=!GuardedApproach {ramp_time: -1}",
+        "approach.ramp_time = -1.0: must be > 0 s",
+    ),
+    _set(
+        "a misspelt approach field",
+        "approach=!GuardedApproach {sped: 1}",
+        "approach.sped: unknown key; approach has: speed, contact_force",
+    ),
     # Friction.
     _set("negative Coulomb friction", "friction.Fc1=-2", "friction.Fc1 = -2.0: must be >= 0 N·m"),
     _set(
@@ -362,9 +398,9 @@ BAD_INPUTS = [
         "name",
         "thesis_ch9",
         "unknown scenario 'thesis_ch9'; known: circle_concave, circle_concave_estimated, "
-        "circle_convex, circle_convex_estimated, corner_fillet, corner_fillet_estimated, "
-        "inclined_line, inclined_line_estimated, sine_wall, sine_wall_estimated, thesis_ch3, "
-        "thesis_ch4",
+        "circle_convex, circle_convex_estimated, circle_convex_guarded, corner_fillet, "
+        "corner_fillet_estimated, inclined_line, inclined_line_estimated, sine_wall, "
+        "sine_wall_estimated, thesis_ch3, thesis_ch4, thesis_line_guarded",
     ),
     _set("override without =", "wall.k_wall", "override 'wall.k_wall': expected key.path=value"),
     _set("override of an unknown key", "wall.k_walll=3", "wall.k_walll: unknown key"),
