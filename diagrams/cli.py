@@ -291,6 +291,12 @@ def _cmd_study_derivative(args) -> int:
     return study_main(args.out, **_runner_options(args))
 
 
+def _cmd_study_approach(args) -> int:
+    from contour_tracking.diagrams.studies.approach_study import main as study_main
+
+    return study_main(args.sweeps or None, args.out, **_runner_options(args))
+
+
 def _cmd_calibrate(args) -> int:
     from contour_tracking.diagrams.studies.calibration import main as calibration_main
 
@@ -395,6 +401,17 @@ def build_parser() -> argparse.ArgumentParser:
     study = command("study-derivative", "the derivative-filter stability study")
     _add_runner_flags(study, "folder for the table and figure (default: out; docs to regenerate)")
     study.set_defaults(handler=_cmd_study_derivative)
+    approach = command(
+        "study-approach", "first contact through the guarded approach: the two approach sweeps"
+    )
+    approach.add_argument(
+        "sweeps",
+        nargs="*",
+        help="the line's and the disc's sweep files (default: sweeps/approach_line.yaml "
+        "sweeps/approach_disc.yaml)",
+    )
+    _add_runner_flags(approach, "folder for the tables, doc and figure (default: out)")
+    approach.set_defaults(handler=_cmd_study_approach)
     calibrate = command(
         "calibrate", "calibrate friction, start pose and derivative cut-off against chapter 3"
     )
