@@ -134,7 +134,7 @@ BAD_INPUTS = [
         "wall.line.point = [0.5]: must be two finite numbers",
     ),
     _set("NaN wall stiffness", "wall.k_wall=.nan", "wall.k_wall = nan: must be a finite number"),
-    # The contact law and the guarded approach (docs/model.md §16).
+    # The contact law and the guarded approach (docs/model.md §18).
     _set(
         "an unknown contact law",
         "wall.law=!Foo {}",

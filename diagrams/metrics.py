@@ -78,7 +78,7 @@ def contact_events(logs: dict[str, np.ndarray]) -> dict:
 
 
 def transient_metrics(logs: dict[str, np.ndarray], contact: dict) -> dict:
-    """The first contact's transient (docs/model.md §16.3).
+    """The first contact's transient (docs/model.md §18.3).
 
     settling_time [s]: from first contact to the first sample from which F_N stays
     within ±SETTLING_BAND·ref_n of ref_n (the log's F_ref) for SETTLING_HOLD; None if

@@ -83,7 +83,7 @@ class Scenario:
     references: ReferenceParameters = field(default_factory=ReferenceParameters)
     feedforward: FEEDFORWARD.union() = field(default_factory=ConstantGains)
     # How the tool reaches the wall: no approach phase (the thesis's) or a guarded one
-    # wrapped around the controller (systems/guarded_approach.py, docs/model.md §16).
+    # wrapped around the controller (systems/guarded_approach.py, docs/model.md §18).
     approach: APPROACH.union() = field(default_factory=NoApproach)
     start: StartPose = field(default_factory=StartPose)
     sensor: ForceSensorParameters = field(default_factory=ForceSensorParameters)

@@ -1,5 +1,5 @@
 # First contact through the guarded approach on the disc (circle_convex_guarded): the approach speed
-# from 2 to 50 mm/s against every built-in controller (docs/model.md §16). Issue 27's
+# from 2 to 50 mm/s against every built-in controller (docs/model.md §18). Issue 27's
 # targets: at <= 1 cm/s the hybrid and parallel controllers reach contact with an
 # impact peak <= 20 N, no lift-off, and settle within ±5 % in <= 0.5 s.
 #

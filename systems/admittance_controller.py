@@ -5,7 +5,7 @@ Cartesian PD position loop makes the tool follow it. The force integral removes 
 static force error whatever the wall's stiffness.
 
 At first contact behind a guarded approach (systems/guarded_approach.py, docs/model.md
-§16.2): the active damping is the approach law's b_a on the penetration rate while the
+§18.2): the active damping is the approach law's b_a on the penetration rate while the
 handover weight w < 1, and the force reference ramps from the measured force to ref_n
 over ramp_time; its ∫e_F is 0 at the switch (ref_n = F_s before it, e_F = 0), so the
 shift Δ starts at 0.

@@ -1,4 +1,4 @@
-"""The guarded approach (docs/model.md §16): how the tool reaches the wall, for any controller.
+"""The guarded approach (docs/model.md §18): how the tool reaches the wall, for any controller.
 
 `GuardedController(controller, ...)` wraps any System that keeps the controller contract
 (systems/controller_contract.py), the built-ins and user plug-ins alike, in a Diagram
@@ -65,7 +65,7 @@ class NoApproach(Checked):
 @dataclass
 class GuardedApproach(Checked):
     """Move along the wall's normal at `speed` until the sensed force passes
-    `contact_force`, then hand over to the controller (docs/model.md §16)."""
+    `contact_force`, then hand over to the controller (docs/model.md §18)."""
 
     speed: float = 0.005  # m/s, v: approach speed along −n
     contact_force: float = 1.0  # N, sensed normal force that begins contact
@@ -130,7 +130,7 @@ class ApproachSupervisor(LeafSystem):
             if lost > p.loss_time + 1e-12:
                 phase, lost, depth_sp = 0.0, 0.0, depth
         # The damping's speed reference fades with the handover, (1 − w)·v: at rest
-        # against the wall the law then pushes k_a·(δ_sp − δ), not b_a·v more (§16.2).
+        # against the wall the law then pushes k_a·(δ_sp − δ), not b_a·v more (§18.2).
         f_app = p.stiffness * (depth_sp - depth) + p.damping * ((1.0 - w) * p.speed - depth_rate)
         (J00, J01), (J10, J11) = J
         det = J00 * J11 - J01 * J10

@@ -6,7 +6,7 @@ mapped to a Cartesian tip force along the wall's tangent and into the wall, then
 torque. Sampled every `period` with the torque held in between (zero-order hold).
 
 At first contact behind a guarded approach (systems/guarded_approach.py, docs/model.md
-§16.2): the active damping is the approach law's b_a on the penetration rate while the
+§18.2): the active damping is the approach law's b_a on the penetration rate while the
 handover weight w < 1, and the force reference ramps from the measured force to ref_n
 over ramp_time; its ∫e_F is 0 and its filtered d_F ≈ 0 at the switch (ref_n = F_s before
 it, e_F = 0); ∫e_V and d_V have run on the true tangential errors.

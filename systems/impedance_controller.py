@@ -6,7 +6,7 @@ wall's nominal stiffness) press with ref_n at rest. No force feedback: the force
 whatever the impedance and the wall make of the reference's depth.
 
 At first contact behind a guarded approach (systems/guarded_approach.py, docs/model.md
-§16.2): the active damping is the approach law's b_a on the penetration rate while the
+§18.2): the active damping is the approach law's b_a on the penetration rate while the
 handover weight w < 1, and the force reference ramps from the measured force to ref_n
 over ramp_time; its reference point lies on the contour at the switch (ref_n = F_s ≈ 0
 before it) and sinks to the depth of ref_n as the reference ramps; it has no integrator

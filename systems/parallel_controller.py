@@ -6,7 +6,7 @@ wins over the position reference there. Works with the known contour and with th
 estimated frame.
 
 At first contact behind a guarded approach (systems/guarded_approach.py, docs/model.md
-§16.2): the active damping is the approach law's b_a on the penetration rate while the
+§18.2): the active damping is the approach law's b_a on the penetration rate while the
 handover weight w < 1, and the force reference ramps from the measured force to ref_n
 over ramp_time; its ∫e_F is 0 at the switch (ref_n = F_s before it, e_F = 0); its
 position terms have run throughout.

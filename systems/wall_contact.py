@@ -41,7 +41,7 @@ class SpringDamper(Checked):
 
 @dataclass
 class HuntCrossley(Checked):
-    """F_N = max(k·δⁿ·(1 + α·δ̇), 0) for δ > 0 (Hunt & Crossley 1975, docs/model.md §16.4):
+    """F_N = max(k·δⁿ·(1 + α·δ̇), 0) for δ > 0 (Hunt & Crossley 1975, docs/model.md §18.4):
     no force jump at impact (F_N → 0 as δ → 0) and no pull at separation."""
 
     stiffness: float = 1e7  # k, N/mⁿ; 1e7 with n = 1.5 gives 10 N at δ = 0.1 mm, as the thesis's

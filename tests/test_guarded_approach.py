@@ -1,4 +1,4 @@
-"""The guarded approach (systems/guarded_approach.py, docs/model.md §16): the bumpless
+"""The guarded approach (systems/guarded_approach.py, docs/model.md §18): the bumpless
 handover, the switch back on contact loss, and first contact without lift-offs."""
 
 import numpy as np

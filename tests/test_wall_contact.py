@@ -329,7 +329,7 @@ def test_the_force_outputs_zeros_are_positive(friction):
 
 @pytest.mark.parametrize("exponent", [1.0, 1.5, 2.0])
 def test_hunt_crossley_against_its_closed_form(exponent):
-    """F_N = k·δⁿ·(1 + α·δ̇) in contact, 0 out of it, never a pull (docs/model.md §16.4)."""
+    """F_N = k·δⁿ·(1 + α·δ̇) in contact, 0 out of it, never a pull (docs/model.md §18.4)."""
     law = HuntCrossley(stiffness=3e6, exponent=exponent, damping=2.0)
     wall = LineGeometry(THESIS_WALL)
     for depth, rate in [(1e-4, 0.0), (2e-4, 0.05), (3e-4, -0.3), (1e-4, -1.0), (-1e-4, 0.1)]:

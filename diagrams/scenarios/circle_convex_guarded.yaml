@@ -1,5 +1,5 @@
 # circle_convex (chapter 3's experiment on the solid disc of radius 0.1 m centred at
-# (0.6, 0.3) m) reaching the disc through a guarded approach (docs/model.md §16): the
+# (0.6, 0.3) m) reaching the disc through a guarded approach (docs/model.md §18): the
 # tool starts at rest 5 mm off the disc along its normal (−1, 0) at s = 0, moves along
 # that normal at 5 mm/s under velocity control, and hands over to the hybrid
 # controller's force law over 0.2 s once the sensed normal force passes 1 N.

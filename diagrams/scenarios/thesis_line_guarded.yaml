@@ -1,5 +1,5 @@
 # thesis_ch3 (constant k_V = k_F = 1.5, the calibrated friction and derivative filter)
-# reaching the wall through a guarded approach (docs/model.md §16): the tool starts at rest
+# reaching the wall through a guarded approach (docs/model.md §18): the tool starts at rest
 # 5 mm off the wall x = 0.5 m, moves along the wall's normal at 5 mm/s under velocity
 # control, and hands over to the hybrid controller's force law over 0.2 s once the
 # sensed normal force passes 1 N. 5 mm rather than thesis_ch3's 3 cm: at 5 mm/s the
