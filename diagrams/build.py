@@ -36,7 +36,7 @@ from contour_tracking.diagrams.scenario import (
 )
 from contour_tracking.systems.analytic_arm import AnalyticScaraArm
 from contour_tracking.systems.chattering import chattering_of_samples
-from contour_tracking.systems.choices import CONTROLLERS, FEEDFORWARD
+from contour_tracking.systems.choices import APPROACH, CONTROLLERS, FEEDFORWARD
 from contour_tracking.systems.controller_contract import (
     ControllerContractError,
     check_controller,
@@ -46,7 +46,11 @@ from contour_tracking.systems.feedforward import NoFeedforward
 from contour_tracking.systems.force_sensor import ForceSensor
 from contour_tracking.systems.fuzzy_tuner import STATE_LAYOUT, FuzzyTunerParameters
 from contour_tracking.systems.joint_friction import CoulombFrictionParameters
-from contour_tracking.systems.kinematics import inverse_kinematics, tool_tip_position
+from contour_tracking.systems.kinematics import (
+    inverse_kinematics,
+    tool_tip_jacobian,
+    tool_tip_position,
+)
 from contour_tracking.systems.planar_arm import PlanarChain, UrdfArm, load_arm, start_pose
 from contour_tracking.systems.port_layout import with_named_ports
 from contour_tracking.systems.references import ContactReferences
@@ -167,7 +171,10 @@ def _add_controller(builder: DiagramBuilder, scenario: Scenario, controller):
         tuned=isinstance(scenario.feedforward, FuzzyTunerParameters),
         joints=2 if not isinstance(scenario.arm, UrdfArm) else load_arm(scenario.arm).chain.n,
     )
-    return builder.AddSystem(system)
+    # A guarded approach wraps it (systems/guarded_approach.py); none returns it as is.
+    wrapped = APPROACH.for_parameters(scenario.approach).factory(scenario, system)
+    wrapped.set_name("controller")
+    return builder.AddSystem(wrapped)
 
 
 def _friction(scenario: Scenario) -> CoulombFrictionParameters | None:
@@ -241,6 +248,19 @@ def tip_positions(scenario: Scenario, q):
     if chain is None:
         return tool_tip_position(q[0], q[1], scenario.arm.l1, scenario.arm.l2)
     return chain.tip_and_jacobian(list(q))[0]
+
+
+def tip_positions_and_velocities(scenario: Scenario, q, v):
+    """Tool-tip (x, y) [m] and (ẋ, ẏ) = J_M·q̇ [m/s] of joint positions and velocities
+    (n floats, or n arrays each)."""
+    chain = arm_chain(scenario)
+    if chain is None:
+        J = tool_tip_jacobian(q[0], q[1], scenario.arm.l1, scenario.arm.l2)
+        position = tool_tip_position(q[0], q[1], scenario.arm.l1, scenario.arm.l2)
+    else:
+        position, J = chain.tip_and_jacobian(list(q))
+    velocity = tuple(sum(row[i] * v[i] for i in range(len(v))) for row in J)
+    return position, velocity
 
 
 def start_positions(scenario: Scenario) -> tuple[float, ...]:
@@ -319,6 +339,8 @@ def build_diagram(scenario: Scenario, controller=None) -> BuiltDiagram:
         if controller.HasOutputPort(port_name):
             lag = 0 if feeds_through(controller, port_name) else 1
             logged[name] = (controller.GetOutputPort(port_name), lag)
+    if controller.HasOutputPort("approach_state"):  # the supervisor's, held: lag 1
+        logged["approach_state"] = (controller.GetOutputPort("approach_state"), 1)
     if controller.HasOutputPort("task_frame"):  # (n̂_x, n̂_y, θ, ŝ) of the latest sample
         logged["task_frame"] = (controller.GetOutputPort("task_frame"), 1)
     if feedforward is not None and feedforward.HasOutputPort("feedforward_torque"):
@@ -406,8 +428,10 @@ def _logs_as_arrays(built: BuiltDiagram, context, scenario: Scenario) -> dict[st
     }
     n = column["arm_state"].shape[0] // 2
     q = column["arm_state"][:n].T
-    x, y = tip_positions(scenario, list(q.T))
-    s = scenario.wall.geometry().frame(x, y).s  # arc length of the closest contour point
+    (x, y), (vx, vy) = tip_positions_and_velocities(scenario, list(q.T), column["arm_state"][n:])
+    tip_frame = scenario.wall.geometry().frame(x, y)
+    s = tip_frame.s  # arc length of the closest contour point
+    nx, ny = tip_frame.normal
     tau_cmd = column["tau_cmd"].T
     arm = scenario.arm
     # What the motors apply: the command clamped at their capacities (the URDF's effort
@@ -432,6 +456,8 @@ def _logs_as_arrays(built: BuiltDiagram, context, scenario: Scenario) -> dict[st
         "tau": tau,
         # Tangential position error along the contour, s_ref − s (on the thesis wall s = y).
         "e_s": column["references"][2] - s,
+        # ṗ·n, the tip's speed along the contour's outward normal (< 0 towards the wall).
+        "v_n": vx * nx + vy * ny,
         # Γ of the applied torques (eq. 4.1, thesis figures 4.6-4.7).
         "gamma_tau": chattering_of_samples(tau),
     }
@@ -445,6 +471,9 @@ def _logs_as_arrays(built: BuiltDiagram, context, scenario: Scenario) -> dict[st
         logs["k_V"], logs["k_F"] = column["gains"]
     if "gamma" in column:
         logs["gamma"] = column["gamma"].T
+    if "approach_state" in column:  # STATE's phase (0 approach, 1 contact) and w
+        logs["phase"] = column["approach_state"][0]
+        logs["handover"] = column["approach_state"][1]
     if "task_frame" in column:  # the estimated normal against the contour's at the tip
         n_hat = column["task_frame"][:2].T
         logs["n_hat"] = n_hat

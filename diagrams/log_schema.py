@@ -78,6 +78,7 @@ LOG_SIGNALS = (
         "the controller has a tracking_errors output",
     ),
     LogSignal("e_s", (), "m", "tangential position error s_ref − s"),
+    LogSignal("v_n", (), "m/s", "tool-tip speed along the contour's outward normal, ṗ·n"),
     LogSignal(
         "k_V",
         (),
@@ -115,6 +116,20 @@ LOG_SIGNALS = (
         "N",
         "the tuner's Γ(k): Γ1 of U_PID_F, Γ2 of U_PID_V (eq. 4.1)",
         "feedforward is the fuzzy tuner",
+    ),
+    LogSignal(
+        "phase",
+        (),
+        "—",
+        "the guarded approach's phase at sample k: 0 approach, 1 in contact",
+        "approach is !GuardedApproach",
+    ),
+    LogSignal(
+        "handover",
+        (),
+        "—",
+        "the handover weight w at sample k: 0 the approach law, 1 the controller's",
+        "approach is !GuardedApproach",
     ),
 )
 SIGNALS = {signal.name: signal for signal in LOG_SIGNALS}

@@ -12,6 +12,8 @@ The contracts, stated once:
   controller's outputs (`joint_torque_command`, `u_pid`, `tracking_errors`) or the
   loop's signals (`arm_state`, `force_measured`, `references`). It samples at
   `scenario.controller.period`, if it samples at all.
+- An **approach**'s factory takes the Scenario and the controller System and returns
+  the System that takes its place, keeping the same contract (systems/guarded_approach.py).
 - A **contour**'s parameters have `geometry()` → a systems/contour.py ContourGeometry
   and `errors(path)`; they are registered in systems/contour.py.
 
@@ -39,6 +41,11 @@ from contour_tracking.systems.gradient_tuner import (
     GradientFeedforwardTuner,
     GradientTunerParameters,
 )
+from contour_tracking.systems.guarded_approach import (
+    GuardedApproach,
+    GuardedController,
+    NoApproach,
+)
 from contour_tracking.systems.hybrid_controller import (
     HybridController,
     HybridControllerParameters,
@@ -60,6 +67,7 @@ from contour_tracking.systems.registry import Choice, Registry, around_defaults
 
 CONTROLLERS = Registry("controller", "factory(scenario) -> System keeping the contract")
 FEEDFORWARD = Registry("feedforward", "factory(scenario) -> System, output 0 = (k_V, k_F)")
+APPROACH = Registry("approach", "factory(scenario, controller) -> System keeping the contract")
 
 
 def _on_the_arm(system):
@@ -167,6 +175,8 @@ FEEDFORWARD.register(
         "disturbance_observer",
         DisturbanceObserverParameters,
         lambda s: DisturbanceObserver(arm=s.arm, params=s.feedforward, period=s.controller.period),
+        around_defaults(DisturbanceObserverParameters, ("bandwidth",)),
+        adds_torque=True,
     )
 )
 
@@ -190,5 +200,21 @@ FEEDFORWARD.register(
         IterativeLearningParameters,
         _iterative_learning,
         adds_torque=True,
+    )
+)
+
+APPROACH.register(Choice("none", NoApproach, lambda s, controller: controller))
+APPROACH.register(
+    Choice(
+        "guarded",
+        GuardedApproach,
+        lambda s, controller: GuardedController(
+            controller,
+            l1=s.arm.l1,
+            l2=s.arm.l2,
+            surface=s.wall.geometry(),
+            params=s.approach,
+            period=s.controller.period,
+        ),
     )
 )
