@@ -130,7 +130,7 @@ class ApproachSupervisor(LeafSystem):
             if lost > p.loss_time + 1e-12:
                 phase, lost, depth_sp = 0.0, 0.0, depth
         # The damping's speed reference fades with the handover, (1 − w)·v: at rest
-        # against the wall the law then pushes k_a·(δ_sp − δ), not b_a·v more (§18.2).
+        # against the wall the law then pushes k_a·(δ_sp − δ), not b_a·v more (docs/model.md §18.2).
         f_app = p.stiffness * (depth_sp - depth) + p.damping * ((1.0 - w) * p.speed - depth_rate)
         (J00, J01), (J10, J11) = J
         det = J00 * J11 - J01 * J10

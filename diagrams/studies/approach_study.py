@@ -5,8 +5,8 @@ through the sweep runner (diagrams/studies/sweep.py: OUT/approach_line/results.c
 and writes OUT/sweep_approach.md and OUT/sweep_approach.png (and OUT/first_contact.png,
 the README's: F_N at first contact on the disc without and with the approach): for
 the line and the disc, the impact peak against the passive-impact bound
-v·(√(k·Λ) + k_b) (§18.3), its lift-offs and its settling time, against issue 27's
-targets (at v ≤ 1 cm/s: peak ≤ 2·ref_n, no lift-off, settled within ±5 % in ≤ 0.5 s).
+v·(√(k·Λ) + k_b) (docs/model.md §18.3), its lift-offs and its settling time, against
+the targets (at v ≤ 1 cm/s: peak ≤ 2·ref_n, no lift-off, settled within ±5 % in ≤ 0.5 s).
 
 Λ = (nᵀ J_M M⁻¹ J_Mᵀ n)⁻¹ is the arm's effective mass along the wall's normal n at the
 scenario's start pose, M from the plant (MultibodyPlant.CalcMassMatrix).
@@ -58,7 +58,7 @@ def effective_normal_mass(scenario) -> tuple[float, tuple[float, float]]:
 
 
 def passive_peak_per_speed(scenario) -> float:
-    """√(k·Λ) + k_b [N per m/s]: a passive impact's peak over its speed (§18.3)."""
+    """√(k·Λ) + k_b [N per m/s]: a passive impact's peak over its speed (docs/model.md §18.3)."""
     mass, _ = effective_normal_mass(scenario)
     return math.sqrt(scenario.wall.k_wall * mass) + scenario.wall.k_b_wall
 
