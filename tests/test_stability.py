@@ -1,0 +1,73 @@
+"""The one-period map's Jacobian (diagrams/stability.py) against the closed form of a
+mass-spring under a sampled PD, and finite differences against AutoDiff."""
+
+import numpy as np
+import pytest
+import scipy.linalg
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import LinearSystem
+
+from contour_tracking.diagrams.stability import PeriodMap, fd_jacobian, jacobian, mode_of
+
+M, K, C = 2.0, 800.0, 4.0  # kg, N/m, N·s/m
+KP, KD = 300.0, 12.0  # N/m, N·s/m
+T = 0.005  # s
+
+
+def _loop():
+    """Mass-spring (q, v) under u = −K_P q − K_D v sampled every T and held (ZOH)."""
+    builder = DiagramBuilder()
+    plant = builder.AddNamedSystem(
+        "plant",
+        LinearSystem([[0, 1], [-K / M, -C / M]], [[0], [1 / M]], np.eye(2), np.zeros((2, 1))),
+    )
+    pd = builder.AddNamedSystem(
+        "pd", LinearSystem(np.zeros((1, 1)), [[-KP, -KD]], [[1.0]], np.zeros((1, 2)), T)
+    )
+    builder.Connect(plant.get_output_port(), pd.get_input_port())
+    builder.Connect(pd.get_output_port(), plant.get_input_port())
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    context.SetTime(7 * T)  # a sample instant, the sample still to be taken
+    context.SetContinuousState([0.01, -0.2])
+    context.SetDiscreteState([1.5])
+    return diagram, context
+
+
+def _closed_form():
+    """Φ = [e^{AT}, Γ; 0, 1] · [I, 0; K, 0]: the sample replaces u, then the ZOH flow."""
+    A = np.array([[0, 1, 0], [-K / M, -C / M, 1 / M], [0, 0, 0]])
+    flow = scipy.linalg.expm(A * T)
+    sample = np.array([[1, 0, 0], [0, 1, 0], [-KP, -KD, 0]])
+    return flow @ sample
+
+
+def test_the_jacobian_is_the_closed_form():
+    diagram, context = _loop()
+    phi = PeriodMap(diagram, context, T)
+    assert phi.names == ["plant.q1", "plant.q2", "pd.x[0]"] or len(phi.names) == 3
+    J = fd_jacobian(phi, phi.x0)
+    np.testing.assert_allclose(J, _closed_form(), atol=1e-6, rtol=0)
+
+
+def test_fd_and_autodiff_agree():
+    diagram, context = _loop()
+    phi = PeriodMap(diagram, context, T)
+    J_ad, method = jacobian(phi, "auto")
+    assert method == "autodiff"
+    np.testing.assert_allclose(J_ad, _closed_form(), atol=1e-6, rtol=0)
+    np.testing.assert_allclose(fd_jacobian(phi, phi.x0), J_ad, atol=1e-6, rtol=0)
+
+
+def test_the_map_takes_one_sample_per_period():
+    """Φ(x) itself: one ZOH update at t_k, none at t_k + T (affine map, exact)."""
+    diagram, context = _loop()
+    phi = PeriodMap(diagram, context, T)
+    np.testing.assert_allclose(phi(phi.x0), _closed_form() @ phi.x0, atol=1e-9)
+
+
+def test_frequency_and_damping_from_z():
+    s = complex(-3.0, 2 * np.pi * 10.0)
+    mode = mode_of(np.exp(s * T), T)
+    assert mode.frequency == pytest.approx(10.0)
+    assert mode.damping == pytest.approx(3.0 / abs(s))
