@@ -321,6 +321,49 @@ def _cmd_tune(args) -> int:
     return tuning_main(args.out, args.budget, **_runner_options(args))
 
 
+def _cmd_stability(args) -> int:
+    import json
+
+    from contour_tracking.diagrams.outputs import atomic_write, atomic_write_text
+    from contour_tracking.diagrams.stability import analyse, figure, summary
+
+    scenario = load_scenario(args.scenario, args.set)
+    at = scenario.duration if args.at is None else args.at
+    if not 0.0 < at <= scenario.duration:
+        raise CommandError(
+            f"--at {args.at}: must be in (0, {scenario.duration:g}] s (the duration)"
+        )
+    start = load_scenario(args.scenario, [*args.set, *args.start_set]) if args.start_set else None
+    analysis = analyse(scenario, at, method=args.method, start=start)
+    out = Path(args.out or f"out/stability/{Path(args.scenario).stem}")
+    out.mkdir(parents=True, exist_ok=True)
+    text = json.dumps({"scenario": args.scenario, "set": args.set, **analysis.as_dict()}, indent=1)
+    atomic_write_text(out / "stability.json", text + "\n")
+    title = f"{args.scenario}, t = {analysis.time:g} s ({analysis.phase})"
+    atomic_write(out / "stability.png", lambda tmp: figure(analysis, tmp, title))
+    print(summary(analysis))
+    print(f"wrote {out}/stability.json and stability.png")
+    return 0
+
+
+def _cmd_stability_map(args) -> int:
+    from contour_tracking.diagrams.studies.stability_map import MapError
+    from contour_tracking.diagrams.studies.stability_map import main as map_main
+
+    try:
+        return map_main(
+            args.scenario,
+            args.vary,
+            args.out,
+            args.at,
+            args.start_set,
+            args.set,
+            **_runner_options(args),
+        )
+    except MapError as error:
+        raise CommandError(str(error)) from None
+
+
 def _cmd_catalogue_errors(args) -> int:
     from contour_tracking.diagrams.catalogue import main as catalogue_main
 
@@ -420,6 +463,60 @@ def build_parser() -> argparse.ArgumentParser:
     tune.add_argument("--budget", type=int, default=24, help="runs per tunable controller")
     _add_runner_flags(tune, "folder for the tuning's table (default: out/tuning)")
     tune.set_defaults(handler=_cmd_tune)
+    stab = command("stability", "eigenvalues of the sampled loop at an operating point")
+    stab.add_argument("scenario", help="a scenario name (e.g. thesis_ch3) or a YAML file")
+    stab.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override one field, as for `contour run` (default: none)",
+    )
+    stab.add_argument("--at", type=float, help="operating time [s] (default: the duration)")
+    stab.add_argument(
+        "--start-set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="overrides of the run whose state is the operating point's first "
+        "guess, e.g. controller.k_Df=0 (default: none, the scenario's own run)",
+    )
+    stab.add_argument(
+        "--method",
+        choices=("auto", "fd", "autodiff"),
+        default="auto",
+        help="Jacobian: AutoDiff when every system converts (auto), else FD",
+    )
+    stab.add_argument(
+        "--out", help="folder for stability.json and .png (default: out/stability/<scenario>)"
+    )
+    stab.set_defaults(handler=_cmd_stability)
+    smap = command("stability-map", "predicted stable region beside the simulated verdicts")
+    smap.add_argument("scenario", help="a scenario name (e.g. thesis_ch3) or a YAML file")
+    smap.add_argument(
+        "--vary",
+        action="append",
+        required=True,
+        metavar="FIELD=V1,V2,...",
+        help="a field and its grid values; at most twice",
+    )
+    smap.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override one field in every run (default: none)",
+    )
+    smap.add_argument(
+        "--start-set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="as for `contour stability` (default: none)",
+    )
+    smap.add_argument("--at", type=float, default=8.0, help="operating time [s], at rest")
+    _add_runner_flags(smap, "folder for stability.md, the map and its table (default: out)")
+    smap.set_defaults(handler=_cmd_stability_map)
     catalogue = command(
         "catalogue-errors", "try every catalogued bad input; write docs/bad_inputs.md"
     )

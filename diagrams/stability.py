@@ -439,3 +439,54 @@ def analyse(scenario, at: float, method: str = "auto", start=None) -> Analysis:
         problems=problems,
         notes=notes,
     )
+
+
+def figure(analysis: Analysis, path, title: str) -> None:
+    """The eigenvalues against the unit circle, the dominant one labelled."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(5.5, 5.5))
+    FigureCanvasAgg(fig)
+    ax = fig.subplots()
+    angle = np.linspace(0.0, 2.0 * np.pi, 400)
+    ax.plot(np.cos(angle), np.sin(angle), "k-", lw=0.8, label="unit circle")
+    z = np.array([m.z for m in analysis.modes])
+    outside = np.abs(z) >= 1.0
+    ax.plot(z[~outside].real, z[~outside].imag, "o", color="tab:blue", label="|z| < 1")
+    ax.plot(z[outside].real, z[outside].imag, "x", color="tab:red", ms=9, label="|z| ≥ 1")
+    for m in analysis.modes[:6]:
+        text = "deadbeat" if m.frequency is None else f"{m.frequency:.3g} Hz, ζ={m.damping:.2f}"
+        ax.annotate(
+            text, (m.z.real, m.z.imag), fontsize=7, xytext=(4, 4), textcoords="offset points"
+        )
+    ax.set_aspect("equal")
+    ax.set_xlim(-1.15, 1.15)
+    ax.set_ylim(-1.15, 1.15)
+    ax.set_xlabel("Re z")
+    ax.set_ylabel("Im z")
+    ax.set_title(f"{title}\nρ = {analysis.spectral_radius:.6f}: {analysis.verdict}", fontsize=9)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7, loc="lower left")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+
+
+def summary(analysis: Analysis) -> str:
+    """A few lines for the terminal."""
+    lines = [
+        f"operating point: t = {analysis.time:g} s, {analysis.phase}, F_N = "
+        f"{analysis.normal_force:.3f} N; Jacobian by {analysis.method} over "
+        f"{len(analysis.names)} states",
+        f"spectral radius {analysis.spectral_radius:.6f}: {analysis.verdict}",
+    ]
+    lines += [f"  not judged: {p}" for p in analysis.problems]
+    for m in analysis.modes[:6]:
+        what = "deadbeat" if m.frequency is None else f"{m.frequency:.4g} Hz, ζ = {m.damping:.3f}"
+        lines.append(f"  |z| = {abs(m.z):.6f}  {what}")
+    shape = ", ".join(
+        f"{c['state']} {c['size']:.2g}∠{c['phase [deg]']:.0f}°" for c in analysis.shape
+    )
+    lines.append(f"dominant mode: {shape}")
+    lines += [f"note: {n}" for n in analysis.notes]
+    return "\n".join(lines)

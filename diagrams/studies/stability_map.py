@@ -1,0 +1,213 @@
+"""Stability maps: the linearised loop's verdict (diagrams/stability.py) beside the
+simulated one (diagrams.metrics.stability) at the same grid points, through the runner.
+
+`contour stability-map SCENARIO --vary FIELD=V1,V2,... [--vary FIELD2=...]` makes one
+runner Job per grid point; the worker simulates the scenario (the verdict of the
+derivative study) and linearises it at rest at `at` (the operating point's first guess
+from the same scenario with `start` overrides, e.g. controller.k_Df=0, whose static
+equilibrium is the same and which settles). OUT/results.csv holds the rows,
+OUT/stability_map.md and .png the map and its agreement counts.
+"""
+
+from pathlib import Path
+
+import numpy as np
+
+from contour_tracking.diagrams.metrics import STABILITY_ROW
+from contour_tracking.diagrams.studies.results_table import RESULTS
+from contour_tracking.diagrams.studies.runner import (
+    SIMULATION_ROW,
+    after_the_runs,
+    job,
+    judged_row,
+    run_jobs,
+)
+
+PREDICTED = ("predicted", "spectral_radius", "dominant [Hz]", "dominant_states", "why_not")
+COLUMNS = (*SIMULATION_ROW, *(c.name for c in STABILITY_ROW), *PREDICTED)
+
+
+class MapError(ValueError):
+    """A --vary that cannot be used: one line naming it."""
+
+
+def parse_vary(text: str) -> tuple[str, list[float]]:
+    """FIELD=V1,V2,... → (field, values)."""
+    field, sep, values = text.partition("=")
+    try:
+        numbers = [float(v) for v in values.split(",")] if sep and values else []
+    except ValueError:
+        numbers = []
+    if not field or not numbers:
+        raise MapError(
+            f"--vary {text}: expected FIELD=V1,V2,... with numbers, e.g. "
+            "controller.derivative.cutoff=1,2,5"
+        )
+    return field, numbers
+
+
+def map_row(scenario, start, at: float) -> dict:
+    """One grid point, in the worker: the simulated verdict and the predicted one."""
+    from contour_tracking.diagrams.build import simulate
+    from contour_tracking.diagrams.metrics import compute_metrics
+    from contour_tracking.diagrams.stability import analyse
+
+    result = simulate(scenario)
+    row = judged_row(result, compute_metrics(result.logs, diverged=result.diverged is not None))
+    analysis = analyse(scenario, at, start=start)
+    dominant = analysis.modes[0] if analysis.modes else None
+    return {
+        **row,
+        "predicted": analysis.verdict,
+        "spectral_radius": analysis.spectral_radius,
+        "dominant [Hz]": None if dominant is None else dominant.frequency,
+        "dominant_states": " ".join(c["state"] for c in analysis.shape[:3]),
+        "why_not": "; ".join(analysis.problems),
+    }
+
+
+def counts(rows: list[dict]) -> dict[str, int]:
+    """(predicted, simulated) pairs counted."""
+    out = {}
+    for r in rows:
+        key = f"predicted {r['predicted']}, simulated {'stable' if r['stable'] else 'unstable'}"
+        out[key] = out.get(key, 0) + 1
+    return out
+
+
+def run_map(scenario, varies, out, at, start=(), overrides=(), **options) -> list[dict]:
+    fields = [f for f, _ in varies]
+    grid = np.array(np.meshgrid(*[v for _, v in varies], indexing="ij")).reshape(len(varies), -1).T
+    jobs = []
+    for point in grid:
+        sets = [*overrides, *(f"{f}={v:g}" for f, v in zip(fields, point, strict=True))]
+        jobs.append(
+            job(
+                {f: f"{v:g}" for f, v in zip(fields, point, strict=True)},
+                (scenario, sets),
+                (scenario, [*sets, *start]),
+                args=(at,),
+            )
+        )
+    outcome = run_jobs(jobs, out, worker=map_row, columns=COLUMNS, **options)
+    outcome.require_no_failures()
+    return outcome.rows
+
+
+def _figure(rows, fields, path: Path) -> None:
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(7, 3.2 if len(fields) == 1 else 5))
+    FigureCanvasAgg(fig)
+    ax = fig.subplots()
+    x = [float(r[fields[0]]) for r in rows]
+    y = [float(r[fields[1]]) if len(fields) > 1 else 0.0 for r in rows]
+    style = {"stable": ("o", "tab:green"), "unstable": ("X", "tab:red")}
+    for r, xi, yi in zip(rows, x, y, strict=True):
+        marker, color = style.get(r["predicted"], ("s", "tab:gray"))
+        ax.scatter(xi, yi + 0.15, marker=marker, color=color, s=60)
+        ax.scatter(
+            xi,
+            yi - 0.15,
+            marker="o" if r["stable"] else "X",
+            color="tab:green" if r["stable"] else "tab:red",
+            s=60,
+            alpha=0.5,
+        )
+    ax.set_xscale("log")
+    ax.set_xlabel(fields[0])
+    if len(fields) > 1:
+        ax.set_ylabel(fields[1])
+    else:
+        ax.set_yticks([0.15, -0.15], ["predicted", "simulated"])
+        ax.set_ylim(-0.6, 0.6)
+    agree = sum(r["predicted"] == ("stable" if r["stable"] else "unstable") for r in rows)
+    ax.set_title(
+        f"green ○ stable, red × unstable, grey □ undetermined; agree {agree}/{len(rows)}",
+        fontsize=9,
+    )
+    ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+
+
+def _table(rows, fields) -> str:
+    head = (
+        "| "
+        + " | ".join(fields)
+        + " | simulated | F_N std last 2 s [N] | predicted | ρ | dominant [Hz] "
+        + "| dominant mode's states |\n"
+    )
+    head += "|---" * (len(fields) + 6) + "|\n"
+    lines = []
+    for r in rows:
+        freq = r["dominant [Hz]"]
+        lines.append(
+            "| "
+            + " | ".join(str(r[f]) for f in fields)
+            + f" | {'stable' if r['stable'] else '**unstable**'} | {r['F_N_std_last_2s [N]']:.3f}"
+            + f" | {r['predicted']} | {r['spectral_radius']:.7f} | "
+            + ("—" if freq is None else f"{freq:.3g}")
+            + f" | {r['dominant_states']} |"
+            + (f" {r['why_not']}" if r["why_not"] else "")
+        )
+    return head + "\n".join(lines) + "\n"
+
+
+def _first_unstable(rows, fields) -> str:
+    """The mode that goes unstable first along the grid, from the rows."""
+    for before, r in zip(rows, rows[1:], strict=False):
+        if before["predicted"] == "stable" and r["predicted"] == "unstable":
+            where = ", ".join(f"{f} = {r[f]}" for f in fields)
+            return (
+                f"\n## The mode that goes unstable\n\nFirst predicted unstable at {where}: "
+                f"ρ = {r['spectral_radius']:.7f}, the dominant mode at "
+                f"{r['dominant [Hz]'] or 0:.3g} Hz, largest in {r['dominant_states']} "
+                "(controller.law.memory is ∫e_V, ∫e_F, d_V, d_F, has_previous; "
+                "docs/model.md §17 says what it is and where the linearisation fails).\n"
+            )
+    return ""
+
+
+def main(
+    scenario: str,
+    varies: list[str],
+    out_dir=None,
+    at: float = 8.0,
+    start=(),
+    overrides=(),
+    **options,
+) -> int:
+    from contour_tracking.diagrams.outputs import atomic_write, atomic_write_text
+
+    parsed = [parse_vary(v) for v in varies]
+    fields = [f for f, _ in parsed]
+    out = Path(out_dir or "out")
+    folder = out / "stability_map"
+    rows = run_map(scenario, parsed, folder, at, list(start), list(overrides), **options)
+    markdown, picture = out / "stability.md", out / "stability_map.png"
+    with after_the_runs(folder / RESULTS, len(rows), [markdown, picture]) as kept:
+        tally = "\n".join(f"- {k}: {v}" for k, v in sorted(counts(rows).items()))
+        text = (
+            "# Stability of the sampled loop\n\n"
+            f"Generated by `contour stability-map {scenario} "
+            + " ".join(f"--vary {v}" for v in varies)
+            + (" " + " ".join(f"--start-set {s}" for s in start) if start else "")
+            + f" --at {at:g}` (diagrams/studies/stability_map.py). Each grid point is "
+            "simulated (*simulated*: the derivative study's criterion, diagrams.metrics."
+            f"stability) and linearised at rest at t = {at:g} s over one controller period "
+            "(*predicted*: the spectral radius ρ of the one-period map's Jacobian, "
+            "docs/model.md §17); *undetermined* when no operating point could be judged.\n\n"
+            "## Agreement\n\n"
+            + tally
+            + "\n\n## Grid\n\n"
+            + _table(rows, fields)
+            + "\n![map](stability_map.png)\n"
+            + _first_unstable(rows, fields)
+        )
+        kept.done(atomic_write_text(markdown, text))
+        kept.done(atomic_write(picture, lambda tmp: _figure(rows, fields, tmp)))
+    print(text)
+    print(f"wrote {markdown}, {picture} and {folder}/{RESULTS}")
+    return 0
