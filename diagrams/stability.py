@@ -1,4 +1,4 @@
-"""Linearisation of the whole sampled loop over one controller period (docs/model.md §17).
+"""Linearisation of the whole sampled loop over one controller period (docs/model.md §16).
 
 The state x is the diagram's continuous state (the arm) followed by every discrete state
 group (controller, filters, sensor, tuner) in the diagram's order. At a sample instant
@@ -243,7 +243,7 @@ def mode_shape(vector, x0, names, top: int = 6) -> list[dict]:
 # ---------------------------------------------------------------------------------------
 # The operating point and the verdict of a scenario's loop
 
-FROZEN = ("feedforward",)  # the fuzzy tuner's (Γ, K): frozen gains (docs/model.md §17)
+FROZEN = ("feedforward",)  # the fuzzy tuner's (Γ, K): frozen gains (docs/model.md §16)
 NEWTON_STEPS = 8  # Newton steps on Φ(x) = x at rest
 FIXED_POINT_TOL = 1e-6  # max_i |Φ(x)_i − x_i| / max(|x_i|, FD_FLOOR) at a fixed point
 STEADY_RATIO = 0.1  # sliding: ‖x_{k+2} − 2x_{k+1} + x_k‖ below this share of ‖x_{k+1} − x_k‖

@@ -71,3 +71,12 @@ def test_frequency_and_damping_from_z():
     mode = mode_of(np.exp(s * T), T)
     assert mode.frequency == pytest.approx(10.0)
     assert mode.damping == pytest.approx(3.0 / abs(s))
+
+
+def test_bad_inputs_are_one_line_and_exit_2(capsys):
+    from contour_tracking.diagrams.cli import main
+
+    assert main(["stability", "thesis_ch3", "--at", "99"]) == 2
+    assert "--at 99.0: must be in (0, 10] s" in capsys.readouterr().err
+    assert main(["stability-map", "thesis_ch3", "--vary", "x=a", "--out", "/tmp/none"]) == 2
+    assert "--vary x=a: expected FIELD=V1,V2,..." in capsys.readouterr().err

@@ -165,7 +165,7 @@ def _first_unstable(rows, fields) -> str:
                 f"ρ = {r['spectral_radius']:.7f}, the dominant mode at "
                 f"{r['dominant [Hz]'] or 0:.3g} Hz, largest in {r['dominant_states']} "
                 "(controller.law.memory is ∫e_V, ∫e_F, d_V, d_F, has_previous; "
-                "docs/model.md §17 says what it is and where the linearisation fails).\n"
+                "docs/model.md §16 says what it is and where the linearisation fails).\n"
             )
     return ""
 
@@ -198,7 +198,7 @@ def main(
             "simulated (*simulated*: the derivative study's criterion, diagrams.metrics."
             f"stability) and linearised at rest at t = {at:g} s over one controller period "
             "(*predicted*: the spectral radius ρ of the one-period map's Jacobian, "
-            "docs/model.md §17); *undetermined* when no operating point could be judged.\n\n"
+            "docs/model.md §16); *undetermined* when no operating point could be judged.\n\n"
             "## Agreement\n\n"
             + tally
             + "\n\n## Grid\n\n"
