@@ -334,7 +334,7 @@ def _cmd_stability(args) -> int:
             f"--at {args.at}: must be in (0, {scenario.duration:g}] s (the duration)"
         )
     start = load_scenario(args.scenario, [*args.set, *args.start_set]) if args.start_set else None
-    analysis = analyse(scenario, at, method=args.method, start=start)
+    analysis = analyse(scenario, at, method=args.method, start=start, friction=args.friction)
     out = Path(args.out or f"out/stability/{Path(args.scenario).stem}")
     out.mkdir(parents=True, exist_ok=True)
     text = json.dumps({"scenario": args.scenario, "set": args.set, **analysis.as_dict()}, indent=1)
@@ -358,6 +358,7 @@ def _cmd_stability_map(args) -> int:
             args.at,
             args.start_set,
             args.set,
+            args.friction,
             **_runner_options(args),
         )
     except MapError as error:
@@ -490,6 +491,13 @@ def build_parser() -> argparse.ArgumentParser:
     stab.add_argument(
         "--out", help="folder for stability.json and .png (default: out/stability/<scenario>)"
     )
+    stab.add_argument(
+        "--friction",
+        choices=("slip", "stick"),
+        default="slip",
+        help="the joint friction linearised sliding (slope 0) or at its tanh at q̇ "
+        "(at rest the stick region) (default: slip)",
+    )
     stab.set_defaults(handler=_cmd_stability)
     smap = command("stability-map", "predicted stable region beside the simulated verdicts")
     smap.add_argument("scenario", help="a scenario name (e.g. thesis_ch3) or a YAML file")
@@ -516,6 +524,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     smap.add_argument("--at", type=float, default=8.0, help="operating time [s], at rest")
     _add_runner_flags(smap, "folder for stability.md, the map and its table (default: out)")
+    smap.add_argument(
+        "--friction",
+        choices=("slip", "stick"),
+        default="slip",
+        help="the joint friction linearised sliding (slope 0) or at its tanh at q̇ "
+        "(at rest the stick region) (default: slip)",
+    )
     smap.set_defaults(handler=_cmd_stability_map)
     catalogue = command(
         "catalogue-errors", "try every catalogued bad input; write docs/bad_inputs.md"

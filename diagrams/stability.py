@@ -18,7 +18,7 @@ their operating values and left out of x.
 
 import cmath
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator, Simulator_
@@ -28,6 +28,9 @@ SUBSTEPS = 100  # fixed integration steps per controller period in Φ
 SCHEME = "runge_kutta3"  # explicit; T/100 keeps the friction's stick slope inside its region
 FD_RELATIVE = 1e-6  # central-difference step relative to the state's magnitude
 FD_FLOOR = 1e-2  # magnitude below which the step stays FD_RELATIVE · FD_FLOOR
+FD_COARSE = 10.0  # the second Jacobian's steps, relative to fd_steps: the FD error
+FD_ROUNDING = 1e-7  # least FD error of an eigenvalue: the spread measured across steps
+# 1e-8 … 1e-4 on a mode of a continuum of rest points (z = 1 exactly), docs/model.md §16
 DEADBEAT = 1e-12  # |z| below this: a state forgotten in one period (no frequency)
 
 
@@ -42,7 +45,7 @@ class StateEntry:
 def _leaf_names(system, size: int) -> list[str]:
     layout = getattr(system, "state_layout", None)
     if layout is not None and layout.size == size:
-        return [name if n == 1 else f"{name}[{i}]" for name, n in layout.entries for i in range(n)]
+        return layout.element_names()
     if size == 4 and system.num_continuous_states() == 4:
         return ["q1", "q2", "v1", "v2"]  # the arm's (q, q̇)
     if hasattr(system, "GetStateNames"):  # a MultibodyPlant
@@ -139,11 +142,11 @@ def fd_steps(x) -> np.ndarray:
     return FD_RELATIVE * np.maximum(np.abs(x), FD_FLOOR)
 
 
-def fd_jacobian(phi, x0, check=None) -> np.ndarray:
-    """∂Φ/∂x by central differences with fd_steps(x0); `check`, when given, is called
-    after every evaluation (e.g. to see the contact stays active)."""
+def fd_jacobian(phi, x0, check=None, scale: float = 1.0) -> np.ndarray:
+    """∂Φ/∂x by central differences with scale · fd_steps(x0); `check`, when given, is
+    called after every evaluation (e.g. to see the contact stays active)."""
     x0 = np.asarray(x0, dtype=float)
-    steps = fd_steps(x0)
+    steps = scale * fd_steps(x0)
     J = np.empty((x0.size, x0.size))
     for i, h in enumerate(steps):
         plus, minus = x0.copy(), x0.copy()
@@ -197,6 +200,7 @@ class Mode:
     z: complex  # eigenvalue of ∂Φ/∂x
     frequency: float | None  # Hz, |Im s| / 2π of s = ln z / T (None: deadbeat)
     damping: float | None  # ζ = −Re s / |s| (None: deadbeat)
+    error: float = 0.0  # |z − z'|, z' the nearest eigenvalue of the Jacobian by 10× steps
 
     def as_dict(self) -> dict:
         return {
@@ -205,6 +209,7 @@ class Mode:
             "abs": abs(self.z),
             "frequency [Hz]": self.frequency,
             "damping_ratio": self.damping,
+            "fd_error": self.error,
         }
 
 
@@ -221,6 +226,16 @@ def modes(J: np.ndarray, period: float) -> tuple[list[Mode], np.ndarray]:
     z, vectors = np.linalg.eig(J)
     order = np.argsort(-np.abs(z), kind="stable")
     return [mode_of(complex(v), period) for v in z[order]], vectors[:, order]
+
+
+def with_errors(found: list[Mode], coarse: np.ndarray) -> list[Mode]:
+    """Each mode with its finite-difference error: the distance to the nearest
+    eigenvalue of `coarse`, the Jacobian by FD_COARSE times the steps. Central
+    differences err by O(h²) (truncation) plus O(ε_machine/h) (rounding); the step
+    10× larger moves an eigenvalue by about its own truncation error, and the measured
+    spread (docs/model.md §16) bounds the rounding at FD_RELATIVE."""
+    others = np.linalg.eigvals(coarse)
+    return [replace(m, error=max(float(np.min(np.abs(others - m.z))), FD_ROUNDING)) for m in found]
 
 
 def mode_shape(vector, x0, names, top: int = 6) -> list[dict]:
@@ -257,7 +272,9 @@ class Analysis:
     names: list[str]  # the states of x, in order
     x0: np.ndarray  # the operating point
     J: np.ndarray  # ∂Φ/∂x over those states
-    modes: list[Mode]  # largest |z| first, without the decoupled constants
+    modes: list[Mode]  # largest |z| first, without the decoupled constants and neutral
+    neutral: list[Mode]  # z = 1 within its FD error: a continuum of rest points
+    friction: str  # "slip" (Coulomb friction's slope 0) or "stick" (its tanh at q̇)
     shape: list[dict]  # the dominant mode's largest components (mode_shape)
     constants: list[str]  # passive_states: act on nothing, keep their deviation (left out)
     frozen: list[str]  # states held at their values (the tuner's)
@@ -284,6 +301,7 @@ class Analysis:
             "time [s]": self.time,
             "phase": self.phase,
             "method": self.method,
+            "friction": self.friction,
             "spectral_radius": self.spectral_radius,
             "normal_force [N]": self.normal_force,
             "residual": self.residual,
@@ -291,6 +309,7 @@ class Analysis:
             if self.modes
             else None,
             "modes": [m.as_dict() for m in self.modes],
+            "neutral_modes": [m.as_dict() for m in self.neutral],
             "states": {n: float(v) for n, v in zip(self.names, self.x0, strict=True)},
             "constants": self.constants,
             "frozen": self.frozen,
@@ -328,24 +347,47 @@ def operating_context(scenario, at: float, built):
     return context
 
 
-def analyse(scenario, at: float, method: str = "auto", start=None) -> Analysis:
+FRICTIONS = ("slip", "stick")
+
+
+def linearised(scenario, friction: str):
+    """The scenario whose loop is linearised: the sensor's noise off (an input of the
+    loop, not a state); with friction "slip" no Coulomb friction: its torque
+    F_c·tanh(q̇/v_q) has slope F_c/v_q·sech²(q̇/v_q), 0 to double precision once
+    |q̇| ≫ v_q (the cruise: 0.004 and 0.04 rad/s against v_q = 0.001), and for an
+    oscillation of torque-free speed amplitude A ≫ v_q through q̇ = 0 its describing-
+    function gain is 4F_c/(πA) → 0 (docs/model.md §16)."""
+    from contour_tracking.diagrams.scenario import NoFriction
+
+    scenario = replace(scenario, sensor=replace(scenario.sensor, noise_std=0.0))
+    return replace(scenario, friction=NoFriction()) if friction == "slip" else scenario
+
+
+def analyse(
+    scenario, at: float, method: str = "auto", start=None, friction: str = "slip"
+) -> Analysis:
     """The loop of `scenario` linearised over one period at t_k ≈ `at`. The operating
     point is the simulated state there (of `start`, another scenario with the same
     states, when given: a stable neighbour whose state is the first guess); at rest it is
-    refined to Φ's fixed point by Newton steps. The sensor's noise, an input and
-    no state, is off."""
-    from dataclasses import replace
-
+    refined to Φ's fixed point by Newton steps. `friction`: "slip" linearises the joints
+    sliding (the Coulomb friction's slope 0), "stick" at the operating speed's tanh
+    slope (at rest the stiff stick region). See `linearised`."""
     from contour_tracking.diagrams.build import build_diagram
 
     notes = []
     if scenario.sensor.noise_std > 0.0:
         notes.append("the sensor's noise is off: it is an input of the loop, not a state")
-        scenario = replace(scenario, sensor=replace(scenario.sensor, noise_std=0.0))
+    has_friction = getattr(scenario.friction, "velocity_scale", None)
+    if friction == "slip" and has_friction:
+        notes.append(
+            "the joint friction is linearised sliding: Coulomb slope 0 (the cruise's, "
+            "and an oscillation's much larger than velocity_scale)"
+        )
+    scenario = linearised(scenario, friction)
     built = build_diagram(scenario)
     context = operating_context(scenario, at, built)
     if start is not None:
-        start = replace(start, sensor=replace(start.sensor, noise_std=0.0))
+        start = linearised(start, friction)
         guess = get_state(operating_context(start, at, build_diagram(start)))
         if guess.size != get_state(context).size:
             raise ValueError("the start scenario's states are not the scenario's")
@@ -414,14 +456,32 @@ def analyse(scenario, at: float, method: str = "auto", start=None) -> Analysis:
     constant = passive_states(J)
     keep = ~constant
     all_modes, vectors = modes(J[np.ix_(keep, keep)], built.period)
+    if used == "fd":
+        coarse = fd_jacobian(phi, phi.x0, check, FD_COARSE)
+        all_modes = with_errors(all_modes, coarse[np.ix_(keep, keep)])
+    neutral = [abs(m.z - 1.0) <= m.error for m in all_modes]
+    vectors = vectors[:, [not n for n in neutral]]
+    neutral_modes = [m for m, n in zip(all_modes, neutral, strict=True) if n]
+    all_modes = [m for m, n in zip(all_modes, neutral, strict=True) if not n]
+    if neutral_modes:
+        notes.append(
+            f"{len(neutral_modes)} neutral mode(s), z = 1 within the FD error: a "
+            "continuum of rest points (e.g. the position along the wall, which the "
+            "velocity loop's ∫e_V does not fix), neither growing nor decaying"
+        )
+    close = [m for m in all_modes if abs(abs(m.z) - 1.0) <= m.error]
+    if close:
+        problems.append(
+            f"|z| = {abs(close[0].z):.8f} is within its FD error {close[0].error:.1g} of "
+            "the unit circle"
+        )
     kept_names = [n for n, k in zip(phi.names, keep, strict=True) if k]
     shape = mode_shape(vectors[:, 0], phi.x0[keep], kept_names) if all_modes else []
-    friction = getattr(scenario.friction, "velocity_scale", None)
-    if phase == "rest" and friction:
+    if phase == "rest" and has_friction and friction == "stick":
         notes.append(
             "at rest the joint friction's tanh is linearised at q̇ = 0: a stiff viscous "
-            f"stick region, slopes Fc/velocity_scale = {scenario.friction.Fc1 / friction:g} "
-            f"and {scenario.friction.Fc2 / friction:g} N·m·s/rad"
+            f"stick region, slopes Fc/velocity_scale = {scenario.friction.Fc1 / has_friction:g} "
+            f"and {scenario.friction.Fc2 / has_friction:g} N·m·s/rad"
         )
     return Analysis(
         time=phi.base.get_time(),
@@ -431,6 +491,8 @@ def analyse(scenario, at: float, method: str = "auto", start=None) -> Analysis:
         x0=phi.x0[keep],
         J=J[np.ix_(keep, keep)],
         modes=all_modes,
+        neutral=neutral_modes,
+        friction=friction,
         shape=shape,
         constants=[n for n, c in zip(phi.names, constant, strict=True) if c],
         frozen=[n for n, f in zip([e.name for e in phi.entries], phi.free, strict=True) if not f],
@@ -483,7 +545,8 @@ def summary(analysis: Analysis) -> str:
     lines += [f"  not judged: {p}" for p in analysis.problems]
     for m in analysis.modes[:6]:
         what = "deadbeat" if m.frequency is None else f"{m.frequency:.4g} Hz, ζ = {m.damping:.3f}"
-        lines.append(f"  |z| = {abs(m.z):.6f}  {what}")
+        lines.append(f"  |z| = {abs(m.z):.6f} ± {m.error:.1g}  {what}")
+    lines += [f"  neutral: z = {m.z.real:.9f} ± {m.error:.1g}" for m in analysis.neutral]
     shape = ", ".join(
         f"{c['state']} {c['size']:.2g}∠{c['phase [deg]']:.0f}°" for c in analysis.shape
     )

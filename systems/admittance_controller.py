@@ -88,7 +88,9 @@ class AdmittanceController(SampledController):
         wall: ContourGeometry | WallLine,
         params: AdmittanceControllerParameters,
     ):
-        super().__init__(l1=l1, l2=l2, wall=wall, params=params, memory_size=1)
+        super().__init__(
+            l1=l1, l2=l2, wall=wall, params=params, memory_size=1, memory_names=("∫e_F",)
+        )
         p = self._params
         self._gains = (p.stiffness, p.damping, p.force_proportional, p.force_integral, p.period)
 

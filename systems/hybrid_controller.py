@@ -153,7 +153,8 @@ class HybridController(LeafSystem):
                 ("tracking_errors", 3),
                 ("memory", 5),  # ∫e_V [m], ∫e_F [N·s], d_V [m/s²], d_F [N/s], has_previous
                 *self._frame.state_entries,
-            )
+            ),
+            labels=(("memory", ("∫e_V", "∫e_F", "d_V", "d_F", "has_previous")),),
         )
         shown = tuple(name for name in self.state_layout.names if name != "memory")
         self.split_outputs = {STACKED_STATE: (self.state_layout, shown)}

@@ -90,7 +90,9 @@ class ParallelController(SampledController):
         wall: ContourGeometry | WallLine,
         params: ParallelControllerParameters,
     ):
-        super().__init__(l1=l1, l2=l2, wall=wall, params=params, memory_size=1)
+        super().__init__(
+            l1=l1, l2=l2, wall=wall, params=params, memory_size=1, memory_names=("∫e_F",)
+        )
         p = self._params
         self._known = isinstance(p.frame, KnownFrame)
         self._gains = (

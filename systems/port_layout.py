@@ -24,14 +24,20 @@ STACKED_STATE = "state"  # a controller's state output port, split by NamedPorts
 
 @dataclass(frozen=True)
 class Layout:
-    """Named signals end to end in one vector: ((name, size), …) in order."""
+    """Named signals end to end in one vector: ((name, size), …) in order. `labels`,
+    ((name, (label, …)), …), names the elements of an entry (e.g. a controller's memory)
+    for a reader of the vector; an entry without labels has name[i]."""
 
     entries: tuple[tuple[str, int], ...]
+    labels: tuple[tuple[str, tuple[str, ...]], ...] = ()
 
     def __post_init__(self):
         names = [name for name, _ in self.entries]
         if len(set(names)) != len(names) or any(size < 1 for _, size in self.entries):
             raise ValueError(f"a layout needs distinct names and sizes ≥ 1: {self.entries}")
+        sizes = dict(self.entries)
+        if any(len(labels) != sizes.get(name) for name, labels in self.labels):
+            raise ValueError(f"a layout's labels need one per element of an entry: {self.labels}")
 
     @property
     def size(self) -> int:
@@ -44,6 +50,17 @@ class Layout:
     @property
     def names(self) -> tuple[str, ...]:
         return tuple(name for name, _ in self.entries)
+
+    def element_names(self) -> list[str]:
+        """One name per element: name (size 1), name.label, or name[i]."""
+        labels = dict(self.labels)
+        out = []
+        for name, size in self.entries:
+            if name in labels:
+                out += [f"{name}.{label}" for label in labels[name]]
+            else:
+                out += [name] if size == 1 else [f"{name}[{i}]" for i in range(size)]
+        return out
 
     def slice(self, name: str) -> slice:
         """Where `name` sits in the stacked vector."""

@@ -81,7 +81,8 @@ class SampledController(LeafSystem):
 
     Subclasses set `params` (a dataclass with period, frame, torque_limits) and implement
     `_law(sample, memory) -> (f_x, f_y, memory)`: F_cmd [N] in the world frame and the
-    law's new memory (a list of `memory_size` floats).
+    law's new memory (a list of `memory_size` floats), named `memory_names` in
+    `state_layout` (default memory[i]).
     """
 
     def __init__(
@@ -92,6 +93,7 @@ class SampledController(LeafSystem):
         wall: ContourGeometry | WallLine,
         params,
         memory_size: int,
+        memory_names: tuple[str, ...] = (),
     ):
         super().__init__()
         params.validate()
@@ -110,7 +112,16 @@ class SampledController(LeafSystem):
                 ("tracking_errors", 3),
                 ("memory", memory_size + 1),  # the law's memory, then has_previous
                 *self._frame.state_entries,
-            )
+            ),
+            labels=(
+                (
+                    "memory",
+                    (
+                        *(memory_names or [f"memory[{i}]" for i in range(memory_size)]),
+                        "has_previous",
+                    ),
+                ),
+            ),
         )
         shown = tuple(name for name in self.state_layout.names if name != "memory")
         self.split_outputs = {STACKED_STATE: (self.state_layout, shown)}

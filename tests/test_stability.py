@@ -80,3 +80,40 @@ def test_bad_inputs_are_one_line_and_exit_2(capsys):
     assert "--at 99.0: must be in (0, 10] s" in capsys.readouterr().err
     assert main(["stability-map", "thesis_ch3", "--vary", "x=a", "--out", "/tmp/none"]) == 2
     assert "--vary x=a: expected FIELD=V1,V2,..." in capsys.readouterr().err
+
+
+def test_memory_states_are_named_from_the_controllers_layout():
+    from contour_tracking.diagrams.build import build_diagram
+    from contour_tracking.diagrams.scenario import load_scenario
+    from contour_tracking.diagrams.stability import state_entries
+
+    names = [e.name for e in state_entries(build_diagram(load_scenario("thesis_ch3")).diagram)]
+    memory = [n for n in names if n.startswith("controller.law.memory")]
+    assert memory == [
+        f"controller.law.memory.{n}" for n in ("∫e_V", "∫e_F", "d_V", "d_F", "has_previous")
+    ]
+
+
+def test_the_map_agrees_with_simulation_away_from_the_predicted_boundary(tmp_path):
+    """The derivative cut-off map (slip linearisation at rest): every grid point more
+    than one grid step from the predicted stable/unstable boundary has the simulated
+    verdict. About 25 s on one worker."""
+    from contour_tracking.diagrams.studies.stability_map import (
+        boundary,
+        far_from_boundary,
+        run_map,
+    )
+
+    rows = run_map(
+        "thesis_ch3",
+        [("controller.derivative.cutoff", [2.0, 4.0, 6.0, 8.0, 10.0])],
+        tmp_path,
+        8.0,
+        ["controller.k_Df=0"],
+        workers=1,
+    )
+    assert boundary(rows) is not None
+    far = far_from_boundary(rows)
+    assert len(far) >= 2
+    for r in far:
+        assert r["predicted"] == ("stable" if r["stable"] else "unstable"), r

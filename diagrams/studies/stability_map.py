@@ -23,8 +23,23 @@ from contour_tracking.diagrams.studies.runner import (
     run_jobs,
 )
 
-PREDICTED = ("predicted", "spectral_radius", "dominant [Hz]", "dominant_states", "why_not")
+PREDICTED = (
+    "predicted",
+    "spectral_radius",
+    "fd_error",
+    "dominant_re",
+    "dominant [Hz]",
+    "dominant_states",
+    "why_not",
+)
 COLUMNS = (*SIMULATION_ROW, *(c.name for c in STABILITY_ROW), *PREDICTED)
+
+
+FRICTION_TEXT = {
+    "slip": "linearised sliding (Coulomb slope 0: the cruise's, and that of an "
+    "oscillation much larger than the friction's velocity scale)",
+    "stick": "linearised at rest (its tanh's stiff stick slope)",
+}
 
 
 class MapError(ValueError):
@@ -46,7 +61,7 @@ def parse_vary(text: str) -> tuple[str, list[float]]:
     return field, numbers
 
 
-def map_row(scenario, start, at: float) -> dict:
+def map_row(scenario, start, at: float, friction: str = "slip") -> dict:
     """One grid point, in the worker: the simulated verdict and the predicted one."""
     from contour_tracking.diagrams.build import simulate
     from contour_tracking.diagrams.metrics import compute_metrics
@@ -54,12 +69,14 @@ def map_row(scenario, start, at: float) -> dict:
 
     result = simulate(scenario)
     row = judged_row(result, compute_metrics(result.logs, diverged=result.diverged is not None))
-    analysis = analyse(scenario, at, start=start)
+    analysis = analyse(scenario, at, start=start, friction=friction)
     dominant = analysis.modes[0] if analysis.modes else None
     return {
         **row,
         "predicted": analysis.verdict,
         "spectral_radius": analysis.spectral_radius,
+        "fd_error": None if dominant is None else dominant.error,
+        "dominant_re": None if dominant is None else dominant.z.real,
         "dominant [Hz]": None if dominant is None else dominant.frequency,
         "dominant_states": " ".join(c["state"] for c in analysis.shape[:3]),
         "why_not": "; ".join(analysis.problems),
@@ -75,7 +92,9 @@ def counts(rows: list[dict]) -> dict[str, int]:
     return out
 
 
-def run_map(scenario, varies, out, at, start=(), overrides=(), **options) -> list[dict]:
+def run_map(
+    scenario, varies, out, at, start=(), overrides=(), friction="slip", **options
+) -> list[dict]:
     fields = [f for f, _ in varies]
     grid = np.array(np.meshgrid(*[v for _, v in varies], indexing="ij")).reshape(len(varies), -1).T
     jobs = []
@@ -86,7 +105,7 @@ def run_map(scenario, varies, out, at, start=(), overrides=(), **options) -> lis
                 {f: f"{v:g}" for f, v in zip(fields, point, strict=True)},
                 (scenario, sets),
                 (scenario, [*sets, *start]),
-                args=(at,),
+                args=(at, friction),
             )
         )
     outcome = run_jobs(jobs, out, worker=map_row, columns=COLUMNS, **options)
@@ -147,7 +166,7 @@ def _table(rows, fields) -> str:
             "| "
             + " | ".join(str(r[f]) for f in fields)
             + f" | {'stable' if r['stable'] else '**unstable**'} | {r['F_N_std_last_2s [N]']:.3f}"
-            + f" | {r['predicted']} | {r['spectral_radius']:.7f} | "
+            + f" | {r['predicted']} | {r['spectral_radius']:.5f} ± {r['fd_error'] or 0:.1g} | "
             + ("—" if freq is None else f"{freq:.3g}")
             + f" | {r['dominant_states']} |"
             + (f" {r['why_not']}" if r["why_not"] else "")
@@ -155,19 +174,67 @@ def _table(rows, fields) -> str:
     return head + "\n".join(lines) + "\n"
 
 
-def _first_unstable(rows, fields) -> str:
-    """The mode that goes unstable first along the grid, from the rows."""
-    for before, r in zip(rows, rows[1:], strict=False):
+def boundary(rows) -> int | None:
+    """Index of the last grid point predicted stable before the first predicted
+    unstable one, along a one-field grid (None: no such change)."""
+    for i, (before, r) in enumerate(zip(rows, rows[1:], strict=False)):
         if before["predicted"] == "stable" and r["predicted"] == "unstable":
-            where = ", ".join(f"{f} = {r[f]}" for f in fields)
-            return (
-                f"\n## The mode that goes unstable\n\nFirst predicted unstable at {where}: "
-                f"ρ = {r['spectral_radius']:.7f}, the dominant mode at "
-                f"{r['dominant [Hz]'] or 0:.3g} Hz, largest in {r['dominant_states']} "
-                "(controller.law.memory is ∫e_V, ∫e_F, d_V, d_F, has_previous; "
-                "docs/model.md §16 says what it is and where the linearisation fails).\n"
-            )
-    return ""
+            return i
+    return None
+
+
+def far_from_boundary(rows) -> list[dict]:
+    """The rows more than one grid step from the predicted boundary (one-field grid)."""
+    b = boundary(rows)
+    if b is None:
+        return []
+    return [r for i, r in enumerate(rows) if abs(i - (b + 0.5)) > 1.0]
+
+
+def _derivative_reason(scenario, overrides, fields, rows) -> str:
+    """For a derivative cut-off grid: the mode that goes unstable and the derivative's
+    gain at that mode's frequency, computed from the scenario and the rows."""
+    from contour_tracking.diagrams.scenario import load_scenario
+
+    b = boundary(rows)
+    if b is None or fields != ["controller.derivative.cutoff"]:
+        return ""
+    stable, unstable = rows[b], rows[b + 1]
+    base = load_scenario(scenario, list(overrides))
+    T, c, wall = base.controller.period, base.controller, base.wall
+
+    def nyquist_gain(row) -> float:
+        # first-order low-pass of the difference: H(z) = (1−α)(1−z⁻¹) / (T(1−α z⁻¹))
+        alpha = np.exp(-2.0 * np.pi * float(row[fields[0]]) * T)
+        return c.k_Df * (1.0 - alpha) * 2.0 / (T * (1.0 + alpha))
+
+    flip = unstable["dominant_re"] is not None and unstable["dominant_re"] < 0.0
+    return (
+        "\n## The mode that goes unstable\n\n"
+        f"Between cut-off {stable[fields[0]]} Hz (ρ = {stable['spectral_radius']:.4f} ± "
+        f"{stable['fd_error']:.1g}) and {unstable[fields[0]]} Hz (ρ = "
+        f"{unstable['spectral_radius']:.4f} ± {unstable['fd_error']:.1g}) the dominant mode "
+        f"crosses the unit circle at {unstable['dominant [Hz]']:.4g} Hz"
+        + (
+            f" on the negative real axis (z < 0: a period-2 flip, the Nyquist 1/(2T) = "
+            f"{0.5 / T:g} Hz)"
+            if flip
+            else ""
+        )
+        + f", largest in {unstable['dominant_states']}: the force derivative's loop.\n\n"
+        "Why: the force difference d_F = (e_F(k) − e_F(k−1))/T of F = k·δ + k_b·δ̇ "
+        "carries k_b·δ̈. At angular frequency ω the damper's part of F is k_b·ω/k times "
+        "the spring's; at the Nyquist ω = π/T that is π·k_b/(k·T) = "
+        f"{np.pi * wall.k_b_wall / (wall.k_wall * T):.3g}: there the difference sees "
+        "mostly the wall damper's reaction to the tip's acceleration. The low-pass must "
+        "attenuate it there: its gain at z = −1, "
+        "k_Df·|H(−1)| = k_Df·2(1−α)/(T(1+α)) with α = exp(−2π f_c T), is "
+        f"{nyquist_gain(stable):.3g} at {stable[fields[0]]} Hz and "
+        f"{nyquist_gain(unstable):.3g} at {unstable[fields[0]]} Hz, against the "
+        f"proportional k_Pf = {c.k_Pf:g}: the total force gain at the Nyquist frequency "
+        f"goes from {c.k_Pf + nyquist_gain(stable):.3g} (stable) to "
+        f"{c.k_Pf + nyquist_gain(unstable):.3g} (unstable).\n"
+    )
 
 
 def main(
@@ -177,6 +244,7 @@ def main(
     at: float = 8.0,
     start=(),
     overrides=(),
+    friction: str = "slip",
     **options,
 ) -> int:
     from contour_tracking.diagrams.outputs import atomic_write, atomic_write_text
@@ -185,7 +253,7 @@ def main(
     fields = [f for f, _ in parsed]
     out = Path(out_dir or "out")
     folder = out / "stability_map"
-    rows = run_map(scenario, parsed, folder, at, list(start), list(overrides), **options)
+    rows = run_map(scenario, parsed, folder, at, list(start), list(overrides), friction, **options)
     markdown, picture = out / "stability.md", out / "stability_map.png"
     with after_the_runs(folder / RESULTS, len(rows), [markdown, picture]) as kept:
         tally = "\n".join(f"- {k}: {v}" for k, v in sorted(counts(rows).items()))
@@ -193,18 +261,21 @@ def main(
             "# Stability of the sampled loop\n\n"
             f"Generated by `contour stability-map {scenario} "
             + " ".join(f"--vary {v}" for v in varies)
-            + (" " + " ".join(f"--start-set {s}" for s in start) if start else "")
-            + f" --at {at:g}` (diagrams/studies/stability_map.py). Each grid point is "
-            "simulated (*simulated*: the derivative study's criterion, diagrams.metrics."
-            f"stability) and linearised at rest at t = {at:g} s over one controller period "
-            "(*predicted*: the spectral radius ρ of the one-period map's Jacobian, "
-            "docs/model.md §16); *undetermined* when no operating point could be judged.\n\n"
+            + "".join(f" --set {s}" for s in overrides)
+            + "".join(f" --start-set {s}" for s in start)
+            + f" --at {at:g} --friction {friction}` (diagrams/studies/stability_map.py). "
+            "Each grid point is simulated (*simulated*: the derivative study's criterion, "
+            f"diagrams.metrics.stability) and linearised at rest at t = {at:g} s over one "
+            "controller period (*predicted*: the spectral radius ρ of the one-period map's "
+            "Jacobian ± its finite-difference error, docs/model.md §16), with the joint "
+            f"friction {FRICTION_TEXT[friction]}; *undetermined* when no operating point "
+            "could be judged or ρ is within its error of 1.\n\n"
             "## Agreement\n\n"
             + tally
             + "\n\n## Grid\n\n"
             + _table(rows, fields)
             + "\n![map](stability_map.png)\n"
-            + _first_unstable(rows, fields)
+            + _derivative_reason(scenario, overrides, fields, rows)
         )
         kept.done(atomic_write_text(markdown, text))
         kept.done(atomic_write(picture, lambda tmp: _figure(rows, fields, tmp)))
