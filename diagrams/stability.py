@@ -1,4 +1,4 @@
-"""Linearisation of the whole sampled loop over one controller period (docs/model.md §16).
+"""Linearisation of the whole sampled loop over one controller period (docs/model.md §19).
 
 The state x is the diagram's continuous state (the arm) followed by every discrete state
 group (controller, filters, sensor, tuner) in the diagram's order. At a sample instant
@@ -30,7 +30,7 @@ FD_RELATIVE = 1e-6  # central-difference step relative to the state's magnitude
 FD_FLOOR = 1e-2  # magnitude below which the step stays FD_RELATIVE · FD_FLOOR
 FD_COARSE = 10.0  # the second Jacobian's steps, relative to fd_steps: the FD error
 FD_ROUNDING = 1e-7  # least FD error of an eigenvalue: the spread measured across steps
-# 1e-8 … 1e-4 on a mode of a continuum of rest points (z = 1 exactly), docs/model.md §16
+# 1e-8 … 1e-4 on a mode of a continuum of rest points (z = 1 exactly), docs/model.md §19
 DEADBEAT = 1e-12  # |z| below this: a state forgotten in one period (no frequency)
 
 
@@ -233,7 +233,7 @@ def with_errors(found: list[Mode], coarse: np.ndarray) -> list[Mode]:
     eigenvalue of `coarse`, the Jacobian by FD_COARSE times the steps. Central
     differences err by O(h²) (truncation) plus O(ε_machine/h) (rounding); the step
     10× larger moves an eigenvalue by about its own truncation error, and the measured
-    spread (docs/model.md §16) bounds the rounding at FD_RELATIVE."""
+    spread (docs/model.md §19) bounds the rounding at FD_RELATIVE."""
     others = np.linalg.eigvals(coarse)
     return [replace(m, error=max(float(np.min(np.abs(others - m.z))), FD_ROUNDING)) for m in found]
 
@@ -258,7 +258,7 @@ def mode_shape(vector, x0, names, top: int = 6) -> list[dict]:
 # ---------------------------------------------------------------------------------------
 # The operating point and the verdict of a scenario's loop
 
-FROZEN = ("feedforward",)  # the fuzzy tuner's (Γ, K): frozen gains (docs/model.md §16)
+FROZEN = ("feedforward",)  # the fuzzy tuner's (Γ, K): frozen gains (docs/model.md §19)
 NEWTON_STEPS = 8  # Newton steps on Φ(x) = x at rest
 FIXED_POINT_TOL = 1e-6  # max_i |Φ(x)_i − x_i| / max(|x_i|, FD_FLOOR) at a fixed point
 STEADY_RATIO = 0.1  # sliding: ‖x_{k+2} − 2x_{k+1} + x_k‖ below this share of ‖x_{k+1} − x_k‖
@@ -356,7 +356,7 @@ def linearised(scenario, friction: str):
     F_c·tanh(q̇/v_q) has slope F_c/v_q·sech²(q̇/v_q), 0 to double precision once
     |q̇| ≫ v_q (the cruise: 0.004 and 0.04 rad/s against v_q = 0.001), and for an
     oscillation of torque-free speed amplitude A ≫ v_q through q̇ = 0 its describing-
-    function gain is 4F_c/(πA) → 0 (docs/model.md §16)."""
+    function gain is 4F_c/(πA) → 0 (docs/model.md §19)."""
     from contour_tracking.diagrams.scenario import NoFriction
 
     scenario = replace(scenario, sensor=replace(scenario.sensor, noise_std=0.0))

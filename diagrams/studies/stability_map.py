@@ -267,7 +267,7 @@ def main(
             "Each grid point is simulated (*simulated*: the derivative study's criterion, "
             f"diagrams.metrics.stability) and linearised at rest at t = {at:g} s over one "
             "controller period (*predicted*: the spectral radius ρ of the one-period map's "
-            "Jacobian ± its finite-difference error, docs/model.md §16), with the joint "
+            "Jacobian ± its finite-difference error, docs/model.md §19), with the joint "
             f"friction {FRICTION_TEXT[friction]}; *undetermined* when no operating point "
             "could be judged or ρ is within its error of 1.\n\n"
             "## Agreement\n\n"
