@@ -96,7 +96,15 @@ class AdmittanceController(SampledController):
         params: AdmittanceControllerParameters,
         arm: UrdfArm | None = None,
     ):
-        super().__init__(l1=l1, l2=l2, wall=wall, params=params, arm=arm, memory_size=1)
+        super().__init__(
+            l1=l1,
+            l2=l2,
+            wall=wall,
+            params=params,
+            arm=arm,
+            memory_size=1,
+            memory_names=("∫e_F",),
+        )
         p = self._params
         self._gains = (p.stiffness, p.damping, p.force_proportional, p.force_integral, p.period)
 

@@ -134,6 +134,7 @@ class HybridController(SampledController):
             wall=wall,
             params=params,
             memory_size=4,  # ∫e_V [m], ∫e_F [N·s], d_V [m/s²], d_F [N/s]
+            memory_names=("∫e_V", "∫e_F", "d_V", "d_F"),
             extra_inputs=("feedforward_gains",),
             law_outputs=(("u_pid", 2),),
             arm=arm,

@@ -98,7 +98,15 @@ class ParallelController(SampledController):
         params: ParallelControllerParameters,
         arm: UrdfArm | None = None,
     ):
-        super().__init__(l1=l1, l2=l2, wall=wall, params=params, arm=arm, memory_size=1)
+        super().__init__(
+            l1=l1,
+            l2=l2,
+            wall=wall,
+            params=params,
+            arm=arm,
+            memory_size=1,
+            memory_names=("∫e_F",),
+        )
         p = self._params
         self._known = isinstance(p.frame, KnownFrame)
         self._gains = (

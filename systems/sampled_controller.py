@@ -85,8 +85,9 @@ class SampledController(LeafSystem):
     `_law(sample, memory) -> (f_x, f_y, outputs, memory)`: F_cmd [N] in the world frame,
     the values of their `law_outputs` (state entries shown as outputs between
     joint_torque_command and tracking_errors, e.g. the hybrid controller's u_pid) and the
-    law's new memory (a list of `memory_size` floats). `extra_inputs` names inputs
-    stacked after references (e.g. feedforward_gains), read into Sample.extra.
+    law's new memory (a list of `memory_size` floats), named `memory_names` in
+    `state_layout` (default memory[i]). `extra_inputs` names inputs stacked after
+    references (e.g. feedforward_gains), read into Sample.extra.
     """
 
     def __init__(
@@ -100,6 +101,7 @@ class SampledController(LeafSystem):
         extra_inputs: tuple[str, ...] = (),
         law_outputs: tuple[tuple[str, int], ...] = (),
         arm: UrdfArm | None = None,
+        memory_names: tuple[str, ...] = (),
     ):
         super().__init__()
         params.validate()
@@ -126,7 +128,16 @@ class SampledController(LeafSystem):
                 ("tracking_errors", 3),
                 ("memory", memory_size + 1),  # the law's memory, then has_previous
                 *self._frame.state_entries,
-            )
+            ),
+            labels=(
+                (
+                    "memory",
+                    (
+                        *(memory_names or [f"memory[{i}]" for i in range(memory_size)]),
+                        "has_previous",
+                    ),
+                ),
+            ),
         )
         shown = tuple(name for name in self.state_layout.names if name != "memory")
         self.split_outputs = {STACKED_STATE: (self.state_layout, shown)}
