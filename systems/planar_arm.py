@@ -35,7 +35,7 @@ from contour_tracking.systems.parameter_checks import (
     one_of,
     positive,
 )
-from contour_tracking.systems.scara_arm import _joint, _link, _transmission
+from contour_tracking.systems.scara_arm import joint_xml, link_xml, transmission_xml
 from contour_tracking.urdf import SCARA_ARM_URDF
 
 URDF_DIR = SCARA_ARM_URDF.parent
@@ -357,11 +357,11 @@ def planar_chain_urdf(links, name: str = "planar_arm") -> str:
         link.validate(f"links[{i}]")
     colours = ("0.3 0.4 0.8 1", "0.9 0.5 0.2 1", "0.3 0.7 0.4 1", "0.7 0.3 0.6 1")
     body = "".join(
-        _link(f"link{i + 1}", k.mass, k.com, k.inertia, k.length, 0.06, colours[i % 4])
+        link_xml(f"link{i + 1}", k.mass, k.com, k.inertia, k.length, 0.06, colours[i % 4])
         for i, k in enumerate(links)
     )
     joints = "".join(
-        _joint(
+        joint_xml(
             f"joint{i + 1}",
             "base" if i == 0 else f"link{i}",
             f"link{i + 1}",
@@ -371,7 +371,9 @@ def planar_chain_urdf(links, name: str = "planar_arm") -> str:
         )
         for i, k in enumerate(links)
     )
-    transmissions = "".join(_transmission(f"joint{i + 1}", k.rotor) for i, k in enumerate(links))
+    transmissions = "".join(
+        transmission_xml(f"joint{i + 1}", k.rotor) for i, k in enumerate(links)
+    )
     stated = "; ".join(
         f"link{i + 1}: l={k.length} m, m={k.mass} kg, lc={k.com} m, I={k.inertia} kg·m², "
         f"rotor={k.rotor} kg·m², B={k.damping} N·m·s/rad, effort={k.effort} N·m"

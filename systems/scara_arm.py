@@ -63,7 +63,7 @@ class ArmParameters(Checked):
         ]
 
 
-def _link(name, mass, com, izz, length, width, rgba):
+def link_xml(name, mass, com, izz, length, width, rgba):
     # Ixx = Iyy = Izz is a physically valid inertia; Ixx and Iyy never enter the planar
     # dynamics (both joints turn about z).
     return f"""  <link name="{name}">
@@ -81,7 +81,7 @@ def _link(name, mass, com, izz, length, width, rgba):
 """
 
 
-def _joint(name, parent, child, x, damping, effort):
+def joint_xml(name, parent, child, x, damping, effort):
     return f"""  <joint name="{name}" type="continuous">
     <parent link="{parent}"/>
     <child link="{child}"/>
@@ -93,7 +93,7 @@ def _joint(name, parent, child, x, damping, effort):
 """
 
 
-def _transmission(joint, rotor_inertia):
+def transmission_xml(joint, rotor_inertia):
     return f"""  <transmission name="{joint}_transmission">
     <type>transmission_interface/SimpleTransmission</type>
     <joint name="{joint}"/>
@@ -116,18 +116,18 @@ def arm_urdf(p: ArmParameters) -> str:
         '    <parent link="world"/>\n'
         '    <child link="base"/>\n'
         "  </joint>\n"
-        + _link("link1", p.m1, p.lc1, p.I1, p.l1, 0.08, "0.3 0.4 0.8 1")
-        + _link("link2", p.m2, p.lc2, p.I2, p.l2, 0.05, "0.9 0.5 0.2 1")
+        + link_xml("link1", p.m1, p.lc1, p.I1, p.l1, 0.08, "0.3 0.4 0.8 1")
+        + link_xml("link2", p.m2, p.lc2, p.I2, p.l2, 0.05, "0.9 0.5 0.2 1")
         + '  <link name="tool_tip"/>\n'
-        + _joint("shoulder", "base", "link1", 0, p.B1, p.tau1_max)
-        + _joint("elbow", "link1", "link2", p.l1, p.B2, p.tau2_max)
+        + joint_xml("shoulder", "base", "link1", 0, p.B1, p.tau1_max)
+        + joint_xml("elbow", "link1", "link2", p.l1, p.B2, p.tau2_max)
         + '  <joint name="tool_tip_weld" type="fixed">\n'
         '    <parent link="link2"/>\n'
         '    <child link="tool_tip"/>\n'
         f'    <origin xyz="{p.l2} 0 0"/>\n'
         "  </joint>\n"
-        + _transmission("shoulder", p.J1)
-        + _transmission("elbow", p.J2)
+        + transmission_xml("shoulder", p.J1)
+        + transmission_xml("elbow", p.J2)
         + "</robot>\n"
     )
 
