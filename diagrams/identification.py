@@ -1,0 +1,494 @@
+"""Identification from a measured log: the arm's joint friction and damping, the wall's
+k and k_b, by equation error with their covariance (docs/model.md §13).
+
+A log is the project's log.npz or log.csv (`contour export`), or a CSV from elsewhere
+with a column map (read_column_map: one entry per signal, its column, unit and scale).
+It must hold t, q and τ (the applied torque; a command that the motors clamp is not the
+applied one), and the contact force F (world frame, on the tool) or its normal
+component F_N. Every problem with it is a LogError, one line naming the column or row.
+"""
+
+import csv
+import math
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+import yaml
+from pydrake.systems.framework import DiagramBuilder
+from scipy.ndimage import minimum_filter1d
+from scipy.signal import savgol_filter
+
+from contour_tracking.diagrams.log_schema import read_log
+from contour_tracking.systems.kinematics import tool_tip_position_and_jacobian
+from contour_tracking.systems.scara_arm import AddScaraArm
+
+
+class LogError(ValueError):
+    """A measured log that cannot be used: one line, the column or row named."""
+
+
+# Each signal the identification reads: its columns, and the units it knows → SI factor.
+ANGLE = {"rad": 1.0, "deg": math.pi / 180.0}
+UNITS = {
+    "t": {"s": 1.0, "ms": 1e-3},
+    "q1": ANGLE,
+    "q2": ANGLE,
+    "tau1": {"N·m": 1.0, "N*m": 1.0, "Nm": 1.0},
+    "tau2": {"N·m": 1.0, "N*m": 1.0, "Nm": 1.0},
+    "Fx": {"N": 1.0},
+    "Fy": {"N": 1.0},
+    "F_N": {"N": 1.0},
+}
+REQUIRED = ("t", "q1", "q2", "tau1", "tau2")
+# The project's log.csv headers (diagrams/export.py) of each signal.
+PROJECT_CSV = {
+    "t": "t [s]",
+    "q1": "q1 [rad]",
+    "q2": "q2 [rad]",
+    "tau1": "tau.base [N·m]",
+    "tau2": "tau.elbow [N·m]",
+    "Fx": "F_measured.x [N]",
+    "Fy": "F_measured.y [N]",
+}
+
+
+@dataclass
+class MeasuredLog:
+    """A log in SI units: t [s] (N,), q [rad] (N, 2), τ [N·m] (N, 2) applied, and the
+    contact force on the tool: F [N] (N, 2) world frame, or only F_N [N] (N,)."""
+
+    t: np.ndarray
+    q: np.ndarray
+    tau: np.ndarray
+    F: np.ndarray | None = None
+    F_N: np.ndarray | None = None
+    # τ of row k held over [t_k, t_k+1) (the project's log, zero-order hold): its mean
+    # over the sample's half-periods, (τ_k−1 + τ_k)/2, is taken as τ at t_k. False: τ
+    # sampled at t_k.
+    held: bool = True
+
+
+@dataclass(frozen=True)
+class ColumnMap:
+    """One signal of a foreign CSV: its column's header, the unit, a factor on the
+    values before the unit's (encoder counts → rad: scale = 2π/counts, unit rad)."""
+
+    name: str
+    column: str
+    unit: str
+    scale: float = 1.0
+
+
+def read_column_map(path) -> list[ColumnMap]:
+    """A column map file: YAML, a list of {name, column, unit, scale (default 1)}."""
+    try:
+        entries = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
+    except yaml.YAMLError as error:
+        raise LogError(f"{path}: not YAML ({str(error).splitlines()[0]})") from None
+    if not isinstance(entries, list):
+        raise LogError(f"{path}: expected a list of {{name, column, unit, scale}}")
+    maps = []
+    for i, entry in enumerate(entries):
+        if not isinstance(entry, dict) or not {"name", "column", "unit"} <= set(entry):
+            raise LogError(f"{path}: entry {i + 1} needs name, column and unit")
+        if entry["name"] not in UNITS:
+            raise LogError(
+                f"{path}: entry {i + 1}: unknown signal {entry['name']!r}; known: "
+                + ", ".join(UNITS)
+            )
+        if set(entry) - {"name", "column", "unit", "scale"}:
+            extra = sorted(set(entry) - {"name", "column", "unit", "scale"})
+            raise LogError(f"{path}: entry {i + 1}: unknown key {extra[0]!r}")
+        scale = entry.get("scale", 1.0)
+        if not isinstance(scale, int | float) or not math.isfinite(scale) or scale == 0:
+            raise LogError(f"{path}: entry {i + 1}: scale {scale!r} is not a non-zero number")
+        maps.append(ColumnMap(entry["name"], str(entry["column"]), str(entry["unit"]), scale))
+    return maps
+
+
+def _csv_columns(path) -> dict[str, list[str]]:
+    with open(path, newline="", encoding="utf-8") as f:
+        rows = list(csv.reader(f))
+    if not rows:
+        raise LogError(f"{path}: empty")
+    header, body = rows[0], rows[1:]
+    columns = {name: [] for name in header}
+    for r, row in enumerate(body, start=2):
+        if len(row) != len(header):
+            raise LogError(f"{path}: row {r} has {len(row)} fields, the header {len(header)}")
+        for name, value in zip(header, row, strict=True):
+            columns[name].append(value)
+    return columns
+
+
+def read_measured_log(path, column_map=None) -> MeasuredLog:
+    """The log at `path` (log.npz, the project's log.csv, or a CSV with `column_map`, a
+    list of ColumnMap), in SI units and checked (check_log)."""
+    path = Path(path)
+    if not path.is_file():
+        raise LogError(f"{path}: no such file")
+    if path.suffix == ".npz" and column_map is None:
+        try:
+            logs = read_log(path)
+        except (ValueError, OSError) as error:
+            raise LogError(f"{path}: {error}") from None
+        return check_log(
+            MeasuredLog(logs["t"], logs["q"], logs["tau"], F=logs["F_measured"]), str(path)
+        )
+    columns = _csv_columns(path)
+    if column_map is None:
+        column_map = [
+            ColumnMap(n, c, c.split("[")[-1].rstrip("]")) for n, c in PROJECT_CSV.items()
+        ]
+    values = {}
+    for entry in column_map:
+        if entry.column not in columns:
+            raise LogError(f"{path}: no column {entry.column!r} (signal {entry.name})")
+        factor = UNITS[entry.name].get(entry.unit)
+        if factor is None:
+            raise LogError(
+                f"{path}: column {entry.column!r}: unit {entry.unit!r} is not known for "
+                f"{entry.name}; known: {', '.join(UNITS[entry.name])}"
+            )
+        raw = columns[entry.column]
+        try:
+            numbers = np.array([float(v) for v in raw])
+        except ValueError:
+            bad = next(i for i, v in enumerate(raw) if not _is_float(v))
+            raise LogError(
+                f"{path}: column {entry.column!r}, row {bad + 2}: {raw[bad]!r} is not a number"
+            ) from None
+        values[entry.name] = numbers * entry.scale * factor
+    for name in REQUIRED:
+        if name not in values:
+            raise LogError(f"{path}: no column for {name} (the column map names none)")
+    has_F = "Fx" in values and "Fy" in values
+    log = MeasuredLog(
+        values["t"],
+        np.column_stack([values["q1"], values["q2"]]),
+        np.column_stack([values["tau1"], values["tau2"]]),
+        F=np.column_stack([values["Fx"], values["Fy"]]) if has_F else None,
+        F_N=values.get("F_N"),
+    )
+    return check_log(log, str(path), columns={e.name: e.column for e in column_map})
+
+
+def _is_float(text: str) -> bool:
+    try:
+        float(text)
+    except ValueError:
+        return False
+    return True
+
+
+def check_log(log: MeasuredLog, source: str, columns: dict | None = None) -> MeasuredLog:
+    """`log` after its checks: finite values, t strictly increasing; a LogError names the
+    first column and row (1 = the first sample) that fails."""
+    columns = columns or {}
+    signals = {
+        "t": log.t,
+        "q1": log.q[:, 0],
+        "q2": log.q[:, 1],
+        "tau1": log.tau[:, 0],
+        "tau2": log.tau[:, 1],
+    }
+    if log.F is not None:
+        signals |= {"Fx": log.F[:, 0], "Fy": log.F[:, 1]}
+    if log.F_N is not None:
+        signals["F_N"] = log.F_N
+    for name, values in signals.items():
+        bad = np.flatnonzero(~np.isfinite(values))
+        if bad.size:
+            raise LogError(
+                f"{source}: column {columns.get(name, name)!r}, row {bad[0] + 1}: "
+                f"{values[bad[0]]} (NaN or infinite)"
+            )
+    steps = np.diff(log.t)
+    if np.any(steps <= 0):
+        k = int(np.argmax(steps <= 0)) + 1
+        raise LogError(
+            f"{source}: column {columns.get('t', 't')!r}, row {k + 1}: time {log.t[k]} s does "
+            f"not increase (row {k}: {log.t[k - 1]} s)"
+        )
+    return log
+
+
+# The filter (docs/model.md §13.2): a Savitzky–Golay fit of WINDOW seconds, order ORDER,
+# gives q, q̇, q̈ from the sampled q; the same fit, order 0 derivative, smooths both
+# sides of each regression.
+WINDOW = 0.04  # s
+ORDER = 4
+Z95 = 1.959964  # two-sided 95 % of the normal distribution
+
+
+@dataclass
+class Filter:
+    """The Savitzky–Golay fit on a uniform sample period `dt` [s]."""
+
+    dt: float
+    window: float = WINDOW
+    order: int = ORDER
+
+    @property
+    def samples(self) -> int:
+        n = int(round(self.window / self.dt)) // 2 * 2 + 1
+        return max(n, self.order + 2 + (self.order + 1) % 2)
+
+    def __call__(self, x: np.ndarray, deriv: int = 0) -> np.ndarray:
+        return savgol_filter(
+            x, self.samples, self.order, deriv=deriv, delta=self.dt, axis=0, mode="interp"
+        )
+
+
+def sample_period(log: MeasuredLog, source: str = "log") -> float:
+    """The log's sample period [s]; a LogError if it is not uniform to 1 %."""
+    steps = np.diff(log.t)
+    dt = float(np.median(steps))
+    off = np.flatnonzero(np.abs(steps - dt) > 0.01 * dt)
+    if off.size:
+        k = off[0] + 1
+        raise LogError(
+            f"{source}: column 't', row {k + 1}: step {steps[k - 1]:.6g} s, the log's is "
+            f"{dt:.6g} s (the filter needs uniform samples)"
+        )
+    return dt
+
+
+class ArmDynamics:
+    """M(q) and C(q, q̇)q̇ of the scenario's arm, from its MultibodyPlant (rotor
+    inertias included; no friction, no damping: those are what is fitted)."""
+
+    def __init__(self, arm):
+        builder = DiagramBuilder()
+        self.plant = AddScaraArm(builder, params=arm)
+        self.context = self.plant.CreateDefaultContext()
+
+    def terms(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
+        """M(q)q̈ + C(q, q̇)q̇ [N·m], row by row."""
+        out = np.empty_like(q)
+        for k in range(q.shape[0]):
+            self.plant.SetPositions(self.context, q[k])
+            self.plant.SetVelocities(self.context, v[k])
+            out[k] = self.plant.CalcMassMatrix(self.context) @ a[k] + self.plant.CalcBiasTerm(
+                self.context
+            )
+        return out
+
+
+# What can be fitted: the field's name → (scenario path, unit, group).
+PARAMETERS = {
+    "Fc1": ("friction.Fc1", "N·m", "joint 1"),
+    "B1": ("arm.B1", "N·m·s/rad", "joint 1"),
+    "Fc2": ("friction.Fc2", "N·m", "joint 2"),
+    "B2": ("arm.B2", "N·m·s/rad", "joint 2"),
+    "k_wall": ("wall.k_wall", "N/m", "wall"),
+    "k_b_wall": ("wall.k_b_wall", "N·s/m", "wall"),
+}
+GROUPS = {
+    "joint 1": ("Fc1", "B1"),
+    "joint 2": ("Fc2", "B2"),
+    "wall": ("k_wall", "k_b_wall"),
+}
+ILL_CONDITIONED = 1e3
+# Rows where |q̇_j| < SLOW·v_s leave joint j's fit: there tanh(q̇/v_s) is steep, and the
+# filter's error in q̇ is a large error in the regressor.
+SLOW = 20.0  # the scaled regressor's condition number above which we warn
+
+
+def parse_fit(text: str) -> list[str]:
+    """`Fc1,B1,k_wall` (or scenario paths, `friction.Fc1`) → the parameter names."""
+    paths = {path: name for name, (path, _, _) in PARAMETERS.items()}
+    names = []
+    for item in (s.strip() for s in text.split(",")):
+        name = paths.get(item, item)
+        if name not in PARAMETERS:
+            raise LogError(f"--fit {item!r}: not fittable; fittable: {', '.join(PARAMETERS)}")
+        names.append(name)
+    if len(set(names)) != len(names):
+        raise LogError(f"--fit {text!r}: a parameter named twice")
+    return names
+
+
+def scenario_value(scenario, name: str) -> float:
+    obj = scenario
+    for part in PARAMETERS[name][0].split("."):
+        obj = getattr(obj, part)
+    return float(obj)
+
+
+def with_values(scenario, values: dict[str, float]):
+    """A copy of `scenario` with the parameters of `values` set."""
+    parts = {}
+    for name, value in values.items():
+        head, leaf = PARAMETERS[name][0].split(".")
+        parts.setdefault(head, {})[leaf] = float(value)
+    return replace(scenario, **{h: replace(getattr(scenario, h), **v) for h, v in parts.items()})
+
+
+@dataclass
+class Regression:
+    """One group's y = Φθ (smoothed both sides), rows used, and the fit."""
+
+    group: str
+    names: list[str]
+    y: np.ndarray
+    Phi: np.ndarray
+    fixed: np.ndarray  # the part of y the unfitted parameters explain, already removed
+    lags: int  # the residuals' correlation length [samples], for the covariance
+    estimate: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    covariance: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    condition: float = math.nan
+    warnings: list[str] = field(default_factory=list)
+
+    @property
+    def prediction(self) -> np.ndarray:
+        return self.Phi @ self.estimate + self.fixed
+
+    @property
+    def measured(self) -> np.ndarray:
+        return self.y + self.fixed
+
+    def fit_percent(self) -> float:
+        """100·(1 − ‖y − ŷ‖/‖y − ȳ‖), the normalised-RMS fit."""
+        y = self.measured
+        return 100.0 * (1.0 - np.linalg.norm(y - self.prediction) / np.linalg.norm(y - y.mean()))
+
+
+def hac_covariance(Phi: np.ndarray, residuals: np.ndarray, lags: int) -> np.ndarray:
+    """(ΦᵀΦ)⁻¹ S (ΦᵀΦ)⁻¹ with S the Newey–West sum of the scores φ_k e_k over `lags`
+    (Bartlett weights): residuals correlated over the filter's window."""
+    g = Phi * residuals[:, None]
+    S = g.T @ g
+    for lag in range(1, lags + 1):
+        term = g[lag:].T @ g[:-lag]
+        S += (1.0 - lag / (lags + 1)) * (term + term.T)
+    inverse = np.linalg.inv(Phi.T @ Phi)
+    return inverse @ S @ inverse
+
+
+def solve(regression: Regression) -> Regression:
+    """Least squares on the column-scaled regressor; covariance from the residuals."""
+    Phi, y = regression.Phi, regression.y
+    scale = np.linalg.norm(Phi, axis=0)
+    if np.any(scale == 0.0):
+        dead = [n for n, s in zip(regression.names, scale, strict=True) if s == 0.0]
+        raise LogError(f"{regression.group}: {', '.join(dead)} not excited (regressor zero)")
+    scaled = Phi / scale
+    regression.condition = float(np.linalg.cond(scaled))
+    theta = np.linalg.lstsq(scaled, y, rcond=None)[0] / scale
+    regression.estimate = theta
+    regression.covariance = hac_covariance(Phi, y - Phi @ theta, regression.lags)
+    if regression.condition > ILL_CONDITIONED:
+        regression.warnings.append(
+            f"{regression.group}: regressor condition number {regression.condition:.3g} > "
+            f"{ILL_CONDITIONED:g}: {', '.join(regression.names)} are not separately excited"
+        )
+    return regression
+
+
+@dataclass
+class Signals:
+    """What both regressions read, from the log through the filter."""
+
+    q: np.ndarray
+    v: np.ndarray
+    a: np.ndarray
+    F: np.ndarray  # the contact force on the tool, world frame (0 off the wall)
+    depth: np.ndarray  # δ [m] from the raw q
+    depth_rate: np.ndarray  # δ̇ = −n·J q̇ [m/s]
+    F_N: np.ndarray  # F·n [N]
+    contact: np.ndarray  # rows whose whole filter window is in contact (δ > 0)
+    J: tuple
+    smooth: Filter
+    tau: np.ndarray  # the applied τ [N·m]
+
+
+def signals(log: MeasuredLog, scenario, source: str = "log") -> Signals:
+    smooth = Filter(sample_period(log, source))
+    if log.t.size < 3 * smooth.samples:
+        raise LogError(
+            f"{source}: {log.t.size} rows; the fit needs at least {3 * smooth.samples} "
+            f"(three windows of the {smooth.window:g} s filter)"
+        )
+    arm = scenario.arm
+    q, v, a = smooth(log.q), smooth(log.q, 1), smooth(log.q, 2)
+    (x, y), J = tool_tip_position_and_jacobian(log.q[:, 0], log.q[:, 1], arm.l1, arm.l2)
+    frame = scenario.wall.geometry().frame(x, y)
+    nx, ny = (np.broadcast_to(c, x.shape) for c in frame.normal)
+    depth = np.asarray(frame.penetration, dtype=float)
+    vx = J[0][0] * v[:, 0] + J[0][1] * v[:, 1]
+    vy = J[1][0] * v[:, 0] + J[1][1] * v[:, 1]
+    contact = minimum_filter1d((depth > 0.0).astype(int), smooth.samples) > 0
+    if log.F is not None:
+        F = log.F.copy()
+    elif log.F_N is not None:
+        F = log.F_N[:, None] * np.column_stack([nx, ny])
+    else:
+        F = np.zeros_like(q)
+    F[depth <= 0.0] = 0.0  # off the wall the sensor reads only its noise
+    F_N = F[:, 0] * nx + F[:, 1] * ny
+    tau = log.tau.copy()
+    if log.held:
+        tau[1:] = 0.5 * (log.tau[1:] + log.tau[:-1])
+    return Signals(q, v, a, F, depth, -(vx * nx + vy * ny), F_N, contact, J, smooth, tau)
+
+
+def _group(s: Signals, scenario, group: str, fit: list[str], y, columns, rows) -> Regression:
+    """y = Σ θ_i φ_i over the group's columns, the unfitted θ at the scenario's value
+    moved to the left; both sides smoothed by the same filter, then the `rows` kept."""
+    names = [n for n in GROUPS[group] if n in fit]
+    fixed = sum(
+        (scenario_value(scenario, n) * columns[n] for n in GROUPS[group] if n not in fit),
+        np.zeros_like(y),
+    )
+    smooth = s.smooth
+    Phi = np.column_stack([smooth(columns[n]) for n in names])[rows]
+    fixed = smooth(fixed)[rows]
+    return Regression(group, names, smooth(y)[rows] - fixed, Phi, fixed, 2 * smooth.samples)
+
+
+def joint_regression(s: Signals, scenario, joint: int, fit: list[str], rigid) -> Regression:
+    """Joint `joint` (0, 1), eq. 3.1.1 with F the contact force on the tool:
+    τ_j + (J_MᵀF)_j − (M q̈ + C q̇)_j = F_cj·tanh(q̇_j/v_s) + B_j·q̇_j."""
+    J, F, v = s.J, s.F, s.v[:, joint]
+    JtF = J[0][joint] * F[:, 0] + J[1][joint] * F[:, 1]
+    group = f"joint {joint + 1}"
+    friction, damping = GROUPS[group]
+    columns = {friction: np.tanh(v / scenario.friction.velocity_scale), damping: v}
+    y = s.tau[:, joint] + JtF - rigid[:, joint]
+    moving = np.abs(v) > SLOW * scenario.friction.velocity_scale
+    return _group(s, scenario, group, fit, y, columns, moving)
+
+
+def wall_regression(s: Signals, scenario, fit: list[str], source: str) -> Regression:
+    """The rows in contact: F_N = k·δ + k_b·max(δ̇, 0) (eq. 3.2.15-3.2.17)."""
+    rows = s.contact
+    if rows.sum() < 3 * s.smooth.samples:
+        raise LogError(
+            f"{source}: {int(rows.sum())} rows in contact (δ > 0 over the filter's window); "
+            f"the wall's fit needs {3 * s.smooth.samples}"
+        )
+    columns = {"k_wall": s.depth, "k_b_wall": np.maximum(s.depth_rate, 0.0)}
+    regression = _group(s, scenario, "wall", fit, s.F_N, columns, rows)
+    if np.std(s.depth[rows]) < 1e-7:
+        regression.warnings.append("wall: the penetration hardly varies; k_wall is not excited")
+    return regression
+
+
+def fit_log(log: MeasuredLog, scenario, fit: list[str], source: str = "log") -> list[Regression]:
+    """Every group with a parameter in `fit`, solved (the rest held at the scenario's)."""
+    s = signals(log, scenario, source)
+    out = []
+    joints = [j for j in (0, 1) if any(n in fit for n in GROUPS[f"joint {j + 1}"])]
+    if joints:
+        rigid = ArmDynamics(scenario.arm).terms(s.q, s.v, s.a)
+        out += [solve(joint_regression(s, scenario, j, fit, rigid)) for j in joints]
+    if any(n in fit for n in GROUPS["wall"]):
+        out.append(solve(wall_regression(s, scenario, fit, source)))
+    for regression in out:
+        if regression.group.startswith("joint"):
+            j = int(regression.group[-1]) - 1
+            if np.max(np.abs(s.v[:, j])) < 10 * scenario.friction.velocity_scale:
+                regression.warnings.append(f"{regression.group}: no motion at this joint")
+    return out

@@ -1,0 +1,8 @@
+# The identification experiment of `contour identify --self-test` (docs/model.md §13.4):
+# the thesis arm with joint friction, a joint-space multi-sine away from the wall, then
+# a press on the thesis wall with a multi-sine normal force. The controller is the
+# experiment (systems/excitation.py, loaded as a plug-in), not a force controller.
+plugins: [contour_tracking.systems.excitation]
+controller: !JointExcitationParameters {}
+feedforward: !NoFeedforward {}
+duration: 14.0  # s: 1 to the free pose, 6 of multi-sine, 1 to the wall, 6 pressing
