@@ -321,6 +321,30 @@ def _cmd_tune(args) -> int:
     return tuning_main(args.out, args.budget, **_runner_options(args))
 
 
+def _cmd_identify(args) -> int:
+    from contour_tracking.diagrams.identification import LogError
+    from contour_tracking.diagrams.studies import identify
+
+    out = Path(args.out or "out/identify")
+    try:
+        if args.self_test:
+            rows = identify.self_test(args.self_test, out, args.seeds, **_runner_options(args))
+            (out / "identify.md").write_text(identify.summary(rows), encoding="utf-8")
+            print(identify.summary(rows), end="")
+            return 0
+        if not args.log or not args.fit or not args.scenario:
+            raise CommandError("identify: give LOG, --scenario and --fit (or --self-test)")
+        warnings = identify.identify(
+            args.log, args.scenario, args.fit, out, args.columns, args.validate
+        )
+    except LogError as error:
+        raise CommandError(str(error)) from None
+    for warning in warnings:
+        print(f"warning: {warning}", file=sys.stderr)
+    print(f"wrote {out}/identified.yaml, identify.md, identify.png")
+    return 0
+
+
 def _cmd_catalogue_errors(args) -> int:
     from contour_tracking.diagrams.catalogue import main as catalogue_main
 
@@ -420,6 +444,18 @@ def build_parser() -> argparse.ArgumentParser:
     tune.add_argument("--budget", type=int, default=24, help="runs per tunable controller")
     _add_runner_flags(tune, "folder for the tuning's table (default: out/tuning)")
     tune.set_defaults(handler=_cmd_tune)
+    ident = command("identify", "fit friction, damping and the wall's k, k_b to a measured log")
+    ident.add_argument("log", nargs="?", help="log.npz, log.csv, or a CSV with --columns")
+    ident.add_argument("--scenario", help="the arm, wall and v_s the log was taken with")
+    ident.add_argument("--fit", help="parameters, e.g. Fc1,Fc2,B1,B2,k_wall,k_b_wall")
+    ident.add_argument(
+        "--columns", help="a column map YAML for a foreign CSV (docs/model.md §13.1)"
+    )
+    ident.add_argument("--validate", help="a second log: the fit shown on it")
+    ident.add_argument("--self-test", metavar="SCENARIO", help="simulate, perturb, recover")
+    ident.add_argument("--seeds", type=int, default=20, help="the self-test's seeds")
+    _add_runner_flags(ident, "output folder (default: out/identify)")
+    ident.set_defaults(handler=_cmd_identify, workers=1)
     catalogue = command(
         "catalogue-errors", "try every catalogued bad input; write docs/bad_inputs.md"
     )

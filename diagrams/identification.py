@@ -476,19 +476,32 @@ def wall_regression(s: Signals, scenario, fit: list[str], source: str) -> Regres
     return regression
 
 
-def fit_log(log: MeasuredLog, scenario, fit: list[str], source: str = "log") -> list[Regression]:
-    """Every group with a parameter in `fit`, solved (the rest held at the scenario's)."""
+def regressions(log: MeasuredLog, scenario, fit: list[str], source: str = "log") -> list:
+    """The unsolved Regression of every group with a parameter in `fit` (the rest held
+    at the scenario's values)."""
     s = signals(log, scenario, source)
     out = []
     joints = [j for j in (0, 1) if any(n in fit for n in GROUPS[f"joint {j + 1}"])]
     if joints:
         rigid = ArmDynamics(scenario.arm).terms(s.q, s.v, s.a)
-        out += [solve(joint_regression(s, scenario, j, fit, rigid)) for j in joints]
-    if any(n in fit for n in GROUPS["wall"]):
-        out.append(solve(wall_regression(s, scenario, fit, source)))
-    for regression in out:
-        if regression.group.startswith("joint"):
-            j = int(regression.group[-1]) - 1
+        for j in joints:
+            out.append(joint_regression(s, scenario, j, fit, rigid))
             if np.max(np.abs(s.v[:, j])) < 10 * scenario.friction.velocity_scale:
-                regression.warnings.append(f"{regression.group}: no motion at this joint")
+                out[-1].warnings.append(f"joint {j + 1}: no motion at this joint")
+    if any(n in fit for n in GROUPS["wall"]):
+        out.append(wall_regression(s, scenario, fit, source))
+    return out
+
+
+def fit_log(log: MeasuredLog, scenario, fit: list[str], source: str = "log") -> list[Regression]:
+    """Every group with a parameter in `fit`, solved."""
+    return [solve(r) for r in regressions(log, scenario, fit, source)]
+
+
+def evaluated(log: MeasuredLog, scenario, names: list[str], source: str = "log") -> list:
+    """The regressions of `names` on `log` with the scenario's values as the estimate:
+    the fit of a model identified elsewhere (a validation log)."""
+    out = regressions(log, scenario, names, source)
+    for r in out:
+        r.estimate = np.array([scenario_value(scenario, n) for n in r.names])
     return out

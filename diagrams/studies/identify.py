@@ -1,0 +1,177 @@
+"""`contour identify`: a log's fit into identified.yaml, identify.md and identify.png, and
+the self-test over seeds through the runner (docs/model.md §13).
+
+    contour identify LOG --scenario SCENARIO --fit Fc1,B1,... [--columns MAP.yaml]
+                         [--validate LOG2] [--out DIR]
+    contour identify --self-test SCENARIO [--seeds 20] [--out DIR]
+
+SCENARIO gives the arm, the wall's contour and v_s the log was taken with; the fitted
+fields replace its values in identified.yaml. The self-test simulates SCENARIO with the
+fitted parameters perturbed by up to ±PERTURBATION (the truth, per seed), 0.5 N of
+sensor noise and q quantised to ENCODER_COUNTS a turn, fits the log alone and tabulates
+estimate, 95 % interval and truth.
+"""
+
+import math
+from pathlib import Path
+
+import numpy as np
+
+from contour_tracking.diagrams import identification as idf
+from contour_tracking.diagrams.outputs import atomic_write_text
+from contour_tracking.diagrams.scenario import load_scenario, scenario_to_yaml
+from contour_tracking.diagrams.studies.runner import job, run_jobs
+
+ENCODER_COUNTS = 2**18
+SENSOR_NOISE = 0.5  # N
+PERTURBATION = 0.2  # relative, uniform
+COVERAGE_TARGET = 17  # of 20 seeds
+
+
+def quantised(q: np.ndarray, counts: int = ENCODER_COUNTS) -> np.ndarray:
+    """q [rad] as an encoder of `counts` a turn reads it."""
+    step = 2.0 * math.pi / counts
+    return np.round(q / step) * step
+
+
+def _table(regressions, truth: dict | None) -> str:
+    rows = ["| parameter | estimate | 95 % interval | true | unit | group, condition number |"]
+    rows.append("|---|---|---|---|---|---|")
+    for r in regressions:
+        for name, value, var in zip(r.names, r.estimate, np.diag(r.covariance), strict=True):
+            half = idf.Z95 * math.sqrt(var)
+            true = f"{truth[name]:.6g}" if truth else "—"
+            unit = idf.PARAMETERS[name][1]
+            rows.append(
+                f"| {name} | {value:.6g} | [{value - half:.6g}, {value + half:.6g}] | {true} "
+                f"| {unit} | {r.group}, {r.condition:.3g} |"
+            )
+    return "\n".join(rows)
+
+
+def _figure(regressions, path: Path, title: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(len(regressions), 1, figsize=(8, 2.4 * len(regressions)))
+    for ax, r in zip(np.atleast_1d(axes), regressions, strict=True):
+        ax.plot(r.measured, lw=0.8, label="measured")
+        ax.plot(r.prediction, lw=0.8, label="model")
+        unit = "N" if r.group == "wall" else "N·m"
+        what = "F_N" if r.group == "wall" else "τ + JᵀF − Mq̈ − Cq̇"
+        ax.set_ylabel(f"{r.group}\n{what} [{unit}]")
+        ax.set_title(f"fit {r.fit_percent():.1f} %", fontsize=9, loc="right")
+        ax.legend(fontsize=7, loc="upper left")
+    np.atleast_1d(axes)[-1].set_xlabel("row used (smoothed)")
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def identify(log_path, scenario_name, fit, out, columns=None, validate=None) -> list[str]:
+    """Fits the log; writes OUT/identified.yaml, identify.md, identify.png; returns the
+    warnings."""
+    scenario = load_scenario(scenario_name)
+    names = idf.parse_fit(fit)
+    column_map = idf.read_column_map(columns) if columns else None
+    log = idf.read_measured_log(log_path, column_map)
+    regressions = idf.fit_log(log, scenario, names, str(log_path))
+    values = {n: e for r in regressions for n, e in zip(r.names, r.estimate, strict=True)}
+    identified = idf.with_values(scenario, values)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    atomic_write_text(out / "identified.yaml", scenario_to_yaml(identified))
+    shown, where = regressions, str(log_path)
+    if validate:
+        check = idf.read_measured_log(validate, column_map)
+        shown, where = idf.evaluated(check, identified, names, str(validate)), validate
+    warnings = [w for r in regressions for w in r.warnings]
+    text = [
+        f"# Identification of {log_path}",
+        "",
+        "Equation error, least squares (docs/model.md §13); 95 % intervals from the "
+        "Newey–West covariance of the residuals.",
+        "",
+        _table(regressions, None),
+        "",
+        f"Fit on {where}: "
+        + ", ".join(f"{r.group} {r.fit_percent():.1f} %" for r in shown)
+        + " (normalised RMS, identify.png).",
+        "",
+        *(f"- warning: {w}" for w in warnings),
+    ]
+    atomic_write_text(out / "identify.md", "\n".join(text) + "\n")
+    _figure(shown, out / "identify.png", f"{where}: measured against the identified model")
+    return warnings
+
+
+def truth_overrides(scenario, names, seed: int) -> dict[str, float]:
+    """The seed's true parameters: each nominal one times 1 ± PERTURBATION (uniform)."""
+    rng = np.random.default_rng(seed)
+    return {
+        n: idf.scenario_value(scenario, n) * (1 + PERTURBATION * rng.uniform(-1, 1)) for n in names
+    }
+
+
+def self_test_row(scenario, names: tuple) -> dict:
+    """One seed in a worker: simulate the true scenario, fit its noisy log."""
+    from contour_tracking.diagrams.build import simulate
+
+    result = simulate(scenario)
+    if result.diverged is not None:
+        return {"status": "failed", "message": str(result.diverged)}
+    L = result.logs
+    log = idf.MeasuredLog(L["t"], quantised(L["q"]), L["tau"], F=L["F_measured"])
+    row = {"status": "ok", "message": ""}
+    for r in idf.fit_log(log, scenario, list(names)):
+        for n, value, var in zip(r.names, r.estimate, np.diag(r.covariance), strict=True):
+            row[f"{n}_estimate"] = value
+            row[f"{n}_sd"] = math.sqrt(var)
+            row[f"{n}_true"] = idf.scenario_value(scenario, n)
+            row[f"{r.group}_condition"] = r.condition
+    return row
+
+
+def self_test(scenario_name, out, seeds: int = 20, workers: int = 1, **options) -> list[dict]:
+    """The self-test's rows, one per seed, through the runner (OUT/results.csv)."""
+    scenario = load_scenario(scenario_name)
+    names = tuple(idf.PARAMETERS)
+    jobs = []
+    for seed in range(seeds):
+        truth = truth_overrides(scenario, names, seed)
+        overrides = [f"{idf.PARAMETERS[n][0]}={v!r}" for n, v in truth.items()]
+        overrides += [f"sensor.noise_std={SENSOR_NOISE}", f"sensor.seed={seed}"]
+        jobs.append(job({"seed": seed}, (scenario_name, overrides), args=(names,)))
+    columns = [f"{n}_{s}" for n in names for s in ("estimate", "sd", "true")]
+    columns += [f"{g}_condition" for g in idf.GROUPS]
+    outcome = run_jobs(
+        jobs, out, worker=self_test_row, columns=columns, workers=workers, **options
+    )
+    outcome.require_no_failures()
+    return outcome.rows
+
+
+def summary(rows: list[dict]) -> str:
+    """identify.md of the self-test: per parameter the worst error, the coverage of the
+    95 % intervals, and the spread of the estimates against the mean stated σ."""
+    lines = [
+        f"# Self-test: {len(rows)} seeds",
+        "",
+        "| parameter | max |error| | mean error | 95 % covers truth | spread / mean σ |",
+        "|---|---|---|---|---|",
+    ]
+    for n in idf.PARAMETERS:
+        error = np.array([r[f"{n}_estimate"] / r[f"{n}_true"] - 1 for r in rows])
+        sd = np.array([r[f"{n}_sd"] / r[f"{n}_true"] for r in rows])
+        covered = int(np.sum(np.abs(error) <= idf.Z95 * sd))
+        lines.append(
+            f"| {n} | {100 * np.max(np.abs(error)):.2f} % | {100 * error.mean():+.2f} % "
+            f"| {covered}/{len(rows)} | {np.std(error) / np.mean(sd):.2f} |"
+        )
+    cond = {g: np.mean([r[f"{g}_condition"] for r in rows]) for g in idf.GROUPS}
+    lines += ["", "Condition numbers (column-scaled regressor): "]
+    lines[-1] += ", ".join(f"{g} {c:.3g}" for g, c in cond.items())
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,57 @@
+"""Identification from a log (diagrams/identification.py, docs/model.md §13)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from contour_tracking.diagrams import identification as idf
+from contour_tracking.diagrams.scenario import load_scenario
+from contour_tracking.systems.analytic_arm import coriolis_times_velocity, mass_matrix
+from contour_tracking.systems.kinematics import inverse_kinematics, tool_tip_position_and_jacobian
+
+TRUE = {"Fc1": 2.3, "B1": 3.4, "Fc2": 0.27, "B2": 0.45, "k_wall": 1.2e5, "k_b_wall": 260.0}
+
+
+def synthetic_log(scenario, true=TRUE):
+    """A cubic joint trajectory through the thesis wall, τ by eq. 3.1.1's closed form
+    (systems/analytic_arm.py, not the plant the estimator uses), F by the wall's law."""
+    arm = scenario.arm
+    t = np.arange(0.0, 1.0, 0.002)
+    qc = np.array(inverse_kinematics(0.5, 0.3, arm.l1, arm.l2, -1))
+    _, J = tool_tip_position_and_jacobian(*qc, arm.l1, arm.l2)
+    inward = np.linalg.solve(np.array(J), [1.0, 0.0])  # joint direction moving the tip +x
+    p = 4e-4 - 6e-3 * (t - 0.5) ** 2  # depth along the inward direction, > 0 in mid-run
+    wiggle = (t - 0.2) * (t - 0.55) * (t - 0.9)
+    q = qc + np.outer(p, inward) + np.outer(wiggle, [0.8, -1.5])
+    v = np.outer(-12e-3 * (t - 0.5), inward) + np.outer(
+        3 * t**2 - 2 * 1.65 * t + (0.11 + 0.18 + 0.495), [0.8, -1.5]
+    )
+    a = np.outer(np.full_like(t, -12e-3), inward) + np.outer(6 * t - 3.3, [0.8, -1.5])
+    (x, _), Jq = tool_tip_position_and_jacobian(q[:, 0], q[:, 1], arm.l1, arm.l2)
+    depth = x - 0.5  # the thesis wall x = 0.5, outward normal −x
+    depth_rate = Jq[0][0] * v[:, 0] + Jq[0][1] * v[:, 1]
+    F_N = np.where(
+        depth > 0, true["k_wall"] * depth + true["k_b_wall"] * np.maximum(depth_rate, 0), 0.0
+    )
+    F = np.column_stack([-F_N, np.zeros_like(F_N)])
+    tau = np.empty_like(q)
+    vs = scenario.friction.velocity_scale
+    for k in range(t.size):
+        M = np.array(mass_matrix(arm, q[k, 1]))
+        C = np.array(coriolis_times_velocity(arm, q[k, 1], *v[k]))
+        JtF = np.array([Jq[0][j][k] * F[k, 0] + Jq[1][j][k] * F[k, 1] for j in (0, 1)])
+        friction = [true[f"Fc{j + 1}"] * math.tanh(v[k, j] / vs) for j in (0, 1)]
+        damping = [true[f"B{j + 1}"] * v[k, j] for j in (0, 1)]
+        tau[k] = M @ a[k] + C + np.array(friction) + np.array(damping) - JtF
+    return idf.MeasuredLog(t, q, tau, F=F, held=False)
+
+
+def test_noise_free_log_recovers_every_parameter_to_1e_6():
+    scenario = load_scenario("thesis_ch3")
+    log = synthetic_log(scenario)
+    regressions = idf.fit_log(log, scenario, list(idf.PARAMETERS))
+    found = {n: e for r in regressions for n, e in zip(r.names, r.estimate, strict=True)}
+    assert set(found) == set(TRUE)
+    for name, value in TRUE.items():
+        assert found[name] == pytest.approx(value, rel=1e-6), name
