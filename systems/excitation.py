@@ -1,5 +1,5 @@
 """An identification experiment: a joint-space multi-sine, then a press on the wall with a
-multi-sine force (docs/model.md §13.4).
+multi-sine force (docs/model.md §16.4).
 
 Not a force controller for tracking: it drives the arm so that a log excites the
 parameters `contour identify` fits (joint friction and damping, the wall's k and k_b).

@@ -1,6 +1,7 @@
-"""Identification from a log (diagrams/identification.py, docs/model.md §13)."""
+"""Identification from a log (diagrams/identification.py, docs/model.md §16)."""
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -55,3 +56,36 @@ def test_noise_free_log_recovers_every_parameter_to_1e_6():
     assert set(found) == set(TRUE)
     for name, value in TRUE.items():
         assert found[name] == pytest.approx(value, rel=1e-6), name
+
+
+def _csv(tmp_path, text):
+    path = tmp_path / "log.csv"
+    path.write_text(text)
+    return path
+
+
+HEAD = "t [s],q1 [rad],q2 [rad],tau.base [N·m],tau.elbow [N·m],F_measured.x [N],F_measured.y [N]\n"
+
+
+@pytest.mark.parametrize(
+    ("body", "expected"),
+    [
+        ("0,0,0,0,0,0,0\n0.002,nan,0,0,0,0,0\n", "column 'q1 [rad]', row 2"),
+        ("0,0,0,0,0,0,0\n0,0,0,0,0,0,0\n", "row 2: time 0.0 s does not increase"),
+        ("0,0,0,0,0,0,0\n0.002,0,0,0,0,0,0\n", "the fit needs at least"),
+    ],
+)
+def test_bad_logs_get_one_line_naming_the_row(tmp_path, body, expected):
+    scenario = load_scenario("thesis_ch3")
+    with pytest.raises(idf.LogError, match=re.escape(expected)):
+        log = idf.read_measured_log(_csv(tmp_path, HEAD + body))
+        idf.fit_log(log, scenario, ["B1"])
+
+
+def test_column_map_names_a_missing_column_and_an_unknown_unit(tmp_path):
+    path = _csv(tmp_path, "time,a\n0,1\n")
+    maps = [idf.ColumnMap("t", "time", "s"), idf.ColumnMap("q1", "enc", "rad")]
+    with pytest.raises(idf.LogError, match="no column 'enc' \\(signal q1\\)"):
+        idf.read_measured_log(path, maps)
+    with pytest.raises(idf.LogError, match="unit 'h' is not known for t"):
+        idf.read_measured_log(path, [idf.ColumnMap("t", "time", "h")])
