@@ -216,9 +216,11 @@ def check_log(log: MeasuredLog, source: str, columns: dict | None = None) -> Mea
 
 # The filter (docs/model.md §16.2): a Savitzky–Golay fit of WINDOW seconds, order ORDER,
 # gives q, q̇, q̈ from the sampled q; the same fit, order 0 derivative, smooths both
-# sides of each regression.
+# sides of each regression. Order 6: its q̇ is within 0.2 % of the true one up to 17 Hz
+# (order 4: −0.8 % at 11 Hz, −4 % at 17 Hz), so the press's δ̇ keeps its size and k_b
+# its value.
 WINDOW = 0.04  # s
-ORDER = 4
+ORDER = 6
 Z95 = 1.959964  # two-sided 95 % of the normal distribution
 
 
@@ -236,6 +238,10 @@ class Filter:
         return max(n, self.order + 2 + (self.order + 1) % 2)
 
     def __call__(self, x: np.ndarray, deriv: int = 0) -> np.ndarray:
+        # A derivative of x less its mean: the order-6 coefficients sum to zero only to
+        # ~1e-6 relative, which an offset like q ≈ 1 rad would turn into a q̈ error.
+        if deriv:
+            x = x - x.mean(axis=0)
         return savgol_filter(
             x, self.samples, self.order, deriv=deriv, delta=self.dt, axis=0, mode="interp"
         )
@@ -290,10 +296,11 @@ GROUPS = {
     "joint 2": ("Fc2", "B2"),
     "wall": ("k_wall", "k_b_wall"),
 }
-ILL_CONDITIONED = 1e3
-# Rows where |q̇_j| < SLOW·v_s leave joint j's fit: there tanh(q̇/v_s) is steep, and the
-# filter's error in q̇ is a large error in the regressor.
-SLOW = 20.0  # the scaled regressor's condition number above which we warn
+ILL_CONDITIONED = 1e3  # the scaled regressor's condition number above which we warn
+# Rows with |q̇_j| < SLOW·v_s anywhere in their filter window leave joint j's fit: there
+# tanh(q̇/v_s) is steep, and the filter's error in q̇ (a reversal, a stick) is a large
+# error in the regressor, which the smoothing then spreads over the window.
+SLOW = 20.0
 
 
 def parse_fit(text: str) -> list[str]:
@@ -457,7 +464,9 @@ def joint_regression(s: Signals, scenario, joint: int, fit: list[str], rigid) ->
     friction, damping = GROUPS[group]
     columns = {friction: np.tanh(v / scenario.friction.velocity_scale), damping: v}
     y = s.tau[:, joint] + JtF - rigid[:, joint]
-    moving = np.abs(v) > SLOW * scenario.friction.velocity_scale
+    moving = (
+        minimum_filter1d(np.abs(v), s.smooth.samples) > SLOW * scenario.friction.velocity_scale
+    )
     return _group(s, scenario, group, fit, y, columns, moving)
 
 

@@ -5,4 +5,4 @@
 plugins: [contour_tracking.systems.excitation]
 controller: !JointExcitationParameters {}
 feedforward: !NoFeedforward {}
-duration: 14.0  # s: 1 to the free pose, 6 of multi-sine, 1 to the wall, 6 pressing
+duration: 18.0  # s: 1 to the free pose, 6 of multi-sine, 1 to the wall, 10 pressing

@@ -51,9 +51,11 @@ class JointExcitationParameters(Checked):
     frequencies: list[float] = field(default_factory=lambda: [0.3, 0.7, 1.3, 2.1])  # Hz
     move_time: float = 1.0  # s, each quintic move, and the press's ramp
     free_time: float = 6.0  # s, the multi-sine
-    press_force: float = 20.0  # N, mean normal force of the press
-    press_amplitude: float = 15.0  # N, of the force multi-sine
-    press_frequencies: list[float] = field(default_factory=lambda: [3.0, 7.0, 11.0])  # Hz
+    press_force: float = 40.0  # N, mean normal force of the press
+    press_amplitude: float = 35.0  # N, of the force multi-sine (F_p stays ≥ 5 N)
+    # Hz; below the filter's band edge (docs/model.md §16.2), and with a common period of
+    # 10 s, longer than the press, so the encoder's quantisation does not repeat.
+    press_frequencies: list[float] = field(default_factory=lambda: [3.1, 7.3, 11.7])
 
     def errors(self, path: str) -> list[ParameterError]:
         return [
