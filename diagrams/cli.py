@@ -449,7 +449,7 @@ def build_parser() -> argparse.ArgumentParser:
     ident.add_argument("--scenario", help="the arm, wall and v_s the log was taken with")
     ident.add_argument("--fit", help="parameters, e.g. Fc1,Fc2,B1,B2,k_wall,k_b_wall")
     ident.add_argument(
-        "--columns", help="a column map YAML for a foreign CSV (docs/model.md §16.1)"
+        "--columns", help="a column map YAML for a foreign CSV (docs/model.md §20.1)"
     )
     ident.add_argument("--validate", help="a second log: the fit shown on it")
     ident.add_argument("--self-test", metavar="SCENARIO", help="simulate, perturb, recover")

@@ -1,5 +1,5 @@
 """Identification from a measured log: the arm's joint friction and damping, the wall's
-k and k_b, by equation error with their covariance (docs/model.md §16).
+k and k_b, by equation error with their covariance (docs/model.md §20).
 
 A log is the project's log.npz or log.csv (`contour export`), or a CSV from elsewhere
 with a column map (read_column_map: one entry per signal, its column, unit and scale).
@@ -214,7 +214,7 @@ def check_log(log: MeasuredLog, source: str, columns: dict | None = None) -> Mea
     return log
 
 
-# The filter (docs/model.md §16.2): a Savitzky–Golay fit of WINDOW seconds, order ORDER,
+# The filter (docs/model.md §20.2): a Savitzky–Golay fit of WINDOW seconds, order ORDER,
 # gives q, q̇, q̈ from the sampled q; the same fit, order 0 derivative, smooths both
 # sides of each regression. Order 6: its q̇ is within 0.2 % of the true one up to 17 Hz
 # (order 4: −0.8 % at 11 Hz, −4 % at 17 Hz), so the press's δ̇ keeps its size and k_b

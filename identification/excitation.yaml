@@ -1,4 +1,4 @@
-# The identification experiment of `contour identify --self-test` (docs/model.md §16.4):
+# The identification experiment of `contour identify --self-test` (docs/model.md §20.4):
 # the thesis arm with joint friction, a joint-space multi-sine away from the wall, then
 # a press on the thesis wall with a multi-sine normal force. The controller is the
 # experiment (systems/excitation.py, loaded as a plug-in), not a force controller.

@@ -1,5 +1,5 @@
 """An identification experiment: a joint-space multi-sine, then a press on the wall with a
-multi-sine force (docs/model.md §16.4).
+multi-sine force (docs/model.md §20.4).
 
 Not a force controller for tracking: it drives the arm so that a log excites the
 parameters `contour identify` fits (joint friction and damping, the wall's k and k_b).
@@ -53,7 +53,7 @@ class JointExcitationParameters(Checked):
     free_time: float = 6.0  # s, the multi-sine
     press_force: float = 40.0  # N, mean normal force of the press
     press_amplitude: float = 35.0  # N, of the force multi-sine (F_p stays ≥ 5 N)
-    # Hz; below the filter's band edge (docs/model.md §16.2), and with a common period of
+    # Hz; below the filter's band edge (docs/model.md §20.2), and with a common period of
     # 10 s, longer than the press, so the encoder's quantisation does not repeat.
     press_frequencies: list[float] = field(default_factory=lambda: [3.1, 7.3, 11.7])
 

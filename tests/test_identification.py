@@ -1,4 +1,4 @@
-"""Identification from a log (diagrams/identification.py, docs/model.md §16)."""
+"""Identification from a log (diagrams/identification.py, docs/model.md §20)."""
 
 import math
 import re

@@ -1,5 +1,5 @@
 """`contour identify`: a log's fit into identified.yaml, identify.md and identify.png, and
-the self-test over seeds through the runner (docs/model.md §16).
+the self-test over seeds through the runner (docs/model.md §20).
 
     contour identify LOG --scenario SCENARIO --fit Fc1,B1,... [--columns MAP.yaml]
                          [--validate LOG2] [--out DIR]
@@ -92,7 +92,7 @@ def identify(log_path, scenario_name, fit, out, columns=None, validate=None) -> 
     text = [
         f"# Identification of {log_path}",
         "",
-        "Equation error, least squares (docs/model.md §16); 95 % intervals from the "
+        "Equation error, least squares (docs/model.md §20); 95 % intervals from the "
         "Newey–West covariance of the residuals.",
         "",
         _table(regressions, None),
