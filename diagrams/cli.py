@@ -606,7 +606,7 @@ def build_parser() -> argparse.ArgumentParser:
         action="append",
         required=True,
         metavar="FIELD=V1,V2,...",
-        help="a field and its grid values; at most twice",
+        help="a field and its grid values; at most twice (default: none; required)",
     )
     smap.add_argument(
         "--set",
@@ -635,13 +635,24 @@ def build_parser() -> argparse.ArgumentParser:
 
     ident = command("identify", "fit friction, damping and the wall's k, k_b to a measured log")
     ident.add_argument("log", nargs="?", help="log.npz, log.csv, or a CSV with --columns")
-    ident.add_argument("--scenario", help="the arm, wall and v_s the log was taken with")
-    ident.add_argument("--fit", help="parameters, e.g. Fc1,Fc2,B1,B2,k_wall,k_b_wall")
     ident.add_argument(
-        "--columns", help="a column map YAML for a foreign CSV (docs/model.md §20.1)"
+        "--scenario",
+        help="the arm, wall and v_s the log was taken with (default: none; required with LOG)",
     )
-    ident.add_argument("--validate", help="a second log: the fit shown on it")
-    ident.add_argument("--self-test", metavar="SCENARIO", help="simulate, perturb, recover")
+    ident.add_argument(
+        "--fit",
+        help="parameters, e.g. Fc1,Fc2,B1,B2,k_wall,k_b_wall (default: none; required with LOG)",
+    )
+    ident.add_argument(
+        "--columns",
+        help="a column map YAML for a foreign CSV (docs/model.md §20.1) (default: none, the project's own log)",
+    )
+    ident.add_argument("--validate", help="a second log: the fit shown on it (default: none)")
+    ident.add_argument(
+        "--self-test",
+        metavar="SCENARIO",
+        help="simulate, perturb, recover (default: none, identify LOG)",
+    )
     ident.add_argument("--seeds", type=int, default=20, help="the self-test's seeds")
     _add_runner_flags(ident, "output folder (default: out/identify)")
     ident.set_defaults(handler=_cmd_identify, workers=1)
