@@ -645,7 +645,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     ident.add_argument(
         "--columns",
-        help="a column map YAML for a foreign CSV (docs/model.md §20.1) (default: none, the project's own log)",
+        help="a column map YAML for a foreign CSV, docs/model.md §20.1 (default: none, the "
+        "project's own log)",
     )
     ident.add_argument("--validate", help="a second log: the fit shown on it (default: none)")
     ident.add_argument(
