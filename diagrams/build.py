@@ -17,7 +17,10 @@ controller reads the sensor.
 """
 
 import math
+import signal
+import threading
 import time
+from collections import deque
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -34,6 +37,8 @@ from contour_tracking.diagrams.scenario import (
     Scenario,
     UrdfPlant,
 )
+from contour_tracking.diagrams.stiffness import time_constants
+from contour_tracking.diagrams.validation import MIN_MAX_STEP
 from contour_tracking.systems.analytic_arm import AnalyticScaraArm
 from contour_tracking.systems.chattering import chattering_of_samples
 from contour_tracking.systems.choices import APPROACH, CONTROLLERS, FEEDFORWARD
@@ -65,6 +70,65 @@ from contour_tracking.systems.wall_contact import WallContact, sensed_normal_for
 MAX_JOINT_SPEED = 50.0  # rad/s
 MAX_PENETRATION = 0.01  # m, 1 cm into a 1e5 N/m wall is 1 kN
 CHECK_PERIOD = 0.5  # s of simulated time between divergence checks of the log
+
+
+# The progress watchdog: a run whose simulated time advances by less than WATCH_FLOOR
+# simulated seconds per wall-clock second over WATCH_TIME seconds of wall time is stopped
+# as diverged (the thesis runs at ~25x real time, 2500x the floor). It is checked on a
+# SIGALRM every WATCH_INTERVAL of wall time, which Drake's interruptible AdvanceTo
+# delivers between steps: no Python call per step.
+WATCH_FLOOR = 0.01  # simulated s per wall s
+WATCH_TIME = 30.0  # s of wall time
+WATCH_INTERVAL = 5.0  # s of wall time between checks
+
+
+class _CrawlingError(Exception):
+    """Raised from the watchdog's signal handler inside AdvanceTo."""
+
+
+class _Watchdog:
+    """SIGALRM every WATCH_INTERVAL while a run simulates, raising _CrawlingError once the
+    last WATCH_TIME of wall time advanced the simulated time by less than WATCH_FLOOR
+    times it. Off the main thread (a Dask worker's thread), where no signal reaches, it
+    does nothing."""
+
+    def __init__(self, context):
+        self.context = context
+        self.active = threading.current_thread() is threading.main_thread()
+
+    def __enter__(self):
+        if self.active:
+            self.history = deque([(time.perf_counter(), self.context.get_time())])
+            self.previous = signal.signal(signal.SIGALRM, self._check)
+            signal.setitimer(signal.ITIMER_REAL, WATCH_INTERVAL, WATCH_INTERVAL)
+        return self
+
+    def _check(self, signum, frame) -> None:
+        now, simulated = time.perf_counter(), self.context.get_time()
+        self.history.append((now, simulated))
+        while len(self.history) > 2 and now - self.history[1][0] >= WATCH_TIME:
+            self.history.popleft()  # keep the newest sample at least WATCH_TIME old
+        then, simulated_then = self.history[0]
+        rate = (simulated - simulated_then) / (now - then)
+        if now - then >= WATCH_TIME and rate < WATCH_FLOOR:
+            raise _CrawlingError(
+                f"{rate:.2g} simulated s per wall-clock s over the last {now - then:.3g} s, "
+                f"below the floor of {WATCH_FLOOR:g}"
+            )
+
+    def __exit__(self, *exc) -> None:
+        if self.active:
+            signal.setitimer(signal.ITIMER_REAL, 0.0)
+            signal.signal(signal.SIGALRM, self.previous)
+
+
+def _stiffest(scenario) -> str:
+    """The field of the fastest time constant (diagrams/stiffness.py), for the user."""
+    fastest = time_constants(scenario, MIN_MAX_STEP)[0]
+    return (
+        f"the stiffest field is {fastest.path} = {fastest.value!r} (time constant "
+        f"{fastest.formula}: {fastest.tau:.2g} s)"
+    )
 
 
 class DivergenceError(RuntimeError):
@@ -543,17 +607,23 @@ def simulate(
         # every 0.05 s cost another ~4 %; every 0.5 s costs nothing measurable.
         end = scenario.duration + built.max_lag * built.period
         checked, chunks = 0, math.ceil(round(end / CHECK_PERIOD, 9))
-        for k in range(1, chunks + 1):
-            simulator.AdvanceTo(min(end, k * CHECK_PERIOD))
-            violation = _first_violation(log.data()[state_rows, checked:], surface, scenario)
-            if violation is not None:
-                index, cause = violation
-                t = float(log.sample_times()[checked + index])
-                diverged = DivergenceError(f"simulation diverged at t = {t:.4f} s: {cause}", t)
-                break
-            checked = log.num_samples()
-            if progress is not None:
-                progress(context.get_time())
+        with _Watchdog(context):
+            for k in range(1, chunks + 1):
+                simulator.AdvanceTo(min(end, k * CHECK_PERIOD))
+                states = log.data()[state_rows, checked:]
+                violation = _first_violation(states, surface, scenario)
+                if violation is not None:
+                    index, cause = violation
+                    t = float(log.sample_times()[checked + index])
+                    diverged = DivergenceError(f"simulation diverged at t = {t:.4f} s: {cause}", t)
+                    break
+                checked = log.num_samples()
+                if progress is not None:
+                    progress(context.get_time())
+    except _CrawlingError as crawling:
+        t = context.get_time()
+        message = f"simulation too slow at t = {t:.4f} s: {crawling}; {_stiffest(scenario)}"
+        diverged = DivergenceError(message, t)
     except RuntimeError as error:  # the integrator giving up on an exploding state
         t = context.get_time()
         diverged = DivergenceError(f"simulation diverged at t = {t:.4f} s: {error}", t)

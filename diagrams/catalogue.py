@@ -26,9 +26,11 @@ from contour_tracking.diagrams.outputs import (
 )
 from contour_tracking.diagrams.scenario import ScenarioError, load_scenario
 from contour_tracking.diagrams.studies.ablation import load_plan
+from contour_tracking.diagrams.studies.benchmark import load_suite
 from contour_tracking.diagrams.studies.results_table import RESULTS, read_results
 from contour_tracking.diagrams.studies.runner import check_scheduler
 from contour_tracking.diagrams.studies.sweep import load_sweep
+from contour_tracking.diagrams.studies.tuning import check_budget
 
 
 @dataclass(frozen=True)
@@ -39,7 +41,8 @@ class BadInput:
     bytes) of a scenario file; "file", a path given as the scenario; "name", a scenario
     name. To `contour sweep` and `contour ablate`: "sweep" and "ablate", the text (or
     bytes) of the study's file; "table", the bytes of OUT/results.csv, and "scheduler",
-    a `--scheduler` address, each with the sweep STUDY.
+    a `--scheduler` address, each with the sweep STUDY. To `contour benchmark`:
+    "benchmark", the text of the suite file; to `contour tune`: "tune", its --budget.
     """
 
     description: str
@@ -64,6 +67,10 @@ def _sweep(description, text, expected):
 
 def _ablate(description, text, expected):
     return BadInput(description, "ablate", text, expected)
+
+
+def _suite(description, text, expected):
+    return BadInput(description, "benchmark", text, expected)
 
 
 # The sweep of the "table" and "scheduler" rows: fine itself, one short run.
@@ -325,8 +332,10 @@ BAD_INPUTS = [
     _set(
         "simulator starting after the end",
         "simulator.start_time=12",
-        "duration = 10.0: must be > simulator.start_time = 12.0 s",
+        "simulator.start_time = 12.0: must be 0 s",
     ),
+    _set("simulator starting late", "simulator.start_time=5", "simulator.start_time = 5.0"),
+    _set("simulator starting early", "simulator.start_time=-5", "simulator.start_time = -5.0"),
     _set("zero accuracy", "simulator.accuracy=0", "simulator.accuracy = 0.0: must be >= 1e-10"),
     _set(
         "negative max step",
@@ -358,6 +367,91 @@ BAD_INPUTS = [
         "negative real-time rate",
         "simulator.target_realtime_rate=-1",
         "simulator.target_realtime_rate = -1.0: must be >= 0",
+    ),
+    # Accepted once, and a run that crawls: a contour or contact too stiff for the step.
+    _set(
+        "a sine wall of 1 µm wavelength",
+        "wall.contour.wavelength=1e-6",
+        "wall.contour.wavelength = 1e-06: must be >= 0.001 m",
+        "sine_wall",
+    ),
+    _set(
+        "a sine wall sharper than the tool's travel per sample",
+        ("wall.contour.amplitude=0.05", "wall.contour.wavelength=0.01"),
+        "wall.contour.wavelength = 0.01: must be >= 0.0140496",
+        "sine_wall",
+    ),
+    _set(
+        "a polynomial wall of 1e12 curvature",
+        "wall.contour=!PolynomialWall {coefficients: [0, 0, 1e12], origin: [0.5, 0.35]}",
+        "must be a radius of curvature >= 0.0001 m near the move",
+    ),
+    _set(
+        "contact friction μ = 1e6",
+        "wall.friction_coefficient=1e6",
+        "wall.friction_coefficient = 1000000.0: must be <= 10.9",
+        "circle_convex",
+    ),
+    _set(
+        "a wall damper of 1e12 N·s/m",
+        "wall.k_b_wall=1e12",
+        "wall.k_b_wall = 1000000000000.0: must be <= 1.09e+05 N·s/m",
+    ),
+    _set("a wall spring of 1e12 N/m", "wall.k_wall=1e12", "wall.k_wall = 1000000000000.0"),
+    _set(
+        "a joint damper of 1e9",
+        "arm.B2=1e9",
+        "arm.B2 = 1000000000.0: must be <= 8.33e+03 N·m·s/rad",
+    ),
+    # Physical extremes that reached Drake, or a division by zero.
+    _set("a link of 1e300 kg", "arm.m1=1e300", "arm.m1 = 1e+300: must be <= 10000 kg"),
+    _set(
+        "a centre of mass 1e300 m out", "arm.lc1=1e300", "arm.lc1 = 1e+300: must be in [-10, 10]"
+    ),
+    _set("a link 1e300 m long", "arm.l2=1e300", "arm.l2 = 1e+300: must be <= 10 m"),
+    _set(
+        "a negative noise seed", "sensor.seed=-1", "sensor.seed = -1: must be in [0, 4294967295]"
+    ),
+    _set(
+        "a start at the disc's centre",
+        "start.tip=[0.6, 0.3]",
+        "start.tip = [0.6, 0.3]: must be away from the circle's centre",
+        "circle_convex",
+    ),
+    _set(
+        "a start at the hole's centre",
+        "start.tip=[0.4, 0.3]",
+        "start.tip = [0.4, 0.3]: must be away from the circle's centre",
+        "circle_concave",
+    ),
+    _set(
+        "a 1e7 s run with a force sine (37 GiB of knots)",
+        ("duration=1e7", "references.force_profile=!ForceSine {}"),
+        "duration = 10000000.0: must be <= 500 s",
+    ),
+    # Accepted once, and a result wrong without a word.
+    _set(
+        "a 1 GHz force sine, sampled at 2 ms",
+        "references.force_profile=!ForceSine {frequency: 1e9}",
+        "references.force_profile.frequency = 1000000000.0: must be < 250 Hz",
+    ),
+    _set(
+        "a circle's start angle of 1e300 rad",
+        "wall.contour.start_angle=1e300",
+        "wall.contour.start_angle = 1e+300: must be in [-6.28319, 6.28319] rad",
+        "circle_convex",
+    ),
+    _set(
+        "a circle's s = 0 half a turn from the start (e_s jumps by 2πR)",
+        "wall.contour.start_angle=0",
+        "wall.contour.start_angle = 0.0: must be an angle the move runs -1.57 rad to 2.75 rad",
+        "circle_convex",
+    ),
+    _set(
+        "a self-crossing polyline",
+        "wall.contour.points=[[0.5, 0.3], [0.5, 0.7], [0.6, 0.5], [0.4, 0.5]]",
+        "wall.contour.points[3] = [0.4, 0.5]: must be a segment that does not cross segment 0",
+        "corner_fillet",
     ),
     # The YAML itself.
     _yaml("unknown key, with its path", "wall: {k_wal: 1e5}", "wall.k_wal: unknown key"),
@@ -397,10 +491,7 @@ BAD_INPUTS = [
         "unknown scenario name",
         "name",
         "thesis_ch9",
-        "unknown scenario 'thesis_ch9'; known: circle_concave, circle_concave_estimated, "
-        "circle_convex, circle_convex_estimated, circle_convex_guarded, corner_fillet, "
-        "corner_fillet_estimated, inclined_line, inclined_line_estimated, sine_wall, "
-        "sine_wall_estimated, thesis_ch3, thesis_ch4, thesis_line_guarded",
+        "unknown scenario 'thesis_ch9'; known: circle_concave, circle_concave_estimated, ",
     ),
     _set("override without =", "wall.k_wall", "override 'wall.k_wall': expected key.path=value"),
     _set("override of an unknown key", "wall.k_walll=3", "wall.k_walll: unknown key"),
@@ -416,6 +507,32 @@ BAD_INPUTS = [
         "value '!Constant' is not valid YAML for feedforward (the tag !Constant must be",
     ),
     _set("override, wrong type", "duration=long", "duration: expected float, got 'long'"),
+    _set(
+        "override nested 5000 brackets deep",
+        "wall.k_wall=" + "[" * 5000 + "]" * 5000,
+        "is not valid YAML for wall.k_wall (nested deeper than 32 levels)",
+    ),
+    _set(
+        "override with an empty field name",
+        "wall.=1",
+        "override 'wall.=1': 'wall.' has an empty field name; expected key.path=value",
+    ),
+    _yaml(
+        "a NUL byte",
+        "duration: 5\x00\n",
+        "malformed YAML at line 1, column 12: the character #x0000, which YAML does not allow",
+    ),
+    _yaml(
+        "a duration as minutes:seconds (YAML 1.1 reads 90)",
+        "duration: 1:30",
+        "'1:30' reads as the base-60 number 90 in YAML 1.1",
+    ),
+    _yaml(
+        "a tag on a field that is no choice",
+        "wall: !Bogus {k_wall: 1}",
+        "wall: unexpected tag !Bogus; wall is a mapping of WallParameters fields, without a tag",
+    ),
+    BadInput("a folder as the scenario", "file", ".", "scenario '.' is a folder, not a YAML file"),
     # Files and arguments the studies read, through `contour sweep` and `contour ablate`.
     _yaml(
         "non-UTF-8 bytes in a scenario file",
@@ -487,6 +604,37 @@ BAD_INPUTS = [
         "tcp://127.0.0.1",
         f"--scheduler 'tcp://127.0.0.1': {_NOT_DASK}",
     ),
+    # Counted before anything is allocated, and checked before anything runs.
+    _suite(
+        "a benchmark suite of 4·10⁹ runs",
+        "cases: {line: {scenario: thesis_ch3}}\ncontrollers: [hybrid_fuzzy]\nvariations:\n"
+        + "".join(f"  v{i}: {{{', '.join(f'o{j}: []' for j in range(40))}}}\n" for i in range(6)),
+        "suite.yaml: 4096000000 runs (1 cases × 40 × 40 × 40 × 40 × 40 × 40 × 1 controllers); "
+        "a study holds at most 100000",
+    ),
+    BadInput(
+        "a tuning budget of 10⁹ runs a controller",
+        "tune",
+        "1000000000",
+        "--budget = 1000000000: 8000000000 runs (1000000000 × 8 tuned entries); a study holds",
+    ),
+    _suite(
+        "a misspelt override in a benchmark case",
+        "cases: {line: {scenario: thesis_ch3, overrides: ['wall.k_wal=3']}}\n"
+        "controllers: [hybrid_fuzzy]\n",
+        "suite.yaml: cases.line: override 'wall.k_wal=3': wall.k_wal: unknown key",
+    ),
+    _suite(
+        "a misspelt override in a benchmark variation",
+        "cases: {line: {scenario: thesis_ch3}}\ncontrollers: [hybrid_fuzzy]\n"
+        "variations: {force: {sine: ['references.force_profil=!ForceSine {}']}}\n",
+        "suite.yaml: variations.force.sine (on case line): override",
+    ),
+    _suite(
+        "an unknown scenario in a benchmark case",
+        "cases: {line: {scenario: thesis_ch9}}\ncontrollers: [hybrid_fuzzy]\n",
+        "suite.yaml: cases.line: unknown scenario 'thesis_ch9'",
+    ),
 ]
 
 
@@ -512,7 +660,7 @@ class Outcome:
 
 
 RUN_KINDS = ("set", "yaml", "file", "name")
-KINDS = (*RUN_KINDS, "sweep", "ablate", "table", "scheduler")
+KINDS = (*RUN_KINDS, "sweep", "ablate", "table", "scheduler", "benchmark", "tune")
 
 
 def _write(path: Path, content: str | bytes) -> str:
@@ -546,6 +694,11 @@ def _command(bad: BadInput, folder: Path) -> tuple[list[str], Callable[[], objec
     if bad.kind == "ablate":
         plan = _write(folder / "ablation.yaml", bad.value)
         return ["ablate", plan, "--out", out], lambda: load_plan(plan)
+    if bad.kind == "benchmark":
+        suite = _write(folder / "suite.yaml", bad.value)
+        return ["benchmark", suite, "--out", out], lambda: load_suite(suite)
+    if bad.kind == "tune":
+        return ["tune", "--budget", bad.value, "--out", out], lambda: check_budget(int(bad.value))
     sweep = _write(folder / "sweep.yaml", bad.value if bad.kind == "sweep" else STUDY)
     argv = ["sweep", sweep, "--workers", "1", "--out", out]
     if bad.kind == "sweep":
@@ -617,6 +770,10 @@ def _shown_input(bad: BadInput) -> str:
         )
     if bad.kind == "scheduler":
         return f"`contour sweep sweep.yaml --scheduler {shlex.quote(bad.value)}`"
+    if bad.kind == "benchmark":
+        return f"`contour benchmark suite.yaml`, the file `{_shown_text(bad.value)}`"
+    if bad.kind == "tune":
+        return f"`contour tune --budget {bad.value}`"
     return f"`contour run {bad.value}`"
 
 

@@ -16,6 +16,7 @@ from pathlib import Path
 from contour_tracking.diagrams import plugins
 from contour_tracking.diagrams.build import SimulationInterrupted, build_diagram, simulate
 from contour_tracking.diagrams.export import FORMATS, ExportError, export_folder
+from contour_tracking.diagrams.log_schema import LogError
 from contour_tracking.diagrams.outputs import (
     EXIT_BAD_INPUT,
     EXIT_DIVERGED,
@@ -127,8 +128,8 @@ def run_scenario(
         metrics = write_run_logs(result, scenario, staging)  # log.npz, scenario.yaml
         try:
             write_diagram_picture(built.diagram, staging, built.layout)
-            write_replay(result.logs, scenario, staging / "replay.html")
-            if figures:
+            if figures and result.logs["t"].size:  # a run stopped at its first step: none
+                write_replay(result.logs, scenario, staging / "replay.html")
                 write_run_figures(result.logs, scenario, staging, fmt)
         except KeyboardInterrupt:  # the simulation is done: keep it, say the rest is not
             finish_run(staging, {**metrics, "complete": False, "interrupted": True})
@@ -256,24 +257,38 @@ def _cmd_figures(args) -> int:
     return 0
 
 
-def _check_run_folder(run: Path) -> None:
+def _check_run_folder(run: Path, action: str = "draw its figures", rewrites: str = "") -> None:
     """A run folder whose metrics.json lists its files holds exactly them
-    (verify_run_folder), or CommandError. Not checked: a bare log.npz and scenario.yaml,
-    or a folder written before run folders listed their files."""
+    (verify_run_folder; but `rewrites`, the file the command writes anew), or
+    CommandError. Not checked: a bare log.npz and scenario.yaml, or a folder written
+    before run folders listed their files."""
+    if not run.is_dir():
+        raise CommandError(f"{run}: not a folder; give a run folder (`contour run --out`)")
     if run_manifest(run) is None:
+        if not (run / "log.npz").is_file():
+            raise CommandError(f"{run}: not a run folder (no metrics.json, no log.npz)")
         return
-    problems = verify_run_folder(run)
+    problems = [p for p in verify_run_folder(run) if not rewrites or not p.startswith(rewrites)]
     if problems:
         more = f" (and {len(problems) - 1} more)" if len(problems) > 1 else ""
         raise CommandError(
             f"{run}: {problems[0]}{more}; its files are not one run's: run it again "
-            "rather than draw its figures"
+            f"rather than {action}"
         )
 
 
 def _cmd_replay(args) -> int:
-    _say_controller(Path(args.folder))
-    print(f"wrote {replay_folder(args.folder)}")
+    folder = Path(args.folder)
+    _check_run_folder(folder, "replay it", rewrites="replay.html:")
+    _say_controller(folder)
+    if run_manifest(folder) is None:  # written before run folders listed their files
+        written = replay_folder(folder)
+    else:  # written in a copy, listed in metrics.json, the folder replaced whole
+        with RunFolder(folder, overwrite=True, copy_existing=True) as staging:
+            replay_folder(staging)
+            finish_run(staging, read_metrics(staging))
+        written = folder / "replay.html"
+    print(f"wrote {written}")
     return 0
 
 
@@ -292,6 +307,7 @@ def _say_controller(folder: Path) -> None:
 
 
 def _cmd_export(args) -> int:
+    _check_run_folder(Path(args.folder), "export its log")
     for path in export_folder(args.folder, args.format):
         print(f"wrote {path}")
     return 0
@@ -473,7 +489,7 @@ def build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="replace a previous run's files in a non-empty --out (" + ", ".join(RUN_FILES) + ")",
     )
-    run.add_argument("--no-figures", action="store_true", help="skip the figures")
+    run.add_argument("--no-figures", action="store_true", help="skip the figures and replay.html")
     run.add_argument("--format", choices=FIGURE_FORMATS, default="png", help="the figures' format")
     run.set_defaults(handler=_cmd_run)
     ablate = command("ablate", "run named variants of a scenario, compared")
@@ -690,7 +706,7 @@ def _dispatch(argv) -> int:
         plugins.load_installed()
         plugins.load(args.plugin)
         return args.handler(args)
-    except (ScenarioError, ExportError, CommandError, OutputError) as error:
+    except (ScenarioError, ExportError, CommandError, OutputError, LogError) as error:
         print(f"error: {error}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except (

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from contour_tracking.diagrams.log_schema import LOG_SIGNALS, SIGNALS, read_log
+from contour_tracking.diagrams.log_schema import LOG_SIGNALS, SIGNALS, LogError, read_log
 from contour_tracking.diagrams.outputs import atomic_write
 
 FORMATS = ("csv", "mat")
@@ -65,7 +65,7 @@ def _read(folder: Path) -> dict[str, np.ndarray]:
     logs = read_log(path)
     lengths = {name: len(values) for name, values in logs.items()}
     if len(set(lengths.values())) > 1:
-        raise ValueError(f"{path}: the signals' lengths differ: {lengths}")
+        raise LogError(f"{path}: not a run's log (the signals' lengths differ: {lengths})")
     return logs
 
 

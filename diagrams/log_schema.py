@@ -8,6 +8,7 @@ units from it, and the README's table of signals is this table (a test compares 
 """
 
 import json
+import zipfile
 from dataclasses import asdict, dataclass
 
 import numpy as np
@@ -174,20 +175,30 @@ def write_log(path, logs: dict[str, np.ndarray]) -> None:
     np.savez(path, **logs, **{SCHEMA_KEY: np.array(schema)})
 
 
-# A log.npz written before s was logged names s_ref `y_ref` (issue 24).
+# A log.npz written before s was logged names s_ref `y_ref`.
 FORMER_NAMES = {"y_ref": "s_ref"}
 
 
+class LogError(ValueError):
+    """A log.npz that cannot be read as a run's log: its path and why, one line."""
+
+
 def read_log(path) -> dict[str, np.ndarray]:
-    """The signals of a log.npz (without its schema entry), checked against the schema.
+    """The signals of a log.npz (without its schema entry), checked against the schema;
+    LogError when the file is not one (truncated, not an npz, a signal missing).
 
     An older log is read in today's names: its `y_ref` is s_ref, and the s it lacks is
     s_ref − e_s (the logged s to rounding)."""
-    with np.load(path) as log:
-        logs = {FORMER_NAMES.get(key, key): log[key] for key in log.files if key != SCHEMA_KEY}
-    if "s" not in logs and {"s_ref", "e_s"} <= logs.keys():
-        logs["s"] = logs["s_ref"] - logs["e_s"]
-    return check_logs(logs)
+    try:
+        with np.load(path) as log:
+            logs = {FORMER_NAMES.get(key, key): log[key] for key in log.files if key != SCHEMA_KEY}
+        if "s" not in logs and {"s_ref", "e_s"} <= logs.keys():
+            logs["s"] = logs["s_ref"] - logs["e_s"]
+        return check_logs(logs)
+    except FileNotFoundError:
+        raise
+    except (OSError, EOFError, zipfile.BadZipFile, ValueError) as error:
+        raise LogError(f"{path}: not a run's log ({error})") from None
 
 
 def markdown_table() -> str:

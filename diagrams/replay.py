@@ -244,4 +244,7 @@ def replay_folder(folder) -> Path:
             )
     scenario_path = folder / "scenario.yaml"
     scenario = scenario_from_yaml(read_text(scenario_path), source=str(scenario_path))
-    return write_replay(read_log(folder / "log.npz"), scenario, folder / "replay.html")
+    logs = read_log(folder / "log.npz")
+    if not logs["t"].size:
+        raise ScenarioError(f"{folder / 'log.npz'}: holds no samples, nothing to replay")
+    return write_replay(logs, scenario, folder / "replay.html")

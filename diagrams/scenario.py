@@ -16,6 +16,7 @@ from pydrake.systems.analysis import SimulatorConfig
 
 from contour_tracking.diagrams import plugins
 from contour_tracking.diagrams.typed_yaml import (
+    MAX_YAML_DEPTH,
     ScenarioError,
     field_types,
     is_struct,
@@ -123,6 +124,8 @@ def known_scenarios() -> list[str]:
 def load_scenario(name_or_path: str, overrides: list[str] = ()) -> Scenario:
     """A named scenario (e.g. "thesis_ch3") or a YAML file, then `key.path=value` overrides."""
     path = Path(name_or_path)
+    if path.is_dir():
+        raise ScenarioError(f"scenario {str(path)!r} is a folder, not a YAML file")
     if not path.suffix:
         path = SCENARIO_DIR / f"{name_or_path}.yaml"
         if not path.is_file():
@@ -145,6 +148,11 @@ def apply_override(scenario: Scenario, override: str) -> Scenario:
     key, sep, value = override.partition("=")
     if not sep or not key.strip():
         raise ScenarioError(f"override {_quoted(override)}: expected key.path=value")
+    if not all(part.strip() for part in key.split(".")):
+        raise ScenarioError(
+            f"override {_quoted(override)}: {key.strip()!r} has an empty field name; expected "
+            "key.path=value"
+        )
     # Walk down the path; where it passes through a union field (e.g. feedforward), tag
     # the mapping with the scenario's current choice, else the loader would take the
     # union's first choice.
@@ -180,6 +188,8 @@ def _value_problem(text: str) -> str | None:
     a mapping (a tag picks a union's struct, which takes one: `!ConstantGains {}`)."""
     try:
         node = yaml.compose(text, Loader=yaml.SafeLoader)  # the tree; no tag constructed
+    except RecursionError:  # as a file's: typed_yaml's bound
+        return f"nested deeper than {MAX_YAML_DEPTH} levels"
     except yaml.YAMLError as error:
         mark = getattr(error, "problem_mark", None)
         problem = (getattr(error, "problem", None) or str(error)).replace(

@@ -6,6 +6,7 @@ a choice made with a YAML tag (`!ConstantGains {}`); a key given twice is an err
 """
 
 import dataclasses
+import re
 import types
 import typing
 from pathlib import Path
@@ -124,6 +125,11 @@ def _check(value, schema, path: str) -> None:
     if is_struct(schema):
         if not isinstance(value, dict):
             raise ScenarioError(f"{where}: expected a mapping of {_type_name(schema)} fields")
+        if isinstance(value, _Tagged) and value.tag != schema.__name__:
+            raise ScenarioError(
+                f"{where}: unexpected tag !{value.tag}; {where} is a mapping of "
+                f"{_type_name(schema)} fields, without a tag"
+            )
         known = field_types(schema)
         for key, item in value.items():
             if key not in known:
@@ -167,6 +173,10 @@ MAX_YAML_CHARACTERS = 1_000_000
 MAX_YAML_DEPTH = 32
 
 
+# YAML 1.1's sexagesimal numbers: `1:30` is 90 (a duration typed as minutes:seconds).
+_SEXAGESIMAL = re.compile(r"[-+]?[0-9][0-9_]*(:[0-5]?[0-9])+(\.[0-9_]*)?")
+
+
 def _refuse(source: str, node, problem: str):
     mark = node.start_mark
     at = f" at line {mark.line + 1}, column {mark.column + 1}"
@@ -193,6 +203,13 @@ def _check_nodes(root, source: str) -> None:
                 stack += [(key, depth + 1), (value, depth + 1)]
         elif isinstance(node, yaml.SequenceNode):
             stack += [(item, depth + 1) for item in node.value]
+        elif node.style is None and _SEXAGESIMAL.fullmatch(node.value):
+            _refuse(
+                source,
+                node,
+                f"{node.value!r} reads as the base-60 number {yaml.safe_load(node.value)!r} "
+                "in YAML 1.1 (write the number itself, or quote it)",
+            )
 
 
 def _parse_yaml(text: str, source: str):
@@ -206,6 +223,14 @@ def _parse_yaml(text: str, source: str):
         if root is not None:
             _check_nodes(root, source)
         return yaml.load(text, Loader=_TagKeepingLoader)  # noqa: S506 (a SafeLoader)
+    except yaml.reader.ReaderError as error:  # a character YAML does not allow (NUL)
+        line = text.count("\n", 0, error.position) + 1
+        column = error.position - text.rfind("\n", 0, error.position)
+        character = error.character if isinstance(error.character, int) else ord(error.character)
+        raise ScenarioError(
+            f"{source}: malformed YAML at line {line}, column {column}: the character "
+            f"#x{character:04x}, which YAML does not allow"
+        ) from None
     except yaml.YAMLError as error:
         mark = getattr(error, "problem_mark", None)
         at = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""

@@ -55,10 +55,14 @@ through `contour run` and writes docs/bad_inputs.md.
 import math
 from functools import partial
 
+import numpy as np
 from pydrake.systems.analysis import GetIntegrationSchemes
 
+from contour_tracking.diagrams.stiffness import time_constants
 from contour_tracking.diagrams.typed_yaml import ScenarioError, field_types, is_struct
 from contour_tracking.systems.choices import CONTROLLERS, FEEDFORWARD
+from contour_tracking.systems.contour import Circle, FilletedPolyline, PolynomialWall, SineWall
+from contour_tracking.systems.contour_frame import MATH
 from contour_tracking.systems.feedforward import NoFeedforward
 from contour_tracking.systems.joint_friction import CoulombFrictionParameters
 from contour_tracking.systems.kinematics import inverse_kinematics
@@ -66,6 +70,7 @@ from contour_tracking.systems.parameter_checks import (
     Checked,
     ParameterError,
     at_least,
+    at_most,
     finite,
     non_negative,
     one_of,
@@ -78,8 +83,11 @@ from contour_tracking.systems.planar_arm import (
     load_arm,
     start_pose,
 )
+from contour_tracking.systems.references import ForceSine
 
-# Values that are valid but would make a run take hours with no output: refused. A run's
+# Values that are valid but would make a run take hours with no output: refused.
+MAX_TURN_PER_SAMPLE = 0.2  # rad the task frame turns in one controller sample (11°)
+MAX_LOG_SAMPLES = 250_000  # a log's samples: 500 s at the thesis's 2 ms, ~60 MB A run's
 # cost is its integrator steps and controller updates (~20 µs each in Python).
 MIN_MAX_STEP = 1e-5  # s: a 10 s run of at least 10⁶ steps (the thesis runs take ~6·10³)
 MIN_ACCURACY = 1e-10  # the tight reference runs use 1e-7 (diagrams/accuracy.py)
@@ -107,9 +115,17 @@ def _simulator_errors(path: str, config) -> list[ParameterError]:
             " (a smaller cap makes a run take hours)",
         ),
         *at_least(f"{path}.accuracy", config.accuracy, MIN_ACCURACY, note=" (finer never ends)"),
-        *finite(f"{path}.start_time", config.start_time),
+        *_start_time_errors(f"{path}.start_time", config.start_time),
         *(non_negative(f"{path}.target_realtime_rate", rate, note=realtime) or pacing),
     ]
+
+
+def _start_time_errors(path: str, start_time: float) -> list[ParameterError]:
+    """A run starts at t = 0: the references, the tuner and the log count from there."""
+    if start_time == 0.0:
+        return []
+    note = " (a run starts at t = 0; references.start_time delays the move)"
+    return [ParameterError(path, start_time, "0", "s", note)]
 
 
 def _controller_period_errors(scenario) -> list[ParameterError]:
@@ -171,7 +187,11 @@ def _start_errors(scenario) -> list[ParameterError]:
         reach = f"within the arm's reach, {abs(arm.l1 - arm.l2):.4f} m to {arm.l1 + arm.l2:.4f} m"
         note = f" from the base (it is {math.hypot(x, y):.4f} m)"
         return [ParameterError("start.tip", start.tip, reach, note=note)]
-    depth = scenario.wall.geometry().frame(x, y).penetration
+    try:
+        depth = scenario.wall.geometry().frame(x, y).penetration
+    except ZeroDivisionError:  # a circle's centre: every direction is its normal
+        note = " (the wall's normal is undefined there)"
+        return [ParameterError("start.tip", start.tip, "away from the circle's centre", note=note)]
     if depth >= 0.0:
         where = f" (it is {100 * depth:.3g} cm inside)" if depth > 0 else " (it is on the wall)"
         return [ParameterError("start.tip", start.tip, "on the free side of the wall", note=where)]
@@ -180,6 +200,13 @@ def _start_errors(scenario) -> list[ParameterError]:
         note = f" (it is {-depth:.3g} m away; the tool approaches along the wall's normal)"
         return [ParameterError("start.tip", start.tip, allowed, note=note)]
     return []
+
+
+def _move(scenario) -> list[float]:
+    """s of the contour from the start's over references.distance, at 1 mm steps."""
+    start = scenario.wall.geometry().frame(*scenario.start.tip).s
+    distance = scenario.references.distance
+    return [start + min(step * 1e-3, distance) for step in range(int(distance / 1e-3) + 1)]
 
 
 def _travel_errors(scenario) -> list[ParameterError]:
@@ -202,8 +229,8 @@ def _travel_errors(scenario) -> list[ParameterError]:
                 return [ParameterError("references.distance", distance, allowed, "m", note)]
         return []
     inner, outer = abs(arm.l1 - arm.l2), arm.l1 + arm.l2
-    for step in range(int(distance / 1e-3) + 1):
-        x, y = surface.point_at(start + min(step * 1e-3, distance))
+    for step, s in enumerate(_move(scenario)):
+        x, y = surface.point_at(s)
         if not inner <= math.hypot(x, y) <= outer:
             allowed = "a move that stays inside the arm's reach"
             note = (
@@ -249,12 +276,96 @@ def _plant_step_errors(scenario) -> list[ParameterError]:
     return [ParameterError("controller.period", period, allowed, "s", note)]
 
 
-def _duration_errors(scenario) -> list[ParameterError]:
-    start = scenario.simulator.start_time
-    if scenario.duration > start:
+def _stiffness_errors(scenario) -> list[ParameterError]:
+    """Each time constant (diagrams/stiffness.py) at least the smallest step."""
+    return [
+        ParameterError(
+            c.path,
+            c.value,
+            f"<= {c.limit:.3g}",
+            c.unit,
+            f" (its time constant, {c.formula}, is {c.tau:.2g} s, below the smallest step "
+            f"{MIN_MAX_STEP:g} s: the integrator would crawl)",
+        )
+        for c in time_constants(scenario, MIN_MAX_STEP)
+        if c.tau < MIN_MAX_STEP
+    ]
+
+
+def _curvature_errors(scenario) -> list[ParameterError]:
+    """A contour's radius of curvature at least the tool's travel in a controller sample
+    over MAX_TURN_PER_SAMPLE: the task frame, held for a sample, turns no more."""
+    contour = scenario.wall.contour
+    travel = scenario.references.cruise_speed * scenario.controller.period
+    least = travel / MAX_TURN_PER_SAMPLE
+    note = (
+        f" (the tool travels cruise_speed·controller.period = {travel:.3g} m a sample; the "
+        f"task frame may turn by at most {MAX_TURN_PER_SAMPLE:g} rad a sample)"
+    )
+    path = "wall.contour"
+    if isinstance(contour, Circle):
+        return at_least(f"{path}.radius", contour.radius, least, "m", note)
+    if isinstance(contour, FilletedPolyline):
+        return at_least(f"{path}.fillet_radius", contour.fillet_radius, least, "m", note)
+    if isinstance(contour, SineWall):  # radius of curvature wavelength²/(4π²·|amplitude|)
+        shortest = 2.0 * math.pi * math.sqrt(abs(contour.amplitude) * least)
+        return at_least(f"{path}.wavelength", contour.wavelength, shortest, "m", note)
+    if isinstance(contour, PolynomialWall):  # along v within distance of the start's foot
+        surface = scenario.wall.geometry()
+        foot = surface.depth_and_foot(MATH, *scenario.start.tip)[1]
+        distance = scenario.references.distance
+        bend, v = max(
+            (abs(surface.frame_on_wall(MATH, 0.0, v).curvature), v)
+            for v in foot + distance * np.linspace(-1.0, 1.0, 201)
+        )
+        if bend * least <= 1.0:
+            return []
+        allowed = f"a radius of curvature >= {least:.3g} m near the move"
+        where = f" (it is {1.0 / bend:.3g} m at v = {v:.4g} m in the wall's frame; {note[2:]}"
+        return [ParameterError(f"{path}.coefficients", contour.coefficients, allowed, note=where)]
+    return []
+
+
+def _wrap_errors(scenario) -> list[ParameterError]:
+    """On a circle, s wraps half a turn from start_angle: the move starts within a
+    quarter turn of it (the tool may land behind its start) and ends an eighth of a
+    turn short of the wrap (it may overshoot), so that s and e_s are continuous."""
+    contour = scenario.wall.contour
+    if not isinstance(contour, Circle):
         return []
-    allowed, note = f"> simulator.start_time = {start!r}", " (the run ends at t = duration)"
-    return [ParameterError("duration", scenario.duration, allowed, "s", note)]
+    move = _move(scenario)
+    turned = (move[0] / contour.radius, move[-1] / contour.radius)  # rad from start_angle
+    earliest, latest = -math.pi / 2, 7 * math.pi / 8
+    if earliest <= turned[0] and turned[1] <= latest:
+        return []
+    note = (
+        f" (s wraps half a turn from it; the move runs {turned[0]:.3g} rad to "
+        f"{turned[1]:.3g} rad from it)"
+    )
+    allowed = f"an angle the move runs {earliest:.3g} rad to {latest:.3g} rad from"
+    return [ParameterError("wall.contour.start_angle", contour.start_angle, allowed, "", note)]
+
+
+def _log_size_errors(scenario) -> list[ParameterError]:
+    """A run's memory is its log's: at most MAX_LOG_SAMPLES samples."""
+    period = scenario.controller.period
+    longest = MAX_LOG_SAMPLES * period
+    note = (
+        f" (the log holds a sample every controller.period = {period!r} s, at most "
+        f"{MAX_LOG_SAMPLES}; a force sine holds a knot each)"
+    )
+    return at_most("duration", scenario.duration, longest, "s", note)
+
+
+def _sine_rate_errors(scenario) -> list[ParameterError]:
+    """A force sine below the controller's Nyquist rate, else its samples alias it."""
+    profile = scenario.references.force_profile
+    nyquist = 0.5 / scenario.controller.period
+    if not isinstance(profile, ForceSine) or profile.frequency < nyquist:
+        return []
+    note = " (the controller's Nyquist rate, 1/(2·controller.period); above it the sine aliases)"
+    path = "references.force_profile.frequency"
+    return [ParameterError(path, profile.frequency, f"< {nyquist:g}", "Hz", note)]
 
 
 def _friction_errors(scenario) -> list[ParameterError]:
@@ -272,6 +383,7 @@ def _friction_errors(scenario) -> list[ParameterError]:
 
 # Checks across fields, each with the fields it reads: it runs only when they are in range.
 _ACROSS = [
+    (("wall", "start", "references", "controller.period"), _curvature_errors),
     (("arm.l1", "arm.l2", "start", "wall.line", "wall.contour"), _start_errors),
     (
         ("arm.l1", "arm.l2", "start", "wall.line", "wall.contour", "references"),
@@ -281,7 +393,10 @@ _ACROSS = [
     (("arm", "friction"), _friction_errors),
     (("controller.period",), _controller_period_errors),
     (("controller.period", "plant.time_step"), _plant_step_errors),
-    (("duration", "simulator.start_time"), _duration_errors),
+    (("arm", "start", "wall", "friction", "references"), _stiffness_errors),
+    (("wall", "start", "references", "arm"), _wrap_errors),
+    (("duration", "controller.period"), _log_size_errors),
+    (("references.force_profile", "controller.period"), _sine_rate_errors),
 ]
 
 

@@ -30,10 +30,10 @@ from contour_tracking.systems.contour_polyline import FilletedPolyline, Polyline
 from contour_tracking.systems.parameter_checks import (
     Checked,
     ParameterError,
-    finite,
     one_of,
     pair,
     positive,
+    within,
 )
 from contour_tracking.systems.registry import Choice, Registry
 from contour_tracking.systems.wall_line import PointNormalLine, ThesisLine, WallLine
@@ -121,6 +121,11 @@ class CircleGeometry(ContourGeometry):
         )
 
 
+TURN = 2.0 * math.pi
+# Beyond a turn either way the angle's rounding moves s (at 1e300 by whole turns).
+ANGLE_NOTE = " rad (one turn either way; beyond, rounding moves s)"
+
+
 @dataclass
 class Circle(Checked):
     """A circular contour: solid "disc" (the tool presses from outside, convex) or "hole"
@@ -139,7 +144,7 @@ class Circle(Checked):
             *pair(f"{path}.centre", self.centre, "(x, y) in m"),
             *positive(f"{path}.radius", self.radius, "m"),
             *one_of(f"{path}.solid", self.solid, ("disc", "hole"), " (which side is solid)"),
-            *finite(f"{path}.start_angle", self.start_angle),
+            *within(f"{path}.start_angle", self.start_angle, -TURN, TURN, ANGLE_NOTE),
         ]
 
     def geometry(self) -> CircleGeometry:

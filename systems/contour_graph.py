@@ -45,9 +45,9 @@ from contour_tracking.systems.contour_frame import (
 from contour_tracking.systems.parameter_checks import (
     Checked,
     ParameterError,
+    at_least,
     finite,
     pair,
-    positive,
 )
 
 _NODES, _WEIGHTS = (a.tolist() for a in np.polynomial.legendre.leggauss(12))
@@ -154,11 +154,18 @@ class GraphWallGeometry(ContourGeometry):
         return ContourFrame(depth, (nx, ny), (ny, -nx), bend / root**3, s)
 
     def _v_at(self, s: float) -> float:
-        """The v of arc length s, by Newton's method on s(v) (ds/dv = √(1 + g′²) ≥ 1)."""
-        v = s
-        for _ in range(50):
+        """The v of arc length s, by Newton's method on s(v) (ds/dv = √(1 + g′²) ≥ 1),
+        kept to the bracket between 0 and s that holds it (|s(v)| ≥ |v|, s(0) = 0) by
+        bisection where a step would leave it: a steep wall's steps overshoot, and s(v)
+        far out would integrate panels all the way there."""
+        v, (low, high) = s, sorted((0.0, s))
+        for _ in range(100):
             slope = self.profile.values(MATH, v)[1]
-            step = (self.arc_length(MATH, v) - s) / math.sqrt(1.0 + slope * slope)
+            error = self.arc_length(MATH, v) - s
+            low, high = (low, v) if error > 0.0 else (v, high)
+            step = error / math.sqrt(1.0 + slope * slope)
+            if not low <= v - step <= high:
+                step = v - (low + high) / 2
             v -= step
             if abs(step) < 1e-13:
                 return v
@@ -183,6 +190,12 @@ def _frame_errors(wall, path: str) -> list[ParameterError]:
     ]
 
 
+# s is integrated on panels of wavelength/16 from the wall's origin: below 1 mm, more
+# than 10⁴ panels across the arm's 0.68 m reach, each integrated in Python.
+MIN_WAVELENGTH = 1e-3  # m
+PANELS = " (s is integrated on wavelength/16 panels; shorter, the table of them crawls)"
+
+
 @dataclass
 class SineWall(Checked):
     """x = offset + amplitude·sin(2π·y/wavelength + phase) in the wall's frame (origin,
@@ -198,7 +211,7 @@ class SineWall(Checked):
     def errors(self, path: str) -> list[ParameterError]:
         return [
             *finite(f"{path}.amplitude", self.amplitude),
-            *positive(f"{path}.wavelength", self.wavelength, "m"),
+            *at_least(f"{path}.wavelength", self.wavelength, MIN_WAVELENGTH, "m", PANELS),
             *finite(f"{path}.phase", self.phase),
             *finite(f"{path}.offset", self.offset),
             *_frame_errors(self, path),

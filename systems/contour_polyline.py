@@ -172,6 +172,32 @@ class PolylineGeometry(ContourGeometry):
         return self._feature_at(s).frame_at(s)
 
 
+def _cross(o, a, b) -> float:
+    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+
+def _segments_meet(a, b, c, d) -> bool:
+    """Whether the closed segments ab and cd share a point."""
+    d1, d2, d3, d4 = _cross(c, d, a), _cross(c, d, b), _cross(a, b, c), _cross(a, b, d)
+    if (d1 * d2 < 0.0) and (d3 * d4 < 0.0):
+        return True
+
+    def on(p, q, r, turn):  # r on the segment pq, given it is collinear with it
+        within_x = min(p[0], q[0]) <= r[0] <= max(p[0], q[0])
+        return turn == 0.0 and within_x and min(p[1], q[1]) <= r[1] <= max(p[1], q[1])
+
+    return on(c, d, a, d1) or on(c, d, b, d2) or on(a, b, c, d3) or on(a, b, d, d4)
+
+
+def _first_crossing(points) -> tuple[int, int] | None:
+    """(i, j) of the first segments i < j that meet, not neighbours (which share a point)."""
+    for j in range(2, len(points) - 1):
+        for i in range(j - 1):
+            if _segments_meet(points[i], points[i + 1], points[j], points[j + 1]):
+                return i, j
+    return None
+
+
 @dataclass
 class FilletedPolyline(Checked):
     """Corner points [m] in the order of travel, solid on the right; every interior corner
@@ -214,6 +240,18 @@ class FilletedPolyline(Checked):
                         note=why,
                     )
                 ]
+        crossing = _first_crossing(points)
+        if crossing is not None:
+            i, j = crossing
+            why = " (at a crossing the closest feature jumps, and s with it)"
+            return [
+                ParameterError(
+                    f"{path}.points[{j + 1}]",
+                    points[j + 1],
+                    f"a segment that does not cross segment {i} (points[{i}] to points[{i + 1}])",
+                    note=why,
+                )
+            ]
         tangents = [0.0] + [math.tan(abs(t) / 2) for t in turns] + [0.0]
         fits = [
             (length / (tangents[i] + tangents[i + 1]), i)

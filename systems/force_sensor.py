@@ -36,7 +36,16 @@ class ForceSensorParameters(Checked):
             *non_negative(f"{path}.noise_std", self.noise_std, "N"),
             *non_negative(f"{path}.time_constant", self.time_constant, "s"),
             *pair(f"{path}.bias", self.bias, "(b_x, b_y) in N"),
+            *self._seed_errors(f"{path}.seed"),
         ]
+
+    def _seed_errors(self, path: str) -> list[ParameterError]:
+        if 0 <= self.seed <= MAX_SEED:
+            return []
+        return [ParameterError(path, self.seed, f"in [0, {MAX_SEED}]", note=" (a 32-bit seed)")]
+
+
+MAX_SEED = 2**32 - 1  # the noise generator's seed is 32 bits
 
 
 class ForceSensor(Diagram):

@@ -74,6 +74,15 @@ def non_negative(path: str, value, unit: str = "", note: str = "") -> list[Param
     return at_least(path, value, 0.0, unit, note)
 
 
+def at_most(path: str, value, upper: float, unit: str = "", note: str = "") -> list:
+    """value <= upper."""
+    if not math.isfinite(value):
+        return finite(path, value)
+    if value <= upper:
+        return []
+    return [ParameterError(path, value, f"<= {upper:.12g}", unit, note)]
+
+
 def within(path: str, value, lower: float, upper: float, note: str = "") -> list:
     """lower <= value <= upper."""
     if not math.isfinite(value):

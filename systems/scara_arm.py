@@ -15,9 +15,10 @@ from contour_tracking.systems.joint_friction import AddCoulombFriction, CoulombF
 from contour_tracking.systems.parameter_checks import (
     Checked,
     ParameterError,
-    finite,
+    at_most,
     non_negative,
     positive,
+    within,
 )
 from contour_tracking.urdf import SCARA_ARM_URDF
 
@@ -25,7 +26,7 @@ from contour_tracking.urdf import SCARA_ARM_URDF
 @dataclass
 class ArmParameters(Checked):
     """Table 3.1.1 and the motor capacities of section 3.1. Its checks, and why lc1, lc2
-    are only finite: diagrams/validation.py."""
+    only lie within MAX_LENGTH of their joints: diagrams/validation.py."""
 
     m1: float = 17.9  # kg, link 1 including the elbow motor
     m2: float = 3.25  # kg, link 2
@@ -46,21 +47,35 @@ class ArmParameters(Checked):
         link = " (link inertia about its centre of mass)"
         rotor = " (rotor inertia; 0 = no rotor)"
         return [
-            *positive(f"{path}.m1", self.m1, "kg"),
-            *positive(f"{path}.m2", self.m2, "kg"),
-            *positive(f"{path}.I1", self.I1, "kg·m²", link),
-            *positive(f"{path}.I2", self.I2, "kg·m²", link),
-            *non_negative(f"{path}.J1", self.J1, "kg·m²", rotor),
-            *non_negative(f"{path}.J2", self.J2, "kg·m²", rotor),
-            *positive(f"{path}.l1", self.l1, "m"),
-            *positive(f"{path}.l2", self.l2, "m"),
-            *finite(f"{path}.lc1", self.lc1),
-            *finite(f"{path}.lc2", self.lc2),
+            *_sized(positive, f"{path}.m1", self.m1, MAX_MASS, "kg"),
+            *_sized(positive, f"{path}.m2", self.m2, MAX_MASS, "kg"),
+            *_sized(positive, f"{path}.I1", self.I1, MAX_INERTIA, "kg·m²", link),
+            *_sized(positive, f"{path}.I2", self.I2, MAX_INERTIA, "kg·m²", link),
+            *_sized(non_negative, f"{path}.J1", self.J1, MAX_INERTIA, "kg·m²", rotor),
+            *_sized(non_negative, f"{path}.J2", self.J2, MAX_INERTIA, "kg·m²", rotor),
+            *_sized(positive, f"{path}.l1", self.l1, MAX_LENGTH, "m"),
+            *_sized(positive, f"{path}.l2", self.l2, MAX_LENGTH, "m"),
+            *within(f"{path}.lc1", self.lc1, -MAX_LENGTH, MAX_LENGTH, " m" + BEYOND),
+            *within(f"{path}.lc2", self.lc2, -MAX_LENGTH, MAX_LENGTH, " m" + BEYOND),
             *non_negative(f"{path}.B1", self.B1, "N·m·s/rad"),
             *non_negative(f"{path}.B2", self.B2, "N·m·s/rad"),
             *positive(f"{path}.tau1_max", self.tau1_max, "N·m"),
             *positive(f"{path}.tau2_max", self.tau2_max, "N·m"),
         ]
+
+
+# Upper bounds far beyond any table-top arm (the thesis's: 17.9 kg, 0.54 kg·m², 0.4 m),
+# inside which the URDF's inertias (I + m·lc²) and the mass matrix stay finite and
+# physically valid for Drake; at 1e300 they overflow.
+MAX_MASS = 1e4  # kg
+MAX_INERTIA = 1e4  # kg·m²
+MAX_LENGTH = 10.0  # m, a link's length, or its centre of mass either side of its joint
+BEYOND = " (far beyond any table-top arm; larger overflows the URDF's inertias)"
+
+
+def _sized(lower_check, path, value, upper, unit, note=""):
+    """lower_check (positive or non_negative), then at most `upper`."""
+    return lower_check(path, value, unit, note) or at_most(path, value, upper, unit, BEYOND)
 
 
 def link_xml(name, mass, com, izz, length, width, rgba):

@@ -81,7 +81,7 @@ def test_every_commands_options_show_their_default(capsys):
 def test_a_folder_without_a_log_is_one_line_naming_the_file(tmp_path, capsys, command):
     assert main([command, str(tmp_path)]) == EXIT_BAD_INPUT
     line = one_error_line(capsys.readouterr().err)
-    assert line == f"error: {tmp_path / 'log.npz'}: No such file or directory"
+    assert line == f"error: {tmp_path}: not a run folder (no metrics.json, no log.npz)"
 
 
 def test_figures_without_the_scenario_names_it(tmp_path, capsys):

@@ -475,7 +475,7 @@ def test_distance_from_the_contour():
             FilletedPolyline(points=[[0.5, 0.3], [0.5, 0.4], [0.8, 0.4]], fillet_radius=0.11),
             r"^FilletedPolyline\.fillet_radius = 0\.11: must be <= 0\.1 m \(the fillets'",
         ),
-        (SineWall(wavelength=0.0), r"^SineWall\.wavelength = 0\.0: must be > 0 m$"),
+        (SineWall(wavelength=0.0), r"^SineWall\.wavelength = 0\.0: must be >= 0\.001 m "),
         (SineWall(amplitude=math.nan), r"^SineWall\.amplitude = nan: must be a finite number$"),
         (SineWall(origin=[0.5]), r"^SineWall\.origin = \[0\.5\]: must be two finite numbers"),
         (SineWall(angle=-math.inf), r"^SineWall\.angle = -inf: must be a finite number$"),

@@ -72,7 +72,7 @@ def test_a_folder_without_a_log_is_one_line_naming_it(tmp_path, capsys, fmt):
     assert info.value.filename == str(tmp_path / "log.npz")
     assert main(["export", str(tmp_path), "--format", fmt]) == EXIT_BAD_INPUT
     err = capsys.readouterr().err
-    assert err == f"error: {tmp_path / 'log.npz'}: No such file or directory\n"
+    assert err == f"error: {tmp_path}: not a run folder (no metrics.json, no log.npz)\n"
     assert not list(tmp_path.iterdir())
 
 

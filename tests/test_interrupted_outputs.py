@@ -168,7 +168,7 @@ def study(command, tmp_path, monkeypatch):
     monkeypatch.setattr(tuning, "run_jobs", fake_outcome)
     monkeypatch.setattr(tuning, "score", interrupted)
     runs = sum(len(tuning.candidates(t, 2)) for t in tuning.tunables() if t.gains)
-    written = [tuning.CONTROLLER_FILE]
+    written = [out / tuning.TUNED_FILE]
     return [command, "--budget", "2", "--out", str(out)], out / RESULTS, runs, written
 
 

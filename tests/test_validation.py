@@ -53,7 +53,18 @@ def test_bad_input_gets_one_clear_line_and_exit_code_2(index):
 
 def test_the_catalogue_covers_every_kind_of_bad_input():
     kinds = {bad.kind for bad in BAD_INPUTS}
-    assert kinds == {"set", "yaml", "file", "name", "sweep", "ablate", "table", "scheduler"}
+    assert kinds == {
+        "set",
+        "yaml",
+        "file",
+        "name",
+        "sweep",
+        "ablate",
+        "table",
+        "scheduler",
+        "benchmark",
+        "tune",
+    }
     assert kinds == set(catalogue.KINDS) and len(BAD_INPUTS) >= 100
     assert len({bad.description for bad in BAD_INPUTS}) == len(BAD_INPUTS)
 

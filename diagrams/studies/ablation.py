@@ -14,6 +14,7 @@ comparison: comparison.md and comparison.csv (the metrics side by side) and over
 plots of the normal force error and the tangential error.
 """
 
+import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -30,6 +31,7 @@ from contour_tracking.diagrams.outputs import (
     atomic_write,
     atomic_write_text,
     plain_name,
+    read_metrics,
     write_run_folder,
 )
 from contour_tracking.diagrams.scenario import ScenarioError
@@ -206,4 +208,11 @@ def main(plan_path: str, out_dir: str | None = None, fmt: str = "png", **options
     rows = run_ablation(plan, out, fmt, **options)
     print((out / "comparison.md").read_text())
     print(f"wrote {out}/")
-    return EXIT_DIVERGED if any(r["status"] == "diverged" for r in rows) else 0
+    diverged = [r["variant"] for r in rows if r["status"] == "diverged"]
+    for name in diverged:  # when and why, as `contour run` says it
+        why = read_metrics(out / name)["diverged"]
+        print(
+            f"error: variant {name}: {why}; its logs up to then are in {out / name}",
+            file=sys.stderr,
+        )
+    return EXIT_DIVERGED if diverged else 0

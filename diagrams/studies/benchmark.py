@@ -50,6 +50,7 @@ from contour_tracking.diagrams.scenario import (
 from contour_tracking.diagrams.studies.runner import (
     SIMULATION_ROW,
     after_the_runs,
+    check_run_count,
     job,
     result_row,
     run_jobs,
@@ -139,6 +140,12 @@ def load_suite(path: str | Path) -> tuple[BenchmarkSuite, dict[str, list[str]]]:
     for name, case in suite.cases.items():
         if not case.scenario:
             raise BenchmarkError(f"{path}: cases.{name}.scenario: missing")
+    options = [len(o) for o in suite.variations.values()]
+    counted = " × ".join(
+        [f"{len(suite.cases)} cases", *map(str, options), f"{len(suite.controllers)} controllers"]
+    )
+    runs = len(suite.cases) * math.prod(options) * len(suite.controllers)
+    check_run_count(runs, str(path), counted)  # before case_names lists them
     check_names(suite, str(path))
     where = path.parent / suite.controller_file if suite.controller_file else CONTROLLER_FILE
     known = {**registered_controllers(), **load_controllers(where)}
@@ -149,7 +156,37 @@ def load_suite(path: str | Path) -> tuple[BenchmarkSuite, dict[str, list[str]]]:
             f"{', '.join(load_controllers(where))} and the registry "
             f"{', '.join(CONTROLLERS.names())}"
         )
-    return suite, {name: known[name] for name in suite.controllers}
+    controllers = {name: known[name] for name in suite.controllers}
+    check_scenarios(suite, controllers, str(path))
+    return suite, controllers
+
+
+def check_scenarios(suite: BenchmarkSuite, controllers: dict[str, list[str]], source: str):
+    """Load each case with its overrides, then each variation's option and each
+    controller on a case that takes it, so that a misspelt override or an unknown
+    scenario fails now, naming the file and where in it, as an ablation's does. Only
+    what no case takes is refused: a combination the rules refuse (an estimated frame
+    for a baseline) stays a failed row."""
+
+    def load(where, overrides_of):
+        errors = []
+        for name, case in suite.cases.items():
+            try:
+                return load_scenario(case.scenario, overrides_of(case))
+            except ScenarioError as error:
+                errors.append(f"{where} (on case {name}): {error}")
+        raise BenchmarkError(f"{source}: {errors[0]}")
+
+    for name, case in suite.cases.items():
+        try:
+            load_scenario(case.scenario, case.overrides)
+        except ScenarioError as error:
+            raise BenchmarkError(f"{source}: cases.{name}: {error}") from None
+    for axis, options in suite.variations.items():
+        for option, extra in options.items():
+            load(f"variations.{axis}.{option}", lambda case, e=extra: [*case.overrides, *e])
+    for controller, chosen in controllers.items():
+        load(f"controllers.{controller}", lambda case, c=chosen: [*c, *case.overrides])
 
 
 def choice_overrides(choice) -> tuple[str, ...]:

@@ -36,6 +36,11 @@ def one_line(text) -> str:
     return " ".join(str(text or "").split())
 
 
+def text_cell(value) -> str:
+    """A text cell as the table holds it: as it is, but on one line (one row per line)."""
+    return str(value).replace("\r", " ").replace("\n", " ")
+
+
 def header(label_columns: list[str], columns) -> list[str]:
     """The table's columns; a study's `status` (every row has one) comes once, first."""
     own = ("status", "message")
@@ -212,8 +217,8 @@ class ResultsWriter:
     def _cell(self, name: str, value) -> str:
         if value is None:
             return ""
-        if name in self._text:  # as it is, but on one line: one row per line
-            return str(value).replace("\r", " ").replace("\n", " ")
+        if name in self._text:
+            return text_cell(value)
         return json.dumps(value)  # a value, text included, reads back as it left
 
     def write(self, job, row: dict) -> None:

@@ -33,6 +33,8 @@ import hashlib
 import json
 import os
 import signal
+import socket
+import struct
 import sys
 import threading
 import time
@@ -75,6 +77,7 @@ from contour_tracking.diagrams.studies.results_table import (
     header,
     one_line,
     read_results,
+    text_cell,
     write_table,
 )
 from contour_tracking.diagrams.typed_yaml import read_text
@@ -365,6 +368,16 @@ def _sort_out(future, job: Job, suspects: list, record) -> None:
         record(job, future.result() if error is None else failed_row(error))
 
 
+MAX_RUNS = 100_000  # a study's runs: a day and more on 2 workers at ~150 runs/min
+
+
+def check_run_count(runs: int, source: str, counted: str) -> None:
+    """RunnerError when a study counts more than MAX_RUNS runs, before any is listed:
+    `source: N runs (counted); a study holds at most MAX_RUNS`."""
+    if runs > MAX_RUNS:
+        raise RunnerError(f"{source}: {runs} runs ({counted}); a study holds at most {MAX_RUNS}")
+
+
 def check_count(option: str, value: int) -> None:
     """RunnerError unless `value`, a count given as `option` (--workers, --dask-local,
     --budget), is at least 1: one line as the scenario's are (`--workers = 0: must be
@@ -432,13 +445,64 @@ def _dask_client(scheduler: str, stack: contextlib.ExitStack):
         )
         return stack.enter_context(Client(cluster)), cluster
     try:
-        _answers(scheduler)
         return stack.enter_context(Client(scheduler, timeout=DASK_CONNECT_TIMEOUT)), None
+    except (OSError, TimeoutError) as error:
+        raise _no_answer(scheduler, error) from None
+
+
+def _no_answer(scheduler: str, error) -> RunnerError:
+    return RunnerError(
+        f"--scheduler {scheduler!r}: no Dask scheduler answered within "
+        f"{DASK_CONNECT_TIMEOUT:g} s ({one_line(error) or 'no answer'})"
+    )
+
+
+def probe_scheduler(scheduler: str) -> None:
+    """A remote scheduler's handshake read within DASK_CONNECT_TIMEOUT, before the study
+    shows its progress: RunnerError, one line, if none answers or what answers is not
+    Dask (its first message's claimed size checked before Dask's reader allocates it)."""
+    check_scheduler(scheduler)
+    if scheduler.startswith("local:"):
+        return
+    try:
+        _first_message_size(scheduler)
+        _answers(scheduler)
     except (OSError, TimeoutError) as error:  # refused, or no answer within the timeout
+        raise _no_answer(scheduler, error) from None
+    except RunnerError:
+        raise
+    except Exception as error:  # a handshake of garbage that Dask's reader cannot parse
         raise RunnerError(
-            f"--scheduler {scheduler!r}: no Dask scheduler answered within "
-            f"{DASK_CONNECT_TIMEOUT:g} s ({one_line(error) or 'no answer'})"
+            f"--scheduler {scheduler!r}: answered, but not as a Dask scheduler "
+            f"({type(error).__name__}: {one_line(error)})"
         ) from None
+
+
+MAX_HANDSHAKE = 1 << 20  # bytes: a Dask handshake is a few hundred
+
+
+def _first_message_size(scheduler: str) -> None:
+    """On tcp://, the size the server's first message claims (a Dask scheduler sends its
+    handshake on connecting: an 8-byte length first), read within DASK_CONNECT_TIMEOUT;
+    RunnerError when it is no handshake's, before Dask's reader allocates it."""
+    if not scheduler.startswith("tcp://") and "://" in scheduler:
+        return  # tls, ws, ucx: their own framing
+    host, _, port = scheduler.removeprefix("tcp://").rpartition(":")
+    deadline = time.monotonic() + DASK_CONNECT_TIMEOUT
+    with socket.create_connection((host.strip("[]"), int(port)), DASK_CONNECT_TIMEOUT) as sock:
+        prefix = b""
+        while len(prefix) < 8:
+            sock.settimeout(max(deadline - time.monotonic(), 1e-3))
+            chunk = sock.recv(8 - len(prefix))
+            if not chunk:
+                raise ConnectionResetError("closed the connection before its handshake")
+            prefix += chunk
+    (size,) = struct.unpack("<Q", prefix)
+    if size > MAX_HANDSHAKE:
+        raise RunnerError(
+            f"--scheduler {scheduler!r}: answered, but not as a Dask scheduler (its first "
+            f"message claims {size} bytes; a handshake is under {MAX_HANDSHAKE})"
+        )
 
 
 def _answers(scheduler: str) -> None:
@@ -708,6 +772,25 @@ def run_jobs(
                 ) from None
 
 
+def _labelled_as_their_jobs(rows: list[dict], jobs, path: Path) -> list[dict]:
+    """The rows whose label cells are their job's (a hand edit, a swept value turned
+    into `abc`, is dropped with a warning, and its run runs again)."""
+    labels_of = {j.key: {k: text_cell(v) for k, v in j.labels} for j in jobs}
+    kept = []
+    for row in rows:
+        wanted = labels_of.get(row["run_id"], {})
+        edited = next((k for k, v in wanted.items() if row.get(k) != v), None)
+        if edited is None:
+            kept.append(row)
+            continue
+        print(
+            f"warning: {path}: run {row['run_id']} dropped (its {edited} is "
+            f"{one_line(row[edited])[:40]!r}, its run's {wanted[edited]!r}); its run runs again",
+            file=sys.stderr,
+        )
+    return kept
+
+
 def _run_jobs(
     jobs, out, worker, columns, workers, scheduler, retry_failed, progress, copies
 ) -> Outcome:
@@ -722,6 +805,8 @@ def _run_jobs(
         )
     if retry_failed and any(r["status"] == "failed" for r in rows):
         rows, dropped = [r for r in rows if r["status"] != "failed"], True
+    kept = _labelled_as_their_jobs(rows, jobs, path)
+    rows, dropped = kept, dropped or len(kept) < len(rows)
     _check_scenarios(jobs, out, has_rows=bool(rows))
     for name, text in copies.items():
         atomic_write_text(out / name, text)
@@ -729,6 +814,8 @@ def _run_jobs(
         write_table(path, head, rows)
     done = {r["run_id"] for r in rows}
     todo = [j for j in jobs if j.key not in done]
+    if todo and scheduler:
+        probe_scheduler(scheduler)
     executed = dict.fromkeys(STATUSES, 0)
     bar = Progress(len(todo), enabled=progress)
     writer = ResultsWriter(path, head)

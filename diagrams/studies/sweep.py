@@ -35,6 +35,7 @@ from contour_tracking.diagrams.outputs import plain_name
 from contour_tracking.diagrams.scenario import ScenarioError, load_scenario
 from contour_tracking.diagrams.studies.results_table import RESULTS, RUN_TIME
 from contour_tracking.diagrams.studies.runner import (
+    MAX_RUNS,
     SIMULATION_ROW,
     Job,
     Outcome,
@@ -46,7 +47,6 @@ from contour_tracking.diagrams.studies.runner import (
 from contour_tracking.diagrams.typed_yaml import read_text, typed_from_yaml
 
 FIGURE = "sweep.png"
-MAX_RUNS = 100_000  # a day and more on 2 workers at ~150 runs/min
 SWEEP_COPY = "sweep.yaml"
 METRICS = (*SIMULATION_ROW, RUN_TIME)  # what plot.y may show
 

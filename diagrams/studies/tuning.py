@@ -1,6 +1,6 @@
 """`contour tune`: each benchmark controller's gains chosen by one procedure, the same
-budget for every controller, written to OUT/controllers.yaml (promoted by hand to
-diagrams/controllers.yaml, the benchmark's default).
+budget for every controller, written to OUT/controllers.yaml (never into the package:
+copying that file over diagrams/controllers.yaml is the step that ships them).
 
 The procedure (one for all): on the tuning case, the thesis line of thesis_ch3 (its
 calibrated joint friction, start pose and 10 N / 5 cm references), each registered
@@ -34,7 +34,13 @@ from contour_tracking.diagrams.studies.benchmark import (
     NO_FEEDFORWARD,
     choice_overrides,
 )
-from contour_tracking.diagrams.studies.runner import after_the_runs, check_count, job, run_jobs
+from contour_tracking.diagrams.studies.runner import (
+    after_the_runs,
+    check_count,
+    check_run_count,
+    job,
+    run_jobs,
+)
 from contour_tracking.systems.choices import CONTROLLERS, FEEDFORWARD, HYBRID
 
 TUNING_CASE = "thesis_ch3"
@@ -135,10 +141,24 @@ def controller_file(chosen: dict[str, list[str]], scores: dict[str, float]) -> s
     return "\n".join(lines) + "\n"
 
 
-def tune(out_dir: Path, budget: int = BUDGET, controller_path: Path = CONTROLLER_FILE, **options):
-    """Runs every candidate (resuming OUT/results.csv), writes the controller file;
-    returns (chosen overrides, scores)."""
+TUNED_FILE = "controllers.yaml"  # in OUT: the tuned gains, a controller file
+
+
+def check_budget(budget: int) -> None:
+    """--budget at least 1, and its runs (budget × the tunable controllers) counted
+    against runner.MAX_RUNS before any is listed."""
     check_count("--budget", budget)
+    tuned = sum(1 for tunable in tunables() if tunable.gains)
+    counted = f"{budget} × {tuned} tuned entries"
+    check_run_count(budget * tuned, f"--budget = {budget}", counted)
+
+
+def tune(out_dir: Path, budget: int = BUDGET, controller_path: Path | None = None, **options):
+    """Runs every candidate (resuming OUT/results.csv), writes the controller file
+    (default OUT/controllers.yaml); returns (chosen overrides, scores). The runs are
+    counted first: at most runner.MAX_RUNS."""
+    check_budget(budget)
+    controller_path = Path(controller_path or Path(out_dir) / TUNED_FILE)
     jobs, meta = [], {}
     for tunable in tunables():
         if not tunable.gains:
@@ -170,13 +190,12 @@ def tune(out_dir: Path, budget: int = BUDGET, controller_path: Path = CONTROLLER
 
 
 def main(out_dir: str | None = None, budget: int = BUDGET, **options) -> int:
-    """Tunes into OUT (never inside the installed package): OUT/controllers.yaml holds
-    the winners; `cp OUT/controllers.yaml diagrams/controllers.yaml` in a checkout
-    promotes them to the benchmark's default (README, "Tuning")."""
+    """Tunes into OUT, never inside the installed package (module docstring)."""
     out = Path(out_dir or "out/tuning")
-    written = out / CONTROLLER_FILE.name
-    chosen, scores = tune(out, budget, controller_path=written, **options)
+    chosen, scores = tune(out, budget, **options)
     for name, value in scores.items():
         print(f"{name}: score {value:.4f}")
-    print(f"wrote {written}")
+    print(
+        f"wrote {out / TUNED_FILE}; to ship these gains: cp {out / TUNED_FILE} {CONTROLLER_FILE}"
+    )
     return 0
