@@ -27,6 +27,12 @@ from pydrake.systems.framework import Diagram, DiagramBuilder, System
 from pydrake.systems.primitives import LogVectorOutput, Multiplexer, VectorLogSink
 
 from contour_tracking.diagrams.log_schema import check_logs
+from contour_tracking.diagrams.loop import (
+    add_actuation,
+    add_measured_state,
+    add_sensor_rate,
+    measured_logs,
+)
 from contour_tracking.diagrams.scenario import (
     AnalyticPlant,
     NoFriction,
@@ -180,14 +186,15 @@ def _add_plant(builder: DiagramBuilder, scenario: Scenario):
 
 def _add_sensor(builder: DiagramBuilder, scenario: Scenario, contact_force):
     """The force sensor's reading of `contact_force`: the force itself when the sensor is
-    ideal (no system in the loop), else a ForceSensor's output."""
+    ideal (no system in the loop), else a ForceSensor's output; held between the
+    sensor's samples when it is slower (loop.force_sensor_period, diagrams/loop.py)."""
     if scenario.sensor.ideal:
-        return contact_force
+        return add_sensor_rate(builder, scenario, contact_force)
     sensor = builder.AddNamedSystem(
         "sensor", ForceSensor(params=scenario.sensor, period=scenario.controller.period)
     )
     builder.Connect(contact_force, sensor.get_input_port())
-    return sensor.get_output_port()
+    return add_sensor_rate(builder, scenario, sensor.get_output_port())
 
 
 def _add_sensed_normal(builder: DiagramBuilder, scenario: Scenario, state, force_measured):
@@ -237,20 +244,25 @@ def build_diagram(scenario: Scenario, controller=None) -> BuiltDiagram:
     )
     controller = _add_controller(builder, scenario, controller)
     force_measured = _add_sensor(builder, scenario, wall.GetOutputPort("tool_tip_force"))
+    # What the controller reads of the arm: its encoders and velocity estimate (loop).
+    measured = add_measured_state(builder, scenario, state, start_positions(scenario))
     sources = {
-        "arm_state": state,
+        "arm_state": measured,
         "force_measured": force_measured,
         "references": references.GetOutputPort("references"),
     }
     if controller.HasInputPort("normal_force_measured"):
         sources["normal_force_measured"] = _add_sensed_normal(
-            builder, scenario, state, force_measured
+            builder, scenario, measured, force_measured
         )
     for name, source in sources.items():
         if controller.HasInputPort(name):
             builder.Connect(source, controller.GetInputPort(name))
     torque = controller.GetOutputPort("joint_torque_command")
-    builder.Connect(torque, plant.GetInputPort("actuation"))
+    applied, applied_lag = add_actuation(
+        builder, scenario, torque, feeds_through(controller, "joint_torque_command")
+    )
+    builder.Connect(applied, plant.GetInputPort("actuation"))
     feedforward = _add_feedforward(builder, scenario, controller)
 
     logged = {  # name: (port, lag), see LoggedSignal
@@ -260,6 +272,10 @@ def build_diagram(scenario: Scenario, controller=None) -> BuiltDiagram:
         "force_measured": (force_measured, 0),
         "references": (references.GetOutputPort("references"), 0),  # ref_n, ref_t, s_ref
     }
+    if measured is not state:  # the encoders' angles and the q̇ estimate at t_k
+        logged["measured_state"] = (measured, 0)
+    if applied_lag is not None:  # the delayed (held) or lagged (continuous) torque
+        logged["tau_applied"] = (applied, applied_lag)
     # The controller's outputs: held state shows the previous sample at t_k (lag 1),
     # a direct-feedthrough output the present one (lag 0).
     for name, port_name in (
@@ -346,7 +362,9 @@ def _logs_as_arrays(built: BuiltDiagram, context, scenario: Scenario) -> dict[st
     # What the motors apply: the command clamped at their capacities (the URDF's effort
     # limits, which the plant always applies; tests/test_swaps.py checks it against the
     # MultibodyPlant's net actuation).
-    tau = np.clip(tau_cmd, [-arm.tau1_max, -arm.tau2_max], [arm.tau1_max, arm.tau2_max])
+    # With a computation delay or an actuator (loop), what reaches the motors instead.
+    reaching = column["tau_applied"].T if "tau_applied" in column else tau_cmd
+    tau = np.clip(reaching, [-arm.tau1_max, -arm.tau2_max], [arm.tau1_max, arm.tau2_max])
     logs = {
         "t": t[:rows],
         "q": q,
@@ -363,6 +381,7 @@ def _logs_as_arrays(built: BuiltDiagram, context, scenario: Scenario) -> dict[st
         # Γ of the applied torques (eq. 4.1, thesis figures 4.6-4.7).
         "gamma_tau": chattering_of_samples(tau),
     }
+    measured_logs(column, logs)
     if "u_pid" in column:
         logs["u_pid"] = column["u_pid"].T
     if "tracking_errors" in column:

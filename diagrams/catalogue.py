@@ -256,6 +256,23 @@ BAD_INPUTS = [
         "feedforward.learning_rate=0.1",
         "feedforward.learning_rate: unknown key; feedforward has: k_V, k_F",
     ),
+    # The loop around the controller (docs/model.md §16).
+    _set(
+        "negative computation delay",
+        "loop.delay_samples=-1",
+        "loop.delay_samples = -1: must be in [0, 100] samples",
+    ),
+    _set("too few encoder counts", "loop.encoder_counts=2", "loop.encoder_counts = 2: must be 0"),
+    _set(
+        "velocity cut-off above the Nyquist frequency",
+        "loop.velocity_cutoff=400",
+        "loop.velocity_cutoff = 400.0: must be <= 1/(2·controller.period) = 250 Hz",
+    ),
+    _set(
+        "force sensor period not a whole number of controller periods",
+        "loop.force_sensor_period=0.003",
+        "loop.force_sensor_period = 0.003: must be 0 or a whole multiple of controller.period",
+    ),
     # The start pose.
     _set(
         "start inside the wall",

@@ -43,7 +43,32 @@ LOG_SIGNALS = (
         "the controller's torque command of sample k, held over [t_k, t_k+1)",
     ),
     LogSignal(
-        "tau", ("base", "elbow"), "N·m", "the torque the motors apply: tau_cmd clamped at 200, 40"
+        "tau",
+        ("base", "elbow"),
+        "N·m",
+        "the torque the motors apply: tau_cmd clamped at 200, 40 (with loop.delay_samples or "
+        "loop.actuator_bandwidth: the delayed, lagged command)",
+    ),
+    LogSignal(
+        "q_measured",
+        ("q1", "q2"),
+        "rad",
+        "the joint angles the controller reads (the encoders', loop.encoder_counts)",
+        "the loop measures the state (loop.encoder_counts or loop.velocity_cutoff)",
+    ),
+    LogSignal(
+        "qdot",
+        ("q1", "q2"),
+        "rad/s",
+        "the true joint velocities",
+        "the loop measures the state (loop.encoder_counts or loop.velocity_cutoff)",
+    ),
+    LogSignal(
+        "qdot_measured",
+        ("q1", "q2"),
+        "rad/s",
+        "the joint velocities the controller reads (estimated when loop.velocity_cutoff > 0)",
+        "the loop measures the state (loop.encoder_counts or loop.velocity_cutoff)",
     ),
     LogSignal(
         "u_pid",

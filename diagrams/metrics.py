@@ -5,6 +5,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from contour_tracking.diagrams.loop import velocity_estimate_error
+
 # The first-contact bouncing ends at the landing that begins the first contact lasting at
 # least SETTLED_CONTACT (the thesis runs bounce 4 times, each contact 14-30 ms long; the
 # contact after the last landing holds for the rest of the run).
@@ -136,6 +138,8 @@ def compute_metrics(
         "torque_saturation": torque_saturation(logs),
     }
     metrics.update(torque_effort(logs, window))
+    if "qdot_measured" in logs:  # the controller's q̇ estimate, whole run, per joint
+        metrics["velocity_estimate_error_rms"] = velocity_estimate_error(logs)
     if "normal_angle_error" in logs:
         angle = logs["normal_angle_error"][window]
         largest = float(np.abs(angle).max()) if angle.size else None

@@ -29,6 +29,7 @@ from contour_tracking.systems.feedforward import ConstantGains, NoFeedforward  #
 from contour_tracking.systems.force_sensor import ForceSensorParameters
 from contour_tracking.systems.hybrid_controller import HybridControllerParameters
 from contour_tracking.systems.joint_friction import CoulombFrictionParameters
+from contour_tracking.systems.loop import LoopParameters
 from contour_tracking.systems.references import ReferenceParameters
 from contour_tracking.systems.scara_arm import ArmParameters
 from contour_tracking.systems.wall_contact import WallParameters
@@ -83,6 +84,9 @@ class Scenario:
     feedforward: FEEDFORWARD.union() = field(default_factory=ConstantGains)
     start: StartPose = field(default_factory=StartPose)
     sensor: ForceSensorParameters = field(default_factory=ForceSensorParameters)
+    # The loop around the controller: delay, actuator, encoders, velocity estimate,
+    # sensor rate (systems/loop.py); ideal by default.
+    loop: LoopParameters = field(default_factory=LoopParameters)
     duration: float = 10.0  # s
     simulator: SimulatorConfig = field(default_factory=SimulatorConfig)
     # Modules (or .py files) that register choices (diagrams/plugins.py), loaded before

@@ -232,6 +232,7 @@ _ACROSS = [
     (("controller.period",), _controller_period_errors),
     (("controller.period", "plant.time_step"), _plant_step_errors),
     (("duration", "simulator.start_time"), _duration_errors),
+    (("loop", "controller.period"), lambda s: s.loop.period_errors("loop", s.controller.period)),
 ]
 
 

@@ -25,13 +25,17 @@ README = Path(__file__).resolve().parents[1] / "README.md"
 
 @pytest.fixture(scope="module")
 def fuzzy_logs():
-    overrides = ["duration=0.2", "controller.frame=!EstimatedFrame {}"]
+    overrides = [
+        "duration=0.2",
+        "controller.frame=!EstimatedFrame {}",
+        "loop.velocity_cutoff=100",  # the measured state's signals
+    ]
     return simulate(load_scenario("thesis_ch4", overrides)).logs
 
 
 def test_a_fuzzy_run_logs_every_signal_of_the_schema(fuzzy_logs):
     # The hybrid controller with the fuzzy tuner and an estimated frame has every
-    # optional port.
+    # optional port; the loop's velocity estimate adds the measured state.
     assert set(fuzzy_logs) == set(SIGNALS)
     rows = fuzzy_logs["t"].size
     for signal in LOG_SIGNALS:
