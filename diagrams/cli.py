@@ -309,6 +309,12 @@ def _cmd_sweep(args) -> int:
     return sweep_main(args.file, args.out, **_runner_options(args))
 
 
+def _cmd_study_loop_limits(args) -> int:
+    from contour_tracking.diagrams.studies.loop_limits import main as study_main
+
+    return study_main(args.out_dir, args.doc)
+
+
 def _cmd_benchmark(args) -> int:
     from contour_tracking.diagrams.studies.benchmark import main as benchmark_main
 
@@ -410,6 +416,12 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("file", help="a sweep YAML file (e.g. sweeps/fuzzy_advantage.yaml)")
     _add_runner_flags(sweep, "output folder (default: out/<file stem>)")
     sweep.set_defaults(handler=_cmd_sweep)
+    limits = command(
+        "study-loop-limits", "docs/sweep_loop_limits.md from the loop-limits sweep's folder"
+    )
+    limits.add_argument("out_dir", help="the folder of `contour sweep sweeps/loop_limits.yaml`")
+    limits.add_argument("--doc", help="the note to write (default: docs/sweep_loop_limits.md)")
+    limits.set_defaults(handler=_cmd_study_loop_limits)
     benchmark = command(
         "benchmark", "every controller on every case of a suite, and a leaderboard"
     )

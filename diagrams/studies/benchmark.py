@@ -137,7 +137,7 @@ def load_suite(path: str | Path) -> tuple[BenchmarkSuite, dict[str, list[str]]]:
             raise BenchmarkError(f"{path}: cases.{name}.scenario: missing")
     check_names(suite, str(path))
     where = path.parent / suite.controller_file if suite.controller_file else CONTROLLER_FILE
-    known = {**registered_controllers(), **load_controllers(where)}
+    known = known_controllers(where)
     unknown = [c for c in suite.controllers if c not in known]
     if unknown:
         raise BenchmarkError(
@@ -161,6 +161,13 @@ def registered_controllers() -> dict[str, list[str]]:
     """Every registered controller (plug-ins included) by its registry name, at its
     default gains; a controller file's entry of the same name (tuned gains) wins."""
     return {choice.name: list(choice_overrides(choice)) for choice in CONTROLLERS}
+
+
+def known_controllers(path: str | Path = CONTROLLER_FILE) -> dict[str, list[str]]:
+    """name → overrides of every controller a suite (or a sweep) may name: the registry's
+    at their default gains, then the controller file's (tuned gains; a name in both is
+    the file's)."""
+    return {**registered_controllers(), **load_controllers(path)}
 
 
 def check_names(suite: BenchmarkSuite, source: str) -> None:

@@ -15,6 +15,15 @@ common to every run, the variants to compare (each a list of overrides), and eit
       friction.Fc1: [0, 0.5, 2]
     plot: {x: wall.k_wall, y: "force_error_rms [N]", log_x: true}
 
+`slices` (optional, with `grid`) keeps of the grid only the points that leave the first
+value of every field outside one slice's fields: `slices: [[a, b], [c]]` runs the a × b
+plane and the c axis, each with the other fields at their first values.
+
+`controllers` (optional) names controllers as a benchmark suite does (diagrams/
+controllers.yaml's tuned gains, or the registry's defaults): each runs every variant,
+as the variant `<controller>-<variant>` (or `<controller>` without variants), its
+overrides the controller's, then the variant's.
+
 A run is one variant at one point; its overrides are `common`, then the variant's, then
 the point's (so a point can set a field the variant also sets). It is a runner Job
 (diagrams/studies/runner.py) labelled by the variant and the point's values: the runner
@@ -33,6 +42,7 @@ import numpy as np
 from contour_tracking.diagrams.metrics import ROW, WALL_TIME
 from contour_tracking.diagrams.outputs import plain_name
 from contour_tracking.diagrams.scenario import ScenarioError, load_scenario
+from contour_tracking.diagrams.studies.benchmark import known_controllers
 from contour_tracking.diagrams.studies.results_table import RESULTS, RUN_TIME
 from contour_tracking.diagrams.studies.runner import (
     SIMULATION_ROW,
@@ -64,6 +74,9 @@ FIELD_LABELS = {
     "wall.contour.amplitude": ("ripple amplitude", "m"),
     "wall.contour.radius": ("circle radius", "m"),
     "wall.friction_coefficient": ("contact friction μ", None),
+    "loop.delay_samples": ("computation delay d", "samples"),
+    "loop.actuator_bandwidth": ("actuator bandwidth f_c (0 = ideal)", "Hz"),
+    "loop.encoder_counts": ("encoder counts N (0 = exact)", "counts/rev"),
 }
 METRIC_LABELS = {
     **{c.name: c.meaning for c in ROW},
@@ -89,8 +102,10 @@ class Sweep:
     scenario: str = ""  # a scenario name (e.g. thesis_ch4) or a YAML file
     common: list[str] = field(default_factory=list)  # overrides for every run
     variants: dict[str, list[str]] = field(default_factory=dict)  # name → overrides
+    controllers: list[str] = field(default_factory=list)  # each runs every variant
     grid: dict[str, list[float]] = field(default_factory=dict)  # field → values
     random: dict[str, list[float]] = field(default_factory=dict)  # field → [low, high]
+    slices: list[list[str]] = field(default_factory=list)  # grid fields varied together
     samples: int = 0  # random points (each run for every variant)
     seed: int = 0
     log_scale: list[str] = field(default_factory=list)  # random fields sampled log-uniformly
@@ -125,12 +140,23 @@ def _check_meaning(sweep: Sweep) -> None:
             raise SweepError(f"random.{name}: log_scale needs low > 0, got {bounds[0]}")
     if sweep.random and sweep.samples < 1:
         raise SweepError(f"samples: a random sweep needs samples >= 1, got {sweep.samples}")
-    points = math.prod(len(v) for v in sweep.grid.values()) if sweep.grid else sweep.samples
-    runs = points * max(len(sweep.variants), 1)
+    for i, names in enumerate(sweep.slices):
+        if not sweep.grid:
+            raise SweepError("slices: only a grid has slices")
+        wrong = [name for name in names if name not in sweep.grid]
+        if wrong or not names:
+            raise SweepError(f"slices[{i}]: {wrong or 'no fields'}: not fields of `grid`")
+    points = _grid_count(sweep) if sweep.grid else sweep.samples
+    known = known_controllers()
+    unknown = [c for c in sweep.controllers if c not in known]
+    if unknown:
+        raise SweepError(f"controllers: unknown {', '.join(unknown)}; known: {', '.join(known)}")
+    variants = max(len(sweep.variants), 1) * max(len(sweep.controllers), 1)
+    runs = points * variants
     if runs > MAX_RUNS:  # counted, not listed: nothing is allocated for a refused sweep
         raise SweepError(
             f"{'grid' if sweep.grid else 'samples'}: {runs} runs ({points} points × "
-            f"{max(len(sweep.variants), 1)} variants); a sweep holds at most {MAX_RUNS}"
+            f"{variants} variants); a sweep holds at most {MAX_RUNS}"
         )
     for i, name in enumerate(sweep.log_scale):
         if name not in sweep.random:
@@ -140,9 +166,10 @@ def _check_meaning(sweep: Sweep) -> None:
         raise SweepError(f"plot.x: {sweep.plot.x!r} is not swept; swept: {', '.join(fields)}")
     if sweep.plot.y not in METRICS:
         raise SweepError(f"plot.y: {sweep.plot.y!r} is not a metric; one of {', '.join(METRICS)}")
-    seen: dict[str, str] = {}
-    for name in sweep.variants:  # labels in results.csv and the figure's legend
-        plain_name(name, "variants", SweepError, seen)
+    for where, names in (("variants", sweep.variants), ("controllers", sweep.controllers)):
+        seen: dict[str, str] = {}
+        for name in names:  # labels in results.csv and the figure's legend
+            plain_name(name, where, SweepError, seen)
 
 
 def check_scenarios(sweep: Sweep) -> None:
@@ -218,16 +245,51 @@ def swept_fields(sweep: Sweep) -> list[str]:
 
 
 def _variants(sweep: Sweep) -> dict[str, list[str]]:
-    return dict(sweep.variants) or {"default": []}
+    """The variants every point runs: each controller's under each variant, or the
+    variants (`default`, no overrides, when there are none)."""
+    if not sweep.controllers:
+        return dict(sweep.variants) or {"default": []}
+    known = known_controllers()
+    return {
+        "-".join([controller, *([variant] if variant else [])]): [*known[controller], *extra]
+        for controller in sweep.controllers
+        for variant, extra in (sweep.variants or {"": []}).items()
+    }
+
+
+def _varied_sets(sweep: Sweep) -> set[frozenset[str]]:
+    """The sets of fields a sliced grid's points may take off their first values."""
+    return {
+        frozenset(chosen)
+        for names in sweep.slices
+        for size in range(len(names) + 1)
+        for chosen in itertools.combinations(names, size)
+    }
+
+
+def _grid_count(sweep: Sweep) -> int:
+    """The grid's points, counted without listing them."""
+    if not sweep.slices:
+        return math.prod(len(v) for v in sweep.grid.values())
+    return sum(math.prod(len(sweep.grid[f]) - 1 for f in off) for off in _varied_sets(sweep))
 
 
 def points(sweep: Sweep) -> list[dict[str, float]]:
-    """The grid's combinations (last field fastest), or the random sample from `seed`."""
+    """The grid's combinations (last field fastest; with `slices`, those off the first
+    values within one slice), or the random sample from `seed`."""
     if sweep.grid:
         names = list(sweep.grid)
-        return [
+        combinations = (
             dict(zip(names, values, strict=True))
             for values in itertools.product(*sweep.grid.values())
+        )
+        if not sweep.slices:
+            return list(combinations)
+        allowed = _varied_sets(sweep)
+        return [
+            point
+            for point in combinations
+            if frozenset(f for f in names if point[f] != sweep.grid[f][0]) in allowed
         ]
     rng = np.random.default_rng(sweep.seed)
     unit = rng.random((sweep.samples, len(sweep.random)))
