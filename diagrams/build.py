@@ -404,6 +404,7 @@ def _logs_as_arrays(built: BuiltDiagram, context, scenario: Scenario) -> dict[st
 class SimulationResult:
     logs: dict[str, np.ndarray]
     wall_time: float  # s, simulation only (after the diagram is built)
+    torque_limits: tuple[float, float]  # N·m, the arm's motor capacities (base, elbow)
     steps: int = 0  # integrator steps taken
     derivative_evaluations: int = 0  # evaluations of the diagram's time derivatives
     diverged: DivergenceError | None = None  # set when the run stopped early
@@ -483,6 +484,7 @@ def simulate(
         derivative_evaluations=integrator.get_num_derivative_evaluations(),
         diverged=diverged,
         interrupted=interrupted,
+        torque_limits=(scenario.arm.tau1_max, scenario.arm.tau2_max),
     )
     if interrupted:
         raise SimulationInterrupted(result) from None

@@ -6,6 +6,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from contour_tracking.diagrams.loop import velocity_estimate_error
+from contour_tracking.systems.scara_arm import ArmParameters
+
+# The motors' capacities [N·m] where a caller gives none: the thesis arm's (Table 3.1.1).
+THESIS_TORQUE_LIMITS = (ArmParameters().tau1_max, ArmParameters().tau2_max)
 
 # The first-contact bouncing ends at the landing that begins the first contact lasting at
 # least SETTLED_CONTACT (the thesis runs bounce 4 times, each contact 14-30 ms long; the
@@ -103,15 +107,20 @@ def _stats(values: np.ndarray) -> dict[str, float]:
     }
 
 
-def torque_saturation(logs: dict[str, np.ndarray]) -> list[float]:
-    """Per joint, the fraction of samples whose command the motors clamp (tau ≠ tau_cmd)."""
+def torque_saturation(logs: dict[str, np.ndarray], limits=THESIS_TORQUE_LIMITS) -> list[float]:
+    """Per joint, the fraction of samples whose command |tau_cmd| exceeds the motors'
+    capacity `limits` (base, elbow) [N·m]: what the motors clamp. Not tau ≠ tau_cmd,
+    which a computation delay or an actuator's lag makes differ too (docs/model.md §16)."""
     if not logs["t"].size:
         return [0.0, 0.0]
-    return np.mean(logs["tau"] != logs["tau_cmd"], axis=0).tolist()
+    return np.mean(np.abs(logs["tau_cmd"]) > np.asarray(limits), axis=0).tolist()
 
 
 def compute_metrics(
-    logs: dict[str, np.ndarray], window_start: float | None = None, diverged: bool = False
+    logs: dict[str, np.ndarray],
+    window_start: float | None = None,
+    diverged: bool = False,
+    torque_limits=THESIS_TORQUE_LIMITS,
 ) -> dict:
     """Contact events, the run's status, and the errors over [window_start, end of log].
 
@@ -119,8 +128,10 @@ def compute_metrics(
     whose bouncing never ends has an empty window. normal_force_error is F_ref − F_N
     [N]; tangential_position_error is the reference minus the actual tool-tip position
     along the wall [m] (y_ref − y for the thesis). torque_saturation: per joint, the
-    fraction of samples the motors clamp. With an estimated frame, normal_angle_error
-    [deg]: from the contour's normal at the tip to the controller's n̂, over the window.
+    fraction of samples whose command exceeds `torque_limits` (the motors' capacities,
+    SimulationResult.torque_limits; the thesis arm's by default). With an estimated
+    frame, normal_angle_error [deg]: from the contour's normal at the tip to the
+    controller's n̂, over the window.
     """
     t = logs["t"]
     contact = contact_events(logs)
@@ -135,7 +146,7 @@ def compute_metrics(
         "normal_force": _stats(logs["F_N"][window]),
         "normal_force_error": _stats((logs["F_ref"] - logs["F_N"])[window]),
         "tangential_position_error": _stats(logs["e_s"][window]),
-        "torque_saturation": torque_saturation(logs),
+        "torque_saturation": torque_saturation(logs, torque_limits),
     }
     metrics.update(torque_effort(logs, window))
     if "qdot_measured" in logs:  # the controller's q̇ estimate, whole run, per joint

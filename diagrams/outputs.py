@@ -251,7 +251,9 @@ def _manifest(folder: Path) -> dict[str, str]:
 def run_metrics(result: SimulationResult) -> dict:
     """metrics.json's contents for `result` (without the file list finish_run adds).
     `row` is the run's row as every study's table names it (diagrams.metrics.ROW)."""
-    metrics = compute_metrics(result.logs, diverged=result.diverged is not None)
+    metrics = compute_metrics(
+        result.logs, diverged=result.diverged is not None, torque_limits=result.torque_limits
+    )
     simulated = float(result.logs["t"][-1]) if result.logs["t"].size else 0.0
     metrics.update(
         complete=result.complete,

@@ -111,6 +111,21 @@ def test_saturation_is_the_fraction_of_clamped_samples():
     assert saturation == pytest.approx([100 / 1001, 10 / 1001])
 
 
+def test_saturation_counts_commands_beyond_the_capacities_not_a_delayed_torque():
+    # A one-sample computation delay (docs/model.md §16): tau is tau_cmd a sample late,
+    # so the two differ at every change of the command, though nothing is clamped.
+    tau_cmd = np.zeros((1001, 2))
+    tau_cmd[:, 0] = 150.0 * np.sin(np.arange(1001) * 0.05)  # within 200 N·m
+    tau_cmd[:50, 1] = 45.0  # 50 samples beyond the elbow's 40 N·m
+    logs = _logs(_bouncing(), tau_cmd)
+    logs["tau"] = np.clip(np.vstack([[0.0, 0.0], tau_cmd[:-1]]), [-200, -40], [200, 40])
+    assert torque_saturation(logs) == pytest.approx([0.0, 50 / 1001])
+    # Another arm's capacities, as SimulationResult.torque_limits gives them.
+    assert torque_saturation(logs, (100.0, 50.0)) == pytest.approx(
+        [np.mean(np.abs(tau_cmd[:, 0]) > 100.0), 0.0]
+    )
+
+
 def test_a_run_that_never_touches_says_so():
     # Sampling every 10 ms, the thesis arm never reaches the wall in 2 s (the issue's
     # example of a run reported `ok` before).

@@ -513,3 +513,36 @@ def test_a_sweep_refused_by_another_writing_its_folder_leaves_the_folder_unchang
         assert main(["sweep", str(path), "--out", str(out), "--workers", "1"]) == 2
     assert "is being written by another study" in capsys.readouterr().err
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+
+
+def test_slices_keep_a_plane_and_an_axis_of_the_grid():
+    text = (
+        "scenario: thesis_ch3\ngrid: {loop.delay_samples: [0, 1, 2], "
+        "loop.actuator_bandwidth: [0, 50], loop.encoder_counts: [0, 4096, 16384]}\n"
+        "slices: [[loop.delay_samples, loop.actuator_bandwidth], [loop.encoder_counts]]\n"
+    )
+    sweep = sw.sweep_from_yaml(text)
+    got = [tuple(p.values()) for p in sw.points(sweep)]
+    plane = [(d, f, 0) for d in (0, 1, 2) for f in (0, 50)]
+    assert sorted(got) == sorted(plane + [(0, 0, 4096), (0, 0, 16384)])  # 8 of 18
+    with pytest.raises(sw.SweepError, match=r"slices\[0\]"):
+        sw.sweep_from_yaml(text.replace("[[loop.delay_samples,", "[[loop.delay,"))
+
+
+def test_controllers_run_every_variant_with_the_controller_files_gains():
+    from contour_tracking.diagrams.studies.benchmark import load_controllers
+
+    text = (
+        "scenario: thesis_ch3\ncontrollers: [parallel, hybrid_fuzzy]\n"
+        "variants: {a: [duration=1], b: []}\ngrid: {duration: [1]}\n"
+    )
+    variants = sw._variants(sw.sweep_from_yaml(text))
+    tuned = load_controllers()
+    assert variants == {
+        "parallel-a": [*tuned["parallel"], "duration=1"],
+        "parallel-b": tuned["parallel"],
+        "hybrid_fuzzy-a": [*tuned["hybrid_fuzzy"], "duration=1"],
+        "hybrid_fuzzy-b": tuned["hybrid_fuzzy"],
+    }
+    with pytest.raises(sw.SweepError, match="controllers: unknown nope"):
+        sw.sweep_from_yaml(text.replace("parallel,", "nope,"))

@@ -112,7 +112,9 @@ def calibration_row(scenario) -> dict:
     from contour_tracking.diagrams.metrics import compute_metrics, torque_smoothness
 
     result = simulate(scenario)
-    metrics = compute_metrics(result.logs, diverged=result.diverged is not None)
+    metrics = compute_metrics(
+        result.logs, diverged=result.diverged is not None, torque_limits=result.torque_limits
+    )
     row = judged_row(result, metrics)
     smooth = torque_smoothness(result.logs, metrics)
     return {

@@ -52,7 +52,9 @@ def derivative_row(scenario) -> dict:
     from contour_tracking.diagrams.metrics import compute_metrics
 
     result = simulate(scenario)
-    return judged_row(result, compute_metrics(result.logs, diverged=result.diverged is not None))
+    diverged = result.diverged is not None
+    metrics = compute_metrics(result.logs, diverged=diverged, torque_limits=result.torque_limits)
+    return judged_row(result, metrics)
 
 
 def run_study(out_dir, overrides: list[str] | tuple = (), **options) -> list[dict]:

@@ -162,7 +162,9 @@ def result_row(result, metrics: dict | None = None) -> dict:
     """A SimulationResult as SIMULATION_ROW, with its status's message."""
     diverged = result.diverged is not None
     if metrics is None:
-        metrics = compute_metrics(result.logs, diverged=diverged)
+        metrics = compute_metrics(
+            result.logs, diverged=diverged, torque_limits=result.torque_limits
+        )
     return {
         **metrics_row(metrics),
         "message": str(result.diverged) if diverged else status_message(metrics),
