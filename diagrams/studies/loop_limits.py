@@ -19,14 +19,15 @@ its RMS force error against the ideal loop; the delay × bandwidth plane; and th
   k/(k + C_x(0)).
 """
 
-import cmath
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 from contour_tracking.diagrams.outputs import atomic_write_text
 from contour_tracking.diagrams.scenario import ScenarioError, load_scenario
+from contour_tracking.diagrams.studies.benchmark import known_controllers
 from contour_tracking.diagrams.studies.results_table import RESULTS, decoded, read_results
 from contour_tracking.diagrams.studies.sweep import (
     SWEEP_COPY,
@@ -51,6 +52,8 @@ FORCE_ERROR = "force_error_rms [N]"
 DELAY, BANDWIDTH, COUNTS = "loop.delay_samples", "loop.actuator_bandwidth", "loop.encoder_counts"
 AXES = (DELAY, BANDWIDTH, COUNTS)
 DOUBLED = 2.0  # a force error this many times the ideal loop's is a break
+# The hybrid law's feedback gains (§8.2) of its normal force and tangential motion loops.
+HYBRID_GAINS = {"normal": ("k_Pf", "k_Df"), "tangential": ("k_Pv", "k_Iv", "k_Dv")}
 
 
 class LoopLimitsError(ScenarioError):
@@ -163,13 +166,10 @@ def loop_margins(
     T = scenario.controller.period
     tau = (delay_samples + 0.5) * T
 
-    def shaped(w):
-        s = 1j * w
-        actuator = 1.0 / (1.0 + s / (2 * math.pi * bandwidth)) if bandwidth else 1.0
-        return L(s) * cmath.exp(-s * tau) * actuator
-
     w = np.logspace(-1, math.log10(math.pi / T), 20000)
-    values = np.array([shaped(x) for x in w])
+    s = 1j * w
+    actuator = 1.0 / (1.0 + s / (2 * math.pi * bandwidth)) if bandwidth else 1.0
+    values = L(s) * np.exp(-s * tau) * actuator
     magnitude, phase = np.abs(values), np.unwrap(np.angle(values))
     out = []
     for i in np.flatnonzero((magnitude[:-1] >= 1.0) & (magnitude[1:] < 1.0)):
@@ -189,9 +189,9 @@ def delay_margin(scenario, loop: str) -> tuple[float, float, float] | None:
     return wc, math.degrees(pm), pm / wc / scenario.controller.period
 
 
-def predicted_unstable(scenario, delay_samples: int, bandwidth: float) -> str | None:
-    """The first loop (LOOPS) with a phase margin ≤ 0 at d, f_c; None when both hold."""
-    for loop in LOOPS:
+def predicted_unstable(scenario, delay_samples: int, bandwidth: float, loops=LOOPS) -> str | None:
+    """The first of `loops` with a phase margin ≤ 0 at d, f_c; None when all hold."""
+    for loop in loops:
         if any(pm <= 0 for _, pm in loop_margins(scenario, delay_samples, bandwidth, loop)):
             return loop
     return None
@@ -426,8 +426,8 @@ def note(sweep, by_point: dict, source: str) -> str:
                 rise = row["status"]
             cells.append(f"{'—' if step is None else f'{step:.3g}'} / {rise}")
         lines.append(f"| {controller} | {contour} | " + " | ".join(cells) + " |")
+    lines += ["", *fuzzy_section(sweep, breaks)]
     lines += [
-        "",
         "## The delay × bandwidth plane",
         "",
         "Each cell: RMS force error [N] over the statistics window, or the status; "
@@ -457,6 +457,72 @@ def note(sweep, by_point: dict, source: str) -> str:
             lines.append(f"| {value_text(d)} | " + " | ".join(cells) + " |")
         lines.append("")
     return "\n".join(lines)
+
+
+def largest_stable_scale(scenario, names: tuple[str, ...], loop: str, delay_samples: int) -> float:
+    """The largest factor x by which the controller's gains `names` may be scaled
+    together (the others as they are) with `loop` keeping a positive phase margin
+    under `delay_samples` (bisection to 0.1 %)."""
+    low, high = 0.0, 1.0
+
+    def stable(x):
+        gains = {name: x * getattr(scenario.controller, name) for name in names}
+        changed = replace(scenario, controller=replace(scenario.controller, **gains))
+        return predicted_unstable(changed, delay_samples, 0.0, (loop,)) is None
+
+    while stable(high):
+        low, high = high, 2 * high
+    while high - low > 1e-3 * high:
+        middle = 0.5 * (low + high)
+        low, high = (middle, high) if stable(middle) else (low, middle)
+    return low
+
+
+def fuzzy_section(sweep, breaks: dict) -> list[str]:
+    """What the limits say about the fuzzy tuner: the hybrid law's margins at the tuned
+    and at the thesis's gains, and the force gain a one-sample delay allows."""
+    known = known_controllers()
+    lines = ["## The fuzzy tuner under a realistic loop", ""]
+    rows = []
+    for name in ("hybrid", "hybrid_fuzzy"):
+        scenario = load_scenario(sweep.scenario, [*sweep.common, *known[name]])
+        cells = []
+        for loop, names in HYBRID_GAINS.items():
+            wc, pm, samples = delay_margin(scenario, loop)
+            scale = largest_stable_scale(scenario, names, loop, 1)
+            gains = ", ".join(f"{getattr(scenario.controller, n):.3g}" for n in names)
+            cells.append(f"{gains} | {wc:.0f}, {pm:.0f}°, {samples:.2f} | {scale:.2f}")
+        rows.append(f"| {name} | " + " | ".join(cells) + " |")
+    hybrid_breaks = [
+        f"{variant}: {_label(DELAY, found[0])} ({found[1]})"
+        for (variant, axis), found in breaks.items()
+        if axis == DELAY and variant.startswith("hybrid-") and found
+    ]
+    lines += [
+        "| gains | k_Pf, k_Df | normal loop: ω_c [rad/s], φ_m, delay margin [samples] | "
+        "largest scale of k_Pf, k_Df stable at d = 1 | k_Pv, k_Iv, k_Dv | tangential loop: "
+        "ω_c, φ_m, margin | largest scale of k_Pv, k_Iv, k_Dv stable at d = 1 |",
+        "|---|---|---|---|---|---|---|",
+        *rows,
+        "",
+        "The tuned hybrid law (with the fuzzy tuner) breaks at "
+        + ("; ".join(hybrid_breaks) or "no delay of the sweep")
+        + ". Both its tuned gains and the thesis's (Table 3.2.2, `hybrid_fuzzy`) leave "
+        "the normal force loop a delay margin below one 2 ms sample: the loop is pure "
+        "force feedback on a 1e5 N/m wall with only the wall's damper, so its crossover "
+        "sits above the contact resonance √(k(1 + k_Pf)/Λ_n) with the little phase the "
+        "damper gives. The fuzzy tuner cannot move that margin: it adapts the feedforward "
+        "gains k_V, k_F (eq. 4.2-4.3), which multiply the references (eq. 3.2.3-3.2.6), not "
+        "the errors, so they are not in L(s); and its rule for a small error with big "
+        "chattering (B) is a dead zone (ΔK = 0), none lowers a feedback gain. Under a "
+        "computation delay of one sample, the realistic case at 500 Hz, the law needs its "
+        "force gains and its velocity gains (whose loop on the light tangential mass Λ_t "
+        "has a margin below one sample too) scaled down by the factors above, whatever "
+        "the tuner does. In this model the tuner's advantage can be "
+        "judged in a delayed loop only at force gains below that.",
+        "",
+    ]
+    return lines
 
 
 def main(out_dir: str, doc: str | None = None) -> int:
