@@ -52,7 +52,7 @@ FORCE_ERROR = "force_error_rms [N]"
 DELAY, BANDWIDTH, COUNTS = "loop.delay_samples", "loop.actuator_bandwidth", "loop.encoder_counts"
 AXES = (DELAY, BANDWIDTH, COUNTS)
 DOUBLED = 2.0  # a force error this many times the ideal loop's is a break
-# The hybrid law's feedback gains (§8.2) of its normal force and tangential motion loops.
+# The hybrid law's feedback gains (docs/model.md §8.2), normal force and tangential loops.
 HYBRID_GAINS = {"normal": ("k_Pf", "k_Df"), "tangential": ("k_Pv", "k_Iv", "k_Dv")}
 
 
@@ -98,7 +98,7 @@ def effective_masses(scenario) -> tuple[float, float]:
 
 
 def _derivative(controller):
-    """The hybrid law's filtered difference as s·ω_f/(s + ω_f) (or s, raw; §8.2)."""
+    """The hybrid law's filtered difference as s·ω_f/(s + ω_f) (or s, raw; docs/model.md §8.2)."""
     d = controller.derivative
     wf = 2 * math.pi * d.cutoff if isinstance(d, LowPassDerivative) else 0.0
     return lambda s: s * wf / (s + wf) if wf else s
