@@ -290,7 +290,14 @@ def note(sweep, by_point: dict, source: str) -> str:
         f"{load_scenario(sweep.scenario, sweep.common).duration:g} s, through the loop of "
         "docs/model.md §16: computation delay d samples (T = 2 ms), actuator bandwidth f_c "
         "(eq. 16.2, after the clamp), encoder counts N per revolution (eq. 16.3); the joint "
-        "velocity stays exact.",
+        "velocity stays exact. Regenerate with",
+        "",
+        "    .venv/bin/contour sweep sweeps/loop_limits.yaml   # → out/loop_limits/",
+        f"    .venv/bin/contour study-loop-limits {source}",
+        "    cp out/loop_limits/sweep.png docs/sweep_loop_limits.png",
+        "",
+        "![RMS force error against the delay, one panel per actuator bandwidth and "
+        "encoder setting; × marks a run that lost contact](sweep_loop_limits.png)",
         "",
         "**The reduction.** The full grid is 4 × 4 × 4 = 64 points per controller and "
         "contour (512 runs); the 200 Hz actuator makes the integrator take steps of "
@@ -323,11 +330,12 @@ def note(sweep, by_point: dict, source: str) -> str:
                     found = (value, kind, row)
                     break
             breaks[variant, axis] = found
-            cells.append(
-                "none"
-                if found is None
-                else f"{_label(axis, found[0])}: {found[1]} ({_error(found[2])} N)"
-            )
+            if found is None:
+                cells.append("none")
+            else:
+                error = _error(found[2])
+                shown = "" if error == "—" else f" ({error} N)"
+                cells.append(f"{_label(axis, found[0])}: {found[1]}{shown}")
         lines.append(f"| {controller} | {contour} | {_error(base)} | " + " | ".join(cells) + " |")
 
     lines += [
