@@ -429,6 +429,16 @@ BAD_INPUTS = [
         "scenario: thesis_ch3\nvariants: {Stiff: [], stiff: []}\n" + _GRID,
         f"sweep.yaml: variants: 'Stiff' and 'stiff' {_CASE}",
     ),
+    _sweep(
+        "a sweep controller that no controller file nor the registry has",
+        "scenario: thesis_ch3\ncontrollers: [hybird]\n" + _GRID,
+        "sweep.yaml: controllers: unknown hybird; known:",
+    ),
+    _sweep(
+        "a sweep slice naming a field the grid does not sweep",
+        "scenario: thesis_ch3\nslices: [[wall.k_b_wall]]\n" + _GRID,
+        "sweep.yaml: slices[0]: ['wall.k_b_wall']: not fields of `grid`",
+    ),
     _ablate(
         "an ablation variant that climbs out of --out",
         "scenario: thesis_ch3\nvariants: {'../x': []}\n",

@@ -3,7 +3,10 @@
 # and in a "typical direct-drive arm" loop. 2 cases × 2 loops × 7 controllers = 28 runs
 # of 10 s. A separate suite, not an axis of default.yaml: that would double its 336
 # runs, and the profile's 1 kHz actuator lag makes the integrator take steps of
-# ~1/(2π·1 kHz), each such run several times an ideal one (a 200 Hz lag: 5-10×).
+# ~1/(2π·1 kHz). Measured on 2 shared cores: hybrid_fuzzy on the line took 4.2 s ideal
+# and 377 s with this profile (it loses contact, 418 lift-offs: a one-sample delay is
+# past its force loop's margin, docs/sweep_loop_limits.md), so the default suite with
+# the axis could not stay under 10 minutes; this one may take an hour or more.
 #
 #     contour benchmark benchmarks/suites/loop.yaml    # → out/benchmark/loop/
 #
