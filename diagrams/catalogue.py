@@ -256,7 +256,7 @@ BAD_INPUTS = [
         "feedforward.learning_rate=0.1",
         "feedforward.learning_rate: unknown key; feedforward has: k_V, k_F",
     ),
-    # The loop around the controller (docs/model.md §16).
+    # The loop around the controller (docs/model.md §21).
     _set(
         "negative computation delay",
         "loop.delay_samples=-1",

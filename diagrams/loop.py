@@ -1,4 +1,4 @@
-"""The loop's systems in the closed loop (systems/loop.py, docs/model.md §16): between the
+"""The loop's systems in the closed loop (systems/loop.py, docs/model.md §21): between the
 arm and the controller's `arm_state` (the measured state), between the controller's
 torque command and the arm's actuation (delay, actuator), after the force sensor (its
 rate). An ideal part adds nothing: its input port is returned as it is.

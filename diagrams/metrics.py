@@ -110,7 +110,7 @@ def _stats(values: np.ndarray) -> dict[str, float]:
 def torque_saturation(logs: dict[str, np.ndarray], limits=THESIS_TORQUE_LIMITS) -> list[float]:
     """Per joint, the fraction of samples whose command |tau_cmd| exceeds the motors'
     capacity `limits` (base, elbow) [N·m]: what the motors clamp. Not tau ≠ tau_cmd,
-    which a computation delay or an actuator's lag makes differ too (docs/model.md §16)."""
+    which a computation delay or an actuator's lag makes differ too (docs/model.md §21)."""
     if not logs["t"].size:
         return [0.0, 0.0]
     return np.mean(np.abs(logs["tau_cmd"]) > np.asarray(limits), axis=0).tolist()

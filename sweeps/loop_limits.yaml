@@ -6,7 +6,7 @@
 # computation delay d = 0-3 samples (T = 2 ms) × actuator bandwidth f_c (0 = ideal,
 # 200, 50, 20 Hz), and encoder counts N (0 = exact, 2^18, 2^14, 2^12 per rev); the
 # joint velocity stays exact (loop.velocity_cutoff = 0), so the encoder axis shows the
-# quantised angle alone. docs/model.md §16.
+# quantised angle alone. docs/model.md §21.
 #
 # The reduction: the full grid is 4 controllers × 2 contours × 64 points = 512 runs,
 # and a 200 Hz lag makes a run ~6× an ideal one (12 s against 2 s on the shared

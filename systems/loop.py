@@ -1,4 +1,4 @@
-"""The loop a real controller runs in (docs/model.md §16): computation delay, a
+"""The loop a real controller runs in (docs/model.md §21): computation delay, a
 first-order actuator, quantising encoders, an estimated joint velocity, a force sensor
 slower than the controller. Each is off by default (the ideal loop of the thesis), and
 off adds no system to the diagram.
@@ -38,20 +38,20 @@ MIN_ENCODER_COUNTS, MAX_ENCODER_COUNTS = 4, 2**32  # counts/rev
 
 @dataclass
 class LoopParameters(Checked):
-    """The imperfections of the loop around the controller (docs/model.md §16); each 0 =
+    """The imperfections of the loop around the controller (docs/model.md §21); each 0 =
     ideal, and all 0 is the thesis's loop, bit for bit.
 
     delay_samples: d, the computation delay: the torque command of sample k reaches the
-    motors at sample k + d (eq. 16.1). actuator_bandwidth: f_c [Hz] of the first-order
-    torque response τ̇ = 2π f_c (sat(τ_d) − τ), after the motors' clamp sat (eq. 16.2).
+    motors at sample k + d (eq. 21.1). actuator_bandwidth: f_c [Hz] of the first-order
+    torque response τ̇ = 2π f_c (sat(τ_d) − τ), after the motors' clamp sat (eq. 21.2).
     encoder_counts: N counts per revolution; the controller reads q rounded to a whole
-    count, 2π/N·round(q·N/2π) (eq. 16.3). velocity_cutoff: f_v [Hz]; 0 = the exact q̇,
+    count, 2π/N·round(q·N/2π) (eq. 21.3). velocity_cutoff: f_v [Hz]; 0 = the exact q̇,
     else the backward difference of the measured angle through a first-order low-pass
-    of cut-off f_v, discretised exactly at the controller's period (eq. 16.4); at most
+    of cut-off f_v, discretised exactly at the controller's period (eq. 21.4); at most
     the Nyquist frequency 1/(2·controller.period). force_sensor_period: P [s]; 0 = the
     sensor is read at each controller sample, else it samples every P (a whole multiple
     of controller.period) and the controller reads its latest sample taken before its
-    own instant (eq. 16.5).
+    own instant (eq. 21.5).
     """
 
     delay_samples: int = 0  # samples, d
@@ -137,7 +137,7 @@ class LoopParameters(Checked):
 
 
 def computation_delay(period: float, samples: int, feeds_through: bool) -> DiscreteTimeDelay:
-    """The command of sample k out over [t_{k+d}, t_{k+d+1}) (eq. 16.1), d ≥ 1: a
+    """The command of sample k out over [t_{k+d}, t_{k+d+1}) (eq. 21.1), d ≥ 1: a
     DiscreteTimeDelay updating every `period`. Its d' delay steps hold d' + 1 inputs, so
     what it reads at t_k comes out over [t_{k+d'}, t_{k+d'+1}); a held command shows
     sample k − 1 at t_k (the updates at t_k read the state before them), so d' = d − 1,
@@ -147,7 +147,7 @@ def computation_delay(period: float, samples: int, feeds_through: bool) -> Discr
 
 
 class Actuator(Diagram):
-    """τ̇ = 2π f_c (sat(τ_d) − τ), τ(0) = 0 (eq. 16.2): the motors' clamp at ±limits on
+    """τ̇ = 2π f_c (sat(τ_d) − τ), τ(0) = 0 (eq. 21.2): the motors' clamp at ±limits on
     the (delayed) command, then a first-order lag of bandwidth f_c [Hz]; the clamp comes
     first, as a current amplifier limits its current command. Its output stays within
     the limits, so the plant's own clamp leaves it as it is.
@@ -176,7 +176,7 @@ class Actuator(Diagram):
 
 def encoder(counts: int):
     """(q1, q2, q̇1, q̇2) → (Δ·round(q1/Δ), Δ·round(q2/Δ), q̇1, q̇2), Δ = 2π/N
-    (eq. 16.3): a mid-tread quantiser, error within ±Δ/2, in C++."""
+    (eq. 21.3): a mid-tread quantiser, error within ±Δ/2, in C++."""
     inputs = symbolic.MakeVectorContinuousVariable(4, "arm_state")
     q1, q2, v1, v2 = (symbolic.Expression(v) for v in inputs)
     step = 2.0 * math.pi / counts
@@ -185,7 +185,7 @@ def encoder(counts: int):
 
 
 def quantised(q, counts: int):
-    """The encoder's reading of q [rad] (eq. 16.3); q itself when counts = 0."""
+    """The encoder's reading of q [rad] (eq. 21.3); q itself when counts = 0."""
     if counts == 0:
         return np.asarray(q, dtype=float)
     step = 2.0 * math.pi / counts
@@ -194,12 +194,12 @@ def quantised(q, counts: int):
 
 def filter_coefficient(cutoff: float, period: float) -> float:
     """α = 1 − exp(−2π f_v T): the first-order low-pass of cut-off f_v [Hz] discretised
-    exactly (zero-order hold) at the period T [s] (eq. 16.4)."""
+    exactly (zero-order hold) at the period T [s] (eq. 21.4)."""
     return 1.0 - math.exp(-2.0 * math.pi * cutoff * period)
 
 
 def velocity_estimator(cutoff: float, period: float, q0) -> AffineSystem:
-    """(q_m, ·) → (q_m, v̂) sampled every T (eq. 16.4): v̂_k = (1 − α) v̂_{k−1} +
+    """(q_m, ·) → (q_m, v̂) sampled every T (eq. 21.4): v̂_k = (1 − α) v̂_{k−1} +
     α (q_{m,k} − q_{m,k−1})/T, v̂_{−1} = 0, q_{m,−1} = q0, the measured start angles
     (the arm starts at rest). One discrete AffineSystem in C++: state z = q_{m,k−1} − q0,
     v̂_{k−1}; the estimate feeds through from q_m, so at t_k it is already sample k's."""
@@ -216,8 +216,8 @@ def velocity_estimator(cutoff: float, period: float, q0) -> AffineSystem:
 
 
 class MeasuredState(Diagram):
-    """The arm state as the controller measures it: the encoders' angles (eq. 16.3) and
-    the exact q̇ or its estimate from them (eq. 16.4).
+    """The arm state as the controller measures it: the encoders' angles (eq. 21.3) and
+    the exact q̇ or its estimate from them (eq. 21.4).
 
     .. pydrake_system::
         name: MeasuredState
@@ -248,7 +248,7 @@ class MeasuredState(Diagram):
 
 
 def sensor_hold(sensor_period: float) -> ZeroOrderHold:
-    """The force sensor sampled every P and held (eq. 16.5): a ZeroOrderHold, so a
+    """The force sensor sampled every P and held (eq. 21.5): a ZeroOrderHold, so a
     controller sample at t_k reads the sensor's sample at the latest j·P < t_k (0 before
     the first)."""
     return ZeroOrderHold(sensor_period, 2)

@@ -112,7 +112,7 @@ def test_saturation_is_the_fraction_of_clamped_samples():
 
 
 def test_saturation_counts_commands_beyond_the_capacities_not_a_delayed_torque():
-    # A one-sample computation delay (docs/model.md §16): tau is tau_cmd a sample late,
+    # A one-sample computation delay (docs/model.md §21): tau is tau_cmd a sample late,
     # so the two differ at every change of the command, though nothing is clamped.
     tau_cmd = np.zeros((1001, 2))
     tau_cmd[:, 0] = 150.0 * np.sin(np.arange(1001) * 0.05)  # within 200 N·m

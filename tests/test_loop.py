@@ -1,4 +1,4 @@
-"""The loop's models against their closed forms (docs/model.md §16)."""
+"""The loop's models against their closed forms (docs/model.md §21)."""
 
 import math
 

@@ -1,4 +1,4 @@
-# The benchmark with a `loop` axis (issue 26, docs/model.md §16): every controller of
+# The benchmark with a `loop` axis (issue 26, docs/model.md §21): every controller of
 # diagrams/controllers.yaml on the thesis line and the convex disc, in the ideal loop
 # and in a "typical direct-drive arm" loop. 2 cases × 2 loops × 7 controllers = 28 runs
 # of 10 s. A separate suite, not an axis of default.yaml: that would double its 336

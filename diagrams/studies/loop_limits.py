@@ -5,13 +5,13 @@ sweep.yaml). For each controller on each contour the note gives the first settin
 each loop axis (the others ideal) at which the run loses contact, diverges or doubles
 its RMS force error against the ideal loop; the delay × bandwidth plane; and the checks:
 
-- the delay margin of the normal force loop (docs/model.md §16): the loop linearised in
+- the delay margin of the normal force loop (docs/model.md §21): the loop linearised in
   contact, L(s) = (C_F(s)·(k + k_b·s) + C_x(s))·e^{−sτ}·A(s) / (Λ·s² + k_b·s + k), with Λ
   the arm's effective mass along the contour's normal at first contact, k, k_b the
   wall's spring and damper (eq. 3.2.15-3.2.17), C_F the controller's gain on the measured
   force and C_x its gain on the tip's normal position (docs/model.md §8, §12), τ = (d +
   ½)·T (the computation delay and the zero-order hold's half sample), A(s) = 1/(1 +
-  s/2πf_c) the actuator (eq. 16.2). At each gain crossover ω_c the phase margin φ_m
+  s/2πf_c) the actuator (eq. 21.2). At each gain crossover ω_c the phase margin φ_m
   leaves a delay margin φ_m/ω_c; the loop is predicted unstable where a margin is < 0;
 - the encoders' force ripple: a quantisation step Δq = 2π/N of either joint moves the
   measured normal position by |n·J_i|·Δq/2 at most, which the controller's normal
@@ -288,8 +288,8 @@ def note(sweep, by_point: dict, source: str) -> str:
         "controller at its tuned gains (diagrams/controllers.yaml) on the thesis line and "
         "the convex disc, runs of "
         f"{load_scenario(sweep.scenario, sweep.common).duration:g} s, through the loop of "
-        "docs/model.md §16: computation delay d samples (T = 2 ms), actuator bandwidth f_c "
-        "(eq. 16.2, after the clamp), encoder counts N per revolution (eq. 16.3); the joint "
+        "docs/model.md §21: computation delay d samples (T = 2 ms), actuator bandwidth f_c "
+        "(eq. 21.2, after the clamp), encoder counts N per revolution (eq. 21.3); the joint "
         "velocity stays exact. Regenerate with",
         "",
         "    .venv/bin/contour sweep sweeps/loop_limits.yaml   # → out/loop_limits/",
