@@ -299,6 +299,23 @@ BAD_INPUTS = [
         "feedforward.learning_rate=0.1",
         "feedforward.learning_rate: unknown key; feedforward has: k_V, k_F",
     ),
+    # The loop around the controller (docs/model.md §21).
+    _set(
+        "negative computation delay",
+        "loop.delay_samples=-1",
+        "loop.delay_samples = -1: must be in [0, 100] samples",
+    ),
+    _set("too few encoder counts", "loop.encoder_counts=2", "loop.encoder_counts = 2: must be 0"),
+    _set(
+        "velocity cut-off above the Nyquist frequency",
+        "loop.velocity_cutoff=400",
+        "loop.velocity_cutoff = 400.0: must be <= 1/(2·controller.period) = 250 Hz",
+    ),
+    _set(
+        "force sensor period not a whole number of controller periods",
+        "loop.force_sensor_period=0.003",
+        "loop.force_sensor_period = 0.003: must be 0 or a whole multiple of controller.period",
+    ),
     # The start pose.
     _set(
         "start inside the wall",
@@ -564,6 +581,16 @@ BAD_INPUTS = [
         "two sweep variants that differ only in case",
         "scenario: thesis_ch3\nvariants: {Stiff: [], stiff: []}\n" + _GRID,
         f"sweep.yaml: variants: 'Stiff' and 'stiff' {_CASE}",
+    ),
+    _sweep(
+        "a sweep controller that no controller file nor the registry has",
+        "scenario: thesis_ch3\ncontrollers: [hybird]\n" + _GRID,
+        "sweep.yaml: controllers: unknown hybird; known:",
+    ),
+    _sweep(
+        "a sweep slice naming a field the grid does not sweep",
+        "scenario: thesis_ch3\nslices: [[wall.k_b_wall]]\n" + _GRID,
+        "sweep.yaml: slices[0]: ['wall.k_b_wall']: not fields of `grid`",
     ),
     _ablate(
         "an ablation variant that climbs out of --out",

@@ -397,6 +397,7 @@ _ACROSS = [
     (("wall", "start", "references", "arm"), _wrap_errors),
     (("duration", "controller.period"), _log_size_errors),
     (("references.force_profile", "controller.period"), _sine_rate_errors),
+    (("loop", "controller.period"), lambda s: s.loop.period_errors("loop", s.controller.period)),
 ]
 
 

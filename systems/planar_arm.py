@@ -445,3 +445,11 @@ def start_pose(arm: UrdfArm, chain: PlanarChain, tip, elbow_sign: int) -> list[f
     posture to every joint after the first bent 1 rad by elbow_sign (docs/model.md §17.4)."""
     preference = arm.posture or [0.0] + [float(elbow_sign)] * (chain.n - 1)
     return chain_inverse_kinematics(chain, tip, preference)
+
+
+def motor_limits(arm) -> list[float]:
+    """The motors' capacities [N·m] per joint: the SCARA's tau1_max, tau2_max, or a URDF
+    arm's effort limits."""
+    return (
+        load_arm(arm).effort_limits if isinstance(arm, UrdfArm) else [arm.tau1_max, arm.tau2_max]
+    )
