@@ -29,6 +29,7 @@ def _logs(F_N, tau_cmd=None):
         "F_N": F_N,
         "F_ref": np.full_like(t, 10.0),
         "e_s": np.zeros_like(t),
+        "v_n": np.zeros_like(t),
         "tau_cmd": tau_cmd,
         "tau": np.clip(tau_cmd, [-200.0, -40.0], [200.0, 40.0]),
     }
