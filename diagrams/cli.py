@@ -386,7 +386,17 @@ def _cmd_stability(args) -> int:
             f"--at {args.at}: must be in (0, {scenario.duration:g}] s (the duration)"
         )
     start = load_scenario(args.scenario, [*args.set, *args.start_set]) if args.start_set else None
-    analysis = analyse(scenario, at, method=args.method, start=start, friction=args.friction)
+    try:
+        analysis = analyse(
+            scenario,
+            at,
+            method=args.method,
+            start=start,
+            friction=args.friction,
+            zero=tuple(args.start_zero),
+        )
+    except ValueError as error:
+        raise CommandError(f"--start-zero {' '.join(args.start_zero)}: {error}") from None
     out = Path(args.out or f"out/stability/{Path(args.scenario).stem}")
     out.mkdir(parents=True, exist_ok=True)
     text = json.dumps({"scenario": args.scenario, "set": args.set, **analysis.as_dict()}, indent=1)
@@ -411,8 +421,24 @@ def _cmd_stability_map(args) -> int:
             args.start_set,
             args.set,
             args.friction,
+            args.name,
+            args.start_zero,
             **_runner_options(args),
         )
+    except MapError as error:
+        raise CommandError(str(error)) from None
+
+
+def _cmd_stability_adaptation(args) -> int:
+    from contour_tracking.diagrams.studies.stability_map import MapError, adaptation_main
+
+    scenario = load_scenario(args.scenario, args.set)
+    if not 0.0 < args.at <= scenario.duration:
+        raise CommandError(
+            f"--at {args.at}: must be in (0, {scenario.duration:g}] s (the duration)"
+        )
+    try:
+        return adaptation_main(args.scenario, args.out, args.at, args.start_set, args.set)
     except MapError as error:
         raise CommandError(str(error)) from None
 
@@ -599,6 +625,13 @@ def build_parser() -> argparse.ArgumentParser:
         "guess, e.g. controller.k_Df=0 (default: none, the scenario's own run)",
     )
     stab.add_argument(
+        "--start-zero",
+        action="append",
+        default=[],
+        metavar="NAME",
+        help="a state (name ending, e.g. memory.d_F) set to 0 in the first guess (default: none)",
+    )
+    stab.add_argument(
         "--method",
         choices=("auto", "fd", "autodiff"),
         default="auto",
@@ -638,7 +671,20 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="KEY=VALUE",
         help="as for `contour stability` (default: none)",
     )
+    smap.add_argument(
+        "--start-zero",
+        action="append",
+        default=[],
+        metavar="NAME",
+        help="where the start run finds no rest point, a second guess: the own state "
+        "with this state (name ending, e.g. memory.d_F) set to 0 (default: none)",
+    )
     smap.add_argument("--at", type=float, default=8.0, help="operating time [s], at rest")
+    smap.add_argument(
+        "--name",
+        default="stability_map",
+        help="the map's files: OUT/NAME.md, NAME.png, NAME/ (default: stability_map)",
+    )
     _add_runner_flags(smap, "folder for stability.md, the map and its table (default: out)")
     smap.add_argument(
         "--friction",
@@ -648,6 +694,29 @@ def build_parser() -> argparse.ArgumentParser:
         "(at rest the stick region) (default: slip)",
     )
     smap.set_defaults(handler=_cmd_stability_map)
+    adapt = command("stability-adaptation", "the tuner's adaptation time scale against the loop's")
+    adapt.add_argument("scenario", help="a scenario with the fuzzy tuner (e.g. thesis_ch4)")
+    adapt.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override one field (default: none)",
+    )
+    adapt.add_argument(
+        "--start-set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="as for `contour stability` (default: none)",
+    )
+    adapt.add_argument(
+        "--at", type=float, default=8.0, help="operating time [s], at rest (default: 8)"
+    )
+    adapt.add_argument(
+        "--out", help="folder for stability_adaptation.md and stability.md (default: out)"
+    )
+    adapt.set_defaults(handler=_cmd_stability_adaptation)
 
     ident = command("identify", "fit friction, damping and the wall's k, k_b to a measured log")
     ident.add_argument("log", nargs="?", help="log.npz, log.csv, or a CSV with --columns")

@@ -238,6 +238,12 @@ def with_errors(found: list[Mode], coarse: np.ndarray) -> list[Mode]:
     return [replace(m, error=max(float(np.min(np.abs(others - m.z))), FD_ROUNDING)) for m in found]
 
 
+def on_the_circle(found: list[Mode]) -> list[Mode]:
+    """The modes whose |z| is within its FD error of 1: their side of the unit circle,
+    hence the verdict, is below what the finite differences resolve."""
+    return [m for m in found if abs(abs(m.z) - 1.0) <= m.error]
+
+
 def mode_shape(vector, x0, names, top: int = 6) -> list[dict]:
     """The mode's largest components, each in units of its state's magnitude
     (max(|x_i|, FD_FLOOR)), normalised to 1 at the largest: name, size, phase [deg]."""
@@ -364,14 +370,15 @@ def linearised(scenario, friction: str):
 
 
 def analyse(
-    scenario, at: float, method: str = "auto", start=None, friction: str = "slip"
+    scenario, at: float, method: str = "auto", start=None, friction: str = "slip", zero=()
 ) -> Analysis:
     """The loop of `scenario` linearised over one period at t_k ≈ `at`. The operating
     point is the simulated state there (of `start`, another scenario with the same
     states, when given: a stable neighbour whose state is the first guess); at rest it is
     refined to Φ's fixed point by Newton steps. `friction`: "slip" linearises the joints
     sliding (the Coulomb friction's slope 0), "stick" at the operating speed's tanh
-    slope (at rest the stiff stick region). See `linearised`."""
+    slope (at rest the stiff stick region). See `linearised`. `zero`: name endings of
+    states set to 0 in the first guess (e.g. the derivative memory d_F, d_V)."""
     from contour_tracking.diagrams.build import build_diagram
 
     notes = []
@@ -391,6 +398,13 @@ def analyse(
         guess = get_state(operating_context(start, at, build_diagram(start)))
         if guess.size != get_state(context).size:
             raise ValueError("the start scenario's states are not the scenario's")
+        set_state(context, guess)
+    if zero:  # states set to 0 in the first guess, e.g. the derivative's memory
+        guess = get_state(context)
+        named = [i for i, e in enumerate(state_entries(built.diagram)) if e.name.endswith(zero)]
+        if not named:
+            raise ValueError(f"no state named *{' or *'.join(zero)}")
+        guess[named] = 0.0
         set_state(context, guess)
     diagram = built.diagram
     wall = diagram.GetSubsystemByName("wall")
@@ -469,7 +483,7 @@ def analyse(
             "continuum of rest points (e.g. the position along the wall, which the "
             "velocity loop's ∫e_V does not fix), neither growing nor decaying"
         )
-    close = [m for m in all_modes if abs(abs(m.z) - 1.0) <= m.error]
+    close = on_the_circle(all_modes)
     if close:
         problems.append(
             f"|z| = {abs(close[0].z):.8f} is within its FD error {close[0].error:.1g} of "

@@ -5,8 +5,11 @@ simulated one (diagrams.metrics.stability) at the same grid points, through the 
 runner Job per grid point; the worker simulates the scenario (the verdict of the
 derivative study) and linearises it at rest at `at` (the operating point's first guess
 from the same scenario with `start` overrides, e.g. controller.k_Df=0, whose static
-equilibrium is the same and which settles). OUT/results.csv holds the rows,
-OUT/stability_map.md and .png the map and its agreement counts.
+equilibrium is the same and which settles; where that finds no rest point and `zero`
+names states, a second guess: the scenario's own state with those set to 0).
+A map named NAME writes OUT/NAME/results.csv (the rows), OUT/NAME.md (its section: the
+agreement counts, the grid) and OUT/NAME.png; `contour stability-adaptation` writes
+OUT/stability_adaptation.md. Either rebuilds OUT/stability.md from every section in OUT.
 """
 
 from pathlib import Path
@@ -30,6 +33,7 @@ PREDICTED = (
     "dominant_re",
     "dominant [Hz]",
     "dominant_states",
+    "flip_abs",
     "why_not",
 )
 COLUMNS = (*SIMULATION_ROW, *(c.name for c in STABILITY_ROW), *PREDICTED)
@@ -61,7 +65,7 @@ def parse_vary(text: str) -> tuple[str, list[float]]:
     return field, numbers
 
 
-def map_row(scenario, start, at: float, friction: str = "slip") -> dict:
+def map_row(scenario, start, at: float, friction: str = "slip", zero=()) -> dict:
     """One grid point, in the worker: the simulated verdict and the predicted one."""
     from contour_tracking.diagrams.build import simulate
     from contour_tracking.diagrams.metrics import compute_metrics
@@ -70,7 +74,13 @@ def map_row(scenario, start, at: float, friction: str = "slip") -> dict:
     result = simulate(scenario)
     row = judged_row(result, compute_metrics(result.logs, diverged=result.diverged is not None))
     analysis = analyse(scenario, at, start=start, friction=friction)
+    first = ""
+    if analysis.problems and zero:  # the second guess: the own state, `zero` set to 0
+        first = f"from the start run: {'; '.join(analysis.problems)} | from the own state "
+        first += f"with {', '.join(zero)} = 0: "
+        analysis = analyse(scenario, at, friction=friction, zero=tuple(zero))
     dominant = analysis.modes[0] if analysis.modes else None
+    flips = [abs(m.z) for m in analysis.modes if m.z.real < 0.0 and m.z.imag == 0.0]
     return {
         **row,
         "predicted": analysis.verdict,
@@ -79,7 +89,10 @@ def map_row(scenario, start, at: float, friction: str = "slip") -> dict:
         "dominant_re": None if dominant is None else dominant.z.real,
         "dominant [Hz]": None if dominant is None else dominant.frequency,
         "dominant_states": " ".join(c["state"] for c in analysis.shape[:3]),
-        "why_not": "; ".join(analysis.problems),
+        "flip_abs": max(flips, default=None),
+        "why_not": first + ("; ".join(analysis.problems) or "a rest point")
+        if first
+        else "; ".join(analysis.problems),
     }
 
 
@@ -93,7 +106,7 @@ def counts(rows: list[dict]) -> dict[str, int]:
 
 
 def run_map(
-    scenario, varies, out, at, start=(), overrides=(), friction="slip", **options
+    scenario, varies, out, at, start=(), overrides=(), friction="slip", zero=(), **options
 ) -> list[dict]:
     fields = [f for f, _ in varies]
     grid = np.array(np.meshgrid(*[v for _, v in varies], indexing="ij")).reshape(len(varies), -1).T
@@ -105,7 +118,7 @@ def run_map(
                 {f: f"{v:g}" for f, v in zip(fields, point, strict=True)},
                 (scenario, sets),
                 (scenario, [*sets, *start]),
-                args=(at, friction),
+                args=(at, friction, tuple(zero)),
             )
         )
     outcome = run_jobs(jobs, out, worker=map_row, columns=COLUMNS, **options)
@@ -121,14 +134,18 @@ def _figure(rows, fields, path: Path) -> None:
     FigureCanvasAgg(fig)
     ax = fig.subplots()
     x = [float(r[fields[0]]) for r in rows]
-    y = [float(r[fields[1]]) if len(fields) > 1 else 0.0 for r in rows]
+    if len(fields) > 1:  # predicted above, simulated below each point (log scale)
+        y = [float(r[fields[1]]) for r in rows]
+        above, below = [v * 1.04 for v in y], [v / 1.04 for v in y]
+    else:
+        above, below = [0.15] * len(rows), [-0.15] * len(rows)
     style = {"stable": ("o", "tab:green"), "unstable": ("X", "tab:red")}
-    for r, xi, yi in zip(rows, x, y, strict=True):
+    for r, xi, up, down in zip(rows, x, above, below, strict=True):
         marker, color = style.get(r["predicted"], ("s", "tab:gray"))
-        ax.scatter(xi, yi + 0.15, marker=marker, color=color, s=60)
+        ax.scatter(xi, up, marker=marker, color=color, s=60)
         ax.scatter(
             xi,
-            yi - 0.15,
+            down,
             marker="o" if r["stable"] else "X",
             color="tab:green" if r["stable"] else "tab:red",
             s=60,
@@ -137,7 +154,8 @@ def _figure(rows, fields, path: Path) -> None:
     ax.set_xscale("log")
     ax.set_xlabel(fields[0])
     if len(fields) > 1:
-        ax.set_ylabel(fields[1])
+        ax.set_yscale("log")
+        ax.set_ylabel(f"{fields[1]} (upper: predicted, lower: simulated)")
     else:
         ax.set_yticks([0.15, -0.15], ["predicted", "simulated"])
         ax.set_ylim(-0.6, 0.6)
@@ -156,19 +174,21 @@ def _table(rows, fields) -> str:
         "| "
         + " | ".join(fields)
         + " | simulated | F_N std last 2 s [N] | predicted | ρ | dominant [Hz] "
-        + "| dominant mode's states |\n"
+        + "| dominant mode's states | flip mode's \\|z\\| |\n"
     )
-    head += "|---" * (len(fields) + 6) + "|\n"
+    head += "|---" * (len(fields) + 7) + "|\n"
     lines = []
     for r in rows:
-        freq = r["dominant [Hz]"]
+        freq, flip = r["dominant [Hz]"], r["flip_abs"]
         lines.append(
             "| "
             + " | ".join(str(r[f]) for f in fields)
             + f" | {'stable' if r['stable'] else '**unstable**'} | {r['F_N_std_last_2s [N]']:.3f}"
             + f" | {r['predicted']} | {r['spectral_radius']:.5f} ± {r['fd_error'] or 0:.1g} | "
             + ("—" if freq is None else f"{freq:.3g}")
-            + f" | {r['dominant_states']} |"
+            + f" | {r['dominant_states']} | "
+            + ("—" if flip is None else f"{flip:.4f}")
+            + " |"
             + (f" {r['why_not']}" if r["why_not"] else "")
         )
     return head + "\n".join(lines) + "\n"
@@ -210,9 +230,10 @@ def _derivative_reason(scenario, overrides, fields, rows) -> str:
 
     flip = unstable["dominant_re"] is not None and unstable["dominant_re"] < 0.0
     return (
-        "\n## The mode that goes unstable\n\n"
-        f"Between cut-off {stable[fields[0]]} Hz (ρ = {stable['spectral_radius']:.4f} ± "
-        f"{stable['fd_error']:.1g}) and {unstable[fields[0]]} Hz (ρ = "
+        "\n### The mode that goes unstable\n\n"
+        f"Between cut-off {stable[fields[0]]} Hz (the flip mode's |z| = "
+        f"{stable['flip_abs']:.4f}; ρ = {stable['spectral_radius']:.4f} ± "
+        f"{stable['fd_error']:.1g} is a slow mode's) and {unstable[fields[0]]} Hz (ρ = "
         f"{unstable['spectral_radius']:.4f} ± {unstable['fd_error']:.1g}) the dominant mode "
         f"crosses the unit circle at {unstable['dominant [Hz]']:.4g} Hz"
         + (
@@ -237,6 +258,37 @@ def _derivative_reason(scenario, overrides, fields, rows) -> str:
     )
 
 
+SECTION = "<!-- stability section: {} -->\n"  # the first line of a section file
+INDEX = "stability.md"
+
+
+def write_index(out: Path) -> Path:
+    """OUT/stability.md: every section file in OUT (maps by name, then the adaptation
+    loop), each under its own heading, with a list of them first."""
+    from contour_tracking.diagrams.outputs import atomic_write_text
+
+    found = {}
+    for path in sorted(out.glob("*.md")):
+        text = path.read_text(encoding="utf-8")
+        for kind in ("map", "adaptation"):
+            if text.startswith(SECTION.format(kind)):
+                found.setdefault(kind, []).append((path, text[len(SECTION.format(kind)) :]))
+    sections = found.get("map", []) + found.get("adaptation", [])
+    listing = "\n".join(
+        f"- [{text.splitlines()[0].lstrip('# ')}]({path.name})" for path, text in sections
+    )
+    text = (
+        "# Stability of the sampled loop\n\n"
+        "Generated from the section files beside it (`contour stability-map ... --name "
+        "NAME` writes NAME.md, `contour stability-adaptation` stability_adaptation.md; "
+        "diagrams/studies/stability_map.py); the linearisation is docs/model.md §19.\n\n"
+        + listing
+        + "\n\n"
+        + "\n".join(body for _, body in sections)
+    )
+    return atomic_write_text(out / INDEX, text)
+
+
 def main(
     scenario: str,
     varies: list[str],
@@ -245,40 +297,139 @@ def main(
     start=(),
     overrides=(),
     friction: str = "slip",
+    name: str = "stability_map",
+    zero=(),
     **options,
 ) -> int:
     from contour_tracking.diagrams.outputs import atomic_write, atomic_write_text
 
+    if not name or name != Path(name).name or name in (INDEX[:-3], "stability_adaptation"):
+        raise MapError(
+            f"--name {name!r}: expected a plain file name other than "
+            "stability and stability_adaptation, e.g. stability_wall_period"
+        )
     parsed = [parse_vary(v) for v in varies]
     fields = [f for f, _ in parsed]
     out = Path(out_dir or "out")
-    folder = out / "stability_map"
-    rows = run_map(scenario, parsed, folder, at, list(start), list(overrides), friction, **options)
-    markdown, picture = out / "stability.md", out / "stability_map.png"
-    with after_the_runs(folder / RESULTS, len(rows), [markdown, picture]) as kept:
+    folder = out / name
+    rows = run_map(
+        scenario, parsed, folder, at, list(start), list(overrides), friction, zero, **options
+    )
+    markdown, picture = out / f"{name}.md", out / f"{name}.png"
+    with after_the_runs(folder / RESULTS, len(rows), [markdown, picture, out / INDEX]) as kept:
         tally = "\n".join(f"- {k}: {v}" for k, v in sorted(counts(rows).items()))
+        agree = sum(r["predicted"] == ("stable" if r["stable"] else "unstable") for r in rows)
         text = (
-            "# Stability of the sampled loop\n\n"
+            SECTION.format("map") + f"## Map: {' × '.join(fields)} on {scenario}\n\n"
             f"Generated by `contour stability-map {scenario} "
             + " ".join(f"--vary {v}" for v in varies)
             + "".join(f" --set {s}" for s in overrides)
             + "".join(f" --start-set {s}" for s in start)
-            + f" --at {at:g} --friction {friction}` (diagrams/studies/stability_map.py). "
-            "Each grid point is simulated (*simulated*: the derivative study's criterion, "
+            + "".join(f" --start-zero {z}" for z in zero)
+            + f" --at {at:g} --friction {friction} --name {name}`. Each grid point is "
+            "simulated (*simulated*: the derivative study's criterion, "
             f"diagrams.metrics.stability) and linearised at rest at t = {at:g} s over one "
             "controller period (*predicted*: the spectral radius ρ of the one-period map's "
             "Jacobian ± its finite-difference error, docs/model.md §19), with the joint "
             f"friction {FRICTION_TEXT[friction]}; *undetermined* when no operating point "
-            "could be judged or ρ is within its error of 1.\n\n"
-            "## Agreement\n\n"
+            "could be judged or ρ is within its error of 1. The results: "
+            f"{folder.name}/{RESULTS}.\n\n"
+            f"### Agreement: {agree} of {len(rows)}\n\n"
             + tally
-            + "\n\n## Grid\n\n"
+            + "\n\n### Grid\n\n"
             + _table(rows, fields)
-            + "\n![map](stability_map.png)\n"
+            + f"\n![map]({picture.name})\n"
             + _derivative_reason(scenario, overrides, fields, rows)
         )
         kept.done(atomic_write_text(markdown, text))
         kept.done(atomic_write(picture, lambda tmp: _figure(rows, fields, tmp)))
+        kept.done(write_index(out))
     print(text)
-    print(f"wrote {markdown}, {picture} and {folder}/{RESULTS}")
+    print(f"wrote {markdown}, {picture}, {out / INDEX} and {folder}/{RESULTS}")
+    return 0
+
+
+def adaptation_text(scenario: str, overrides, at: float, start) -> str:
+    """The tuner's adaptation time scale against the loop's slowest stable mode, from
+    the scenario's λ and rule strengths, its simulated gains, and its loop linearised
+    at `at` with the gains frozen (the section of OUT/stability_adaptation.md)."""
+    from contour_tracking.diagrams.build import simulate
+    from contour_tracking.diagrams.scenario import load_scenario
+    from contour_tracking.diagrams.stability import analyse
+    from contour_tracking.systems.fuzzy_tuner import FuzzyTunerParameters
+
+    base = load_scenario(scenario, list(overrides))
+    p = base.feedforward
+    if not isinstance(p, FuzzyTunerParameters):
+        raise MapError(
+            f"{scenario}: its feedforward is not the fuzzy tuner (FuzzyTunerParameters)"
+        )
+    T, lam = base.controller.period, p.learning_rate
+    strengths = {n: getattr(p.rules, n) for n in ("dK_SS", "dK_SB", "dK_BS", "dK_BB")}
+    fastest = max(strengths.values())
+    rules = ", ".join(f"{k} {v:g}" for k, v in strengths.items())
+    logs = simulate(base).logs
+    t = logs["t"]
+    analysis = analyse(base, at, start=load_scenario(scenario, [*overrides, *start]))
+    stable = [m for m in analysis.modes if abs(m.z) < 1.0 and m.frequency is not None]
+    slow = max(stable, key=lambda m: abs(m.z), default=None)
+    tau_slow = None if slow is None else -T / np.log(abs(slow.z))
+    lines = [
+        SECTION.format("adaptation"),
+        f"## The tuner's adaptation loop on {scenario}\n\n",
+        f"Generated by `contour stability-adaptation {scenario}"
+        + "".join(f" --set {s}" for s in overrides)
+        + "".join(f" --start-set {s}" for s in start)
+        + f" --at {at:g}`. The maps hold the tuner's gains frozen (docs/model.md §19). "
+        f"Each sample moves a gain by λ·ΔK·sgn(e) (eq. 4.2-4.3), λ = {lam:g}, ΔK at most "
+        f"the largest rule strength {fastest:g} ({rules}), "
+        f"T = {T * 1e3:g} ms.\n\n",
+        "| gain | initial | at most per sample λ·ΔK_max | time to move by its initial size "
+        "at that rate | simulated: largest change in one sample | simulated: shortest "
+        "K/K̇ | total change over the run | change per second in the 1 s before --at |\n",
+        "|---|---|---|---|---|---|---|---|\n",
+    ]
+    slowest_gain = None
+    for name, initial in zip(("k_V", "k_F"), p.initial_gains, strict=True):
+        k = logs[name]
+        step = np.abs(np.diff(k))
+        rate = step / T
+        with np.errstate(divide="ignore"):
+            own = np.min(np.abs(k[1:]) / rate) if rate.max() > 0 else np.inf
+        recent = (t > at - 1.0) & (t <= at)
+        late = abs(k[recent][-1] - k[recent][0]) / 1.0 if recent.sum() > 1 else 0.0
+        move = abs(initial) * T / (lam * fastest) if lam * fastest > 0 else np.inf
+        slowest_gain = move if slowest_gain is None else min(slowest_gain, move)
+        lines.append(
+            f"| {name} | {initial:g} | {lam * fastest:.3g} | {move:.3g} s | "
+            f"{step.max():.3g} | {own:.3g} s | {k[-1] - k[0]:+.3g} | {late:.3g} /s |\n"
+        )
+    if slow is not None:
+        shape = (
+            ", ".join(c["state"] for c in analysis.shape[:3]) if slow is analysis.modes[0] else ""
+        )
+        lines.append(
+            f"\nThe loop with the gains frozen, linearised at rest at t = {analysis.time:g} s "
+            f"({analysis.verdict}, ρ = {analysis.spectral_radius:.6f}): its slowest stable "
+            f"mode has |z| = {abs(slow.z):.6f}, time constant τ = −T/ln|z| = "
+            f"{tau_slow:.3g} s" + (f" (largest in {shape})" if shape else "") + "; "
+            f"its fastest decaying oscillation: see the maps. The gains need at least "
+            f"{slowest_gain:.3g} s to move by their own size, {slowest_gain / tau_slow:.2g} "
+            "times the slowest mode's τ.\n"
+        )
+    if analysis.problems:
+        lines.append(f"\nNo verdict for the frozen loop: {'; '.join(analysis.problems)}.\n")
+    return "".join(lines)
+
+
+def adaptation_main(scenario: str, out_dir=None, at: float = 8.0, start=(), overrides=()) -> int:
+    from contour_tracking.diagrams.outputs import atomic_write_text
+
+    out = Path(out_dir or "out")
+    out.mkdir(parents=True, exist_ok=True)
+    text = adaptation_text(scenario, overrides, at, start)
+    atomic_write_text(out / "stability_adaptation.md", text)
+    write_index(out)
+    print(text)
+    print(f"wrote {out}/stability_adaptation.md and {out / INDEX}")
     return 0
