@@ -94,26 +94,73 @@ def test_memory_states_are_named_from_the_controllers_layout():
     ]
 
 
-def test_the_map_agrees_with_simulation_away_from_the_predicted_boundary(tmp_path):
-    """The derivative cut-off map (slip linearisation at rest): every grid point more
-    than one grid step from the predicted stable/unstable boundary has the simulated
-    verdict. About 25 s on one worker."""
-    from contour_tracking.diagrams.studies.stability_map import (
-        boundary,
-        far_from_boundary,
-        run_map,
+def _rotation(radius: float):
+    """x_{k+1} = radius · R(36°) x_k: a discrete LinearSystem, eigenvalues radius·e^{±iπ/5}."""
+    c, s = np.cos(np.pi / 5), np.sin(np.pi / 5)
+    builder = DiagramBuilder()
+    builder.AddNamedSystem(
+        "spin",
+        LinearSystem(
+            radius * np.array([[c, -s], [s, c]]),
+            np.zeros((2, 0)),
+            np.eye(2),
+            np.zeros((2, 0)),
+            T,
+        ),
     )
+    diagram = builder.Build()
+    context = diagram.CreateDefaultContext()
+    context.SetDiscreteState([0.3, -0.1])
+    return diagram, context
+
+
+@pytest.mark.parametrize(
+    "radius, expected",
+    [(1.0 - 1e-3, [False, False]), (1.0 + 1e-9, [True, True]), (1.0 - 1e-9, [True, True])],
+)
+def test_a_mode_within_its_fd_error_of_the_unit_circle_is_not_judged(radius, expected):
+    """|z| within its FD error (at least FD_ROUNDING) of 1: on_the_circle, so the
+    verdict is undetermined, whichever side of 1 the eigenvalue falls."""
+    from contour_tracking.diagrams.stability import FD_COARSE, modes, on_the_circle, with_errors
+
+    diagram, context = _rotation(radius)
+    phi = PeriodMap(diagram, context, T)
+    found, _ = modes(fd_jacobian(phi, phi.x0), T)
+    found = with_errors(found, fd_jacobian(phi, phi.x0, scale=FD_COARSE))
+    np.testing.assert_allclose([abs(m.z) for m in found], radius, atol=1e-10)
+    assert [m in on_the_circle(found) for m in found] == expected
+
+
+def test_the_map_predicts_the_simulated_verdict_on_both_sides_of_the_band_edge(tmp_path):
+    """The derivative cut-off map at 6 and 7 Hz, the two grid points either side of the
+    simulated band edge: the sliding linearisation must predict each verdict (stable,
+    unstable), with nothing excused near a boundary. The old stick linearisation puts
+    the slow mode within its FD error of 1 there (undetermined, docs/model.md §19) and
+    fails this. About 15 s on one worker."""
+    from contour_tracking.diagrams.studies.stability_map import run_map
 
     rows = run_map(
         "thesis_ch3",
-        [("controller.derivative.cutoff", [2.0, 4.0, 6.0, 8.0, 10.0])],
+        [("controller.derivative.cutoff", [6.0, 7.0])],
         tmp_path,
         8.0,
         ["controller.k_Df=0"],
         workers=1,
     )
-    assert boundary(rows) is not None
-    far = far_from_boundary(rows)
-    assert len(far) >= 2
-    for r in far:
-        assert r["predicted"] == ("stable" if r["stable"] else "unstable"), r
+    assert [(r["stable"], r["predicted"]) for r in rows] == [
+        (True, "stable"),
+        (False, "unstable"),
+    ]
+    assert rows[0]["flip_abs"] == pytest.approx(0.985, abs=0.002)  # the mode that crosses
+    assert rows[1]["dominant_re"] < -1.0  # a period-2 flip
+
+
+def test_the_index_lists_every_section(tmp_path):
+    from contour_tracking.diagrams.studies.stability_map import SECTION, write_index
+
+    (tmp_path / "b_map.md").write_text(SECTION.format("map") + "## Map: B\n\nbody B\n")
+    (tmp_path / "a.md").write_text(SECTION.format("adaptation") + "## Tuner\n\nbody T\n")
+    (tmp_path / "other.md").write_text("# not a section\n")
+    text = write_index(tmp_path).read_text()
+    assert "- [Map: B](b_map.md)\n- [Tuner](a.md)" in text
+    assert text.index("body B") < text.index("body T") and "not a section" not in text

@@ -27,6 +27,7 @@ wall:
   k_b_wall: 200.0
   friction_coefficient: 0.0
   friction_velocity_scale: 0.001
+  law: {}
 friction:
   Fc1: 2.0
   Fc2: 0.2
@@ -49,10 +50,13 @@ references:
   decel_time: 1.0
   distance: 0.05
   start_time: 0.0
+  passes: 1
+  dwell: 0.5
   force_profile: null
 feedforward:
   k_V: 1.5
   k_F: 1.5
+approach: {}
 start:
   tip: [0.47, 0.35]
   elbow_sign: -1
