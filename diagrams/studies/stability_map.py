@@ -375,6 +375,8 @@ def adaptation_text(scenario: str, overrides, at: float, start) -> str:
     analysis = analyse(base, at, start=load_scenario(scenario, [*overrides, *start]))
     stable = [m for m in analysis.modes if abs(m.z) < 1.0 and m.frequency is not None]
     slow = max(stable, key=lambda m: abs(m.z), default=None)
+    flips = [m for m in stable if m.z.real < 0.0 and m.z.imag == 0.0]
+    flip = max(flips, key=lambda m: abs(m.z), default=None)
     tau_slow = None if slow is None else -T / np.log(abs(slow.z))
     lines = [
         SECTION.format("adaptation"),
@@ -415,9 +417,16 @@ def adaptation_text(scenario: str, overrides, at: float, start) -> str:
             f"({analysis.verdict}, ρ = {analysis.spectral_radius:.6f}): its slowest stable "
             f"mode has |z| = {abs(slow.z):.6f}, time constant τ = −T/ln|z| = "
             f"{tau_slow:.3g} s" + (f" (largest in {shape})" if shape else "") + "; "
-            f"its fastest decaying oscillation: see the maps. The gains need at least "
-            f"{quickest:.3g} s to move by their own size, {quickest / tau_slow:.2g} "
-            "times the slowest mode's τ.\n"
+            f"the gains need at least {quickest:.3g} s to move by their own size, "
+            f"{quickest / tau_slow:.2g} times that τ"
+            + (
+                f"; the period-2 flip mode that crosses in the maps has |z| = {abs(flip.z):.4f}, "
+                f"τ = {-T / np.log(abs(flip.z)) * 1e3:.3g} ms, "
+                f"{quickest / (-T / np.log(abs(flip.z))):.3g} times faster than the gains"
+                if flip is not None
+                else ""
+            )
+            + ".\n"
         )
     if analysis.problems:
         lines.append(f"\nNo verdict for the frozen loop: {'; '.join(analysis.problems)}.\n")
