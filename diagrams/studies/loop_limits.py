@@ -31,9 +31,9 @@ from contour_tracking.diagrams.studies.benchmark import known_controllers
 from contour_tracking.diagrams.studies.results_table import RESULTS, decoded, read_results
 from contour_tracking.diagrams.studies.sweep import (
     SWEEP_COPY,
-    _variants,
     points,
     sweep_from_yaml,
+    sweep_variants,
     value_text,
 )
 from contour_tracking.diagrams.typed_yaml import read_text
@@ -231,7 +231,7 @@ def _read(out: Path):
     planned = {
         (variant, *(value_text(point[a]) for a in sweep.grid))
         for point in points(sweep)
-        for variant in _variants(sweep)
+        for variant in sweep_variants(sweep)
     }
     rows = (decoded(row, labels) for row in rows if head)
     by_point = {key: row for row in rows if (key := tuple(row[n] for n in labels)) in planned}
@@ -270,7 +270,7 @@ def note(sweep, by_point: dict, source: str) -> str:
     """docs/sweep_loop_limits.md's text from the sweep and its rows."""
     grid = sweep.grid
     ideal = {axis: grid[axis][0] for axis in grid}
-    variants = _variants(sweep)
+    variants = sweep_variants(sweep)
 
     def row_at(variant, **values):
         point = {**ideal, **values}

@@ -185,7 +185,7 @@ def check_scenarios(sweep: Sweep) -> None:
     load(sweep.common, "common" if sweep.common else "scenario")
     first = {name: values[0] for name, values in (sweep.grid or sweep.random).items()}
     kind = "grid" if sweep.grid else "random"
-    for variant, overrides in _variants(sweep).items():
+    for variant, overrides in sweep_variants(sweep).items():
         base = [*sweep.common, *overrides]
         load(base, f"variants.{variant}")
         for name, value in first.items():
@@ -244,7 +244,7 @@ def swept_fields(sweep: Sweep) -> list[str]:
     return list(sweep.grid or sweep.random)
 
 
-def _variants(sweep: Sweep) -> dict[str, list[str]]:
+def sweep_variants(sweep: Sweep) -> dict[str, list[str]]:
     """The variants every point runs: each controller's under each variant, or the
     variants (`default`, no overrides, when there are none)."""
     if not sweep.controllers:
@@ -310,7 +310,7 @@ def plan_runs(sweep: Sweep) -> list[Job]:
     runs = []
     for point in points(sweep):
         texts = {name: value_text(v) for name, v in point.items()}
-        for variant, overrides in _variants(sweep).items():
+        for variant, overrides in sweep_variants(sweep).items():
             full = [*sweep.common, *overrides, *(f"{name}={text}" for name, text in texts.items())]
             runs.append(job({"variant": variant, **texts}, (sweep.scenario, full)))
     return runs
@@ -378,7 +378,7 @@ def plot_figure(rows: list[dict], sweep: Sweep):
 
     fields = swept_fields(sweep)
     x_name, y_name = sweep.plot.x or fields[0], sweep.plot.y
-    variants = list(_variants(sweep))
+    variants = list(sweep_variants(sweep))
     others = [f for f in fields if f != x_name and len({r[f] for r in rows}) > 1]
     if sweep.random:
         others = []
