@@ -536,7 +536,7 @@ def test_controllers_run_every_variant_with_the_controller_files_gains():
         "scenario: thesis_ch3\ncontrollers: [parallel, hybrid_fuzzy]\n"
         "variants: {a: [duration=1], b: []}\ngrid: {duration: [1]}\n"
     )
-    variants = sw._variants(sw.sweep_from_yaml(text))
+    variants = sw.sweep_variants(sw.sweep_from_yaml(text))
     tuned = load_controllers()
     assert variants == {
         "parallel-a": [*tuned["parallel"], "duration=1"],
