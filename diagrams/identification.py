@@ -18,6 +18,7 @@ import yaml
 from pydrake.systems.framework import DiagramBuilder
 from scipy.ndimage import minimum_filter1d
 from scipy.signal import savgol_filter
+from scipy.sparse import csr_matrix
 
 from contour_tracking.diagrams.log_schema import read_log
 from contour_tracking.systems.kinematics import tool_tip_position_and_jacobian
@@ -246,6 +247,23 @@ class Filter:
             x, self.samples, self.order, deriv=deriv, delta=self.dt, axis=0, mode="interp"
         )
 
+    def matrix(self, n: int) -> csr_matrix:
+        """The order-0 fit on n samples as the n×n matrix S, self(x) = S x: the responses
+        to unit impulses three windows apart, found in one call, each output row taken
+        from the impulse nearest it (an impulse moves only the rows within a window)."""
+        step = 3 * self.samples
+        combs = np.zeros((n, step))
+        for j in range(step):
+            combs[j::step, j] = 1.0
+        response = self(combs)
+        i = np.arange(n)[:, None]
+        j = np.arange(step)[None, :]
+        nearest = np.clip(np.round((i - j) / step).astype(int), 0, (n - 1 - j) // step)
+        column = j + step * nearest
+        near = np.abs(i - column) <= self.samples
+        row = np.broadcast_to(i, near.shape)[near]
+        return csr_matrix((response[near], (row, column[near])), shape=(n, n))
+
 
 def sample_period(log: MeasuredLog, source: str = "log") -> float:
     """The log's sample period [s]; a LogError if it is not uniform to 1 %."""
@@ -343,6 +361,10 @@ class Regression:
     Phi: np.ndarray
     fixed: np.ndarray  # the part of y the unfitted parameters explain, already removed
     lags: int  # the residuals' correlation length [samples], for the covariance
+    # For the filter's covariance (the wall, filter_covariance): y and Φ pointwise, before
+    # the filter (the unfitted part removed), the rows kept and the filter; None: the
+    # Newey–West covariance (the joints).
+    pointwise: tuple | None = None
     estimate: np.ndarray = field(default_factory=lambda: np.zeros(0))
     covariance: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
     condition: float = math.nan
@@ -374,6 +396,23 @@ def hac_covariance(Phi: np.ndarray, residuals: np.ndarray, lags: int) -> np.ndar
     return inverse @ S @ inverse
 
 
+def filter_covariance(Phi, pointwise, theta, lags: int) -> np.ndarray:
+    """The covariance of θ̂ = (ΦᵀΦ)⁻¹Φᵀ P S y, Φ = P S Φ₀ (S the filter's matrix, P the
+    rows kept), linear in the pointwise equation error e = y₀ − Φ₀θ: A Γ Aᵀ with A =
+    (ΦᵀΦ)⁻¹ΦᵀPS and Γ the autocovariance of e up to `lags` samples, estimated from e
+    at θ̂ over the samples the kept rows read (docs/model.md §20.3)."""
+    y0, Phi0, rows, smooth = pointwise
+    A = (smooth.matrix(y0.size)[rows].T @ (Phi @ np.linalg.inv(Phi.T @ Phi))).T
+    read = np.any(A != 0.0, axis=0)
+    e = np.where(read, y0 - Phi0 @ theta, 0.0)
+    covariance = A @ A.T * (e @ e / read.sum())
+    for lag in range(1, lags + 1):
+        gamma = e[lag:] @ e[:-lag] / np.sum(read[lag:] & read[:-lag])
+        term = A[:, lag:] @ A[:, :-lag].T
+        covariance += gamma * (term + term.T)
+    return covariance
+
+
 def solve(regression: Regression) -> Regression:
     """Least squares on the column-scaled regressor; covariance from the residuals."""
     Phi, y = regression.Phi, regression.y
@@ -385,7 +424,12 @@ def solve(regression: Regression) -> Regression:
     regression.condition = float(np.linalg.cond(scaled))
     theta = np.linalg.lstsq(scaled, y, rcond=None)[0] / scale
     regression.estimate = theta
-    regression.covariance = hac_covariance(Phi, y - Phi @ theta, regression.lags)
+    if regression.pointwise is None:
+        regression.covariance = hac_covariance(Phi, y - Phi @ theta, regression.lags)
+    else:
+        regression.covariance = filter_covariance(
+            Phi, regression.pointwise, theta, regression.lags
+        )
     if regression.condition > ILL_CONDITIONED:
         regression.warnings.append(
             f"{regression.group}: regressor condition number {regression.condition:.3g} > "
@@ -441,18 +485,28 @@ def signals(log: MeasuredLog, scenario, source: str = "log") -> Signals:
     return Signals(q, v, a, F, depth, -(vx * nx + vy * ny), F_N, contact, J, smooth, tau)
 
 
-def _group(s: Signals, scenario, group: str, fit: list[str], y, columns, rows) -> Regression:
+def _group(
+    s: Signals, scenario, group: str, fit: list[str], y, columns, rows, lags: int, pointwise
+) -> Regression:
     """y = Σ θ_i φ_i over the group's columns, the unfitted θ at the scenario's value
-    moved to the left; both sides smoothed by the same filter, then the `rows` kept."""
+    moved to the left; both sides smoothed by the same filter, then the `rows` kept;
+    `pointwise`: the filter's covariance (filter_covariance) over `lags` samples, else
+    Newey–West's."""
     names = [n for n in GROUPS[group] if n in fit]
     fixed = sum(
         (scenario_value(scenario, n) * columns[n] for n in GROUPS[group] if n not in fit),
         np.zeros_like(y),
     )
     smooth = s.smooth
-    Phi = np.column_stack([smooth(columns[n]) for n in names])[rows]
-    fixed = smooth(fixed)[rows]
-    return Regression(group, names, smooth(y)[rows] - fixed, Phi, fixed, 2 * smooth.samples)
+    raw = np.column_stack([columns[n] for n in names])
+    Phi = smooth(raw)[rows]
+    smoothed_fixed = smooth(fixed)[rows]
+    regression = Regression(
+        group, names, smooth(y)[rows] - smoothed_fixed, Phi, smoothed_fixed, lags
+    )
+    if pointwise:
+        regression.pointwise = (y - fixed, raw, rows, smooth)
+    return regression
 
 
 def joint_regression(s: Signals, scenario, joint: int, fit: list[str], rigid) -> Regression:
@@ -467,7 +521,7 @@ def joint_regression(s: Signals, scenario, joint: int, fit: list[str], rigid) ->
     moving = (
         minimum_filter1d(np.abs(v), s.smooth.samples) > SLOW * scenario.friction.velocity_scale
     )
-    return _group(s, scenario, group, fit, y, columns, moving)
+    return _group(s, scenario, group, fit, y, columns, moving, 2 * s.smooth.samples, False)
 
 
 def wall_regression(s: Signals, scenario, fit: list[str], source: str) -> Regression:
@@ -479,7 +533,7 @@ def wall_regression(s: Signals, scenario, fit: list[str], source: str) -> Regres
             f"the wall's fit needs {3 * s.smooth.samples}"
         )
     columns = {"k_wall": s.depth, "k_b_wall": np.maximum(s.depth_rate, 0.0)}
-    regression = _group(s, scenario, "wall", fit, s.F_N, columns, rows)
+    regression = _group(s, scenario, "wall", fit, s.F_N, columns, rows, s.smooth.samples, True)
     if np.std(s.depth[rows]) < 1e-7:
         regression.warnings.append("wall: the penetration hardly varies; k_wall is not excited")
     return regression
