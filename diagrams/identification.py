@@ -407,7 +407,7 @@ def filter_covariance(Phi, pointwise, theta, lags: int) -> np.ndarray:
     e = np.where(read, y0 - Phi0 @ theta, 0.0)
     covariance = A @ A.T * (e @ e / read.sum())
     for lag in range(1, lags + 1):
-        gamma = e[lag:] @ e[:-lag] / np.sum(read[lag:] & read[:-lag])
+        gamma = e[lag:] @ e[:-lag] / read.sum()  # over all, not the pairs: Γ stays ≥ 0
         term = A[:, lag:] @ A[:, :-lag].T
         covariance += gamma * (term + term.T)
     return covariance

@@ -89,3 +89,39 @@ def test_column_map_names_a_missing_column_and_an_unknown_unit(tmp_path):
         idf.read_measured_log(path, maps)
     with pytest.raises(idf.LogError, match="unit 'h' is not known for t"):
         idf.read_measured_log(path, [idf.ColumnMap("t", "time", "h")])
+
+
+def test_filter_matrix_is_the_filter():
+    smooth = idf.Filter(0.002)
+    x = np.random.default_rng(0).normal(size=500)
+    assert np.allclose(smooth.matrix(x.size) @ x, smooth(x), atol=1e-12)
+
+
+def test_wall_covariance_matches_the_spread_over_noise_draws():
+    """A short excitation (7 s press), noise-free, then 100 draws of the self-test's noise
+    (0.5 N on the sensor; 2¹⁸-count encoders, their zero random): the spread of k and k_b
+    over the draws is within a factor 1.3 of the mean stated σ (the draws' own error on
+    the spread: ±7 %). The plain least-squares σ, blind to the filter's correlation, is
+    1.8-2.2 times too small."""
+    from contour_tracking.diagrams.build import simulate
+    from contour_tracking.diagrams.studies.identify import SENSOR_NOISE, quantised
+
+    overrides = ["duration=11.0", "controller.free_time=2.0"]
+    scenario = load_scenario("identification/excitation.yaml", overrides)
+    logs = simulate(scenario).logs
+    rng = np.random.default_rng(3)
+    step = 2 * math.pi / 2**18
+    estimates, sds, naive = [], [], []
+    for _ in range(100):
+        F = logs["F_measured"] + rng.normal(0.0, SENSOR_NOISE, logs["F_measured"].shape)
+        zero = rng.uniform(0.0, step, 2)
+        log = idf.MeasuredLog(logs["t"], quantised(logs["q"] + zero) - zero, logs["tau"], F=F)
+        (wall,) = idf.fit_log(log, scenario, ["k_wall", "k_b_wall"])
+        estimates.append(wall.estimate)
+        sds.append(np.sqrt(np.diag(wall.covariance)))
+        e = wall.y - wall.Phi @ wall.estimate
+        naive.append(np.sqrt(np.diag(np.linalg.inv(wall.Phi.T @ wall.Phi)) * np.var(e)))
+    spread = np.std(estimates, axis=0)
+    ratio = spread / np.mean(sds, axis=0)
+    assert np.all((ratio > 1 / 1.3) & (ratio < 1.3)), ratio
+    assert np.all(spread / np.mean(naive, axis=0) > 1.5)
