@@ -428,8 +428,8 @@ def _cmd_identify(args) -> int:
             (out / "identify.md").write_text(identify.summary(rows), encoding="utf-8")
             print(identify.summary(rows), end="")
             return 0
-        if not args.log or not args.fit or not args.scenario:
-            raise CommandError("identify: give LOG, --scenario and --fit (or --self-test)")
+        if not args.log or not args.fit:
+            raise CommandError("identify: give LOG and --fit (or --self-test)")
         warnings = identify.identify(
             args.log, args.scenario, args.fit, out, args.columns, args.validate
         )
@@ -653,7 +653,8 @@ def build_parser() -> argparse.ArgumentParser:
     ident.add_argument("log", nargs="?", help="log.npz, log.csv, or a CSV with --columns")
     ident.add_argument(
         "--scenario",
-        help="the arm, wall and v_s the log was taken with (default: none; required with LOG)",
+        help="the arm, wall and v_s the log was taken with (default: LOG's run folder's "
+        "scenario.yaml, when LOG is a run folder's log.npz)",
     )
     ident.add_argument(
         "--fit",

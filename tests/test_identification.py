@@ -125,3 +125,31 @@ def test_wall_covariance_matches_the_spread_over_noise_draws():
     ratio = spread / np.mean(sds, axis=0)
     assert np.all((ratio > 1 / 1.3) & (ratio < 1.3)), ratio
     assert np.all(spread / np.mean(naive, axis=0) > 1.5)
+
+
+def test_identified_yaml_of_a_run_folder_runs(tmp_path):
+    """`contour run` of the excitation, `contour identify` of its log.npz without
+    --scenario (the run folder's scenario.yaml), then `contour run identified.yaml`."""
+    import json
+
+    from contour_tracking.diagrams.cli import main
+
+    run, fitted, rerun = tmp_path / "run", tmp_path / "id", tmp_path / "rerun"
+    short = ["--set", "duration=9.0", "--set", "controller.free_time=2.0", "--no-figures"]
+    assert main(["run", "identification/excitation.yaml", *short, "--out", str(run)]) == 0
+    fit = ["--fit", "Fc1,B1,k_wall,k_b_wall", "--out", str(fitted)]
+    assert main(["identify", str(run / "log.npz"), *fit]) == 0
+    identified = load_scenario(str(fitted / "identified.yaml"))
+    assert identified.wall.k_wall == pytest.approx(
+        load_scenario(str(run / "scenario.yaml")).wall.k_wall, rel=1e-3
+    )
+    assert main(["run", str(fitted / "identified.yaml"), "--no-figures", "--out", str(rerun)]) == 0
+    assert json.loads((rerun / "metrics.json").read_text())["status"] == "ok"
+
+
+def test_a_log_outside_a_run_folder_needs_its_scenario(tmp_path):
+    from contour_tracking.diagrams.studies.identify import identify
+
+    path = _csv(tmp_path, HEAD + "0,0,0,0,0,0,0\n")
+    with pytest.raises(idf.LogError, match="give --scenario"):
+        identify(path, None, "B1", tmp_path / "out")

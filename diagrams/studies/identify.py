@@ -71,9 +71,21 @@ def _figure(regressions, path: Path, title: str) -> None:
     plt.close(fig)
 
 
+def run_folder_scenario(log_path) -> str | None:
+    """The scenario.yaml beside a run folder's log.npz (`contour run`), else None."""
+    path = Path(log_path)
+    beside = path.with_name("scenario.yaml")
+    return str(beside) if path.name == "log.npz" and beside.is_file() else None
+
+
 def identify(log_path, scenario_name, fit, out, columns=None, validate=None) -> list[str]:
     """Fits the log; writes OUT/identified.yaml, identify.md, identify.png; returns the
-    warnings."""
+    warnings. `scenario_name` None: the run folder's (run_folder_scenario)."""
+    scenario_name = scenario_name or run_folder_scenario(log_path)
+    if scenario_name is None:
+        raise idf.LogError(
+            f"{log_path}: not a run folder's log.npz with its scenario.yaml; give --scenario"
+        )
     scenario = load_scenario(scenario_name)
     names = idf.parse_fit(fit)
     column_map = idf.read_column_map(columns) if columns else None
@@ -92,8 +104,8 @@ def identify(log_path, scenario_name, fit, out, columns=None, validate=None) -> 
     text = [
         f"# Identification of {log_path}",
         "",
-        "Equation error, least squares (docs/model.md §20); 95 % intervals from the "
-        "Newey–West covariance of the residuals.",
+        "Equation error, least squares (docs/model.md §20); 95 % intervals from "
+        "the residuals: Newey–West for the joints, the filter's covariance for the wall.",
         "",
         _table(regressions, None),
         "",
@@ -174,4 +186,5 @@ def summary(rows: list[dict]) -> str:
     cond = {g: np.mean([r[f"{g}_condition"] for r in rows]) for g in idf.GROUPS}
     lines += ["", "Condition numbers (column-scaled regressor): "]
     lines[-1] += ", ".join(f"{g} {c:.3g}" for g, c in cond.items())
+    lines += ["", "σ: Newey–West for the joints, the filter's covariance for the wall (§20.3)."]
     return "\n".join(lines) + "\n"
