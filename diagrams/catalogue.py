@@ -18,6 +18,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+from contour_tracking.diagrams import identification as idf
 from contour_tracking.diagrams.outputs import (
     EXIT_BAD_INPUT,
     EXIT_INTERRUPTED,
@@ -42,7 +43,9 @@ class BadInput:
     name. To `contour sweep` and `contour ablate`: "sweep" and "ablate", the text (or
     bytes) of the study's file; "table", the bytes of OUT/results.csv, and "scheduler",
     a `--scheduler` address, each with the sweep STUDY. To `contour benchmark`:
-    "benchmark", the text of the suite file; to `contour tune`: "tune", its --budget.
+    "benchmark", the text of the suite file; to `contour tune`: "tune", its --budget. To
+    `contour identify log.csv --scenario thesis_ch3 --fit B1`: "identify", (the log's
+    text,) or (the log's text, the --columns map's text).
     """
 
     description: str
@@ -72,6 +75,19 @@ def _ablate(description, text, expected):
 def _suite(description, text, expected):
     return BadInput(description, "benchmark", text, expected)
 
+
+def _log(description, text, expected, columns=None):
+    return BadInput(
+        description, "identify", (text,) if columns is None else (text, columns), expected
+    )
+
+
+# The project's log.csv header (diagrams/export.py), as `contour identify` reads it.
+_HEAD = (
+    "t [s],q1 [rad],q2 [rad],tau.base [N·m],tau.elbow [N·m],F_measured.x [N],F_measured.y [N]\n"
+)
+_ROW = "0,0,0,0,0,0,0\n"
+_MAP = "- {name: t, column: time, unit: h}\n- {name: q1, column: enc, unit: rad}\n"
 
 # The sweep of the "table" and "scheduler" rows: fine itself, one short run.
 STUDY = "scenario: thesis_ch3\ngrid: {duration: [0.01]}\n"
@@ -635,6 +651,33 @@ BAD_INPUTS = [
         "cases: {line: {scenario: thesis_ch9}}\ncontrollers: [hybrid_fuzzy]\n",
         "suite.yaml: cases.line: unknown scenario 'thesis_ch9'",
     ),
+    # A measured log to `contour identify` (docs/model.md §20.1).
+    _log(
+        "a log without a column",
+        _HEAD.replace(",q2 [rad]", "") + "0,0,0,0,0,0\n",
+        "log.csv: no column 'q2 [rad]' (signal q2)",
+    ),
+    _log(
+        "a log's column in a unit it does not know",
+        "time,enc\n0,0\n",
+        "log.csv: column 'time': unit 'h' is not known for t; known: s, ms",
+        _MAP,
+    ),
+    _log(
+        "a log whose time goes back",
+        _HEAD + _ROW + "0.002,0,0,0,0,0,0\n0.001,0,0,0,0,0,0\n",
+        "log.csv: column 't [s]', row 3: time 0.001 s does not increase (row 2: 0.002 s)",
+    ),
+    _log(
+        "a NaN in a log",
+        _HEAD + _ROW + "0.002,nan,0,0,0,0,0\n",
+        "log.csv: column 'q1 [rad]', row 2: nan (NaN or infinite)",
+    ),
+    _log(
+        "a log too short for the fit",
+        _HEAD + _ROW + "0.002,0,0,0,0,0,0\n",
+        "log.csv: 2 rows; the fit needs at least 63",
+    ),
 ]
 
 
@@ -660,7 +703,7 @@ class Outcome:
 
 
 RUN_KINDS = ("set", "yaml", "file", "name")
-KINDS = (*RUN_KINDS, "sweep", "ablate", "table", "scheduler", "benchmark", "tune")
+KINDS = (*RUN_KINDS, "sweep", "ablate", "table", "scheduler", "benchmark", "tune", "identify")
 
 
 def _write(path: Path, content: str | bytes) -> str:
@@ -699,6 +742,8 @@ def _command(bad: BadInput, folder: Path) -> tuple[list[str], Callable[[], objec
         return ["benchmark", suite, "--out", out], lambda: load_suite(suite)
     if bad.kind == "tune":
         return ["tune", "--budget", bad.value, "--out", out], lambda: check_budget(int(bad.value))
+    if bad.kind == "identify":
+        return _identify_command(bad, folder, out)
     sweep = _write(folder / "sweep.yaml", bad.value if bad.kind == "sweep" else STUDY)
     argv = ["sweep", sweep, "--workers", "1", "--out", out]
     if bad.kind == "sweep":
@@ -709,6 +754,20 @@ def _command(bad: BadInput, folder: Path) -> tuple[list[str], Callable[[], objec
     table.parent.mkdir()
     table.write_bytes(bad.value)
     return argv, lambda: read_results(table, warn=False)
+
+
+def _identify_command(bad: BadInput, folder: Path, out: str):
+    """`contour identify` of the log (and column map) of `bad`; the check reads the log
+    and forms the fit of B1 on thesis_ch3, as the command does."""
+    log = _write(folder / "log.csv", bad.value[0])
+    argv = ["identify", log, "--scenario", "thesis_ch3", "--fit", "B1", "--out", out]
+    columns = _write(folder / "columns.yaml", bad.value[1]) if len(bad.value) > 1 else None
+    maps = idf.read_column_map(columns) if columns else None
+
+    def check():
+        idf.regressions(idf.read_measured_log(log, maps), load_scenario("thesis_ch3"), ["B1"])
+
+    return [*argv, *(["--columns", columns] if columns else [])], check
 
 
 def try_bad_input(bad: BadInput, main) -> Outcome:
@@ -724,7 +783,7 @@ def try_bad_input(bad: BadInput, main) -> Outcome:
         argv, check = _command(bad, folder)
         try:
             check()
-        except ScenarioError:
+        except (ScenarioError, idf.LogError):
             pass
         except Exception:  # what the catalogue is there to find
             return Outcome(bad, None, traceback.format_exc())
@@ -774,6 +833,12 @@ def _shown_input(bad: BadInput) -> str:
         return f"`contour benchmark suite.yaml`, the file `{_shown_text(bad.value)}`"
     if bad.kind == "tune":
         return f"`contour tune --budget {bad.value}`"
+    if bad.kind == "identify":
+        command = "`contour identify log.csv --scenario thesis_ch3 --fit B1"
+        if len(bad.value) > 1:
+            log, columns = (_shown_text(v) for v in bad.value)
+            return f"{command} --columns columns.yaml`, the files `{log}` and `{columns}`"
+        return f"{command}`, the file `{_shown_text(bad.value[0])}`"
     return f"`contour run {bad.value}`"
 
 
@@ -789,10 +854,10 @@ def render_catalogue(outcomes: list[Outcome]) -> str:
         "",
         "Generated by `contour catalogue-errors` from `BAD_INPUTS` in",
         "`diagrams/catalogue.py`; do not edit by hand. Each input is given to the command",
-        "shown (`contour run`, `contour sweep`, `contour ablate`) through the CLI's entry",
-        "point; the message is what it printed on stderr, the exit code what it returned",
-        "(2 = bad input). In files `\\n` marks a line break and `\\xe9` a byte that is not",
-        "UTF-8. A sweep.yaml whose text is not shown is a valid sweep:",
+        "shown (`contour run`, `sweep`, `ablate`, `benchmark`, `tune`, `identify`) through",
+        "the CLI's entry point; the message is what it printed on stderr, the exit code what",
+        "it returned (2 = bad input). In files `\\n` marks a line break and `\\xe9` a byte",
+        "that is not UTF-8. A sweep.yaml whose text is not shown is a valid sweep:",
         f"`{_shown_text(STUDY)}`. What is checked and why is in the",
         "docstring of `diagrams/validation.py`.",
         "",

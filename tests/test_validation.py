@@ -64,6 +64,7 @@ def test_the_catalogue_covers_every_kind_of_bad_input():
         "scheduler",
         "benchmark",
         "tune",
+        "identify",
     }
     assert kinds == set(catalogue.KINDS) and len(BAD_INPUTS) >= 100
     assert len({bad.description for bad in BAD_INPUTS}) == len(BAD_INPUTS)
