@@ -186,5 +186,5 @@ def summary(rows: list[dict]) -> str:
     cond = {g: np.mean([r[f"{g}_condition"] for r in rows]) for g in idf.GROUPS}
     lines += ["", "Condition numbers (column-scaled regressor): "]
     lines[-1] += ", ".join(f"{g} {c:.3g}" for g, c in cond.items())
-    lines += ["", "σ: Newey–West for the joints, the filter's covariance for the wall (§20.3)."]
+    lines += ["", "σ: Newey–West (joints), the filter's covariance (wall), docs/model.md §20.3."]
     return "\n".join(lines) + "\n"
