@@ -1,5 +1,6 @@
 """The 3-link arm in the loop (docs/model.md §17): gravity compensation, the hybrid's
-contact with the arm's k_Pv, and the refusal of Coulomb friction on a URDF arm."""
+contact with the arm's k_Pv, the refusal of Coulomb friction on a URDF arm, and the
+redundancy: the posture gain leaves the tip force unchanged and the null space at rest."""
 
 import numpy as np
 import pytest
@@ -52,3 +53,68 @@ def test_hybrid_keeps_contact_on_the_3link_arm_at_its_closed_form_force(name):
 def test_coulomb_friction_on_a_urdf_arm_is_refused_in_one_line():
     with pytest.raises(ScenarioError, match=r"^friction = .*!NoFriction \{\} with arm !UrdfArm"):
         load_scenario("planar3_line", ["friction=!CoulombFrictionParameters {}"])
+
+
+def _projector(chain, q):
+    """(J, J⁺, N = I − J⁺J) at q."""
+    J = np.array(chain.tip_and_jacobian(q.tolist())[1])
+    pinv = np.linalg.pinv(J)
+    return J, pinv, np.eye(len(q)) - pinv @ J
+
+
+def _rms(x) -> float:
+    return float(np.sqrt(np.mean(np.square(x))))
+
+
+def test_posture_gain_leaves_the_tip_force_and_the_null_space_motion_bounded():
+    """planar3_line with the posture spring K_null = 5 (shipped) and 50 N·m/rad.
+
+    From M q̈ + B q̇ = Jᵀ F_cmd + Nᵀ τ_0 − Jᵀ F_wall (Coriolis dropped: slow motion) and
+    J⁺ᵀ Nᵀ = 0, F_wall = F_cmd − J⁺ᵀ (M q̈ + B q̇) at a sample: the posture torque τ_0
+    reaches the tip force only through (a) the motion it causes, J⁺ᵀ(M Δq̈ + B Δq̇),
+    taken from the two runs' logged q, and (b) the hold, J moving under the held
+    Nᵀ Δτ_0 for one period, n·J⁺(q_{k+1})ᵀ N(q_k)ᵀ Δτ_0. The force loop only shrinks
+    it (by 1/(1 + k_Pf) in steady state), so the F_N difference's RMS is below the RMS
+    of (a) + (b) from 0.5 s after the later first contact (the contact instant itself
+    moves, since the free tip feels the pseudo-inverse's null torque: J M⁻¹ Nᵀ ≠ 0).
+    Without the projector (τ_0 added as is) the difference is 92 N RMS."""
+    runs = {}
+    for K in (5.0, 50.0):
+        scenario = load_scenario("planar3_line", [f"arm.posture_stiffness={K}"])
+        runs[K] = simulate(scenario, build_diagram(scenario)).logs
+    a, b = runs[5.0], runs[50.0]
+    t, T = a["t"], scenario.controller.period
+    model = load_arm(scenario.arm)
+    plant, chain, posture = model.plant, model.chain, np.array(scenario.arm.posture)
+    context = plant.CreateDefaultContext()
+    B = np.diag(
+        [
+            j.default_damping()
+            for j in map(plant.get_joint, plant.GetJointIndices())
+            if j.num_positions()
+        ]
+    )
+    surface = scenario.wall.geometry()
+    start = max(t[np.argmax(a["F_N"] > 0.0)], t[np.argmax(b["F_N"] > 0.0)]) + 0.5
+    window = np.nonzero(t >= start)[0][:-1]
+    qa, qb = a["q"], b["q"]
+    motion, hold = [], []
+    for k in window:
+        J, pinv, N = _projector(chain, qa[k])
+        normal = np.array(surface.frame(a["x"][k], a["y"][k]).normal)
+        dq = qb[k - 1 : k + 2] - qa[k - 1 : k + 2]
+        plant.SetPositions(context, qa[k])
+        M = plant.CalcMassMatrix(context)
+        force = M @ (dq[2] - 2 * dq[1] + dq[0]) / T**2 + B @ (dq[2] - dq[0]) / (2 * T)
+        motion.append(normal @ pinv.T @ force)
+        next_pinv = _projector(chain, qa[k + 1])[1]
+        hold.append(normal @ next_pinv.T @ N.T @ ((50.0 - 5.0) * (posture - qa[k])))
+    difference = _rms(b["F_N"][window] - a["F_N"][window])
+    bound = _rms(motion) + _rms(hold)
+    assert difference < bound < 1e-3  # N: measured 2.4e-4 against 4.2e-4 (hold: 1e-7)
+    # The null-space motion: N (q − q_posture) stays within 0.1 rad while the tip moves
+    # (0.09 rad at K_null = 5) and comes back to rest at the posture's null projection;
+    # with no null-space term (K_null = D_null = 0) it drifts to 0.30 rad and stays.
+    for K, logs in runs.items():
+        null = [np.linalg.norm(_projector(chain, q)[2] @ (q - posture)) for q in logs["q"][::10]]
+        assert max(null) < 0.1 and null[-1] < 1e-5, (K, max(null), null[-1])
