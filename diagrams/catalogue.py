@@ -31,6 +31,7 @@ from contour_tracking.diagrams.studies.results_table import RESULTS, read_result
 from contour_tracking.diagrams.studies.runner import check_scheduler
 from contour_tracking.diagrams.studies.sweep import load_sweep
 from contour_tracking.diagrams.studies.tuning import check_budget
+from contour_tracking.urdf import PLANAR_3LINK_URDF
 
 
 @dataclass(frozen=True)
@@ -39,8 +40,10 @@ class BadInput:
 
     To `contour run`: kind "set", `--set` overrides on `scenario`; "yaml", the text (or
     bytes) of a scenario file; "file", a path given as the scenario; "name", a scenario
-    name. To `contour sweep` and `contour ablate`: "sweep" and "ablate", the text (or
-    bytes) of the study's file; "table", the bytes of OUT/results.csv, and "scheduler",
+    name; "urdf", an edit (old, new: the first `old` replaced) of the shipped 3-link
+    arm's URDF, written as arm.urdf and given to `scenario` as arm.path. To `contour
+    sweep` and `contour ablate`: "sweep" and "ablate", the text (or bytes) of the study's
+    file; "table", the bytes of OUT/results.csv, and "scheduler",
     a `--scheduler` address, each with the sweep STUDY. To `contour benchmark`:
     "benchmark", the text of the suite file; to `contour tune`: "tune", its --budget.
     """
@@ -73,6 +76,10 @@ def _suite(description, text, expected):
     return BadInput(description, "benchmark", text, expected)
 
 
+def _urdf(description, old, new, expected):
+    return BadInput(description, "urdf", (old, new), expected, "planar3_line")
+
+
 # The sweep of the "table" and "scheduler" rows: fine itself, one short run.
 STUDY = "scenario: thesis_ch3\ngrid: {duration: [0.01]}\n"
 _GRID = "grid: {duration: [1]}\n"
@@ -97,6 +104,69 @@ BAD_INPUTS = [
     _set("negative torque capacity", "arm.tau2_max=-40", "arm.tau2_max = -40.0: must be > 0"),
     _set("NaN mass", "arm.m1=.nan", "arm.m1 = nan: must be a finite number"),
     _set("infinite centre of mass", "arm.lc2=.inf", "arm.lc2 = inf: must be a finite number"),
+    # A URDF arm (docs/model.md §17): the URDF's edit on planar3_line, or the fields.
+    _urdf(
+        "a revolute axis out of the arm's plane (not a planar arm)",
+        '<axis xyz="0 0 1"/>',
+        '<axis xyz="1 0 0"/>',
+        "arm.path = 'arm.urdf': must be a planar serial arm (joint 'joint1': a revolute axis "
+        "must be ±z, got [1.0, 0.0, 0.0])",
+    ),
+    _urdf(
+        "a prismatic joint along z (not a planar arm)",
+        '<joint name="joint3" type="continuous">',
+        '<joint name="joint3" type="prismatic">',
+        "joint 'joint3': a prismatic axis must lie in x-y, got [0.0, 0.0, 1.0]",
+    ),
+    _urdf(
+        "a joint without an effort limit",
+        '<limit effort="50.0"/>',
+        "",
+        "joint 'joint2' has no effort limit (add <limit effort=...>; the motor would be "
+        "unbounded)",
+    ),
+    _urdf(
+        "a link of negative mass",
+        '<mass value="3.5"/>',
+        '<mass value="-3.5"/>',
+        "link 'link2': mass -3.5 kg, must be > 0 (Drake refuses it)",
+    ),
+    _urdf(
+        "a link inertia that is not physical",
+        '<inertia ixx="0.025"',
+        '<inertia ixx="-1"',
+        "link 'link2': inertia's principal moments [-1.0, 0.025, 0.025] kg·m², must be >= 0",
+    ),
+    _urdf(
+        "a URDF that does not parse",
+        "</robot>",
+        "",
+        "arm.path = 'arm.urdf': must be a planar serial arm (the file does not parse as XML",
+    ),
+    _set(
+        "a missing URDF file",
+        "arm.path=no_such_arm.urdf",
+        "arm.path = 'no_such_arm.urdf': must be a planar serial arm (no such file",
+        "planar3_line",
+    ),
+    _set(
+        "a missing tool frame",
+        "arm.tool_frame=wrist",
+        "arm.tool_frame = 'wrist': must be a frame of planar_3link.urdf",
+        "planar3_line",
+    ),
+    _set(
+        "a posture of the wrong length",
+        "arm.posture=[0.2, -1.2]",
+        "arm.posture = [0.2, -1.2]: must be 3 numbers, one per joint, or []",
+        "planar3_line",
+    ),
+    _set(
+        "Coulomb joint friction on a URDF arm",
+        "friction=!CoulombFrictionParameters {}",
+        "friction = '!CoulombFrictionParameters': must be !NoFriction {} with arm !UrdfArm",
+        "planar3_line",
+    ),
     # The plant.
     _set(
         "negative plant step",
@@ -659,7 +729,7 @@ class Outcome:
         )
 
 
-RUN_KINDS = ("set", "yaml", "file", "name")
+RUN_KINDS = ("set", "yaml", "file", "name", "urdf")
 KINDS = (*RUN_KINDS, "sweep", "ablate", "table", "scheduler", "benchmark", "tune")
 
 
@@ -677,6 +747,10 @@ def _run_arguments(bad: BadInput, folder: Path) -> tuple[str, list[str]]:
         return bad.scenario, list(bad.value)
     if bad.kind == "yaml":
         return _write(folder / "scenario.yaml", bad.value), []
+    if bad.kind == "urdf":
+        old, new = bad.value
+        urdf = _write(folder / "arm.urdf", PLANAR_3LINK_URDF.read_text().replace(old, new, 1))
+        return bad.scenario, [f"arm.path={urdf}"]
     return bad.value, []  # "file", "name"
 
 
@@ -759,6 +833,13 @@ def _shown_input(bad: BadInput) -> str:
         return f"`contour run {bad.scenario} {sets}`"
     if bad.kind == "yaml":
         return f"`contour run scenario.yaml`, the file `{_shown_text(bad.value)}`"
+    if bad.kind == "urdf":
+        old, new = bad.value
+        edit = f"`{old}` → `{new}`" if new else f"`{old}` removed"
+        return (
+            f"`contour run {bad.scenario} --set arm.path=arm.urdf`, arm.urdf the shipped "
+            f"urdf/{PLANAR_3LINK_URDF.name} with its first {edit}"
+        )
     if bad.kind == "sweep":
         return f"`contour sweep sweep.yaml`, the file `{_shown_text(bad.value)}`"
     if bad.kind == "ablate":

@@ -382,11 +382,12 @@ def _friction_errors(scenario) -> list[ParameterError]:
 
 
 # Checks across fields, each with the fields it reads: it runs only when they are in range.
+_URDF_ARM = ("arm.path", "arm.tool_frame", "arm.posture")  # a UrdfArm's, for its chain
 _ACROSS = [
     (("wall", "start", "references", "controller.period"), _curvature_errors),
-    (("arm.l1", "arm.l2", "start", "wall.line", "wall.contour"), _start_errors),
+    (("arm.l1", "arm.l2", *_URDF_ARM, "start", "wall.line", "wall.contour"), _start_errors),
     (
-        ("arm.l1", "arm.l2", "start", "wall.line", "wall.contour", "references"),
+        ("arm.l1", "arm.l2", *_URDF_ARM, "start", "wall.line", "wall.contour", "references"),
         _travel_errors,
     ),
     (("feedforward", "controller"), _feedforward_errors),

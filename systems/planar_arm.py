@@ -45,7 +45,12 @@ _PLANAR = 1e-9  # tolerance on an axis or a rotation leaving the plane
 
 
 class ArmModelError(ValueError):
-    """A URDF outside the class, or one Drake refuses: one line naming the part."""
+    """A URDF outside the class, or one Drake refuses: one line naming the part, and the
+    UrdfArm field it is about (`path`, or `tool_frame` for a missing frame)."""
+
+    def __init__(self, message: str, field: str = "path"):
+        super().__init__(message)
+        self.field = field
 
 
 @dataclass
@@ -79,6 +84,9 @@ class UrdfArm(Checked):
         try:
             chain = load_arm(self).chain
         except ArmModelError as error:
+            if error.field == "tool_frame":
+                allowed = f"a frame of {self.path}"
+                return [ParameterError(f"{path}.tool_frame", self.tool_frame, allowed)]
             return [
                 ParameterError(
                     f"{path}.path", self.path, "a planar serial arm", note=f" ({error})"
@@ -172,28 +180,54 @@ def _number(text: str) -> bool:
         return False
 
 
+_MOMENTS = ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")
+
+
+def _check_inertial(link) -> None:
+    """A link's mass > 0 and its inertia physically valid (principal moments >= 0, each
+    at most the sum of the other two), else ArmModelError naming the link: Drake only
+    warns on either and goes on with a changed or dropped inertia."""
+    name, mass = link.get("name"), link.find("inertial/mass")
+    value = mass.get("value", "") if mass is not None else "1"
+    if not _number(value) or not float(value) > 0.0:
+        raise ArmModelError(f"link {name!r}: mass {value} kg, must be > 0 (Drake refuses it)")
+    inertia = link.find("inertial/inertia")
+    if inertia is None:
+        return
+    values = [inertia.get(key, "0") for key in _MOMENTS]
+    if not all(map(_number, values)):
+        raise ArmModelError(f"link {name!r}: inertia {values}, must be finite numbers")
+    xx, yy, zz, xy, xz, yz = map(float, values)
+    moments = np.linalg.eigvalsh([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
+    slack = 1e-12 * max(1.0, float(np.max(np.abs(moments))))
+    if moments[0] < -slack or moments[2] > moments[0] + moments[1] + slack:
+        raise ArmModelError(
+            f"link {name!r}: inertia's principal moments {np.round(moments, 6).tolist()} "
+            "kg·m², must be >= 0 and each at most the sum of the other two (Drake refuses it)"
+        )
+
+
 def _parse(plant: MultibodyPlant, path: str) -> None:
     file = Path(path)
     if not file.is_file() and (URDF_DIR / path).is_file():  # a shipped arm, by name
         file = URDF_DIR / path
     if not file.is_file():
-        raise ArmModelError(f"no file {path!r}")
+        raise ArmModelError(
+            "no such file, from the current directory or in the package's urdf/ folder"
+        )
     try:
         links = ElementTree.parse(file).getroot().iter("link")
     except ElementTree.ParseError as error:
-        raise ArmModelError(f"{path} does not parse: {error}") from None
-    for link in links:  # Drake only warns on a mass <= 0, then drops the link's inertia
-        mass = link.find("inertial/mass")
-        value = mass.get("value", "") if mass is not None else "1"
-        if not _number(value) or not float(value) > 0.0:
-            raise ArmModelError(
-                f"link {link.get('name')!r}: mass {value} kg, must be > 0 (Drake refuses it)"
-            )
+        raise ArmModelError(f"the file does not parse as XML: {error}") from None
+    for link in links:
+        _check_inertial(link)
+    parser = Parser(plant)
+    parser.SetStrictParsing()  # Drake's warnings (a model it would change) are refusals
     try:
-        Parser(plant).AddModels(str(file))
+        parser.AddModels(str(file))
     except Exception as error:  # Drake's parser raises RuntimeError with a long text
         first = str(error).strip().splitlines()[0] if str(error).strip() else type(error).__name__
-        raise ArmModelError(f"{path} does not parse or Drake refuses it: {first}") from None
+        raise ArmModelError(f"Drake refuses the URDF: {first.replace(str(file), '')}") from None
 
 
 def load_arm(arm: UrdfArm, plant: MultibodyPlant | None = None) -> ArmModel:
@@ -208,7 +242,7 @@ def load_arm(arm: UrdfArm, plant: MultibodyPlant | None = None) -> ArmModel:
     except Exception as error:
         raise ArmModelError(f"Drake refuses the model: {str(error).splitlines()[0]}") from None
     if not plant.HasFrameNamed(arm.tool_frame):
-        raise ArmModelError(f"no frame {arm.tool_frame!r} (tool_frame) in {arm.path}")
+        raise ArmModelError(f"no frame {arm.tool_frame!r} in {arm.path}", "tool_frame")
     tool = plant.GetFrameByName(arm.tool_frame)
     # The joints from the world to the tool's body, world first.
     path, body = [], tool.body()

@@ -133,13 +133,19 @@ def test_bad_urdfs_get_one_line_naming_the_part(tmp_path):
             good.replace('<mass value="3.5"/>', '<mass value="-3.5"/>'),
             "link 'link2': mass -3.5 kg, must be > 0",
         ),
+        "bad inertia": (
+            good.replace('<inertia ixx="0.025"', '<inertia ixx="-1"'),
+            "link 'link2': inertia's principal moments [-1.0, 0.025, 0.025]",
+        ),
         "no parse": ("<robot name='x'><link", "does not parse"),
     }
     for name, (text, expected) in cases.items():
         message = _error(UrdfArm(path=_file(tmp_path, text, f"{name}.urdf")))
         assert message.startswith("arm.path = ") and expected in message, (name, message)
         assert "\n" not in message, name
-    assert "no frame 'wrist'" in _error(UrdfArm(path=str(PLANAR_3LINK_URDF), tool_frame="wrist"))
+    assert _error(UrdfArm(path="planar_3link.urdf", tool_frame="wrist")) == (
+        "arm.tool_frame = 'wrist': must be a frame of planar_3link.urdf"
+    )
     assert "arm.plane = 'upright'" in _error(UrdfArm(path=str(PLANAR_3LINK_URDF), plane="upright"))
     assert "3 numbers" in _error(UrdfArm(path=str(PLANAR_3LINK_URDF), posture=[0.0]))
 

@@ -58,6 +58,7 @@ def test_the_catalogue_covers_every_kind_of_bad_input():
         "yaml",
         "file",
         "name",
+        "urdf",
         "sweep",
         "ablate",
         "table",
