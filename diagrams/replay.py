@@ -1,8 +1,9 @@
 """A run's replay as one self-contained HTML file: Meshcat's own player, no server.
 
 `write_replay(logs, scenario, path)` replays a run's logs without simulating again: a
-diagram of the URDF arm (systems/scara_arm.py, its links' visual geometry in a
-SceneGraph) and a MeshcatVisualizer, no controller. For every frame, 50 per second of
+diagram of the scenario's arm from its URDF (the SCARA of systems/scara_arm.py, or a
+UrdfArm's file through systems/planar_arm.py), its links' visual geometry in a
+SceneGraph, and a MeshcatVisualizer, no controller. For every frame, 50 per second of
 simulated time, the plant's positions are set to the logged q of the sample nearest
 the frame's time and the diagram is force-published into the visualizer's recording;
 `meshcat.StaticHtml()` of the result is written atomically. The page plays the run at
@@ -55,12 +56,14 @@ from pydrake.geometry import (
     Rgba,
 )
 from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.framework import DiagramBuilder
 
 from contour_tracking.diagrams.log_schema import read_log
 from contour_tracking.diagrams.outputs import atomic_write_text
 from contour_tracking.diagrams.scenario import Scenario, scenario_from_yaml
 from contour_tracking.diagrams.typed_yaml import ScenarioError, read_text
+from contour_tracking.systems.planar_arm import UrdfArm, load_arm
 from contour_tracking.systems.scara_arm import AddScaraArm
 
 FRAMES_PER_SECOND = 50.0  # frames of the replay per second of simulated time
@@ -181,8 +184,12 @@ def write_replay(logs: dict, scenario: Scenario, path) -> Path:
     meshcat.DeleteAddedControls()  # its visualizer's α slider, which a new one re-adds
 
     builder = DiagramBuilder()
-    plant = AddScaraArm(builder, params=scenario.arm, scene_graph=True)
-    scene_graph = builder.GetSubsystemByName("scene_graph")
+    if isinstance(scenario.arm, UrdfArm):  # any planar arm: its URDF's visual geometry
+        plant, scene_graph = AddMultibodyPlantSceneGraph(builder, time_step=0.0)
+        load_arm(scenario.arm, plant)
+    else:
+        plant = AddScaraArm(builder, params=scenario.arm, scene_graph=True)
+        scene_graph = builder.GetSubsystemByName("scene_graph")
     visualizer = MeshcatVisualizer.AddToBuilder(
         builder,
         scene_graph,

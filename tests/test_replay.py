@@ -1,5 +1,6 @@
 """The Meshcat replay of a run (diagrams/replay.py): the file, its scene, and a headless
-Chromium that opens it, renders it and moves the arm when the recording is sought."""
+Chromium that opens it, renders it and moves the arm when the recording is sought; for
+the thesis SCARA and for the 3-link arm drawn from its URDF (a UrdfArm)."""
 
 import base64
 import io
@@ -24,19 +25,25 @@ from contour_tracking.diagrams.scenario import load_scenario, scenario_to_yaml
 from contour_tracking.diagrams.typed_yaml import ScenarioError
 
 MAX_BYTES = 10 * 1024 * 1024
-LINKS = [
-    f"/drake/{VISUALIZER_PREFIX}/scara_arm/link1",
-    f"/drake/{VISUALIZER_PREFIX}/scara_arm/link2",
-]
+# The runs replayed: the SCARA on the disc, and the 3-link arm (urdf/planar_3link.urdf)
+# on the disc in a vertical plane; each with its links' paths (model instance/link).
+ARMS = {
+    "circle_convex": ["scara_arm/link1", "scara_arm/link2"],
+    "planar3_disc_vertical": ["planar_3link/link1", "planar_3link/link2", "planar_3link/link3"],
+}
 CHROMIUM_ARGS = ["--no-sandbox", "--enable-unsafe-swiftshader", "--use-angle=swiftshader"]
 
 
-@pytest.fixture(scope="module")
-def run():
-    scenario = load_scenario("circle_convex", ["duration=2"])
+@pytest.fixture(scope="module", params=list(ARMS))
+def run(request):
+    scenario = load_scenario(request.param, ["duration=2"])
     result = simulate(scenario)
     assert result.complete
-    return scenario, result.logs
+    return (
+        scenario,
+        result.logs,
+        [f"/drake/{VISUALIZER_PREFIX}/{link}" for link in ARMS[request.param]],
+    )
 
 
 def _commands(html: str) -> list[bytes]:
@@ -46,18 +53,18 @@ def _commands(html: str) -> list[bytes]:
 
 
 def test_replay_file_holds_the_arm_contour_trace_and_force(run, tmp_path):
-    scenario, logs = run
+    scenario, logs, links = run
     path = write_replay(logs, scenario, tmp_path / "replay.html")
     assert path == tmp_path / "replay.html"
     assert 0 < path.stat().st_size < MAX_BYTES
     assert [p.name for p in tmp_path.iterdir()] == ["replay.html"]  # no temporary left
     commands = _commands(path.read_text())
     objects = b"".join(c for c in commands if b"set_object" in c[:32])
-    for name in [*LINKS, CONTOUR_PATH, TRACE_PATH, f"{FORCE_PATH}/shaft", f"{FORCE_PATH}/head"]:
+    for name in [*links, CONTOUR_PATH, TRACE_PATH, f"{FORCE_PATH}/shaft", f"{FORCE_PATH}/head"]:
         assert name.encode() in objects, f"{name} is not an object of the replay"
     animations = [c for c in commands if b"set_animation" in c[:32]]
     assert len(animations) == 1
-    for name in [*LINKS, FORCE_PATH, f"{FORCE_PATH}/shaft", f"{FORCE_PATH}/head"]:
+    for name in [*links, FORCE_PATH, f"{FORCE_PATH}/shaft", f"{FORCE_PATH}/head"]:
         assert name.encode() in animations[0], f"{name} is not animated"
 
 
@@ -65,7 +72,7 @@ def test_replay_file_holds_the_arm_contour_trace_and_force(run, tmp_path):
     "present, missing", [("scenario.yaml", "log.npz"), ("log.npz", "scenario.yaml")]
 )
 def test_replay_folder_names_the_missing_file(run, tmp_path, present, missing):
-    scenario, logs = run
+    scenario, logs, _ = run
     if present == "log.npz":
         write_log(tmp_path / "log.npz", logs)
     else:
@@ -105,7 +112,7 @@ def test_replay_renders_and_seeking_moves_the_arm(run, tmp_path):
         if os.environ.get("CI"):
             raise
         pytest.skip("playwright is not installed")
-    scenario, logs = run
+    scenario, logs, _ = run
     write_log(tmp_path / "log.npz", logs)
     (tmp_path / "scenario.yaml").write_text(scenario_to_yaml(scenario))
     path = replay_folder(tmp_path)
@@ -142,12 +149,14 @@ def test_replay_renders_and_seeking_moves_the_arm(run, tmp_path):
 
     for image in (start, later):
         # A canvas WebGL failed on is one colour; Meshcat's empty scene (its grey
-        # gradient, std ≈ 37) has ~100 bluish pixels, the arm's link 1 ~13 000 here.
+        # gradient, std ≈ 37) has ~100 bluish pixels, link 1 ~13 000 (SCARA), ~9 600 (3-link).
         assert image.std() > 10.0, "the canvas is blank"
         assert _blue(image).sum() > 2000, "link 1 is not on the canvas"
-    # ~1.7 % of the pixels differ; the force arrow alone (the arm held still) makes 0.05 %.
+    # ~1.7 % (SCARA), ~2.0 % (3-link) of the pixels differ; the force arrow alone (the arm
+    # held still) makes 0.05 %.
     differ = np.any(np.abs(start - later) > 30, axis=2)
     assert differ.mean() > 0.003, f"seeking 0 → 1.5 s changed {differ.mean():.2%} of the pixels"
-    # Link 1 turns by 4.5° (q1 1.063 → 0.984 rad): its pixels move, not only the arrow's.
+    # Link 1 turns by 4.5° (SCARA, q1 1.063 → 0.984 rad), 3.9° (3-link, 1.249 → 1.181):
+    # its pixels move (33 %, 31 % of them), not only the arrow's.
     moved = _blue(start) ^ _blue(later)
     assert moved.sum() > 0.05 * _blue(start).sum(), "link 1 did not move between the frames"
