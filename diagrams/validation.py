@@ -370,7 +370,7 @@ def _sine_rate_errors(scenario) -> list[ParameterError]:
 
 def _friction_errors(scenario) -> list[ParameterError]:
     """Coulomb joint friction (docs/model.md §4) is the SCARA's; a URDF arm's joint
-    friction is its URDF's damping (docs/model.md §17.6, A3)."""
+    friction is its URDF's damping (docs/model.md §17.7, A3)."""
     if not (
         isinstance(scenario.arm, UrdfArm)
         and isinstance(scenario.friction, CoulombFrictionParameters)

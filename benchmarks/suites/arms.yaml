@@ -7,7 +7,7 @@
 #
 # A suite of its own, not cases of default.yaml: there every case runs under 12
 # combinations of friction, force and sensor, and the joints' Coulomb friction of the
-# thesis is the SCARA's (refused on a URDF arm, docs/model.md §17.6 A3).
+# thesis is the SCARA's (refused on a URDF arm, docs/model.md §17.7 A3).
 #
 # The 3-link scenarios take k_Pv = 200 N·s/m (docs/model.md §17.5), but a controller's
 # overrides replace the scenario's controller, and the gains of controllers.yaml were
