@@ -370,7 +370,7 @@ def _sine_rate_errors(scenario) -> list[ParameterError]:
 
 def _friction_errors(scenario) -> list[ParameterError]:
     """Coulomb joint friction (docs/model.md §4) is the SCARA's; a URDF arm's joint
-    friction is its URDF's damping (docs/model.md §17.6, A3)."""
+    friction is its URDF's damping (docs/model.md §17.7, A3)."""
     if not (
         isinstance(scenario.arm, UrdfArm)
         and isinstance(scenario.friction, CoulombFrictionParameters)
@@ -382,11 +382,12 @@ def _friction_errors(scenario) -> list[ParameterError]:
 
 
 # Checks across fields, each with the fields it reads: it runs only when they are in range.
+_URDF_ARM = ("arm.path", "arm.tool_frame", "arm.posture")  # a UrdfArm's, for its chain
 _ACROSS = [
     (("wall", "start", "references", "controller.period"), _curvature_errors),
-    (("arm.l1", "arm.l2", "start", "wall.line", "wall.contour"), _start_errors),
+    (("arm.l1", "arm.l2", *_URDF_ARM, "start", "wall.line", "wall.contour"), _start_errors),
     (
-        ("arm.l1", "arm.l2", "start", "wall.line", "wall.contour", "references"),
+        ("arm.l1", "arm.l2", *_URDF_ARM, "start", "wall.line", "wall.contour", "references"),
         _travel_errors,
     ),
     (("feedforward", "controller"), _feedforward_errors),
