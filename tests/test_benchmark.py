@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from contour_tracking.diagrams.log_schema import read_log
-from contour_tracking.diagrams.studies import benchmark, tuning
+from contour_tracking.diagrams.studies import benchmark, leaderboard, tuning
 from contour_tracking.systems.parallel_controller import ParallelControllerParameters
 
 SUITE = """
@@ -29,45 +29,47 @@ def ran(tmp_path_factory):
     return suite, folder / "out", rows
 
 
-def _tables(text: str) -> dict[str, list[dict]]:
-    """Each per-case table of leaderboard.md: case → rows of {heading: cell}."""
-    tables, case, head = {}, None, None
-    for line in text.splitlines():
-        if line.startswith("### "):
-            case, head = line[4:], None
-        elif case and line.startswith("| rank "):
-            head = [c.strip() for c in line.strip("|").split("|")]
-        elif case and head and line.startswith("| ") and not line.startswith("|---"):
-            cells = [c.strip() for c in line.strip("|").split("|")]
-            tables.setdefault(case, []).append(dict(zip(head, cells, strict=True)))
-    return tables
-
-
-def test_the_leaderboard_shows_each_runs_own_metrics(ran):
+def test_every_controller_is_judged_on_the_same_samples_of_its_case(ran):
+    # hybrid_constant and parallel bounce differently after first contact; their steady
+    # metrics cover the same samples, the case's window [steady_from, end].
     _, out, rows = ran
-    assert len(rows) == 4 and all(r["status"] == "ok" for r in rows)
-    tables = _tables((out / "leaderboard.md").read_text())
-    assert set(tables) == {"line", "disc"}
-    for case, table in tables.items():
-        assert [row["controller"] for row in table] != []
-        errors = []
-        for row in table:
-            metrics = json.loads(
-                (out / "runs" / case / row["controller"] / "metrics.json").read_text()
-            )
-            for column, heading in benchmark.SHOWN:
-                recorded = metrics["row"].get(column, metrics.get(column.split(" [")[0]))
-                if isinstance(recorded, float):
-                    assert float(row[heading]) == pytest.approx(recorded, rel=1e-3), heading
-                elif recorded is None:
-                    assert row[heading] == "—", heading
-                else:
-                    assert row[heading] == str(recorded), heading
-            errors.append(float(row["F error RMS [N]"]))
-        # Ranked by the force error, best first.
-        assert errors == sorted(errors)
-        assert [int(row["rank"]) for row in table] == list(range(1, len(table) + 1))
-        assert (out / f"fig_{case}.png").stat().st_size > 10_000
+    assert len(rows) == 4 and all(r["status"] == "ok" and r[benchmark.SETTLED] for r in rows)
+    for case in ("line", "disc"):
+        mine = {r["controller"]: r for r in rows if r["case"] == case}
+        assert mine["hybrid_constant"]["bouncing_end [s]"] != mine["parallel"]["bouncing_end [s]"]
+        for controller, row in mine.items():
+            assert row["window_start [s]"] == benchmark.STEADY_FROM
+            logs = read_log(out / "runs" / case / controller / "log.npz")
+            window = logs["t"] >= benchmark.STEADY_FROM
+            by_hand = np.sqrt(np.mean((logs["F_ref"] - logs["F_N"])[window] ** 2))
+            assert row[benchmark.FORCE_ERROR] == pytest.approx(by_hand, rel=1e-12)
+            own = json.loads((out / "runs" / case / controller / "metrics.json").read_text())
+            assert own["window"][0] < benchmark.STEADY_FROM  # its own window: not the case's
+
+
+def test_a_run_not_settled_when_the_window_opens_fails_its_steady_metrics():
+    t = np.arange(0.0, 3.0, 0.002)
+    force = np.where(t > 0.3, 10.0, 0.0)
+    bouncing = force * (np.sin(2 * np.pi * 5 * t) > -0.5)  # off the wall 1/6 of the time
+    late = np.where(t < 1.95, bouncing, force)  # lands for good 0.05 s before the window
+    assert benchmark.settled_at({"t": t, "F_N": force}, 2.0)
+    assert not benchmark.settled_at({"t": t, "F_N": bouncing}, 2.0)
+    assert not benchmark.settled_at({"t": t, "F_N": late}, 2.0)
+    assert benchmark.settled_at({"t": t, "F_N": late}, 2.2)
+    row = {"status": "ok", benchmark.SETTLED: False, benchmark.FORCE_ERROR: 0.1, "lift_offs": 9}
+    assert benchmark.metric_value(row, benchmark.METRICS["force_rms"]) is None
+    assert benchmark.metric_value(row, benchmark.METRICS["lift_offs"]) == 9
+
+
+def test_the_leaderboard_shows_the_rule_the_ranks_and_the_figures(ran):
+    _, out, rows = ran
+    text = (out / "leaderboard.md").read_text()
+    assert "weighted mean of its metric ranks" in text and "Pareto set:" in text
+    for row in rows:
+        shown = f"{row[benchmark.FORCE_ERROR]:.3g} ("
+        assert shown in text, shown
+    for name in leaderboard.output_names(benchmark.load_suite(ran[0])[0]):
+        assert (out / name).stat().st_size > 1000, name
 
 
 def test_the_effort_columns_are_the_logs_by_hand(ran):
@@ -97,12 +99,18 @@ def test_a_rerun_is_bit_identical(ran, tmp_path):
 
 
 def test_a_run_that_cannot_run_ranks_last_and_says_why():
+    suite = benchmark.BenchmarkSuite(cases={"c": benchmark.Case("thesis_ch3")})
+    good = {"status": "ok", benchmark.SETTLED: True, "lift_offs": 2, "impact_peak [N]": 100.0}
     rows = [
-        {"case": "c", "controller": "a", "status": "ok", benchmark.FORCE_ERROR: 2.0},
-        {"case": "c", "controller": "b", "status": "failed", benchmark.FORCE_ERROR: None},
-        {"case": "c", "controller": "z", "status": "ok", benchmark.FORCE_ERROR: 0.5},
+        {**good, "case": "c", "controller": "a", benchmark.FORCE_ERROR: 2.0},
+        {"case": "c", "controller": "b", "status": "failed", "message": "needs the contour"},
+        {**good, "case": "c", "controller": "z", benchmark.FORCE_ERROR: 0.5},
     ]
-    assert benchmark.rank_cases(rows, lambda r: r["case"]) == {"c": {"z": 1, "a": 2, "b": 3}}
+    board = leaderboard.Board(rows, suite, ["a", "b", "z"], "suite.yaml")
+    (case,) = board.cases
+    assert case.ranks["force_rms"] == {"z": (1, False), "a": (2, False), "b": (3, False)}
+    assert [c for c, *_ in board.overall()][-1] == "b"
+    assert "b did not run: needs the contour" in board.markdown({})
 
 
 def test_cases_are_every_combination_of_the_variations():

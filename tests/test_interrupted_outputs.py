@@ -29,6 +29,7 @@ from contour_tracking.diagrams.studies import (
     claim_robustness,
     derivative_study,
     figures,
+    leaderboard,
     reproduce,
     tuning,
 )
@@ -161,8 +162,8 @@ def study(command, tmp_path, monkeypatch):
         suite = tmp_path / "suite.yaml"
         suite.write_text(SUITE)
         monkeypatch.setattr(benchmark, "run_jobs", fake_outcome)
-        monkeypatch.setattr(benchmark, "leaderboard", interrupted)
-        written = [out / "leaderboard.md", out / "fig_line.png", out / "fig_disc.png"]
+        monkeypatch.setattr(leaderboard, "Board", interrupted)
+        written = [out / "leaderboard.md", out / "fig_line_force.png", out / "fig_disc_e_s.png"]
         return [command, str(suite), "--out", str(out)], out / RESULTS, 2, written
     assert command == "tune"
     monkeypatch.setattr(tuning, "run_jobs", fake_outcome)

@@ -1,7 +1,9 @@
-# The default contour-tracking benchmark (issue 14): every controller of
+# The default contour-tracking benchmark (issues 14, 29): every controller of
 # diagrams/controllers.yaml on three contours, the disc also with the task frame
-# estimated, each under three frictions × two force references × two sensors.
-# 4 cases × 12 combinations × 7 controllers = 336 runs of 10 s.
+# estimated, each under three frictions × two force references × two sensors; the noisy
+# sensor's cases run 5 noise seeds. (24 + 24 × 5) combinations × 7 controllers = 1008
+# runs of 10 s. Every case is judged on one window, the same for every controller: the
+# transient from first contact, the steady metrics from steady_from (2 s) to the end.
 #
 #     contour benchmark benchmarks/suites/default.yaml    # → out/benchmark/default/
 #
@@ -23,7 +25,30 @@ variations:
     sine: ["references.force_profile=!ForceSine {amplitude: 2.0, frequency: 0.5, start: 3.0}"]
   sensor:
     ideal: []
-    noisy: ["sensor.noise_std=0.5", "sensor.seed=1"]
+    noisy: ["sensor.noise_std=0.5"]
+seeds: 5                                # per noisy case, sensor.seed = 1 … 5
+ranking:                                # a case's score: the weighted mean of these ranks
+  force_rms: 2                          # the task: the normal force
+  e_s_rms: 1
+  impact_peak: 1
+  lift_offs: 1
+  chattering: 1
+  effort: 0.5
+titles:
+  line: thesis line (x = 0.5 m)
+  disc: convex disc (R = 0.1 m)
+  fillet: convex corner (2 cm fillet)
+  disc_estimated: convex disc, frame estimated from the force
+  frictionless: no friction
+  joints: joint friction
+  joints_contact: joint + contact friction (μ 0.2)
+  constant: constant 10 N
+  sine: 10 N + 2 N sine
+  ideal: ideal sensor
+  noisy: noisy sensor (σ 0.5 N)
+tuning:                                 # contour tune benchmarks/suites/default.yaml
+  train: tune_train.yaml
+  test: tune_test.yaml
 controllers:
   - hybrid_fuzzy
   - hybrid_constant

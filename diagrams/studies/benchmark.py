@@ -33,11 +33,14 @@ from pathlib import Path
 import numpy as np
 
 from contour_tracking.diagrams import plugins
-from contour_tracking.diagrams.log_schema import read_log
-from contour_tracking.diagrams.metrics import EFFORT_ROW, metrics_row
+from contour_tracking.diagrams.metrics import (
+    EFFORT_ROW,
+    SETTLE_AFTER_BOUNCING,
+    compute_metrics,
+    metrics_row,
+)
 from contour_tracking.diagrams.outputs import (
     atomic_write,
-    atomic_write_text,
     plain_name,
     write_run_folder,
 )
@@ -58,25 +61,61 @@ from contour_tracking.diagrams.typed_yaml import typed_from_file
 from contour_tracking.systems.choices import CONTROLLERS
 
 CONTROLLER_FILE = Path(__file__).resolve().parent.parent / "controllers.yaml"
-COLUMNS = (*SIMULATION_ROW, *(c.name for c in EFFORT_ROW))
+SETTLED = "settled"  # whether the run had settled when its case's steady window opened
+STEADY_LABEL = "steady_from [s]"
+COLUMNS = (*SIMULATION_ROW, *(c.name for c in EFFORT_ROW), SETTLED)
+MAX_SEEDS = 100
 FORCE_ERROR = "force_error_rms [N]"
-# The leaderboard's columns per run, as (row name, heading).
-SHOWN = (
-    ("status", "status"),
-    (FORCE_ERROR, "F error RMS [N]"),
-    ("impact_peak [N]", "impact peak [N]"),
-    ("lift_offs", "lift-offs"),
-    ("tangential_error_rms [m]", "e_s RMS [m]"),
-    ("normal_angle_error_rms [deg]", "angle error RMS [°]"),
-    ("torque_chattering [N·m]", "Γ_τ [N·m]"),
-    ("torque_effort [N²·m²·s]", "Σ τ²Δt [N²·m²·s]"),
-)
+TANGENTIAL_ERROR = "tangential_error_rms [m]"
+CHATTERING = "torque_chattering [N·m]"
+
+
+@dataclass(frozen=True)
+class Metric:
+    column: str  # the row's name; "settling" is bouncing_end − first_contact
+    heading: str
+    steady: bool  # over the case's steady window (else from first contact)
+
+
+# The metrics each case ranks by (lower is better), by the names a suite's `ranking` uses.
+METRICS = {
+    "force_rms": Metric(FORCE_ERROR, "F error RMS [N]", True),
+    "e_s_rms": Metric(TANGENTIAL_ERROR, "e_s RMS [m]", True),
+    "impact_peak": Metric("impact_peak [N]", "impact peak [N]", False),
+    "settling_time": Metric("settling", "settling [s]", False),
+    "lift_offs": Metric("lift_offs", "lift-offs", False),
+    "chattering": Metric(CHATTERING, "Γ_τ [N·m]", True),
+    "effort": Metric("torque_effort [N²·m²·s]", "Σ τ²Δt [N²·m²·s]", True),
+}
+
+
+def metric_value(row: dict, metric: Metric):
+    """A run's value of a metric, None when it counts as failed: a failed or diverged
+    run; a steady metric of a run not settled when its window opened."""
+    if row["status"] in ("failed", "diverged", "never_touched"):
+        return None
+    if metric.steady and not row.get(SETTLED):
+        return None
+    if metric.column == "settling":
+        end, first = row.get("bouncing_end [s]"), row.get("first_contact [s]")
+        return None if end is None or first is None else end - first
+    return row.get(metric.column)
+
+
+STEADY_FROM = 2.0  # s: a case's steady window, by default, from here to the end of the run
 
 
 @dataclass
 class Case:
     scenario: str = ""  # a scenario name or a YAML file
     overrides: list[str] = field(default_factory=list)
+    steady_from: float = STEADY_FROM  # s: the steady window, [steady_from, end], every run's
+
+
+@dataclass
+class TuningSuites:
+    train: str = ""  # the suite file `contour tune SUITE` tunes on (from SUITE's folder)
+    test: str = ""  # the held-out suite file it reports on
 
 
 @dataclass
@@ -86,6 +125,10 @@ class BenchmarkSuite:
     controllers: list[str] = field(default_factory=list)  # controller-file or registry names
     controller_file: str = ""  # default: diagrams/controllers.yaml
     plugins: list[str] = field(default_factory=list)  # modules or .py files (plugins.py)
+    seeds: int = 1  # noise seeds of every case whose sensor has noise (sensor.seed = 1..N)
+    ranking: dict[str, float] = field(default_factory=dict)  # metric → weight (default: all 1)
+    titles: dict[str, str] = field(default_factory=dict)  # a case's or an option's name in words
+    tuning: TuningSuites = field(default_factory=TuningSuites)
 
 
 class BenchmarkError(ScenarioError):
@@ -139,6 +182,27 @@ def load_suite(path: str | Path) -> tuple[BenchmarkSuite, dict[str, list[str]]]:
     for name, case in suite.cases.items():
         if not case.scenario:
             raise BenchmarkError(f"{path}: cases.{name}.scenario: missing")
+        if not (math.isfinite(case.steady_from) and case.steady_from > 0.0):
+            raise BenchmarkError(
+                f"{path}: cases.{name}.steady_from: {case.steady_from!r} s; allowed: a "
+                "positive time before the end of the run"
+            )
+    if not 1 <= suite.seeds <= MAX_SEEDS:
+        raise BenchmarkError(f"{path}: seeds: {suite.seeds}; allowed: 1 to {MAX_SEEDS}")
+    unknown_metrics = [m for m in suite.ranking if m not in METRICS]
+    if unknown_metrics:
+        raise BenchmarkError(
+            f"{path}: ranking: unknown {', '.join(unknown_metrics)}; allowed: {', '.join(METRICS)}"
+        )
+    weights = list(suite.ranking.values())
+    if any(not (math.isfinite(w) and w >= 0.0) for w in weights) or (weights and not sum(weights)):
+        raise BenchmarkError(
+            f"{path}: ranking: weights {weights}; allowed: finite, ≥ 0, not all 0"
+        )
+    for role in ("train", "test"):
+        named = getattr(suite.tuning, role)
+        if named and not (path.parent / named).is_file():
+            raise BenchmarkError(f"{path}: tuning.{role}: no file {path.parent / named}")
     check_names(suite, str(path))
     where = path.parent / suite.controller_file if suite.controller_file else CONTROLLER_FILE
     known = {**registered_controllers(), **load_controllers(where)}
@@ -211,189 +275,104 @@ def case_names(suite: BenchmarkSuite) -> list[tuple[str, dict[str, str], list[st
     return out
 
 
+def seeds_of(scenario: str, overrides: list[str], seeds: int) -> list[int | None]:
+    """The noise seeds a case runs: 1..seeds if its sensor has noise, else [None] (one
+    run, the scenario's own seed). A case that does not load runs once and fails with
+    its message."""
+    try:
+        noisy = load_scenario(scenario, overrides).sensor.noise_std > 0.0
+    except ScenarioError:
+        return [None]
+    return list(range(1, seeds + 1)) if noisy else [None]
+
+
+def run_folder(out: Path, label: str, controller: str, seed: int | None) -> Path:
+    """runs/<case>/<controller>, or runs/<case>/seed<k>/<controller> for a noisy case."""
+    return out / "runs" / label / ("" if seed is None else f"seed{seed}") / controller
+
+
 def plan_runs(suite: BenchmarkSuite, controllers: dict[str, list[str]], out: Path) -> list:
+    """One job per case × controller × seed; its labels name the case's window too, so a
+    rerun after the window changed runs again."""
     jobs = []
     for label, options, overrides in case_names(suite):
-        scenario = suite.cases[options["case"]].scenario
-        for controller, chosen in controllers.items():
-            folder = out / "runs" / label / controller
-            specs = (scenario, [*chosen, *overrides])
-            jobs.append(job({**options, "controller": controller}, specs, args=(str(folder),)))
+        case = suite.cases[options["case"]]
+        for seed in seeds_of(case.scenario, overrides, suite.seeds):
+            noise = [] if seed is None else [f"sensor.seed={seed}"]
+            for controller, chosen in controllers.items():
+                folder = run_folder(out, label, controller, seed)
+                specs = (case.scenario, [*chosen, *overrides, *noise])
+                labels = {
+                    **options,
+                    "controller": controller,
+                    "seed": "" if seed is None else seed,
+                    STEADY_LABEL: case.steady_from,
+                }
+                jobs.append(job(labels, specs, args=(str(folder), case.steady_from)))
     return jobs
 
 
-def run_case(scenario, folder: str) -> dict:
-    """One controller on one case, in its worker: simulate, write the folder whole, the
-    row."""
-    from contour_tracking.diagrams.build import simulate
+def settled_at(logs: dict, start: float) -> bool:
+    """Whether a run has settled when its steady window [start, end] opens: the log
+    reaches the window, the tool touches the wall (F_N > 0) at every sample of it, and
+    it landed for the last time at least SETTLE_AFTER_BOUNCING before it (the impact's
+    ringing decayed, as the run's own statistics window waits)."""
+    t, touching = logs["t"], logs["F_N"] > 0.0
+    window = t >= start
+    if not window.any() or not touching[window].all():
+        return False
+    off = np.flatnonzero(~touching & ~window)
+    landing = t[off[-1] + 1] if off.size else t[0]
+    return bool(landing <= start - SETTLE_AFTER_BOUNCING + 1e-9)
 
-    result = simulate(scenario)
-    metrics = write_run_folder(result, scenario, Path(folder))
-    return {**result_row(result, metrics), **metrics_row(metrics, EFFORT_ROW)}
 
-
-# ---------------------------------------------------------------------------------------
-# The leaderboard
-
-
-def rank_cases(rows: list[dict], label_of) -> dict[str, dict[str, int]]:
-    """case label → controller → rank (1 best): by RMS force error, a run that is not
-    `ok` (or failed) after every run that is, those by their status then name."""
-    by_case: dict[str, list[dict]] = {}
-    for row in rows:
-        by_case.setdefault(label_of(row), []).append(row)
-
-    def key(row):
-        ok = row["status"] == "ok" and row.get(FORCE_ERROR) is not None
-        return (0, row[FORCE_ERROR], row["controller"]) if ok else (1, 0.0, row["controller"])
-
+def judged_on_window(result, steady_from: float) -> dict:
+    """A run's row on its case's common window: the transient metrics (impact peak,
+    lift-offs, settling) from first contact, the errors and effort over [steady_from,
+    end], and whether it had settled by steady_from (SETTLED)."""
+    diverged = result.diverged is not None
+    metrics = compute_metrics(result.logs, window_start=steady_from, diverged=diverged)
     return {
-        case: {row["controller"]: i + 1 for i, row in enumerate(sorted(mine, key=key))}
-        for case, mine in by_case.items()
+        **result_row(result, metrics),
+        **metrics_row(metrics, EFFORT_ROW),
+        SETTLED: settled_at(result.logs, steady_from),
     }
 
 
-def _cell(value, digits: int = 4) -> str:
-    if value is None or value == "":
-        return "—"
-    if isinstance(value, float):
-        return f"{value:.{digits}g}"
-    return str(value)
+def run_case(scenario, folder: str, steady_from: float = STEADY_FROM) -> dict:
+    """One controller on one case, in its worker: simulate, write the folder whole (its
+    metrics.json on the run's own window, as `contour run` writes it), the row on the
+    case's window."""
+    from contour_tracking.diagrams.build import simulate
 
-
-def leaderboard(rows: list[dict], suite: BenchmarkSuite, controllers: list[str], source="") -> str:
-    axes = ["case", *suite.variations]
-
-    def label_of(row):
-        return "-".join(str(row[a]) for a in axes)
-
-    ranks = rank_cases(rows, label_of)
-    cases = list(dict.fromkeys(label_of(r) for r in rows))
-    lines = [
-        "# Contour-tracking benchmark",
-        "",
-        f"Generated by `contour benchmark {source}` (diagrams/studies/benchmark.py); the "
-        "controllers' gains are diagrams/controllers.yaml's (`contour tune`, "
-        "diagrams/studies/tuning.py). A case is named contour-variation-…; each run's "
-        "folder is runs/<case>/<controller>/ in the output folder.",
-        "",
-        f"{len(controllers)} controllers × {len(cases)} cases. Ranking rule: in each case the "
-        "controllers are ranked by the RMS normal-force error F_ref − F_N over the statistics "
-        "window (from 0.2 s after the first-contact bouncing ends); a run that is not `ok` "
-        "(lost contact, never touched, diverged, or failed: the law cannot run the case) "
-        "ranks after every run that is. The overall rank is the mean of the case ranks; ties "
-        "go to the lower median force error.",
-        "",
-        "## Overall",
-        "",
-        "| rank | controller | mean case rank | cases ok | median F error RMS [N] | "
-        "median e_s RMS [m] | median Γ_τ [N·m] |",
-        "|---|---|---|---|---|---|---|",
-    ]
-    summary = []
-    for name in controllers:
-        mine = [r for r in rows if r["controller"] == name]
-        ok = [r for r in mine if r["status"] == "ok" and r.get(FORCE_ERROR) is not None]
-
-        def median(column, runs=ok):
-            values = [r[column] for r in runs if r.get(column) is not None]
-            return float(np.median(values)) if values else None
-
-        mean_rank = float(np.mean([ranks[label_of(r)][name] for r in mine]))
-        typical = median(FORCE_ERROR)
-        summary.append(
-            (mean_rank, math.inf if typical is None else typical, name, ok, mine, median)
-        )
-    summary.sort(key=lambda s: (s[0], s[1]))
-    for place, (mean_rank, _, name, ok, mine, median) in enumerate(summary, start=1):
-        lines.append(
-            f"| {place} | {name} | {mean_rank:.2f} | {len(ok)}/{len(mine)} | "
-            f"{_cell(median(FORCE_ERROR))} | {_cell(median('tangential_error_rms [m]'))} | "
-            f"{_cell(median('torque_chattering [N·m]'))} |"
-        )
-    lines += ["", "## Per case", ""]
-    for case in cases:
-        lines += [
-            f"### {case}",
-            "",
-            f"![{case}: every controller's normal force and tangential error](fig_{case}.png)",
-            "",
-            "| rank | controller | " + " | ".join(h for _, h in SHOWN) + " |",
-            "|---|---|" + "---|" * len(SHOWN),
-        ]
-        mine = sorted(
-            (r for r in rows if label_of(r) == case), key=lambda r: ranks[case][r["controller"]]
-        )
-        for row in mine:
-            cells = [_cell(row.get(column)) for column, _ in SHOWN]
-            lines.append(
-                f"| {ranks[case][row['controller']]} | {row['controller']} | "
-                + " | ".join(cells)
-                + " |"
-            )
-        failed = [r for r in mine if r["status"] == "failed"]
-        for row in failed:
-            lines.append(f"\n{row['controller']} did not run: {row.get('message', '')}")
-        lines.append("")
-    return "\n".join(lines)
-
-
-def case_figure(logs_by_controller: dict[str, dict], title: str, path: Path) -> None:
-    """F_N (top) and e_s (bottom) over time, every controller overlaid."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    figure = Figure(figsize=(8, 6.4), dpi=80, layout="constrained")  # 48 of them in docs
-    FigureCanvasAgg(figure)
-    top, bottom = figure.subplots(2, 1, sharex=True)
-    for name, logs in logs_by_controller.items():
-        top.plot(logs["t"], logs["F_N"], linewidth=1.0, label=name)
-        bottom.plot(logs["t"], logs["e_s"], linewidth=1.0, label=name)
-    reference = next(iter(logs_by_controller.values()), None)
-    if reference is not None:
-        top.plot(reference["t"], reference["F_ref"], "k--", linewidth=0.8, label="reference")
-        settled = [g["F_N"][g["t"] >= 1.0] for g in logs_by_controller.values()]
-        values = np.concatenate([s for s in settled if s.size] or [np.zeros(1)])
-        low, high = np.percentile(values, [1, 99])
-        pad = 0.2 * (high - low) + 0.5
-        top.set_ylim(low - pad, high + pad)  # the impact spikes clipped
-    top.set_ylabel("normal force F_N [N]")
-    bottom.set_ylabel("tangential error e_s [m]")
-    bottom.set_xlabel("time t [s]")
-    for ax in (top, bottom):
-        ax.grid(True, alpha=0.3)
-    top.legend(fontsize=7, ncol=2)
-    figure.suptitle(title, fontsize=11)
-    figure.savefig(path)
+    result = simulate(scenario)
+    write_run_folder(result, scenario, Path(folder))
+    return judged_on_window(result, steady_from)
 
 
 def run_benchmark(suite_path, out_dir, **options) -> list[dict]:
-    """Runs what OUT/results.csv lacks, then the leaderboard and the figures; `options`
-    go to runner.run_jobs (workers, scheduler, retry_failed, progress)."""
+    """Runs what OUT/results.csv lacks, then the leaderboard (markdown and HTML) and the
+    figures; `options` go to runner.run_jobs (workers, scheduler, retry_failed,
+    progress)."""
+    from contour_tracking.diagrams.studies import leaderboard
+
     suite, controllers = load_suite(suite_path)
     out = Path(out_dir)
     outcome = run_jobs(
         plan_runs(suite, controllers, out), out, worker=run_case, columns=COLUMNS, **options
     )
     rows = outcome.rows
-    labels = [label for label, _, _ in case_names(suite)]
-    board, figures = out / "leaderboard.md", [out / f"fig_{label}.png" for label in labels]
+    names = [out / name for name in leaderboard.output_names(suite)]
     runs = f"the runs' folders in {out / 'runs'}"
-    with after_the_runs(outcome.path, len(rows), [board, *figures], [runs]) as kept:
-        text = leaderboard(rows, suite, list(controllers), source=str(suite_path))
-        kept.done(atomic_write_text(board, text + "\n"))
-        for label, figure in zip(labels, figures, strict=True):
-            logs = {}
-            for controller in controllers:
-                folder = out / "runs" / label / controller
-                if (folder / "log.npz").is_file():
-                    logs[controller] = read_log(folder / "log.npz")
-            kept.done(atomic_write(figure, lambda tmp, g=logs, t=label: case_figure(g, t, tmp)))
+    with after_the_runs(outcome.path, len(rows), names, [runs]) as kept:
+        board = leaderboard.Board(rows, suite, list(controllers), str(suite_path))
+        for path, write in board.outputs(out).items():
+            kept.done(atomic_write(path, write))
     return rows
 
 
 def main(suite_path: str, out_dir: str | None = None, **options) -> int:
     out = Path(out_dir or Path("out") / "benchmark" / Path(suite_path).stem)
     rows = run_benchmark(suite_path, out, **options)
-    print(f"{len(rows)} runs; wrote {out}/leaderboard.md and one figure per case")
+    print(f"{len(rows)} runs; wrote {out}/leaderboard.md, leaderboard.html and the figures")
     return 0
