@@ -163,7 +163,9 @@ def study(command, tmp_path, monkeypatch):
         suite.write_text(SUITE)
         monkeypatch.setattr(benchmark, "run_jobs", fake_outcome)
         monkeypatch.setattr(leaderboard, "Board", interrupted)
-        written = [out / "leaderboard.md", out / "fig_line_force.png", out / "fig_disc_e_s.png"]
+        names = ["fig_pareto.png", "fig_line_force.png", "fig_line_e_s.png", "fig_disc_force.png"]
+        names += ["fig_disc_e_s.png", "leaderboard.md", "leaderboard.html"]
+        written = [out / name for name in names]
         return [command, str(suite), "--out", str(out)], out / RESULTS, 2, written
     assert command == "tune"
     monkeypatch.setattr(tuning, "run_jobs", fake_outcome)
