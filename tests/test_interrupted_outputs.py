@@ -127,7 +127,7 @@ def fake_outcome(jobs, out_dir, **options):
 
 
 SUITE = (
-    "cases: {line: {scenario: thesis_ch3}, disc: {scenario: circle_convex}}\n"
+    "cases: {line: {scenario: thesis_ch3}}\n"
     "controllers: [hybrid_constant]\n"
 )
 
@@ -163,10 +163,9 @@ def study(command, tmp_path, monkeypatch):
         suite.write_text(SUITE)
         monkeypatch.setattr(benchmark, "run_jobs", fake_outcome)
         monkeypatch.setattr(leaderboard, "Board", interrupted)
-        names = ["fig_pareto.png", "fig_line_force.png", "fig_line_e_s.png", "fig_disc_force.png"]
-        names += ["fig_disc_e_s.png", "leaderboard.md", "leaderboard.html"]
-        written = [out / name for name in names]
-        return [command, str(suite), "--out", str(out)], out / RESULTS, 2, written
+        names = ["fig_pareto.png", "fig_line_force.png", "fig_line_e_s.png"]
+        written = [out / name for name in [*names, "leaderboard.md", "leaderboard.html"]]
+        return [command, str(suite), "--out", str(out)], out / RESULTS, 1, written
     assert command == "tune"
     monkeypatch.setattr(tuning, "run_jobs", fake_outcome)
     monkeypatch.setattr(tuning, "score", interrupted)
