@@ -348,7 +348,7 @@ def _cmd_benchmark(args) -> int:
 def _cmd_tune(args) -> int:
     from contour_tracking.diagrams.studies.tuning import main as tuning_main
 
-    return tuning_main(args.out, args.budget, **_runner_options(args))
+    return tuning_main(args.out, args.budget, args.suite, **_runner_options(args))
 
 
 def _cmd_catalogue_errors(args) -> int:
@@ -476,7 +476,10 @@ def build_parser() -> argparse.ArgumentParser:
     _add_runner_flags(benchmark, "output folder (default: out/benchmark/<file stem>)")
     benchmark.set_defaults(handler=_cmd_benchmark)
     tune = command("tune", "choose the benchmark controllers' gains, one procedure for all")
-    tune.add_argument("--budget", type=int, default=24, help="runs per tunable controller")
+    tune.add_argument(
+        "suite", nargs="?", help="a suite file naming tuning.train and tuning.test suites"
+    )
+    tune.add_argument("--budget", type=int, default=24, help="trials per tunable controller")
     _add_runner_flags(tune, "folder for the tuning's table (default: out/tuning)")
     tune.set_defaults(handler=_cmd_tune)
     catalogue = command(

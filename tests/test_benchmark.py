@@ -140,18 +140,58 @@ def test_the_shipped_controller_file_holds_every_tuning_entry():
         assert [g.split("=")[0] for g in gains] == list(tunable.gains)
 
 
-def test_the_tuning_draws_are_seeded_and_inside_the_box():
+def test_the_search_is_seeded_starts_at_the_defaults_and_stays_in_the_box():
     parallel = next(t for t in tuning.tunables() if t.name == "parallel")
-    first, again = tuning.candidates(parallel), tuning.candidates(parallel)
-    assert first == again and len(first) == tuning.BUDGET
+    target = {p: low * (high / low) ** 0.8 for p, (low, high) in parallel.gains.items()}
+
+    def evaluate(batch, runs, split):  # a bowl in log space about `target`, no runs
+        seen.extend(point for _, _, point in batch)
+        return [sum(math.log(v / target[p]) ** 2 for p, v in pt.items()) for _, _, pt in batch]
+
+    seen = []
+    best = tuning.search([parallel], [], 24, evaluate)
+    first, seen = seen, []
+    assert tuning.search([parallel], [], 24, evaluate) == best and seen == first
+    assert len(first) == 24 and len({json.dumps(p) for p in first}) == 24
     defaults = ParallelControllerParameters()
-    for path, value in first[0].items():  # the defaults are one of the candidates
+    for path, value in first[0].items():  # the first trial: the registry's defaults
         assert value == pytest.approx(getattr(defaults, path.removeprefix("controller.")))
-    for point in first[1:]:
+    for point in first:
         for path, value in point.items():
-            ratio = value / first[0][path]
-            assert 1 / 10 <= ratio <= 10  # the built-ins' range, default/10 to 10·default
-    assert len({json.dumps(p) for p in first}) == len(first)
+            low, high = parallel.gains[path]
+            assert low <= value <= high
+    start = evaluate([(parallel, "0", first[0])], [], "train")[0]
+    assert best["parallel"][0] < 0.5 * start  # the sampler moves towards the target
+
+
+def test_tuning_reports_train_and_held_out_ranks(tmp_path):
+    (tmp_path / "train.yaml").write_text(
+        "cases: {line: {scenario: thesis_ch3, overrides: [duration=1.6], steady_from: 1.2}}\n"
+        "controllers: [parallel]\n"
+    )
+    (tmp_path / "test.yaml").write_text(
+        "cases: {disc: {scenario: circle_convex, overrides: [duration=1.6], steady_from: 1.2}}\n"
+        "controllers: [parallel]\n"
+    )
+    suite = tmp_path / "suite.yaml"
+    suite.write_text(
+        "cases: {line: {scenario: thesis_ch3}}\ncontrollers: [parallel]\n"
+        "tuning: {train: train.yaml, test: test.yaml}\n"
+    )
+    out = tmp_path / "out"
+    chosen, train, test = tuning.tune(
+        out, 1, controller_path=out / "c.yaml", suite=suite, workers=2, progress=False
+    )
+    names = [t.name for t in tuning.tunables()]
+    assert list(chosen) == list(train) == list(test) == names
+    assert benchmark.load_controllers(out / "c.yaml") == chosen
+    rows = (out / "results.csv").read_text().splitlines()
+    assert len(rows) == 1 + 2 * len(names)  # budget 1: each one trial, then its test run
+    assert sum(",test," in r for r in rows) == len(names)
+    table = (out / tuning.GENERALISATION).read_text()
+    assert "| controller | train score | train rank | test score | test rank |" in table
+    for name in names:
+        assert re.search(rf"\| {name} \| [^|]+ \| \d+ \| [^|]+ \| \d+ \|", table), name
 
 
 def test_the_score_weighs_a_centimetre_and_a_second_off_the_wall_as_a_newton():
@@ -178,6 +218,6 @@ def test_the_written_controller_file_loads_back(tmp_path):
         "parallel": ["controller=!ParallelControllerParameters {}", "controller.damping=3.5"]
     }
     path = tmp_path / "controllers.yaml"
-    path.write_text(tuning.controller_file(chosen, {"parallel": 0.25}))
+    path.write_text(tuning.controller_file(chosen, {"parallel": 0.25}, "the thesis line"))
     assert benchmark.load_controllers(path) == chosen
     assert re.search(r"parallel:  # score 0\.2500", path.read_text())

@@ -126,10 +126,7 @@ def fake_outcome(jobs, out_dir, **options):
     return SimpleNamespace(rows=[{"status": "ok"}] * len(jobs), path=Path(out_dir) / RESULTS)
 
 
-SUITE = (
-    "cases: {line: {scenario: thesis_ch3}}\n"
-    "controllers: [hybrid_constant]\n"
-)
+SUITE = "cases: {line: {scenario: thesis_ch3}}\ncontrollers: [hybrid_constant]\n"
 
 
 def study(command, tmp_path, monkeypatch):
@@ -168,9 +165,9 @@ def study(command, tmp_path, monkeypatch):
         return [command, str(suite), "--out", str(out)], out / RESULTS, 1, written
     assert command == "tune"
     monkeypatch.setattr(tuning, "run_jobs", fake_outcome)
-    monkeypatch.setattr(tuning, "score", interrupted)
-    runs = sum(len(tuning.candidates(t, 2)) for t in tuning.tunables() if t.gains)
-    written = [tuning.CONTROLLER_FILE]
+    monkeypatch.setattr(tuning, "controller_file", interrupted)
+    runs = sum(2 if t.gains else 1 for t in tuning.tunables())  # budget 2, or the base once
+    written = [out / tuning.CONTROLLER_FILE.name, out / tuning.GENERALISATION]
     return [command, "--budget", "2", "--out", str(out)], out / RESULTS, runs, written
 
 

@@ -339,6 +339,13 @@ def judged_on_window(result, steady_from: float) -> dict:
     }
 
 
+def judge_case(scenario, steady_from: float = STEADY_FROM) -> dict:
+    """One run's row on its case's window, no folder (the tuning's worker)."""
+    from contour_tracking.diagrams.build import simulate
+
+    return judged_on_window(simulate(scenario), steady_from)
+
+
 def run_case(scenario, folder: str, steady_from: float = STEADY_FROM) -> dict:
     """One controller on one case, in its worker: simulate, write the folder whole (its
     metrics.json on the run's own window, as `contour run` writes it), the row on the
