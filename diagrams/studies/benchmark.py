@@ -364,7 +364,7 @@ def run_benchmark(suite_path, out_dir, **options) -> list[dict]:
     from contour_tracking.diagrams.studies import leaderboard
 
     suite, controllers = load_suite(suite_path)
-    out = Path(out_dir)
+    out = Path(out_dir).resolve()  # a Dask worker's folder is not ours: paths are whole
     outcome = run_jobs(
         plan_runs(suite, controllers, out), out, worker=run_case, columns=COLUMNS, **options
     )
