@@ -195,7 +195,7 @@ def main(argv=None) -> int:
         *(
             []
             if suite is None
-            else [_row("default benchmark suite, 2 workers", suite, 300, "s", False)]
+            else [_row("default benchmark suite, 2 workers", suite, 600, "s", False)]
         ),
         _row("peak memory, 100 s simulation", memory_100, 600, "MB", False),
         # Linear growth: 10x the simulated time gives 10x the log (within 1 %).

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from contour_tracking.diagrams.log_schema import read_log
-from contour_tracking.diagrams.studies import benchmark, leaderboard, tuning
+from contour_tracking.diagrams.studies import benchmark, leaderboard, ranking, tuning
 from contour_tracking.systems.parallel_controller import ParallelControllerParameters
 
 SUITE = """
@@ -33,7 +33,7 @@ def test_every_controller_is_judged_on_the_same_samples_of_its_case(ran):
     # hybrid_constant and parallel bounce differently after first contact; their steady
     # metrics cover the same samples, the case's window [steady_from, end].
     _, out, rows = ran
-    assert len(rows) == 4 and all(r["status"] == "ok" and r[benchmark.SETTLED] for r in rows)
+    assert len(rows) == 4 and all(r["status"] == "ok" and r[ranking.SETTLED] for r in rows)
     for case in ("line", "disc"):
         mine = {r["controller"]: r for r in rows if r["case"] == case}
         assert mine["hybrid_constant"]["bouncing_end [s]"] != mine["parallel"]["bouncing_end [s]"]
@@ -42,7 +42,7 @@ def test_every_controller_is_judged_on_the_same_samples_of_its_case(ran):
             logs = read_log(out / "runs" / case / controller / "log.npz")
             window = logs["t"] >= benchmark.STEADY_FROM
             by_hand = np.sqrt(np.mean((logs["F_ref"] - logs["F_N"])[window] ** 2))
-            assert row[benchmark.FORCE_ERROR] == pytest.approx(by_hand, rel=1e-12)
+            assert row[ranking.FORCE_ERROR] == pytest.approx(by_hand, rel=1e-12)
             own = json.loads((out / "runs" / case / controller / "metrics.json").read_text())
             assert own["window"][0] < benchmark.STEADY_FROM  # its own window: not the case's
 
@@ -56,9 +56,9 @@ def test_a_run_not_settled_when_the_window_opens_fails_its_steady_metrics():
     assert not benchmark.settled_at({"t": t, "F_N": bouncing}, 2.0)
     assert not benchmark.settled_at({"t": t, "F_N": late}, 2.0)
     assert benchmark.settled_at({"t": t, "F_N": late}, 2.2)
-    row = {"status": "ok", benchmark.SETTLED: False, benchmark.FORCE_ERROR: 0.1, "lift_offs": 9}
-    assert benchmark.metric_value(row, benchmark.METRICS["force_rms"]) is None
-    assert benchmark.metric_value(row, benchmark.METRICS["lift_offs"]) == 9
+    row = {"status": "ok", ranking.SETTLED: False, ranking.FORCE_ERROR: 0.1, "lift_offs": 9}
+    assert ranking.metric_value(row, ranking.METRICS["force_rms"]) is None
+    assert ranking.metric_value(row, ranking.METRICS["lift_offs"]) == 9
 
 
 def test_the_leaderboard_shows_the_rule_the_ranks_and_the_figures(ran):
@@ -66,7 +66,7 @@ def test_the_leaderboard_shows_the_rule_the_ranks_and_the_figures(ran):
     text = (out / "leaderboard.md").read_text()
     assert "weighted mean of its metric ranks" in text and "Pareto set:" in text
     for row in rows:
-        shown = f"{row[benchmark.FORCE_ERROR]:.3g} ("
+        shown = f"{row[ranking.FORCE_ERROR]:.3g} ("
         assert shown in text, shown
     for name in leaderboard.output_names(benchmark.load_suite(ran[0])[0]):
         assert (out / name).stat().st_size > 1000, name
@@ -100,13 +100,20 @@ def test_a_rerun_is_bit_identical(ran, tmp_path):
 
 def test_a_run_that_cannot_run_ranks_last_and_says_why():
     suite = benchmark.BenchmarkSuite(cases={"c": benchmark.Case("thesis_ch3")})
-    good = {"status": "ok", benchmark.SETTLED: True, "lift_offs": 2, "impact_peak [N]": 100.0}
+    good = {"status": "ok", ranking.SETTLED: True, "lift_offs": 2, "impact_peak [N]": 100.0}
     rows = [
-        {**good, "case": "c", "controller": "a", benchmark.FORCE_ERROR: 2.0},
+        {**good, "case": "c", "controller": "a", ranking.FORCE_ERROR: 2.0},
         {"case": "c", "controller": "b", "status": "failed", "message": "needs the contour"},
-        {**good, "case": "c", "controller": "z", benchmark.FORCE_ERROR: 0.5},
+        {**good, "case": "c", "controller": "z", ranking.FORCE_ERROR: 0.5},
     ]
-    board = leaderboard.Board(rows, suite, ["a", "b", "z"], "suite.yaml")
+    board = leaderboard.Board(
+        rows,
+        suite,
+        ["a", "b", "z"],
+        "suite.yaml",
+        benchmark.case_names(suite),
+        benchmark.run_folder,
+    )
     (case,) = board.cases
     assert case.ranks["force_rms"] == {"z": (1, False), "a": (2, False), "b": (3, False)}
     assert [c for c, *_ in board.overall()][-1] == "b"

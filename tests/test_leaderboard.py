@@ -7,16 +7,16 @@ import shutil
 import pytest
 
 from contour_tracking.diagrams.outputs import atomic_write
-from contour_tracking.diagrams.studies import benchmark, leaderboard
+from contour_tracking.diagrams.studies import benchmark, leaderboard, ranking
 
 CHROMIUM_ARGS = ["--no-sandbox", "--enable-unsafe-swiftshader", "--use-angle=swiftshader"]
-GOOD = {"status": "ok", benchmark.SETTLED: True, "lift_offs": 2, "impact_peak [N]": 100.0}
+GOOD = {"status": "ok", ranking.SETTLED: True, "lift_offs": 2, "impact_peak [N]": 100.0}
 
 
 def _rows():
     errors = {"a": 0.5, "b": 2.0, "c": 1.0}
     return [
-        {**GOOD, "case": "line", "controller": c, "seed": "", benchmark.FORCE_ERROR: f}
+        {**GOOD, "case": "line", "controller": c, "seed": "", ranking.FORCE_ERROR: f}
         for c, f in errors.items()
     ] + [{"case": "line", "controller": "d", "seed": "", "status": "failed", "message": "no"}]
 
@@ -25,7 +25,10 @@ def _board():
     suite = benchmark.BenchmarkSuite(
         cases={"line": benchmark.Case("thesis_ch3")}, titles={"line": "thesis line"}
     )
-    return leaderboard.Board(_rows(), suite, ["a", "b", "c", "d"], "suite.yaml")
+    cases = benchmark.case_names(suite)
+    return leaderboard.Board(
+        _rows(), suite, list("abcd"), "suite.yaml", cases, benchmark.run_folder
+    )
 
 
 def test_the_palette_tells_every_controller_apart():

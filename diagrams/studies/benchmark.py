@@ -50,6 +50,10 @@ from contour_tracking.diagrams.scenario import (
     known_scenarios,
     load_scenario,
 )
+from contour_tracking.diagrams.studies.ranking import (
+    METRICS,
+    SETTLED,
+)
 from contour_tracking.diagrams.studies.runner import (
     SIMULATION_ROW,
     after_the_runs,
@@ -61,45 +65,9 @@ from contour_tracking.diagrams.typed_yaml import typed_from_file
 from contour_tracking.systems.choices import CONTROLLERS
 
 CONTROLLER_FILE = Path(__file__).resolve().parent.parent / "controllers.yaml"
-SETTLED = "settled"  # whether the run had settled when its case's steady window opened
 STEADY_LABEL = "steady_from [s]"
 COLUMNS = (*SIMULATION_ROW, *(c.name for c in EFFORT_ROW), SETTLED)
 MAX_SEEDS = 100
-FORCE_ERROR = "force_error_rms [N]"
-TANGENTIAL_ERROR = "tangential_error_rms [m]"
-CHATTERING = "torque_chattering [N·m]"
-
-
-@dataclass(frozen=True)
-class Metric:
-    column: str  # the row's name; "settling" is bouncing_end − first_contact
-    heading: str
-    steady: bool  # over the case's steady window (else from first contact)
-
-
-# The metrics each case ranks by (lower is better), by the names a suite's `ranking` uses.
-METRICS = {
-    "force_rms": Metric(FORCE_ERROR, "F error RMS [N]", True),
-    "e_s_rms": Metric(TANGENTIAL_ERROR, "e_s RMS [m]", True),
-    "impact_peak": Metric("impact_peak [N]", "impact peak [N]", False),
-    "settling_time": Metric("settling", "settling [s]", False),
-    "lift_offs": Metric("lift_offs", "lift-offs", False),
-    "chattering": Metric(CHATTERING, "Γ_τ [N·m]", True),
-    "effort": Metric("torque_effort [N²·m²·s]", "Σ τ²Δt [N²·m²·s]", True),
-}
-
-
-def metric_value(row: dict, metric: Metric):
-    """A run's value of a metric, None when it counts as failed: a failed or diverged
-    run; a steady metric of a run not settled when its window opened."""
-    if row["status"] in ("failed", "diverged", "never_touched"):
-        return None
-    if metric.steady and not row.get(SETTLED):
-        return None
-    if metric.column == "settling":
-        end, first = row.get("bouncing_end [s]"), row.get("first_contact [s]")
-        return None if end is None or first is None else end - first
-    return row.get(metric.column)
 
 
 STEADY_FROM = 2.0  # s: a case's steady window, by default, from here to the end of the run
@@ -372,7 +340,9 @@ def run_benchmark(suite_path, out_dir, **options) -> list[dict]:
     names = [out / name for name in leaderboard.output_names(suite)]
     runs = f"the runs' folders in {out / 'runs'}"
     with after_the_runs(outcome.path, len(rows), names, [runs]) as kept:
-        board = leaderboard.Board(rows, suite, list(controllers), str(suite_path))
+        board = leaderboard.Board(
+            rows, suite, list(controllers), str(suite_path), case_names(suite), run_folder
+        )
         for path, write in board.outputs(out).items():
             kept.done(atomic_write(path, write))
     return rows

@@ -21,18 +21,13 @@ from pathlib import Path
 import numpy as np
 
 from contour_tracking.diagrams.log_schema import read_log
-from contour_tracking.diagrams.studies.benchmark import (
-    METRICS,
-    SETTLED,
-    BenchmarkSuite,
-    case_names,
-    metric_value,
-    run_folder,
-)
 from contour_tracking.diagrams.studies.ranking import (
+    METRICS,
     RESAMPLES,
+    SETTLED,
     Estimate,
     estimate,
+    metric_value,
     pareto_set,
     rank_text,
     tied_ranks,
@@ -85,7 +80,7 @@ PARETO = "fig_pareto.png"
 SIGNALS = {"F_N": "force", "e_s": "e_s"}  # a log's signal → its figures' name
 
 
-def output_names(suite: BenchmarkSuite) -> list[str]:
+def output_names(suite) -> list[str]:
     """What a benchmark writes beside its runs: the Pareto figure, two small-multiple
     figures per contour (fig_<case>_force.png, fig_<case>_e_s.png), the leaderboards."""
     figures = [f"fig_{case}_{word}.png" for case in suite.cases for word in SIGNALS.values()]
@@ -93,8 +88,11 @@ def output_names(suite: BenchmarkSuite) -> list[str]:
 
 
 class Board:
-    def __init__(self, rows: list[dict], suite: BenchmarkSuite, controllers: list[str], source):
+    def __init__(self, rows: list[dict], suite, controllers: list[str], source, cases, folder_of):
+        """rows: the runs'; suite: the BenchmarkSuite; cases: benchmark.case_names(suite);
+        folder_of(out, label, controller, seed): a run's folder (benchmark.run_folder)."""
         self.suite, self.controllers, self.source = suite, controllers, source
+        self.folder_of = folder_of
         self.weights = suite.ranking or dict.fromkeys(METRICS, 1.0)
         self.ranked = [m for m, w in self.weights.items() if w > 0]
         axes = ["case", *suite.variations]
@@ -104,7 +102,7 @@ class Board:
             by_case.setdefault(label, {}).setdefault(row["controller"], []).append(row)
         self.cases = [
             self._judge(label, options, by_case[label])
-            for label, options, _ in case_names(suite)
+            for label, options, _ in cases
             if label in by_case
         ]
 
@@ -293,7 +291,7 @@ class Board:
         runs = case.runs.get(controller, [])
         seeds = sorted(str(r.get("seed") or "") for r in runs)
         seed = int(seeds[0]) if seeds and seeds[0] else None
-        path = run_folder(out, case.label, controller, seed) / "log.npz"
+        path = self.folder_of(out, case.label, controller, seed) / "log.npz"
         return read_log(path) if path.is_file() else None
 
     def small_multiples(self, out: Path, contour: str, cases: list[CaseResult], signal: str):

@@ -1,5 +1,7 @@
-"""The benchmark's statistics: a mean and its 95 % bootstrap interval over seeds, ranks
-in which overlapping intervals tie, and the Pareto set of a case.
+"""The benchmark's metrics and statistics: what a case ranks by (METRICS; a run's value
+of each, None for a failed run's, or an unsettled run's steady ones), a mean and its
+95 % bootstrap interval over seeds, ranks in which overlapping intervals tie, and the
+Pareto set of a case.
 
 The interval is scipy.stats.bootstrap's percentile interval (9999 resamples, seeded, so
 a rerun is bit-identical): with 5 seeds BCa's jackknife acceleration is too noisy to
@@ -13,6 +15,44 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy import stats
+
+SETTLED = "settled"  # whether the run had settled when its case's steady window opened
+FORCE_ERROR = "force_error_rms [N]"
+TANGENTIAL_ERROR = "tangential_error_rms [m]"
+CHATTERING = "torque_chattering [N·m]"
+
+
+@dataclass(frozen=True)
+class Metric:
+    column: str  # the row's name; "settling" is bouncing_end − first_contact
+    heading: str
+    steady: bool  # over the case's steady window (else from first contact)
+
+
+# The metrics each case ranks by (lower is better), by the names a suite's `ranking` uses.
+METRICS = {
+    "force_rms": Metric(FORCE_ERROR, "F error RMS [N]", True),
+    "e_s_rms": Metric(TANGENTIAL_ERROR, "e_s RMS [m]", True),
+    "impact_peak": Metric("impact_peak [N]", "impact peak [N]", False),
+    "settling_time": Metric("settling", "settling [s]", False),
+    "lift_offs": Metric("lift_offs", "lift-offs", False),
+    "chattering": Metric(CHATTERING, "Γ_τ [N·m]", True),
+    "effort": Metric("torque_effort [N²·m²·s]", "Σ τ²Δt [N²·m²·s]", True),
+}
+
+
+def metric_value(row: dict, metric: Metric):
+    """A run's value of a metric, None when it counts as failed: a failed or diverged
+    run; a steady metric of a run not settled when its window opened."""
+    if row["status"] in ("failed", "diverged", "never_touched"):
+        return None
+    if metric.steady and not row.get(SETTLED):
+        return None
+    if metric.column == "settling":
+        end, first = row.get("bouncing_end [s]"), row.get("first_contact [s]")
+        return None if end is None or first is None else end - first
+    return row.get(metric.column)
+
 
 CONFIDENCE = 0.95
 RESAMPLES = 9999
