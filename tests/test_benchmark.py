@@ -228,3 +228,27 @@ def test_the_written_controller_file_loads_back(tmp_path):
     path.write_text(tuning.controller_file(chosen, {"parallel": 0.25}, "the thesis line"))
     assert benchmark.load_controllers(path) == chosen
     assert re.search(r"parallel:  # score 0\.2500", path.read_text())
+
+
+@pytest.mark.parametrize(
+    ("text", "refusal"),
+    [
+        ("seeds: 0\n", "seeds: 0; allowed: 1 to 100"),
+        ("ranking: {force: 1}\n", "ranking: unknown force; allowed: force_rms, e_s_rms"),
+        ("ranking: {force_rms: -1}\n", "ranking: weights [-1.0]; allowed: finite, ≥ 0"),
+        ("tuning: {train: nowhere.yaml}\n", "tuning.train: no file"),
+        ("cases: {line: {scenario: thesis_ch3, steady_from: 0}}\n", "cases.line.steady_from: 0"),
+        (
+            "cases: {line: {scenario: thesis_ch3, overrides: [duration=1], steady_from: 1.5}}\n",
+            "cases.line.steady_from: 1.5 s; allowed: above 0 and below the run's duration, 1 s",
+        ),
+    ],
+)
+def test_a_bad_window_seed_count_rule_or_split_is_named(tmp_path, text, refusal):
+    suite = tmp_path / "suite.yaml"
+    base = "" if text.startswith("cases") else "cases: {line: {scenario: thesis_ch3}}\n"
+    suite.write_text(base + text + "controllers: [parallel]\n")
+    with pytest.raises(benchmark.BenchmarkError) as refused:
+        loaded, controllers = benchmark.load_suite(suite)
+        benchmark.plan_runs(loaded, controllers, tmp_path, str(suite))
+    assert str(refused.value).startswith(f"{suite}: ") and refusal in str(refused.value)

@@ -243,15 +243,21 @@ def case_names(suite: BenchmarkSuite) -> list[tuple[str, dict[str, str], list[st
     return out
 
 
-def seeds_of(scenario: str, overrides: list[str], seeds: int) -> list[int | None]:
-    """The noise seeds a case runs: 1..seeds if its sensor has noise, else [None] (one
-    run, the scenario's own seed). A case that does not load runs once and fails with
-    its message."""
+def seeds_of(name: str, case: Case, overrides: list[str], seeds: int, source="") -> list:
+    """The noise seeds a case (`name` of the suite file `source`, with a variation's
+    `overrides`) runs: 1..seeds if its sensor has noise, else [None] (one run, the
+    scenario's own seed). A case that does not load runs once and fails with its
+    message; a steady window that starts at or after the run's end is refused."""
     try:
-        noisy = load_scenario(scenario, overrides).sensor.noise_std > 0.0
+        scenario = load_scenario(case.scenario, overrides)
     except ScenarioError:
         return [None]
-    return list(range(1, seeds + 1)) if noisy else [None]
+    if case.steady_from >= scenario.duration:
+        raise BenchmarkError(
+            f"{source}: cases.{name}.steady_from: {case.steady_from:g} s; allowed: above 0 "
+            f"and below the run's duration, {scenario.duration:g} s"
+        )
+    return list(range(1, seeds + 1)) if scenario.sensor.noise_std > 0.0 else [None]
 
 
 def run_folder(out: Path, label: str, controller: str, seed: int | None) -> Path:
@@ -259,13 +265,15 @@ def run_folder(out: Path, label: str, controller: str, seed: int | None) -> Path
     return out / "runs" / label / ("" if seed is None else f"seed{seed}") / controller
 
 
-def plan_runs(suite: BenchmarkSuite, controllers: dict[str, list[str]], out: Path) -> list:
+def plan_runs(
+    suite: BenchmarkSuite, controllers: dict[str, list[str]], out: Path, source=""
+) -> list:
     """One job per case × controller × seed; its labels name the case's window too, so a
     rerun after the window changed runs again."""
     jobs = []
     for label, options, overrides in case_names(suite):
         case = suite.cases[options["case"]]
-        for seed in seeds_of(case.scenario, overrides, suite.seeds):
+        for seed in seeds_of(options["case"], case, overrides, suite.seeds, source):
             noise = [] if seed is None else [f"sensor.seed={seed}"]
             for controller, chosen in controllers.items():
                 folder = run_folder(out, label, controller, seed)
@@ -334,7 +342,11 @@ def run_benchmark(suite_path, out_dir, **options) -> list[dict]:
     suite, controllers = load_suite(suite_path)
     out = Path(out_dir).resolve()  # a Dask worker's folder is not ours: paths are whole
     outcome = run_jobs(
-        plan_runs(suite, controllers, out), out, worker=run_case, columns=COLUMNS, **options
+        plan_runs(suite, controllers, out, str(suite_path)),
+        out,
+        worker=run_case,
+        columns=COLUMNS,
+        **options,
     )
     rows = outcome.rows
     names = [out / name for name in leaderboard.output_names(suite)]

@@ -144,7 +144,7 @@ def split_runs(suite_path: Path | None) -> list[Run]:
     runs = []
     for label, options, overrides in case_names(suite):
         case = suite.cases[options["case"]]
-        for seed in seeds_of(case.scenario, overrides, suite.seeds):
+        for seed in seeds_of(options["case"], case, overrides, suite.seeds, str(suite_path)):
             noise = () if seed is None else (f"sensor.seed={seed}",)
             name = label if seed is None else f"{label}-seed{seed}"
             runs.append(Run(name, case.scenario, (*overrides, *noise), case.steady_from))
