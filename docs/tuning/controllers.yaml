@@ -1,0 +1,55 @@
+# The benchmark's controllers: name → the overrides that choose it and its gains.
+# Written by `contour tune` (diagrams/studies/tuning.py); the thesis's entries keep
+# Table 3.2.2's gains, the others are the tuning's winners (Optuna TPE) on
+# benchmarks/suites/tune_train.yaml, score = RMS force error + 100 N/m · RMS e_s
+# + 1 N/s · time off the wall after first contact.
+controllers:
+  hybrid_fuzzy:
+    - "feedforward=!FuzzyTunerParameters {}"
+  hybrid_constant:
+    - "feedforward=!ConstantGains {k_V: 1.5, k_F: 1.5}"
+  hybrid_none:
+    - "feedforward=!NoFeedforward {}"
+  hybrid:  # score 1.2672
+    - "controller=!HybridControllerParameters {}"
+    - "feedforward=!FuzzyTunerParameters {}"
+    - "controller.k_Pf=4.678848234180778"
+    - "controller.k_Df=0.04221148014645005"
+    - "controller.k_Pv=377.2129744910604"
+    - "controller.k_Iv=701.9543166187563"
+    - "controller.k_Dv=1.5070024399848763"
+  impedance:  # score 4.9915
+    - "controller=!ImpedanceControllerParameters {}"
+    - "feedforward=!NoFeedforward {}"
+    - "controller.stiffness_normal=15209.76100129193"
+    - "controller.stiffness_tangent=16409.09467542575"
+    - "controller.damping_normal=262.3416667859955"
+    - "controller.damping_tangent=63.022735488959675"
+  admittance:  # score 0.4091
+    - "controller=!AdmittanceControllerParameters {}"
+    - "feedforward=!NoFeedforward {}"
+    - "controller.stiffness=3174.041867987305"
+    - "controller.damping=381.7593209882666"
+    - "controller.force_proportional=5.291546151744064e-05"
+    - "controller.force_integral=0.0018470628603265526"
+  parallel:  # score 0.2211
+    - "controller=!ParallelControllerParameters {}"
+    - "feedforward=!NoFeedforward {}"
+    - "controller.stiffness_tangent=1871.3830980611936"
+    - "controller.stiffness_normal=1088.6038421792675"
+    - "controller.damping=896.148762079515"
+    - "controller.force_proportional=3.8931051077861896"
+    - "controller.force_integral=22.27428116872082"
+  hybrid_fuzzy_tuned:  # score 1.1979
+    - "controller=!HybridControllerParameters {}"
+    - "feedforward=!FuzzyTunerParameters {}"
+    - "feedforward.learning_rate=0.000992809101101878"
+  hybrid_gradient_tuned:  # score 1.4533
+    - "controller=!HybridControllerParameters {}"
+    - "feedforward=!GradientTunerParameters {}"
+    - "feedforward.learning_rate=4.821131958558405"
+  hybrid_adaptive_friction_tuned:  # score 0.2736
+    - "controller=!HybridControllerParameters {}"
+    - "feedforward=!AdaptiveFrictionParameters {}"
+    - "feedforward.adaptation_rate=111.44231552301952"
+    - "feedforward.bandwidth=9.732540635178795"
