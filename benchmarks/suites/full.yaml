@@ -2,8 +2,8 @@
 # contour, each also with the task frame estimated from the force, the 3-link arm on
 # the line and the disc, under three frictions × two force references × two wall
 # stiffnesses × two sensors, the noisy sensor's cases over 10 noise seeds.
-# 16 cases × (24 + 24 × 10) combinations × 7 controllers = 29 568 runs of 10 s: about
-# 8 core-hours, 12 minutes on a 40-core cluster. Every axis is a suite variation: the
+# 16 cases × (12 + 12 × 10) combinations × 7 controllers = 14 784 runs of 10 s: about
+# 4 core-hours, 6 minutes on a 40-core cluster. Every axis is a suite variation: the
 # arm, the loop and the approach are cases or variations (their overrides) here.
 #
 #     dask scheduler --port 8786                      # one machine
