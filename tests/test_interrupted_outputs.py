@@ -29,6 +29,7 @@ from contour_tracking.diagrams.studies import (
     claim_robustness,
     derivative_study,
     figures,
+    leaderboard,
     reproduce,
     tuning,
 )
@@ -125,10 +126,7 @@ def fake_outcome(jobs, out_dir, **options):
     return SimpleNamespace(rows=[{"status": "ok"}] * len(jobs), path=Path(out_dir) / RESULTS)
 
 
-SUITE = (
-    "cases: {line: {scenario: thesis_ch3}, disc: {scenario: circle_convex}}\n"
-    "controllers: [hybrid_constant]\n"
-)
+SUITE = "cases: {line: {scenario: thesis_ch3}}\ncontrollers: [hybrid_constant]\n"
 
 
 def study(command, tmp_path, monkeypatch):
@@ -161,14 +159,15 @@ def study(command, tmp_path, monkeypatch):
         suite = tmp_path / "suite.yaml"
         suite.write_text(SUITE)
         monkeypatch.setattr(benchmark, "run_jobs", fake_outcome)
-        monkeypatch.setattr(benchmark, "leaderboard", interrupted)
-        written = [out / "leaderboard.md", out / "fig_line.png", out / "fig_disc.png"]
-        return [command, str(suite), "--out", str(out)], out / RESULTS, 2, written
+        monkeypatch.setattr(leaderboard, "Board", interrupted)
+        names = ["fig_pareto.png", "fig_line_force.png", "fig_line_e_s.png"]
+        written = [out / name for name in [*names, "leaderboard.md", "leaderboard.html"]]
+        return [command, str(suite), "--out", str(out)], out / RESULTS, 1, written
     assert command == "tune"
     monkeypatch.setattr(tuning, "run_jobs", fake_outcome)
-    monkeypatch.setattr(tuning, "score", interrupted)
-    runs = sum(len(tuning.candidates(t, 2)) for t in tuning.tunables() if t.gains)
-    written = [out / tuning.TUNED_FILE]
+    monkeypatch.setattr(tuning, "controller_file", interrupted)
+    runs = sum(2 if t.gains else 1 for t in tuning.tunables())  # budget 2, or the base once
+    written = [out / tuning.CONTROLLER_FILE.name, out / tuning.GENERALISATION]
     return [command, "--budget", "2", "--out", str(out)], out / RESULTS, runs, written
 
 
