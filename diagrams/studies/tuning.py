@@ -266,9 +266,6 @@ def controller_file(chosen: dict[str, list[str]], scores: dict[str, float], trai
     return "\n".join(lines) + "\n"
 
 
-TUNED_FILE = "controllers.yaml"  # in OUT: the tuned gains, a controller file
-
-
 def check_budget(budget: int) -> None:
     """--budget at least 1, and its runs (budget × the tunable controllers) counted
     against runner.MAX_RUNS before any is listed."""
