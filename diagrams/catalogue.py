@@ -723,7 +723,8 @@ BAD_INPUTS = [
         "a benchmark suite of 4·10⁹ runs",
         "cases: {line: {scenario: thesis_ch3}}\ncontrollers: [hybrid_fuzzy]\nvariations:\n"
         + "".join(f"  v{i}: {{{', '.join(f'o{j}: []' for j in range(40))}}}\n" for i in range(6)),
-        "suite.yaml: 4096000000 runs (1 cases × 40 × 40 × 40 × 40 × 40 × 40 × 1 controllers); "
+        "suite.yaml: 4096000000 runs (1 cases × 40 × 40 × 40 × 40 × 40 × 40 × 1 controllers × "
+        "1 seeds); "
         "a study holds at most 100000",
     ),
     BadInput(

@@ -27,14 +27,14 @@ def test_a_huge_suite_is_refused_before_its_cases_are_listed(tmp_path, monkeypat
     err = capsys.readouterr().err
     assert err == (
         f"error: {suite}: 4096000000 runs (1 cases × 40 × 40 × 40 × 40 × 40 × 40 × 1 "
-        "controllers); a study holds at most 100000\n"
+        "controllers × 1 seeds); a study holds at most 100000\n"
     )
 
 
 def test_a_huge_tuning_budget_is_refused_before_its_candidates_are_drawn(
     tmp_path, monkeypatch, capsys
 ):
-    monkeypatch.setattr(tuning, "candidates", _never)
+    monkeypatch.setattr(tuning, "search", _never)
     argv = ["tune", "--budget", "1000000000", "--out", str(tmp_path / "out")]
     assert main(argv) == EXIT_BAD_INPUT
     tuned = sum(1 for t in tuning.tunables() if t.gains)  # the controllers and feedforwards
