@@ -101,7 +101,13 @@ LOG_SIGNALS = (
         "the controller has a tracking_errors output",
     ),
     LogSignal("e_s", (), "m", "tangential position error s_ref − s"),
-    LogSignal("v_n", (), "m/s", "tool-tip speed along the contour's outward normal, ṗ·n"),
+    LogSignal(
+        "v_n",
+        (),
+        "m/s",
+        "tool-tip speed along the contour's outward normal, ṗ·n",
+        "every run written since it is logged (an older log.npz has none)",
+    ),
     LogSignal(
         "k_V",
         (),

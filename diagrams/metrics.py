@@ -112,7 +112,10 @@ def transient_metrics(logs: dict[str, np.ndarray], contact: dict) -> dict:
             break
     return {
         "settling_time": None if settled is None else float(t[settled] - t0),
-        "contact_normal_speed": float(np.abs(logs["v_n"][in_impact]).max()),
+        # None for an older log, written before v_n was logged.
+        "contact_normal_speed": (
+            float(np.abs(logs["v_n"][in_impact]).max()) if "v_n" in logs else None
+        ),
     }
 
 

@@ -55,14 +55,11 @@ through `contour run` and writes docs/bad_inputs.md.
 import math
 from functools import partial
 
-import numpy as np
 from pydrake.systems.analysis import GetIntegrationSchemes
 
 from contour_tracking.diagrams.stiffness import time_constants
 from contour_tracking.diagrams.typed_yaml import ScenarioError, field_types, is_struct
 from contour_tracking.systems.choices import CONTROLLERS, FEEDFORWARD
-from contour_tracking.systems.contour import Circle, FilletedPolyline, PolynomialWall, SineWall
-from contour_tracking.systems.contour_frame import MATH
 from contour_tracking.systems.feedforward import NoFeedforward
 from contour_tracking.systems.joint_friction import CoulombFrictionParameters
 from contour_tracking.systems.kinematics import inverse_kinematics
@@ -302,48 +299,17 @@ def _curvature_errors(scenario) -> list[ParameterError]:
         f" (the tool travels cruise_speed·controller.period = {travel:.3g} m a sample; the "
         f"task frame may turn by at most {MAX_TURN_PER_SAMPLE:g} rad a sample)"
     )
-    path = "wall.contour"
-    if isinstance(contour, Circle):
-        return at_least(f"{path}.radius", contour.radius, least, "m", note)
-    if isinstance(contour, FilletedPolyline):
-        return at_least(f"{path}.fillet_radius", contour.fillet_radius, least, "m", note)
-    if isinstance(contour, SineWall):  # radius of curvature wavelength²/(4π²·|amplitude|)
-        shortest = 2.0 * math.pi * math.sqrt(abs(contour.amplitude) * least)
-        return at_least(f"{path}.wavelength", contour.wavelength, shortest, "m", note)
-    if isinstance(contour, PolynomialWall):  # along v within distance of the start's foot
-        surface = scenario.wall.geometry()
-        foot = surface.depth_and_foot(MATH, *scenario.start.tip)[1]
-        distance = scenario.references.distance
-        bend, v = max(
-            (abs(surface.frame_on_wall(MATH, 0.0, v).curvature), v)
-            for v in foot + distance * np.linspace(-1.0, 1.0, 201)
-        )
-        if bend * least <= 1.0:
-            return []
-        allowed = f"a radius of curvature >= {least:.3g} m near the move"
-        where = f" (it is {1.0 / bend:.3g} m at v = {v:.4g} m in the wall's frame; {note[2:]}"
-        return [ParameterError(f"{path}.coefficients", contour.coefficients, allowed, note=where)]
-    return []
+    check = getattr(contour, "curvature_errors", None)  # each shape states its own
+    if check is None:
+        return []
+    return check("wall.contour", least, note, scenario.start.tip, scenario.references.distance)
 
 
 def _wrap_errors(scenario) -> list[ParameterError]:
-    """On a circle, s wraps half a turn from start_angle: the move starts within a
-    quarter turn of it (the tool may land behind its start) and ends an eighth of a
-    turn short of the wrap (it may overshoot), so that s and e_s are continuous."""
-    contour = scenario.wall.contour
-    if not isinstance(contour, Circle):
-        return []
-    move = _move(scenario)
-    turned = (move[0] / contour.radius, move[-1] / contour.radius)  # rad from start_angle
-    earliest, latest = -math.pi / 2, 7 * math.pi / 8
-    if earliest <= turned[0] and turned[1] <= latest:
-        return []
-    note = (
-        f" (s wraps half a turn from it; the move runs {turned[0]:.3g} rad to "
-        f"{turned[1]:.3g} rad from it)"
-    )
-    allowed = f"an angle the move runs {earliest:.3g} rad to {latest:.3g} rad from"
-    return [ParameterError("wall.contour.start_angle", contour.start_angle, allowed, "", note)]
+    """A contour whose s wraps (a circle) states where the move may run (its
+    wrap_errors), so that s and e_s are continuous."""
+    check = getattr(scenario.wall.contour, "wrap_errors", None)
+    return [] if check is None else check("wall.contour", _move(scenario))
 
 
 def _log_size_errors(scenario) -> list[ParameterError]:

@@ -42,6 +42,15 @@ class AdmittanceControllerParameters(Checked):
     # N·m, (base, elbow) saturation; None applies no saturation.
     torque_limits: list[float] | None = None
 
+    def loop_gains(self):
+        """(C_F, C_x, C_t) of s, the law linearised (docs/model.md §12.2): the force PI
+        through the inner position loop's stiffness."""
+        return (
+            lambda s: self.stiffness * (self.force_proportional + self.force_integral / s),
+            lambda s: self.stiffness + self.damping * s,
+            lambda s: self.stiffness + self.damping * s,
+        )
+
     def errors(self, path: str) -> list[ParameterError]:
         gain = " (a negative gain is positive feedback)"
         return [

@@ -30,6 +30,7 @@ from contour_tracking.systems.contour_polyline import FilletedPolyline, Polyline
 from contour_tracking.systems.parameter_checks import (
     Checked,
     ParameterError,
+    at_least,
     one_of,
     pair,
     positive,
@@ -146,6 +147,25 @@ class Circle(Checked):
             *one_of(f"{path}.solid", self.solid, ("disc", "hole"), " (which side is solid)"),
             *within(f"{path}.start_angle", self.start_angle, -TURN, TURN, ANGLE_NOTE),
         ]
+
+    def curvature_errors(self, path, least: float, note: str, tip, distance) -> list:
+        """The radius at least `least` [m] (diagrams/validation.py's curvature check)."""
+        return at_least(f"{path}.radius", self.radius, least, "m", note)
+
+    def wrap_errors(self, path, move: list[float]) -> list:
+        """s wraps half a turn from start_angle: the move (s along it) starts within a
+        quarter turn of it (the tool may land behind its start) and ends an eighth of a
+        turn short of the wrap (it may overshoot)."""
+        turned = (move[0] / self.radius, move[-1] / self.radius)  # rad from start_angle
+        earliest, latest = -math.pi / 2, 7 * math.pi / 8
+        if earliest <= turned[0] and turned[1] <= latest:
+            return []
+        note = (
+            f" (s wraps half a turn from it; the move runs {turned[0]:.3g} rad to "
+            f"{turned[1]:.3g} rad from it)"
+        )
+        allowed = f"an angle the move runs {earliest:.3g} rad to {latest:.3g} rad from"
+        return [ParameterError(f"{path}.start_angle", self.start_angle, allowed, "", note)]
 
     def geometry(self) -> CircleGeometry:
         self.validate()

@@ -217,6 +217,12 @@ class SineWall(Checked):
             *_frame_errors(self, path),
         ]
 
+    def curvature_errors(self, path, least: float, note: str, tip, distance) -> list:
+        """The least radius of curvature, wavelength²/(4π²·|amplitude|), at least
+        `least` [m] (diagrams/validation.py)."""
+        shortest = 2.0 * math.pi * math.sqrt(abs(self.amplitude) * least)
+        return at_least(f"{path}.wavelength", self.wavelength, shortest, "m", note)
+
     def geometry(self) -> GraphWallGeometry:
         self.validate()
         k = 2.0 * math.pi / self.wavelength
@@ -245,6 +251,21 @@ class PolynomialWall(Checked):
             ),
             *_frame_errors(self, path),
         ]
+
+    def curvature_errors(self, path, least: float, note: str, tip, distance) -> list:
+        """The radius of curvature at least `least` [m] along v within `distance` of the
+        start's foot (diagrams/validation.py)."""
+        surface = self.geometry()
+        foot = surface.depth_and_foot(MATH, *tip)[1]
+        bend, v = max(
+            (abs(surface.frame_on_wall(MATH, 0.0, v).curvature), v)
+            for v in foot + distance * np.linspace(-1.0, 1.0, 201)
+        )
+        if bend * least <= 1.0:
+            return []
+        allowed = f"a radius of curvature >= {least:.3g} m near the move"
+        where = f" (it is {1.0 / bend:.3g} m at v = {v:.4g} m in the wall's frame; {note[2:]}"
+        return [ParameterError(f"{path}.coefficients", self.coefficients, allowed, note=where)]
 
     def geometry(self) -> GraphWallGeometry:
         self.validate()

@@ -23,7 +23,13 @@ from contour_tracking.systems.contour_frame import (
     like,
     numbers,
 )
-from contour_tracking.systems.parameter_checks import Checked, ParameterError, pair, positive
+from contour_tracking.systems.parameter_checks import (
+    Checked,
+    ParameterError,
+    at_least,
+    pair,
+    positive,
+)
 
 _COLLINEAR = 1e-12  # rad: a smaller turn has no arc
 
@@ -272,6 +278,10 @@ class FilletedPolyline(Checked):
                 f"{path}.fillet_radius", self.fillet_radius, f"<= {largest:.6g}", "m", why
             )
         ]
+
+    def curvature_errors(self, path, least: float, note: str, tip, distance) -> list:
+        """The fillets' radius at least `least` [m] (diagrams/validation.py)."""
+        return at_least(f"{path}.fillet_radius", self.fillet_radius, least, "m", note)
 
     def geometry(self) -> PolylineGeometry:
         self.validate()

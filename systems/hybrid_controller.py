@@ -70,6 +70,23 @@ class HybridControllerParameters(Checked):
     # None applies no saturation.
     torque_limits: list[float] | None = None
 
+    def loop_gains(self):
+        """(C_F, C_x, C_t) of s, the law linearised for the loop-limits study: the normal
+        command per unit force error, per unit normal position error, and the tangential
+        command per unit tangential position error (eq. 3.2.10; the derivative low-pass
+        s·ω_f/(s + ω_f), docs/model.md §8.2)."""
+        d = self.derivative
+        wf = 2 * math.pi * d.cutoff if isinstance(d, LowPassDerivative) else 0.0
+
+        def D(s):
+            return s * wf / (s + wf) if wf else s
+
+        return (
+            lambda s: self.k_Pf + self.k_If / s + self.k_Df * D(s),
+            lambda s: 0.0,
+            lambda s: self.k_Pv * s + self.k_Iv + self.k_Dv * s * D(s),
+        )
+
     def errors(self, path: str) -> list[ParameterError]:
         gain = " (a negative gain is positive feedback)"
         errors = [

@@ -46,6 +46,15 @@ class ImpedanceControllerParameters(Checked):
     # N·m, (base, elbow) saturation; None applies no saturation.
     torque_limits: list[float] | None = None
 
+    def loop_gains(self):
+        """(C_F, C_x, C_t) of s, the law linearised (docs/model.md §12.1): no force
+        feedback; a spring-damper along the normal and the tangent."""
+        return (
+            lambda s: 0.0,
+            lambda s: self.stiffness_normal + self.damping_normal * s,
+            lambda s: self.stiffness_tangent + self.damping_tangent * s,
+        )
+
     def errors(self, path: str) -> list[ParameterError]:
         gain = " (a negative gain is positive feedback)"
         depth = " (the reference depth d = ref_n·(1/K_n + 1/k_wall) divides by it)"

@@ -44,6 +44,15 @@ class ParallelControllerParameters(Checked):
     # N·m, (base, elbow) saturation; None applies no saturation.
     torque_limits: list[float] | None = None
 
+    def loop_gains(self):
+        """(C_F, C_x, C_t) of s, the law linearised (docs/model.md §12.3): the force PI
+        beside the normal and tangential spring-damper."""
+        return (
+            lambda s: self.force_proportional + self.force_integral / s,
+            lambda s: self.stiffness_normal + self.damping * s,
+            lambda s: self.stiffness_tangent + self.damping * s,
+        )
+
     def errors(self, path: str) -> list[ParameterError]:
         gain = " (a negative gain is positive feedback)"
         return [

@@ -39,7 +39,7 @@ def test_csv_holds_every_signal_column_with_its_unit_and_reads_back_exactly(fold
         np.testing.assert_array_equal(table[:, column : column + width], values, err_msg=name)
         column += width
     assert column == len(header)
-    for expected in ("t [s]", "q1 [rad]", "q2 [rad]", "F_N [N]", "x [m]", "Γ1 [N]"):
+    for expected in ("t [s]", "q.q1 [rad]", "q.q2 [rad]", "F_N [N]", "x [m]", "Γ1 [N]"):
         assert expected in header
     # A column name the schema uses twice is the signal's and the column's.
     assert {"tau.base [N·m]", "tau_cmd.base [N·m]", "F_measured.x [N]"} <= set(header)

@@ -1,6 +1,7 @@
 # The arm axis of the benchmark (issue 25): every controller of diagrams/controllers.yaml
-# on the thesis SCARA and on the 3-link planar arm (urdf/planar_3link.urdf, docs/model.md
-# §17), each on the thesis line and on the disc; the 3-link arm also in a vertical plane
+# on the thesis SCARA and on the 3-link planar arm (urdf/planar_3link.urdf,
+# docs/model.md §17), each on the thesis line and on the disc; the 3-link arm also in a
+# vertical plane
 # (gravity compensated from the plant). 6 cases × 7 controllers = 42 runs of 10 s.
 #
 #     contour benchmark benchmarks/suites/arms.yaml    # → out/benchmark/arms/

@@ -37,15 +37,8 @@ from contour_tracking.diagrams.studies.sweep import (
     value_text,
 )
 from contour_tracking.diagrams.typed_yaml import read_text
-from contour_tracking.systems.admittance_controller import AdmittanceControllerParameters
 from contour_tracking.systems.analytic_arm import mass_matrix
-from contour_tracking.systems.hybrid_controller import (
-    HybridControllerParameters,
-    LowPassDerivative,
-)
-from contour_tracking.systems.impedance_controller import ImpedanceControllerParameters
 from contour_tracking.systems.kinematics import inverse_kinematics, tool_tip_jacobian
-from contour_tracking.systems.parallel_controller import ParallelControllerParameters
 
 DOC = Path("docs/sweep_loop_limits.md")
 FORCE_ERROR = "force_error_rms [N]"
@@ -97,45 +90,13 @@ def effective_masses(scenario) -> tuple[float, float]:
     return float(1.0 / (n @ inverse @ n)), float(t @ np.linalg.inv(inverse) @ t)
 
 
-def _derivative(controller):
-    """The hybrid law's filtered difference as s·ω_f/(s + ω_f) (or s, raw; docs/model.md §8.2)."""
-    d = controller.derivative
-    wf = 2 * math.pi * d.cutoff if isinstance(d, LowPassDerivative) else 0.0
-    return lambda s: s * wf / (s + wf) if wf else s
-
-
 def controller_gains(controller):
     """(C_F, C_x, C_t): functions of s, the controller's normal command per unit force
     error and per unit normal position error, and its tangential command per unit
-    tangential position error (docs/model.md §8.2, §12); None for a law this module
-    does not model."""
-    c = controller
-    if isinstance(c, HybridControllerParameters):
-        D = _derivative(c)
-        return (
-            lambda s: c.k_Pf + c.k_If / s + c.k_Df * D(s),
-            lambda s: 0.0,
-            lambda s: c.k_Pv * s + c.k_Iv + c.k_Dv * s * D(s),
-        )
-    if isinstance(c, ImpedanceControllerParameters):
-        return (
-            lambda s: 0.0,
-            lambda s: c.stiffness_normal + c.damping_normal * s,
-            lambda s: c.stiffness_tangent + c.damping_tangent * s,
-        )
-    if isinstance(c, AdmittanceControllerParameters):
-        return (
-            lambda s: c.stiffness * (c.force_proportional + c.force_integral / s),
-            lambda s: c.stiffness + c.damping * s,
-            lambda s: c.stiffness + c.damping * s,
-        )
-    if isinstance(c, ParallelControllerParameters):
-        return (
-            lambda s: c.force_proportional + c.force_integral / s,
-            lambda s: c.stiffness_normal + c.damping * s,
-            lambda s: c.stiffness_tangent + c.damping * s,
-        )
-    return None
+    tangential position error, from its parameters' `loop_gains()` (each law states its
+    own, docs/model.md §8.2, §12); None for a law without one (a plug-in's, say)."""
+    gains = getattr(controller, "loop_gains", None)
+    return None if gains is None else gains()
 
 
 LOOPS = ("normal", "tangential")
