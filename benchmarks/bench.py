@@ -13,10 +13,14 @@ Every case of diagrams.studies.benchmark.shipped_cases (each shipped scenario, b
 task-frame modes, and each baseline controller) gets one row: its median time, its
 real-time factor and its ratio to the bare arm, each round timing the bare arm and then
 every case once, so a slow spell of the machine weighs on all alike; and its distance
-from a tight run (diagrams/accuracy.py). The sweep target runs 2 × sweep-points
-thesis_ch4 runs of 10 s in series and on 2 workers (benchmarks/sweep_throughput.py,
-which also splits the per-run overhead); the suite target runs `contour benchmark` on
-the default suite, 2 workers, from scratch.
+from a tight run (diagrams/accuracy.py: every reported number within its tolerance).
+The cost of the default accuracy (diagrams/scenario.py, DEFAULT_ACCURACY) is measured in
+the same rounds: thesis_ch4 also runs at Drake's own default 1e-4, whose chattering
+measures are integrator noise (docs/convergence.md), and with each other integrator
+setting issue 22 measured against the tolerances (INTEGRATOR_CANDIDATES). The sweep target runs
+2 × sweep-points thesis_ch4 runs of 10 s in series and on 2 workers
+(benchmarks/sweep_throughput.py, which also splits the per-run overhead); the suite
+target runs `contour benchmark` on the default suite, 2 workers, from scratch.
 """
 
 import argparse
@@ -38,12 +42,28 @@ from sweep_throughput import report as sweep_report
 
 from contour_tracking.diagrams.accuracy import TIGHT_ACCURACY, compare_to_tight
 from contour_tracking.diagrams.build import build_diagram, simulate, start_positions
-from contour_tracking.diagrams.scenario import Scenario, load_scenario
+from contour_tracking.diagrams.scenario import (
+    DEFAULT_ACCURACY,
+    Scenario,
+    apply_override,
+    load_scenario,
+)
 from contour_tracking.diagrams.studies.benchmark import shipped_cases
 from contour_tracking.systems.scara_arm import AddScaraArm
 
 REPO = Path(__file__).resolve().parent.parent
 SUITE = REPO / "benchmarks" / "suites" / "default.yaml"
+# thesis_ch4 at other integrator settings, timed beside the default: Drake's default
+# (this project's before issue 22) and the cures measured against the tolerances.
+INTEGRATOR_CANDIDATES = {
+    "RK3 1e-4 (Drake's default)": ["simulator.accuracy=1e-4"],
+    "RK3 1e-5": ["simulator.accuracy=1e-5"],
+    "RK3 1e-6": ["simulator.accuracy=1e-6"],
+    "RK3 1e-7": ["simulator.accuracy=1e-7"],
+    "Radau3 1e-4": ["simulator.accuracy=1e-4", "simulator.integration_scheme=radau3"],
+    "RK3 1e-4, step ≤ 0.5 ms": ["simulator.accuracy=1e-4", "simulator.max_step_size=0.0005"],
+}
+UNCONVERGED = "RK3 1e-4 (Drake's default)"
 
 
 def time_bare_arm(scenario: Scenario) -> tuple[float, int]:
@@ -177,7 +197,14 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     ch4 = load_scenario("thesis_ch4")
     cases = shipped_cases()
-    timed, bare_times = _time_cases(cases, args.repeats)
+    candidates = {}
+    for label, overrides in INTEGRATOR_CANDIDATES.items():
+        candidates[label] = ch4
+        for override in overrides:
+            candidates[label] = apply_override(candidates[label], override)
+    timed, bare_times = _time_cases({**cases, **candidates}, args.repeats)
+    integrators = {label: timed.pop(label) for label in candidates}
+    loose_s, loose_ratio, loose_evaluations = integrators[UNCONVERGED]
     bare = statistics.median(bare_times)
     bare_evaluations = time_bare_arm(ch4)[1]
     accuracy = {name: compare_to_tight(scenario) for name, scenario in cases.items()}
@@ -213,6 +240,10 @@ def main(argv=None) -> int:
             _row(f"{name}: tip vs tight run, RMS", a["tip_rms"], 1e-5, "m", False)
             for name, a in accuracy.items()
         ),
+        *(
+            _row(f"{name}: numbers outside tolerance", len(a["failures"]), 0, "", False)
+            for name, a in accuracy.items()
+        ),
     ]
     report = {
         "machine": {"cpus": len(os.sched_getaffinity(0)), "python": sys.version},
@@ -222,7 +253,7 @@ def main(argv=None) -> int:
                 "median_s": seconds,
                 "bare_arm_ratio": ratio,
                 "derivative_evaluations": evaluations,
-                "accuracy": accuracy[name],
+                "accuracy": {k: v for k, v in accuracy[name].items() if k != "quantities"},
             }
             for name, (seconds, ratio, evaluations) in timed.items()
         },
@@ -232,6 +263,11 @@ def main(argv=None) -> int:
             "derivative_evaluations": bare_evaluations,
         },
         "tight_accuracy": TIGHT_ACCURACY,
+        "default_accuracy": DEFAULT_ACCURACY,
+        "thesis_ch4_integrators": {
+            label: {"median_s": t, "bare_arm_ratio": r, "derivative_evaluations": e}
+            for label, (t, r, e) in integrators.items()
+        },
         "reproduce": {"median_s": reproduce, "times_s": reproduce_times},
         "suite_s": suite,
         "memory_mb": {"10 s": memory_10, "100 s": memory_100},
@@ -241,13 +277,14 @@ def main(argv=None) -> int:
     }
     print(f"bare arm {bare:.3f} s (median of {args.repeats} rounds); one row a case:")
     width = max(len(name) for name in cases)
-    header = ("median", "real time", "/ bare", "F_N Δ", "tip Δ")
+    header = ("median", "real time", "/ bare", "F_N Δ", "tip Δ", "off tol.")
     print(f"{'case':<{width}}  " + "  ".join(f"{h:>9}" for h in header))
     for name, (seconds, ratio, _) in timed.items():
         a = accuracy[name]
         print(
             f"{name:<{width}}  {seconds:>8.3f}s  {cases[name].duration / seconds:>8.1f}x  "
-            f"{ratio:>8.2f}x  {a['F_N_rms']:>8.2g}N  {a['tip_rms']:>8.2g}m"
+            f"{ratio:>8.2f}x  {a['F_N_rms']:>8.2g}N  {a['tip_rms']:>8.2g}m  "
+            f"{len(a['failures']):>9}"
         )
     print(
         f"peak memory 10 s: {memory_10:.0f} MB, 100 s: {memory_100:.0f} MB; logs "
@@ -260,10 +297,21 @@ def main(argv=None) -> int:
         f"per evaluation: {full / full_evaluations * 1e6:.1f} µs and "
         f"{bare / bare_evaluations * 1e6:.1f} µs"
     )
-    differ = [n for n, a in accuracy.items() if len(set(a["verdicts"].values())) > 1]
     print(
-        "contact verdicts (status, lift-offs) at the default and the tight accuracy: "
-        + (f"differ for {', '.join(differ)}" if differ else f"the same for all {len(cases)}")
+        f"the default accuracy {DEFAULT_ACCURACY:g}'s cost: thesis_ch4 {ch4_ratio:.2f}x the "
+        f"bare arm, at Drake's 1e-4 {loose_ratio:.2f}x "
+        f"({ch4_ratio / loose_ratio:.2f}x the time; derivative evaluations "
+        f"{full_evaluations} against {loose_evaluations}); thesis_ch4 / bare arm at "
+        + ", ".join(f"{label} {r:.2f}x ({e})" for label, (_, r, e) in integrators.items())
+    )
+    off = {n: a["failures"] for n, a in accuracy.items() if a["failures"]}
+    print(
+        f"reported numbers against the tight run ({TIGHT_ACCURACY:g}): "
+        + (
+            "; ".join(f"{n}: {', '.join(f)} outside tolerance" for n, f in off.items())
+            if off
+            else f"every one within its tolerance in all {len(cases)} cases"
+        )
     )
     width = max(len(r["target"]) for r in rows)
     for r in rows:

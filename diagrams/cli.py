@@ -352,7 +352,13 @@ def _cmd_calibrate(args) -> int:
 def _cmd_study_claims(args) -> int:
     from contour_tracking.diagrams.studies.claim_robustness import main as claims_main
 
-    return claims_main(args.out, args.calibration, **_runner_options(args))
+    return claims_main(args.out, args.calibration, args.set, **_runner_options(args))
+
+
+def _cmd_convergence(args) -> int:
+    from contour_tracking.diagrams.studies.convergence import main as convergence_main
+
+    return convergence_main(args.out, **_runner_options(args))
 
 
 def _cmd_sweep(args) -> int:
@@ -597,7 +603,20 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _add_runner_flags(claims, "folder for the table and JSON (default: out)")
     claims.add_argument("--calibration", help="a calibration.json (default: out/calibration.json)")
+    claims.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override one field in every run, e.g. --set simulator.accuracy=1e-4; "
+        "repeatable (default: none)",
+    )
     claims.set_defaults(handler=_cmd_study_claims)
+    convergence = command(
+        "convergence", "every shipped scenario's numbers at integrator accuracies 1e-3 to 1e-8"
+    )
+    _add_runner_flags(convergence, "folder for convergence.md and its tables (default: out)")
+    convergence.set_defaults(handler=_cmd_convergence)
     sweep = command("sweep", "run a parameter sweep into a results table and a figure")
     sweep.add_argument("file", help="a sweep YAML file (e.g. sweeps/fuzzy_advantage.yaml)")
     _add_runner_flags(sweep, "output folder (default: out/<file stem>)")

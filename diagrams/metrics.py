@@ -287,6 +287,18 @@ def torque_smoothness(logs: dict[str, np.ndarray], metrics: dict) -> dict:
     }
 
 
+SETTLED_FRACTION = 0.95  # the chattering is over when Γ reaches this fraction of its end
+
+
+def chattering_settling_time(logs: dict, joint: int) -> float:
+    """Seconds from first contact until the torque's Γ reaches 95 % of its final value."""
+    gamma = logs["gamma_tau"][:, joint]
+    contact = contact_events(logs)["first_contact_time"]
+    rise = gamma - gamma[logs["t"] <= contact][-1] if contact is not None else gamma
+    settled = np.flatnonzero(rise >= SETTLED_FRACTION * rise[-1])
+    return float(logs["t"][settled[0]] - (contact or 0.0))
+
+
 # ---------------------------------------------------------------------------------------
 # The row: one flat name per number, its unit in the name. metrics.json (`row`), the CLI
 # summary and every study's CSV and markdown table use these names and no others.

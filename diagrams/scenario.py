@@ -38,6 +38,15 @@ from contour_tracking.systems.scara_arm import ArmParameters
 from contour_tracking.systems.wall_contact import WallParameters
 
 SCENARIO_DIR = Path(__file__).with_name("scenarios")
+# The integrator's default accuracy (error-controlled RK3, Drake's default scheme). At
+# Drake's 1e-4 the stiff tanh of the joints' Coulomb friction at rest leaves jitter in the
+# state that the controller differences: Γ of τ over the window came out up to 6x its
+# converged value. The cheapest setting measured at which every reported number of every
+# shipped case holds to its tolerance (diagrams/accuracy.py) against a run at 1e-8:
+# 3e-7, for 1.5x the derivative evaluations of 1e-4 (1e-6: 1.3x, but Γ of τ 8 % off on
+# the inclined line; 1e-7: 1.9x; Radau3 and a 0.5 ms step limit cost more and still
+# fail). docs/convergence.md has every number at every accuracy.
+DEFAULT_ACCURACY = 3e-7
 
 
 @dataclass
@@ -95,7 +104,10 @@ class Scenario:
     # sensor rate (systems/loop.py); ideal by default.
     loop: LoopParameters = field(default_factory=LoopParameters)
     duration: float = 10.0  # s
-    simulator: SimulatorConfig = field(default_factory=SimulatorConfig)
+    # Drake's error-controlled RK3, at DEFAULT_ACCURACY rather than Drake's 1e-4.
+    simulator: SimulatorConfig = field(
+        default_factory=lambda: SimulatorConfig(accuracy=DEFAULT_ACCURACY)
+    )
     # Modules (or .py files) that register choices (diagrams/plugins.py), loaded before
     # the rest of the file is read.
     plugins: list[str] = field(default_factory=list)

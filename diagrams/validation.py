@@ -87,7 +87,7 @@ MAX_TURN_PER_SAMPLE = 0.2  # rad the task frame turns in one controller sample (
 MAX_LOG_SAMPLES = 250_000  # a log's samples: 500 s at the thesis's 2 ms, ~60 MB A run's
 # cost is its integrator steps and controller updates (~20 µs each in Python).
 MIN_MAX_STEP = 1e-5  # s: a 10 s run of at least 10⁶ steps (the thesis runs take ~6·10³)
-MIN_ACCURACY = 1e-10  # the tight reference runs use 1e-7 (diagrams/accuracy.py)
+MIN_ACCURACY = 1e-10  # the tight reference runs use 1e-8 (diagrams/accuracy.py)
 MIN_REALTIME_RATE = 0.1  # a rate below it: a 10 s run paced to over 100 s of wall time
 MIN_CONTROLLER_PERIOD = 1e-4  # s: 10⁵ Python updates a simulated second (the thesis: 500)
 

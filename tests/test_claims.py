@@ -81,6 +81,40 @@ def test_chapter4_comparison_claims_follow_the_rms_errors():
     assert claims["the y position error goes to steady state after 8 seconds"].holds
 
 
+def test_a_claims_margin_is_its_distance_from_flipping_as_a_fraction_of_the_threshold():
+    # Constant 10.1 N against the 0.5 N bound: RMS error 0.1 N, margin (0.5 − 0.1)/0.5.
+    # Fuzzy 0.1 N against constant 1 N: (1 − 0.1)/1. Γ ramping over 0.19 s from contact
+    # against the 0.5 s bound: (0.5 − 0.19)/0.5.
+    ramp = np.clip((T - 0.1) / 0.2, 0.0, 1.0) * 300.0
+    constant = synthetic_logs(np.full_like(T, 11.0), np.full_like(T, 1e-3))
+    fuzzy = synthetic_logs(
+        np.full_like(T, 10.1), np.full_like(T, 2e-3), np.column_stack([ramp, ramp])
+    )
+    claims = by_claim(chapter4_claims(fuzzy, constant))
+    force = "the normal force error is smaller with fuzzy tuning than with constant gains"
+    assert claims["the 10 N reference is achieved to a large extent"].margin == pytest.approx(0.8)
+    assert claims[force].margin == pytest.approx(0.9)
+    chattering = claims["the elbow chattering at first contact dies before 0.5 seconds"]
+    assert chattering.margin == pytest.approx(0.62, abs=0.004)
+    # 2 mm against 1 mm: fails by its own size.
+    tangential = "the tangential error is smaller with fuzzy tuning than with constant gains"
+    assert claims[tangential].margin == pytest.approx(-1.0)
+
+
+def test_every_claims_margin_is_positive_exactly_where_it_holds():
+    thesis_like = synthetic_logs(
+        10.35 + 2.55 * np.sin(2 * np.pi * 0.7 * T), 0.01 * np.sin(2 * np.pi * 0.3 * T)
+    )
+    flat = synthetic_logs(np.full_like(T, 11.6), np.full_like(T, 2e-4))
+    chattering = synthetic_logs(
+        np.full_like(T, 10.0), np.zeros_like(T), np.column_stack([T * 100, T * 50])
+    )
+    for constant, fuzzy in ((thesis_like, flat), (flat, thesis_like), (chattering, flat)):
+        for rule in (r for _, r in WINDOW_RULES):
+            for c in chapter3_claims(constant, rule) + chapter4_claims(fuzzy, constant, rule):
+                assert (c.margin > 0) == c.holds, (c.claim, c.margin)
+
+
 # --- the statistics window's rules ---------------------------------------------------
 
 

@@ -5,6 +5,7 @@ import pytest
 from pydrake.multibody.tree import ForceElementIndex
 from pydrake.systems.analysis import ApplySimulatorConfig, Simulator
 
+from contour_tracking.diagrams.accuracy import TIGHT_ACCURACY
 from contour_tracking.diagrams.build import build_diagram, simulate, start_positions
 from contour_tracking.diagrams.metrics import compute_metrics
 from contour_tracking.diagrams.scenario import load_scenario
@@ -109,7 +110,7 @@ def test_analytic_plant_gives_the_urdf_plants_trajectories(name):
     # The same equations (eq. 3.1.1) in two forms: they differ only by round-off, which
     # the error-controlled integrator and the stick-slip of the joint friction amplify
     # to the integrator's error. At a tight accuracy that is far inside these bounds.
-    tight = ["simulator.accuracy=1e-6", "duration=6"]
+    tight = [f"simulator.accuracy={TIGHT_ACCURACY}", "duration=6"]
     urdf = simulate(load_scenario(name, tight)).logs
     analytic = simulate(load_scenario(name, ["plant=!AnalyticPlant {}", *tight])).logs
     np.testing.assert_allclose(analytic["y"], urdf["y"], rtol=0, atol=1e-6)  # m

@@ -16,7 +16,8 @@
 # - start: the tool tip at rest 3 cm off the wall x = 0.5 m ("positioned at a distance
 #   from the wall"), at y = 0.35 m, elbow q2 < 0.
 # - duration: 10 s, beyond the 8 s at which the thesis reads a steady state.
-# - simulator: Drake's defaults (error-controlled RK3, accuracy 1e-4); the plant is
+# - simulator: error-controlled RK3 at accuracy 3e-7 (diagrams/scenario.py, DEFAULT_ACCURACY;
+#   docs/convergence.md: Drake's 1e-4 leaves the chattering measures unconverged); the plant is
 #   continuous, the controller samples every 2 ms with a zero-order hold.
 feedforward: !ConstantGains
   k_V: 1.5

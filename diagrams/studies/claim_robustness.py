@@ -60,14 +60,14 @@ def judge_setting(constant, fuzzy) -> dict:
     }
 
 
-def run_study(settings: list[dict], out_dir, **options) -> list[dict]:
-    """judge_setting at every setting into OUT/results.csv (`options` go to
-    runner.run_jobs); {"setting", "verdicts": {rule label: [holds, ...]}, "diverged"} in
-    setting order."""
+def run_study(settings: list[dict], out_dir, extra=(), **options) -> list[dict]:
+    """judge_setting at every setting into OUT/results.csv, `extra` overrides applied to
+    every run after the setting's (`options` go to runner.run_jobs); {"setting",
+    "verdicts": {rule label: [holds, ...]}, "diverged"} in setting order."""
     from contour_tracking.diagrams.studies.calibration import overrides
     from contour_tracking.diagrams.studies.claims import WINDOW_RULES
 
-    jobs = [job(s, *((name, overrides(s)) for name in CHAPTERS)) for s in settings]
+    jobs = [job(s, *((name, [*overrides(s), *extra]) for name in CHAPTERS)) for s in settings]
     columns = [_column(label) for label, _ in WINDOW_RULES]
     outcome = run_jobs(jobs, out_dir, worker=judge_setting, columns=columns, **options)
     outcome.require_no_failures()
@@ -185,14 +185,24 @@ def _markdown(results: list[dict], claims, chosen: dict, wall_time: float) -> st
 
 
 def write_outputs(
-    out: Path, results: list[dict], claims, chosen: dict, wall_time: float, workers: int, kept
+    out: Path,
+    results: list[dict],
+    claims,
+    chosen: dict,
+    wall_time: float,
+    workers: int,
+    kept,
+    extra=(),
 ) -> str:
     """claim_robustness.md and .json in `out`, each marked done in `kept` (a KeptSoFar)
     once written; returns the markdown."""
     from contour_tracking.diagrams.outputs import atomic_write_text
 
     text = _markdown(results, claims, chosen, wall_time)
+    if extra:
+        text = text.replace("\n\n|", f"\n\nEvery run with {', '.join(extra)}.\n\n|", 1)
     record = {
+        "overrides": list(extra),
         "claims": [c.claim for c in claims],
         "settings": len(results),
         "results": results,
@@ -206,7 +216,9 @@ def write_outputs(
     return text
 
 
-def main(out_dir: str | None = None, calibration_path: str | None = None, **options) -> int:
+def main(
+    out_dir: str | None = None, calibration_path: str | None = None, extra=(), **options
+) -> int:
     from contour_tracking.diagrams.build import simulate
     from contour_tracking.diagrams.scenario import load_scenario
     from contour_tracking.diagrams.studies.claims import all_claims
@@ -222,7 +234,7 @@ def main(out_dir: str | None = None, calibration_path: str | None = None, **opti
     out = Path(out_dir or "out")
     workers = options.get("workers", 2)
     start = time.perf_counter()
-    results = run_study(settings, out / "claim_robustness", **options)
+    results = run_study(settings, out / "claim_robustness", extra, **options)
     wall_time = time.perf_counter() - start
     table = out / "claim_robustness" / RESULTS
     outputs = [out / "claim_robustness.md", out / "claim_robustness.json"]
@@ -231,6 +243,8 @@ def main(out_dir: str | None = None, calibration_path: str | None = None, **opti
         claims = all_claims(
             simulate(load_scenario("thesis_ch3")).logs, simulate(load_scenario("thesis_ch4")).logs
         )
-        text = write_outputs(out, results, claims, calibration["chosen"], wall_time, workers, kept)
+        text = write_outputs(
+            out, results, claims, calibration["chosen"], wall_time, workers, kept, extra
+        )
     print(text)
     return 0

@@ -4,13 +4,17 @@ Each claim states its test in words next to the code, so the report's "holds" co
 traceable: a thesis number, our number, and the criterion that compares them.
 """
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from contour_tracking.diagrams.metrics import (
     SETTLE_AFTER_BOUNCING,
+    SETTLED_FRACTION,
     SMOOTH_GROWTH,
+    TRANSIENT,
+    chattering_settling_time,
     compute_metrics,
     contact_events,
     statistics_start,
@@ -25,7 +29,7 @@ TRACKED_FORCE_RMS = 0.5  # N, "achieved to a large extent": RMS error within 5 %
 STEADY_WINDOW = 2.0  # s, the end of the run over which steadiness is judged
 STEADY_POSITION = 5e-4  # m, peak-to-peak of the tangential error that counts as steady
 STEADY_FORCE = 0.1  # N, standard deviation of F_N that counts as steady
-SETTLED_FRACTION = 0.95  # the chattering is over when Γ reaches this fraction of its end
+NAN = float("nan")  # the margin of a claim judged on an empty window
 
 
 def _after_contact(seconds: float):
@@ -62,6 +66,17 @@ class Claim:
     ours: str  # our number
     criterion: str  # how the two are compared
     holds: bool
+    # How far the verdict is from flipping, as a fraction of the criterion's threshold:
+    # > 0 holds, < 0 fails (the tightest condition of a conjunction; NaN: no window).
+    margin: float
+
+
+def _below(value: float, threshold: float) -> float:
+    """The margin of `value < threshold`, as a fraction of the threshold (against a zero
+    threshold: ±inf, 0 at equality)."""
+    if threshold == 0.0:
+        return math.copysign(math.inf, -value) if value else 0.0
+    return (threshold - value) / abs(threshold)
 
 
 def _is_steady(logs: dict) -> tuple[bool, float, float]:
@@ -70,15 +85,6 @@ def _is_steady(logs: dict) -> tuple[bool, float, float]:
     e_ptp = float(np.ptp(logs["e_s"][last]))
     f_std = float(np.std(logs["F_N"][last]))
     return e_ptp < STEADY_POSITION and f_std < STEADY_FORCE, e_ptp, f_std
-
-
-def chattering_settling_time(logs: dict, joint: int) -> float:
-    """Seconds from first contact until the torque's Γ reaches 95 % of its final value."""
-    gamma = logs["gamma_tau"][:, joint]
-    contact = contact_events(logs)["first_contact_time"]
-    rise = gamma - gamma[logs["t"] <= contact][-1] if contact is not None else gamma
-    settled = np.flatnonzero(rise >= SETTLED_FRACTION * rise[-1])
-    return float(logs["t"][settled[0]] - (contact or 0.0))
 
 
 def _span(stats: dict, fmt: str, unit: str, scale: float = 1.0) -> str:
@@ -110,6 +116,12 @@ def chapter3_claims(logs: dict, rule=HEADLINE) -> list[Claim]:
             has_window
             and abs(F["min"] - FORCE_BAND[0]) <= RANGE_TOLERANCE
             and abs(F["max"] - FORCE_BAND[1]) <= RANGE_TOLERANCE,
+            min(
+                _below(abs(F["min"] - FORCE_BAND[0]), RANGE_TOLERANCE),
+                _below(abs(F["max"] - FORCE_BAND[1]), RANGE_TOLERANCE),
+            )
+            if has_window
+            else NAN,
         ),
         Claim(
             3,
@@ -121,6 +133,13 @@ def chapter3_claims(logs: dict, rule=HEADLINE) -> list[Claim]:
             and max(abs(e["min"]), abs(e["max"])) <= 1.2 * ERROR_BAND
             and e["min"] <= -ERROR_BAND / 2
             and e["max"] >= ERROR_BAND / 2,
+            min(
+                _below(max(abs(e["min"]), abs(e["max"])), 1.2 * ERROR_BAND),
+                _below(e["min"], -ERROR_BAND / 2),
+                _below(-e["max"], -ERROR_BAND / 2),
+            )
+            if has_window
+            else NAN,
         ),
         Claim(
             3,
@@ -131,6 +150,7 @@ def chapter3_claims(logs: dict, rule=HEADLINE) -> list[Claim]:
             f"not steady: y error peak-to-peak ≥ {STEADY_POSITION * 1e3:g} mm or F_N std ≥ "
             f"{STEADY_FORCE} N",
             not steady,
+            -min(_below(e_ptp, STEADY_POSITION), _below(f_std, STEADY_FORCE)),
         ),
         Claim(
             3,
@@ -145,6 +165,9 @@ def chapter3_claims(logs: dict, rule=HEADLINE) -> list[Claim]:
             f"in the window, each joint's Γ of τ grows by < {SMOOTH_GROWTH:.0%} of its "
             "growth up to it",
             smooth["smooth_torques"],
+            min(_below(lt, SMOOTH_GROWTH * er) for lt, er in zip(late, early, strict=True))
+            if late is not None
+            else NAN,
         ),
     ]
 
@@ -170,6 +193,7 @@ def chapter4_claims(fuzzy: dict, constant: dict, rule=HEADLINE) -> list[Claim]:
             f"RMS force error {force_rms:.3f} N",
             f"RMS error in the window < {TRACKED_FORCE_RMS} N",
             force_rms < TRACKED_FORCE_RMS,
+            _below(force_rms, TRACKED_FORCE_RMS),
         ),
         Claim(
             4,
@@ -178,14 +202,17 @@ def chapter4_claims(fuzzy: dict, constant: dict, rule=HEADLINE) -> list[Claim]:
             f"peak-to-peak over t ≥ 8 s: {e_ptp_late * 1e3:.3f} mm",
             f"peak-to-peak < {STEADY_POSITION * 1e3:g} mm",
             e_ptp_late < STEADY_POSITION,
+            _below(e_ptp_late, STEADY_POSITION),
         ),
         Claim(
             4,
             "the elbow chattering at first contact dies before 0.5 seconds",
             "< 0.5 s",
             f"{settling:.3f} s after first contact",
-            f"elbow Γ of τ reaches {SETTLED_FRACTION:.0%} of its final value within 0.5 s",
-            settling < 0.5,
+            f"elbow Γ of τ reaches {SETTLED_FRACTION:.0%} of its final value within "
+            f"{TRANSIENT:g} s",
+            settling < TRANSIENT,
+            _below(settling, TRANSIENT),
         ),
         Claim(
             4,
@@ -194,6 +221,7 @@ def chapter4_claims(fuzzy: dict, constant: dict, rule=HEADLINE) -> list[Claim]:
             f"RMS {rms['force'][1]:.3f} N (fuzzy) vs {rms['force'][0]:.3f} N (constant)",
             "fuzzy RMS < constant RMS, in the window",
             rms["force"][1] < rms["force"][0],
+            _below(*rms["force"][::-1]),
         ),
         Claim(
             4,
@@ -202,6 +230,7 @@ def chapter4_claims(fuzzy: dict, constant: dict, rule=HEADLINE) -> list[Claim]:
             f"RMS {rms['y'][1] * 1e3:.3f} mm (fuzzy) vs {rms['y'][0] * 1e3:.3f} mm (constant)",
             "fuzzy RMS < constant RMS, in the window",
             rms["y"][1] < rms["y"][0],
+            _below(*rms["y"][::-1]),
         ),
     ]
 

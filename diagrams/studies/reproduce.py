@@ -258,7 +258,8 @@ def _calibration_section(scenario: Scenario) -> str:
         "thesis reads a steady state |",
         f"| integrator | {sim.integration_scheme}, accuracy {sim.accuracy:g}; continuous "
         f"plant; controller sampled every {c.period * 1e3:g} ms, zero-order hold | Drake's "
-        "default error-controlled integrator |",
+        "default error-controlled scheme, at an accuracy where every reported number holds "
+        "to its tolerance of a run at 1e-8 (docs/convergence.md) |",
     ]
     return "\n".join(rows) + "\n"
 

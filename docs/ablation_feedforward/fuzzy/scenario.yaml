@@ -49,6 +49,7 @@ references:
   decel_time: 1.0
   distance: 0.05
   start_time: 0.0
+  force_profile: null
 feedforward: !FuzzyTunerParameters
   learning_rate: 0.0001
   gamma_corners:
@@ -84,7 +85,7 @@ duration: 10.0
 simulator:
   integration_scheme: runge_kutta3
   max_step_size: 0.1
-  accuracy: 0.0001
+  accuracy: 3.0e-07
   use_error_control: true
   start_time: 0.0
   target_realtime_rate: 0.0

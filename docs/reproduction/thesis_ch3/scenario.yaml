@@ -65,7 +65,7 @@ duration: 10.0
 simulator:
   integration_scheme: runge_kutta3
   max_step_size: 0.1
-  accuracy: 0.0001
+  accuracy: 3.0e-07
   use_error_control: true
   start_time: 0.0
   target_realtime_rate: 0.0
