@@ -63,7 +63,7 @@ class StartPose:
     The defaults are the calibration study's choice (docs/calibration.md)."""
 
     tip: list[float] = field(default_factory=lambda: [0.47, 0.35])  # m, world (x, y)
-    elbow_sign: int = -1  # +1: q2 > 0, −1: q2 < 0
+    elbow_sign: int = -1  # [–] +1: q2 > 0, −1: q2 < 0
 
 
 @dataclass
@@ -75,26 +75,34 @@ class Scenario:
 
     # The thesis SCARA (its Table 3.1.1) or any planar arm from a URDF (docs/model.md §17).
     arm: ArmParameters | UrdfArm = field(default_factory=ArmParameters)
+    # How the arm's dynamics are integrated: Drake's MultibodyPlant or eq. 3.1.1 directly.
     plant: UrdfPlant | AnalyticPlant = field(default_factory=UrdfPlant)
+    # The wall: its line or contour, stiffness, damping and friction (Table 3.2.3).
     wall: WallParameters = field(default_factory=WallParameters)
+    # The joints' Coulomb friction (docs/calibration.md chose its levels).
     friction: CoulombFrictionParameters | NoFriction = field(
         default_factory=CoulombFrictionParameters
     )
     # The force controller (the thesis's hybrid one, a baseline, or a plug-in's); its
     # `period` is the loop's sample period, which the tuner, sensor and logger share.
     controller: CONTROLLERS.union() = field(default_factory=HybridControllerParameters)
+    # The normal force and tangential motion references (systems/references.py).
     references: ReferenceParameters = field(default_factory=ReferenceParameters)
+    # The feedforward gains' source: constant, the fuzzy tuner, or a peer of it.
     feedforward: FEEDFORWARD.union() = field(default_factory=ConstantGains)
     # How the tool reaches the wall: no approach phase (the thesis's) or a guarded one
     # wrapped around the controller (systems/guarded_approach.py, docs/model.md §18).
     approach: APPROACH.union() = field(default_factory=NoApproach)
+    # Where the tool tip starts, at rest.
     start: StartPose = field(default_factory=StartPose)
+    # The force sensor between the wall and the controller (ideal by default).
     sensor: ForceSensorParameters = field(default_factory=ForceSensorParameters)
-    duration: float = 10.0  # s
+    duration: float = 10.0  # s, simulated time
+    # Drake's integrator settings.
     simulator: SimulatorConfig = field(default_factory=SimulatorConfig)
     # Modules (or .py files) that register choices (diagrams/plugins.py), loaded before
     # the rest of the file is read.
-    plugins: list[str] = field(default_factory=list)
+    plugins: list[str] = field(default_factory=list)  # [–] module names or .py paths
 
 
 CONTROLLERS.bind(Scenario, "controller")

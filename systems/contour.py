@@ -134,10 +134,11 @@ class Circle(Checked):
     as the thesis wall does.
     """
 
-    centre: list[float] = field(default_factory=lambda: [0.6, 0.5])  # m
-    radius: float = 0.1  # m
-    solid: str = "disc"
-    start_angle: float = math.pi  # rad
+    # m, the circle's centre (x, y), world frame
+    centre: list[float] = field(default_factory=lambda: [0.6, 0.5])
+    radius: float = 0.1  # m, the circle's radius
+    solid: str = "disc"  # [–] "disc" (convex, pressed from outside) or "hole" (concave)
+    start_angle: float = math.pi  # rad, where s = 0, seen from the centre
 
     def errors(self, path: str) -> list[ParameterError]:
         return [

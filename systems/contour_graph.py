@@ -201,12 +201,12 @@ class SineWall(Checked):
     """x = offset + amplitude·sin(2π·y/wavelength + phase) in the wall's frame (origin,
     angle [rad]), solid at larger x; the default is the thesis wall x = 0.5 m, rippled."""
 
-    amplitude: float = 0.005  # m
-    wavelength: float = 0.2  # m
-    phase: float = 0.0  # rad
-    offset: float = 0.0  # m
-    origin: list[float] = field(default_factory=lambda: [0.5, 0.0])  # m
-    angle: float = 0.0  # rad
+    amplitude: float = 0.005  # m, of the sine
+    wavelength: float = 0.2  # m, of the sine, along the wall's y
+    phase: float = 0.0  # rad, of the sine
+    offset: float = 0.0  # m, the sine's mean x in the wall's frame
+    origin: list[float] = field(default_factory=lambda: [0.5, 0.0])  # m, the wall frame's origin
+    angle: float = 0.0  # rad, the wall frame's turn from the world's
 
     def errors(self, path: str) -> list[ParameterError]:
         return [
@@ -230,9 +230,10 @@ class PolynomialWall(Checked):
     """x = Σ coefficients[i]·y^i (ascending powers, [m^(1−i)]) in the wall's frame
     (origin, angle [rad]), solid at larger x; s integrated on 1 cm panels."""
 
+    # [m^(1−i)] coefficients[i] of y^i
     coefficients: list[float] = field(default_factory=lambda: [0.0, 0.0, 1.0])
-    origin: list[float] = field(default_factory=lambda: [0.5, 0.5])  # m
-    angle: float = 0.0  # rad
+    origin: list[float] = field(default_factory=lambda: [0.5, 0.5])  # m, the wall frame's origin
+    angle: float = 0.0  # rad, the wall frame's turn from the world's
 
     def errors(self, path: str) -> list[ParameterError]:
         if not self.coefficients:

@@ -205,8 +205,9 @@ class FilletedPolyline(Checked):
     x > 0.5) and turns right along y = 0.7 (solid below): a convex corner.
     """
 
+    # m, corner points (x, y) in the order of travel
     points: list[list[float]] = field(default_factory=lambda: [[0.5, 0.3], [0.5, 0.7], [0.8, 0.7]])
-    fillet_radius: float = 0.05  # m
+    fillet_radius: float = 0.05  # m, the radius of every interior corner's fillet
 
     def errors(self, path: str) -> list[ParameterError]:
         if len(self.points) < 2:

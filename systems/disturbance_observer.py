@@ -56,7 +56,8 @@ class DisturbanceObserverParameters(Checked):
     hybrid controller's K_R stays `gains`."""
 
     bandwidth: float = 10.0  # Hz, K_O = 2π·bandwidth
-    gains: list[float] = field(default_factory=lambda: [1.0, 1.0])  # (k_V, k_F), as K(0)
+    # [N·s/m, N/N] (k_V, k_F), as K(0)
+    gains: list[float] = field(default_factory=lambda: [1.0, 1.0])
 
     def errors(self, path: str) -> list[ParameterError]:
         return [

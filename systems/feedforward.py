@@ -10,8 +10,8 @@ from pydrake.systems.primitives import ConstantVectorSource
 class ConstantGains:
     """Constant feedforward gains K_R = diag(k_V, k_F) (Table 3.2.1); any finite value."""
 
-    k_V: float = 1.5
-    k_F: float = 1.5
+    k_V: float = 1.5  # N·s/m, feedforward gain on ref_t
+    k_F: float = 1.5  # N/N, feedforward gain on ref_n
 
 
 @dataclass

@@ -22,7 +22,7 @@ class ForceSensorParameters(Checked):
     """What the sensor adds to the true contact force F (each 0 = off)."""
 
     noise_std: float = 0.0  # N, σ of the Gaussian noise on each axis
-    seed: int = 0  # of the noise: the same seed, the same noise
+    seed: int = 0  # [–] of the noise: the same seed, the same noise
     bias: list[float] = field(default_factory=lambda: [0.0, 0.0])  # N, (x, y), constant
     time_constant: float = 0.0  # s, τ_s of a first-order lag; 0 = none
 

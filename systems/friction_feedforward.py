@@ -40,8 +40,9 @@ class FrictionModelParameters(Checked):
     """Model-based friction feedforward (systems/friction_feedforward.py): the
     scenario's joint friction and viscous damping times `scale`; K_R stays `gains`."""
 
-    scale: float = 1.0  # s: 1 the true parameters, 0.5 or 1.5 a model 50 % off
-    gains: list[float] = field(default_factory=lambda: [1.0, 1.0])  # (k_V, k_F), as K(0)
+    scale: float = 1.0  # [–] s = 1: the true parameters, 0.5 or 1.5 a model 50 % off
+    # [N·s/m, N/N] (k_V, k_F), as K(0)
+    gains: list[float] = field(default_factory=lambda: [1.0, 1.0])
 
     def errors(self, path: str) -> list[ParameterError]:
         return [
@@ -91,7 +92,8 @@ class AdaptiveFrictionParameters(Checked):
     bandwidth: float = 10.0  # Hz, the momentum observer's (systems/disturbance_observer.py)
     initial_levels: list[float] = field(default_factory=lambda: [0.0, 0.0])  # F̂_c [N·m]
     velocity_scale: float = 1e-3  # v_s [rad/s] of the regressor tanh(q̇/v_s)
-    gains: list[float] = field(default_factory=lambda: [1.0, 1.0])  # (k_V, k_F), as K(0)
+    # [N·s/m, N/N] (k_V, k_F), as K(0)
+    gains: list[float] = field(default_factory=lambda: [1.0, 1.0])
 
     def errors(self, path: str) -> list[ParameterError]:
         return [

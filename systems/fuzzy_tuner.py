@@ -26,8 +26,8 @@ class MembershipCorners(Checked):
     μ_Small(x) = 1 for x ≤ small, falls linearly to 0 at x = big; μ_Big = 1 − μ_Small.
     """
 
-    small: float
-    big: float
+    small: float  # [its input's] μ_Small = 1 up to here
+    big: float  # [its input's] μ_Small falls to 0 here, μ_Big = 1 from here
 
     def errors(self, path: str) -> list[ParameterError]:
         errors = [*finite(f"{path}.small", self.small), *finite(f"{path}.big", self.big)]
@@ -41,10 +41,10 @@ class MembershipCorners(Checked):
 class FuzzyRules(Checked):
     """Rule strengths ΔK of Tables 4.1-4.2: magnitudes of the gain change per sample."""
 
-    dK_SS: float = 1.0  # rule A: small E, small Γ
-    dK_SB: float = 0.0  # rule B: small E, big Γ (dead zone)
-    dK_BS: float = 10.0  # rule C: big E, small Γ
-    dK_BB: float = 3.0  # rule D: big E, big Γ
+    dK_SS: float = 1.0  # [–] ΔK of rule A: small E, small Γ
+    dK_SB: float = 0.0  # [–] ΔK of rule B: small E, big Γ (dead zone)
+    dK_BS: float = 10.0  # [–] ΔK of rule C: big E, small Γ
+    dK_BB: float = 3.0  # [–] ΔK of rule D: big E, big Γ
 
     def errors(self, path: str) -> list[ParameterError]:
         return [
@@ -67,7 +67,7 @@ class ForgettingChattering(Checked):
     """Γ_k = factor·Γ_{k−1} + |U_k − U_{k−1}|: with 0 ≤ factor < 1, Γ measures recent
     chattering (a memory of about T / (1 − factor) seconds) rather than all of it."""
 
-    factor: float = 0.999  # per 2 ms sample: a 2 s memory
+    factor: float = 0.999  # [–] Γ's forgetting per 2 ms sample: a 2 s memory
 
     def errors(self, path: str) -> list[ParameterError]:
         return forgetting_errors(f"{path}.factor", self.factor)
@@ -80,7 +80,7 @@ VELOCITY_GAIN_ERRORS = ("position", "velocity")
 class FuzzyTunerParameters(Checked):
     """Section 4, Tables 4.1-4.3 and figure 4.8."""
 
-    learning_rate: float = 1e-4  # λ of eq. 4.2, gain units per unit ΔK
+    learning_rate: float = 1e-4  # [gain units per unit ΔK] λ of eq. 4.2
     gamma_corners: MembershipCorners = field(
         default_factory=lambda: MembershipCorners(3.0, 200.0)
     )  # N (Γ of U_PID)
@@ -96,9 +96,12 @@ class FuzzyTunerParameters(Checked):
     # The error that tunes k_V. The thesis says both "the y-directional position error"
     # (section 4) and "tangential velocity errors": "position" (e_s) is the default,
     # "velocity" (e_V) the other reading.
-    velocity_gain_error: str = "position"
+    velocity_gain_error: str = "position"  # [–] "position" or "velocity"
+    # the ΔK of the four rules A–D (Tables 4.1-4.2)
     rules: FuzzyRules = field(default_factory=FuzzyRules)
-    initial_gains: list[float] = field(default_factory=lambda: [1.0, 1.0])  # (k_V, k_F)
+    # [N·s/m, N/N] (k_V, k_F) at the start
+    initial_gains: list[float] = field(default_factory=lambda: [1.0, 1.0])
+    # Γ of eq. 4.1: cumulative (the thesis's) or with a forgetting factor.
     chattering: CumulativeChattering | ForgettingChattering = field(
         default_factory=CumulativeChattering
     )

@@ -35,9 +35,10 @@ class GradientTunerParameters(Checked):
     """Normalised MIT-rule tuning of (k_V, k_F) (systems/gradient_tuner.py)."""
 
     learning_rate: float = 0.5  # γ [1/s]
-    initial_gains: list[float] = field(default_factory=lambda: [1.0, 1.0])  # (k_V, k_F)
+    # [N·s/m, N/N] (k_V, k_F) at the start
+    initial_gains: list[float] = field(default_factory=lambda: [1.0, 1.0])
     # ε of each normalisation: (ref_t [m/s], ref_n [N]), a tenth of the thesis's references
-    reference_floor: list[float] = field(default_factory=lambda: [0.001, 1.0])
+    reference_floor: list[float] = field(default_factory=lambda: [0.001, 1.0])  # [m/s, N]
 
     def errors(self, path: str) -> list[ParameterError]:
         errors = [

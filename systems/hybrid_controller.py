@@ -63,6 +63,7 @@ class HybridControllerParameters(Checked):
     k_Iv: float = 100.0  # velocity I gain, N/m
     k_Dv: float = 3.0  # velocity D gain, N·s²/m
     period: float = 0.002  # s, sampling period T (the thesis's DSP rate)
+    # How the PID's derivative is taken: low-passed or the raw one-step difference.
     derivative: LowPassDerivative | RawDifference = field(default_factory=LowPassDerivative)
     # The task frame (n̂, t̂): the contour's at the measured tip, or estimated (docs/model.md §7).
     frame: KnownFrame | EstimatedFrame = field(default_factory=KnownFrame)

@@ -42,8 +42,10 @@ class IterativeLearningParameters(Checked):
     """P-type iterative learning of a force correction per bin and direction."""
 
     bins: int = 50  # along the stretch; 1 mm each on the thesis's 5 cm
-    learning_gains: list[float] = field(default_factory=lambda: [200.0, 0.5])  # (L_V N·s/m, L_F)
-    gains: list[float] = field(default_factory=lambda: [1.0, 1.0])  # (k_V, k_F), as K(0)
+    # [N·s/m, N/N] (L_V, L_F)
+    learning_gains: list[float] = field(default_factory=lambda: [200.0, 0.5])
+    # [N·s/m, N/N] (k_V, k_F), as K(0)
+    gains: list[float] = field(default_factory=lambda: [1.0, 1.0])
 
     def errors(self, path: str) -> list[ParameterError]:
         errors = [

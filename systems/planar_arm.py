@@ -58,15 +58,15 @@ class UrdfArm(Checked):
 
     # URDF file; a relative path from the current directory, else a shipped arm's file
     # name in the package's urdf/ folder (planar_3link.urdf).
-    path: str = ""
-    tool_frame: str = "tool_tip"  # the frame (a link) whose origin is the tool tip
-    plane: str = "horizontal"  # horizontal | vertical (gravity along the plane's −y)
+    path: str = ""  # [–] the URDF file
+    tool_frame: str = "tool_tip"  # [–] the frame (a link) whose origin is the tool tip
+    plane: str = "horizontal"  # [–] horizontal | vertical (gravity along the plane's −y)
     # rad, a joint-space posture, one per joint (metres for a prismatic joint): the
     # null-space spring's rest pose and the start pose's preference; [] = the start pose.
     posture: list[float] = field(default_factory=list)
     posture_stiffness: float = 0.0  # N·m/rad, the null-space spring K_null
     null_damping: float = 0.0  # N·m·s/rad, the null-space joint damping D_null
-    gravity_compensation: bool = True  # vertical plane: τ += g(q), from the plant
+    gravity_compensation: bool = True  # [–] vertical plane: τ += g(q), from the plant
 
     def errors(self, path: str) -> list[ParameterError]:
         errors = [

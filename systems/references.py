@@ -61,7 +61,7 @@ class ForceRamp(Checked):
     """ref_n = normal_force until `start`, linear to `value` over `duration`, then `value`."""
 
     start: float = 4.0  # s, absolute
-    duration: float = 1.0  # s
+    duration: float = 1.0  # s, the ramp's length
     value: float = 15.0  # N, ref_n from start + duration on
 
     def errors(self, path: str) -> list[ParameterError]:
@@ -78,8 +78,8 @@ class ForceSine(Checked):
     (normal_force before): an oscillation about normal_force. amplitude may not exceed
     normal_force, checked by ReferenceParameters (the wall can only push)."""
 
-    amplitude: float = 2.0  # N
-    frequency: float = 1.0  # Hz
+    amplitude: float = 2.0  # N, the sine's amplitude about normal_force
+    frequency: float = 1.0  # Hz, the sine's frequency
     start: float = 0.0  # s, absolute
 
     def errors(self, path: str) -> list[ParameterError]:
@@ -105,8 +105,8 @@ class ReferenceParameters(Checked):
     start_time: float = 0.0  # s, when both references begin
     # A repeated task (grinding, deburring): the move done `passes` times, back and
     # forth along the same stretch, at rest for `dwell` between passes.
-    passes: int = 1
-    dwell: float = 0.5  # s
+    passes: int = 1  # [–] how many times the move is done
+    dwell: float = 0.5  # s, at rest between passes
     # None: ref_n is normal_force from start_time on (the thesis's); else a step, a ramp
     # or a sine from normal_force, ref_n still 0 before start_time.
     force_profile: ForceStep | ForceRamp | ForceSine | None = None

@@ -40,14 +40,15 @@ class KnownFrame(Checked):
 class EstimatedFrame(Checked):
     """n̂ from the measured force, or t̂ from the measured tip velocity (docs/model.md §7.2)."""
 
-    source: str = "force"  # "force": n̂ = F/|F|; "velocity": t̂ = ṗ/|ṗ|
+    source: str = "force"  # [–] "force": n̂ = F/|F|; "velocity": t̂ = ṗ/|ṗ|
     force_threshold: float = 3.0  # N: |F| below it is no contact (0.5 N noise: not 1 N)
-    assumed_friction: float = 0.0  # μ̂: F is tilted by atan μ̂ against the motion
+    assumed_friction: float = 0.0  # [–] μ̂: F is tilted by atan μ̂ against the motion
     friction_velocity_scale: float = 1e-3  # m/s, v_s of the friction law assumed with μ̂
     min_speed: float = 0.005  # m/s, below it the velocity gives no direction
     max_turn: float = 0.05  # rad, the most the velocity's direction may turn in a sample
     cutoff: float = 5.0  # Hz, first-order low-pass on the unwrapped angle
-    approach_normal: list[float] = field(default_factory=lambda: [-1.0, 0.0])  # before contact
+    # [–] n̂ before contact
+    approach_normal: list[float] = field(default_factory=lambda: [-1.0, 0.0])
 
     def errors(self, path: str) -> list[ParameterError]:
         errors = [

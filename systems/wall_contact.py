@@ -62,6 +62,7 @@ class WallParameters(Checked):
     """Table 3.2.3: where the wall is and how stiff; `contour`, when given, a curved
     solid instead of the straight `line` (systems/contour.py, docs/model.md §6)."""
 
+    # The straight wall, in the thesis's form or as a point and normal.
     line: ThesisLine | PointNormalLine = field(default_factory=ThesisLine)
     contour: CONTOURS.union(type(None)) = None  # any registered contour (CONTOURS.bind below)
     k_wall: float = 1e5  # N/m, spring on penetration depth

@@ -56,11 +56,11 @@ class ThesisLine(Checked):
     solid_side = +1 puts the solid where a·(y − d) − b·(x − c) > 0 (the thesis: x > 0.5).
     """
 
-    a: float = 0.0
-    b: float = -2.0
-    c: float = 0.5  # m
-    d: float = 0.5  # m
-    solid_side: int = 1
+    a: float = 0.0  # [–] a of a·(y − d) = b·(x − c)
+    b: float = -2.0  # [–] b of a·(y − d) = b·(x − c)
+    c: float = 0.5  # m, c of a·(y − d) = b·(x − c)
+    d: float = 0.5  # m, d of a·(y − d) = b·(x − c)
+    solid_side: int = 1  # [–] +1: the solid where a·(y − d) − b·(x − c) > 0, −1 the other side
 
     def errors(self, path: str) -> list[ParameterError]:
         errors = [e for name in "abcd" for e in finite(f"{path}.{name}", getattr(self, name))]
@@ -82,8 +82,9 @@ class ThesisLine(Checked):
 class PointNormalLine(Checked):
     """The wall line through `point` with `normal` pointing out of the solid."""
 
-    point: list[float] = field(default_factory=lambda: [0.5, 0.5])  # m
-    normal: list[float] = field(default_factory=lambda: [-1.0, 0.0])  # any non-zero length
+    point: list[float] = field(default_factory=lambda: [0.5, 0.5])  # m, a point (x, y) of the line
+    # [–] the outward normal (out of the solid), any non-zero length
+    normal: list[float] = field(default_factory=lambda: [-1.0, 0.0])
 
     def errors(self, path: str) -> list[ParameterError]:
         normal = pair(f"{path}.normal", self.normal, "(n_x, n_y)")
