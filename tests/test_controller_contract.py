@@ -1,6 +1,6 @@
 """The controller contract (systems/controller_contract.py): every built-in controller
 keeps it, each way of breaking it gets an error naming the port, and a user's own
-controller plugs in through build_diagram, as the README's example shows."""
+controller plugs in through build_diagram, as the site's example shows."""
 
 import re
 from pathlib import Path
@@ -21,7 +21,8 @@ from contour_tracking.systems.controller_contract import (
 )
 from contour_tracking.systems.port_layout import with_named_ports
 
-README = Path(__file__).resolve().parents[1] / "README.md"
+# The site page that teaches it (docs/concepts/extending.md) holds the example block.
+README = Path(__file__).resolve().parents[1] / "docs" / "concepts" / "extending.md"
 T = 0.002
 
 
@@ -95,11 +96,11 @@ def test_a_factory_or_a_system_is_accepted_and_logged():
         assert logs["t"][-1] == pytest.approx(0.1)
 
 
-def test_the_readme_example_runs_and_presses_on_the_wall(capsys):
+def test_the_site_example_runs_and_presses_on_the_wall(capsys):
     text = README.read_text().split("<!-- example: own controller -->")[1]
     code = text.split("```python\n")[1].split("```")[0]
     namespace = {}
-    exec(compile(code, "README example", "exec"), namespace)  # noqa: S102 (our README)
+    exec(compile(code, "site example", "exec"), namespace)  # noqa: S102 (our docs)
     metrics = namespace["metrics"]
     # The PI loop holds the 10 N reference once the impact is over: its RMS error is a
     # small fraction of it, and the run keeps contact.
@@ -111,13 +112,13 @@ def test_the_readme_example_runs_and_presses_on_the_wall(capsys):
 
 
 def test_a_user_controller_reads_the_sensor_not_the_truth():
-    # The README's PI controller, as a user writes it, reads normal_force_measured: the
+    # The site's PI controller, as a user writes it, reads normal_force_measured: the
     # sensor's reading. With sensor noise its force error grows; the log's F_N (the true
     # force) is never what it was given.
     text = README.read_text().split("<!-- example: own controller -->")[1]
     code = text.split("```python\n")[1].split("scenario = load_scenario")[0]
     namespace = {}
-    exec(compile(code, "README example", "exec"), namespace)  # noqa: S102 (our README)
+    exec(compile(code, "site example", "exec"), namespace)  # noqa: S102 (our docs)
     errors = {}
     for noise in (0.0, 0.5):
         scenario = load_scenario(

@@ -1,7 +1,8 @@
 """The log schema (diagrams/log_schema.py): the logs a run returns are the schema's
-signals with the schema's columns, bad logs are refused by name, and the README's table
+signals with the schema's columns, bad logs are refused by name, and the site's table
 is the schema."""
 
+import importlib.util
 import json
 from dataclasses import asdict
 from pathlib import Path
@@ -22,7 +23,8 @@ from contour_tracking.diagrams.log_schema import (
 )
 from contour_tracking.diagrams.scenario import load_scenario
 
-README = Path(__file__).resolve().parents[1] / "README.md"
+ROOT = Path(__file__).resolve().parents[1]
+LOGS_PAGE = ROOT / "docs" / "reference" / "logs.md"
 
 
 @pytest.fixture(scope="module")
@@ -68,10 +70,16 @@ def test_logs_off_the_schema_are_refused(fuzzy_logs, change, message):
         check_logs(logs)
 
 
-def test_the_readme_table_is_the_schema():
-    text = README.read_text()
-    table = text.split("<!-- log schema -->\n")[1].split("<!-- /log schema -->")[0]
-    assert table == markdown_table()
+def test_the_site_page_shows_the_schema_as_generated(tmp_path):
+    # The site's log page includes the table the build generates from the schema; no
+    # copy of it is kept by hand anywhere.
+    spec = importlib.util.spec_from_file_location("reference", ROOT / "docs/generate_reference.py")
+    reference = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(reference)
+    written = {path.name: path for path in reference.write(tmp_path)}
+    assert "```{include} generated/log_schema.md" in LOGS_PAGE.read_text()
+    assert written["log_schema.md"].read_text() == markdown_table()
+    assert "| `F_N` | 1 | N |" in markdown_table()
 
 
 def test_log_npz_carries_the_schema_of_its_signals(fuzzy_logs, tmp_path):

@@ -3,6 +3,7 @@ a new choice is one file and one registry line, after which the Scenario, build,
 validation, `contour tune` and the benchmark all know it."""
 
 import ast
+import importlib.util
 import subprocess
 import sys
 from pathlib import Path
@@ -140,7 +141,15 @@ def test_every_feedforward_choice_builds_a_gain_source():
         assert system.get_output_port(0).size() == 2, choice.name
 
 
-def test_the_readme_table_is_the_registries():
-    readme = (ROOT / "README.md").read_text()
-    block = readme.split("<!-- registered choices -->\n")[1].split("\n\n")[0]
-    assert block.splitlines()[2:] == choices_table().splitlines()
+def test_the_site_table_is_the_registries(tmp_path):
+    # The site's scenario reference and its seams page include the table the build
+    # generates from the registries (choices_table), plug-ins loaded at build included.
+    spec = importlib.util.spec_from_file_location("reference", ROOT / "docs/generate_reference.py")
+    reference = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(reference)
+    written = {path.name: path for path in reference.write(tmp_path)}
+    table = written["registered_choices.md"].read_text()
+    assert table.splitlines()[2:] == choices_table().splitlines()
+    assert "`!FuzzyTunerParameters {...}` (fuzzy)" in table
+    for page in ("reference/scenario.md", "concepts/seams.md"):
+        assert "generated/registered_choices.md" in (ROOT / "docs" / page).read_text(), page
