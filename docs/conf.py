@@ -46,6 +46,7 @@ suppress_warnings = ["myst.header"]  # the generated reports start at level 2 he
 
 # The tutorials run at every build, each within the budget tests/test_site.py checks.
 nb_execution_mode = "force"
+nb_execution_in_temp = True  # the tutorials write their files in a temporary folder
 nb_execution_timeout = 300
 nb_execution_raise_on_error = True
 nb_execution_show_tb = True
