@@ -84,5 +84,7 @@ def _generate(app):
 
 
 def setup(app):
-    app.connect("builder-inited", _generate)
+    # Before autosummary imports every module (systems.excitation registers a choice
+    # that only its own scenario loads): the tables show what a scenario file sees.
+    app.connect("builder-inited", _generate, priority=400)
     app.connect("autodoc-process-docstring", _docstring_as_written)
