@@ -31,6 +31,12 @@ from pydrake.systems.framework import Diagram, DiagramBuilder, System
 from pydrake.systems.primitives import Adder, LogVectorOutput, Multiplexer, VectorLogSink
 
 from contour_tracking.diagrams.log_schema import check_logs
+from contour_tracking.diagrams.loop import (
+    add_actuation,
+    add_measured_state,
+    add_sensor_rate,
+    measured_logs,
+)
 from contour_tracking.diagrams.scenario import (
     AnalyticPlant,
     NoFriction,
@@ -56,7 +62,13 @@ from contour_tracking.systems.kinematics import (
     tool_tip_jacobian,
     tool_tip_position,
 )
-from contour_tracking.systems.planar_arm import PlanarChain, UrdfArm, load_arm, start_pose
+from contour_tracking.systems.planar_arm import (
+    PlanarChain,
+    UrdfArm,
+    load_arm,
+    motor_limits,
+    start_pose,
+)
 from contour_tracking.systems.port_layout import with_named_ports
 from contour_tracking.systems.references import ContactReferences
 from contour_tracking.systems.scara_arm import AddScaraArm
@@ -274,14 +286,15 @@ def _add_plant(builder: DiagramBuilder, scenario: Scenario):
 
 def _add_sensor(builder: DiagramBuilder, scenario: Scenario, contact_force):
     """The force sensor's reading of `contact_force`: the force itself when the sensor is
-    ideal (no system in the loop), else a ForceSensor's output."""
+    ideal (no system in the loop), else a ForceSensor's output; held between the
+    sensor's samples when it is slower (loop.force_sensor_period, diagrams/loop.py)."""
     if scenario.sensor.ideal:
-        return contact_force
+        return add_sensor_rate(builder, scenario, contact_force)
     sensor = builder.AddNamedSystem(
         "sensor", ForceSensor(params=scenario.sensor, period=scenario.controller.period)
     )
     builder.Connect(contact_force, sensor.get_input_port())
-    return sensor.get_output_port()
+    return add_sensor_rate(builder, scenario, sensor.get_output_port())
 
 
 def _add_sensed_normal(builder: DiagramBuilder, scenario: Scenario, state, force_measured):
@@ -369,22 +382,26 @@ def build_diagram(scenario: Scenario, controller=None) -> BuiltDiagram:
     ran = controller_provenance(scenario, controller)
     controller = _add_controller(builder, scenario, controller)
     force_measured = _add_sensor(builder, scenario, wall.GetOutputPort("tool_tip_force"))
+    # What the controller reads of the arm: its encoders and velocity estimate (loop).
+    measured = add_measured_state(builder, scenario, state, start_positions(scenario))
     sources = {
-        "arm_state": state,
+        "arm_state": measured,
         "force_measured": force_measured,
         "references": references.GetOutputPort("references"),
     }
     if controller.HasInputPort("normal_force_measured"):
         sources["normal_force_measured"] = _add_sensed_normal(
-            builder, scenario, state, force_measured
+            builder, scenario, measured, force_measured
         )
     for name, source in sources.items():
         if controller.HasInputPort(name):
             builder.Connect(source, controller.GetInputPort(name))
     feedforward = _add_feedforward(builder, scenario, controller, sources)
-    builder.Connect(
-        _motor_command(builder, controller, feedforward), plant.GetInputPort("actuation")
+    command = _motor_command(builder, controller, feedforward)
+    applied, applied_lag = add_actuation(
+        builder, scenario, command, feeds_through(controller, "joint_torque_command")
     )
+    builder.Connect(applied, plant.GetInputPort("actuation"))
 
     logged = {  # name: (port, lag), see LoggedSignal
         "arm_state": (state, 0),
@@ -393,6 +410,10 @@ def build_diagram(scenario: Scenario, controller=None) -> BuiltDiagram:
         "force_measured": (force_measured, 0),
         "references": (references.GetOutputPort("references"), 0),  # ref_n, ref_t, s_ref
     }
+    if measured is not state:  # the encoders' angles and the q̇ estimate at t_k
+        logged["measured_state"] = (measured, 0)
+    if applied_lag is not None:  # the delayed (held) or lagged (continuous) torque
+        logged["tau_applied"] = (applied, applied_lag)
     # The controller's outputs: held state shows the previous sample at t_k (lag 1),
     # a direct-feedthrough output the present one (lag 0).
     for name, port_name in (
@@ -501,11 +522,14 @@ def _logs_as_arrays(built: BuiltDiagram, context, scenario: Scenario) -> dict[st
     # What the motors apply: the command clamped at their capacities (the URDF's effort
     # limits, which the plant always applies; tests/test_swaps.py checks it against the
     # MultibodyPlant's net actuation).
-    limits = (
-        load_arm(arm).effort_limits if isinstance(arm, UrdfArm) else [arm.tau1_max, arm.tau2_max]
-    )
-    applied = tau_cmd + column["tau_ff"].T if "tau_ff" in column else tau_cmd
-    tau = np.clip(applied, np.negative(limits), limits)
+    limits = motor_limits(arm)
+    # What reaches the motors: the command (+ the feedforward's torque), or with a
+    # computation delay or an actuator (loop) the delayed, lagged command.
+    if "tau_applied" in column:
+        reaching = column["tau_applied"].T
+    else:
+        reaching = tau_cmd + column["tau_ff"].T if "tau_ff" in column else tau_cmd
+    tau = np.clip(reaching, np.negative(limits), limits)
     logs = {
         "t": t[:rows],
         "q": q,
@@ -527,6 +551,7 @@ def _logs_as_arrays(built: BuiltDiagram, context, scenario: Scenario) -> dict[st
     }
     if "tau_ff" in column:
         logs["tau_ff"] = column["tau_ff"].T
+    measured_logs(column, logs)
     if "u_pid" in column:
         logs["u_pid"] = column["u_pid"].T
     if "tracking_errors" in column:
@@ -552,6 +577,7 @@ def _logs_as_arrays(built: BuiltDiagram, context, scenario: Scenario) -> dict[st
 class SimulationResult:
     logs: dict[str, np.ndarray]
     wall_time: float  # s, simulation only (after the diagram is built)
+    torque_limits: tuple[float, float]  # N·m, the arm's motor capacities (base, elbow)
     steps: int = 0  # integrator steps taken
     derivative_evaluations: int = 0  # evaluations of the diagram's time derivatives
     diverged: DivergenceError | None = None  # set when the run stopped early
@@ -639,6 +665,7 @@ def simulate(
         diverged=diverged,
         interrupted=interrupted,
         controller=built.controller,
+        torque_limits=tuple(motor_limits(scenario.arm)),
     )
     if interrupted:
         raise SimulationInterrupted(result) from None

@@ -18,6 +18,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+from contour_tracking.diagrams import identification as idf
 from contour_tracking.diagrams.outputs import (
     EXIT_BAD_INPUT,
     EXIT_INTERRUPTED,
@@ -31,6 +32,7 @@ from contour_tracking.diagrams.studies.results_table import RESULTS, read_result
 from contour_tracking.diagrams.studies.runner import check_scheduler
 from contour_tracking.diagrams.studies.sweep import load_sweep
 from contour_tracking.diagrams.studies.tuning import check_budget
+from contour_tracking.urdf import PLANAR_3LINK_URDF
 
 
 @dataclass(frozen=True)
@@ -39,10 +41,14 @@ class BadInput:
 
     To `contour run`: kind "set", `--set` overrides on `scenario`; "yaml", the text (or
     bytes) of a scenario file; "file", a path given as the scenario; "name", a scenario
-    name. To `contour sweep` and `contour ablate`: "sweep" and "ablate", the text (or
-    bytes) of the study's file; "table", the bytes of OUT/results.csv, and "scheduler",
+    name; "urdf", an edit (old, new: the first `old` replaced) of the shipped 3-link
+    arm's URDF, written as arm.urdf and given to `scenario` as arm.path. To `contour
+    sweep` and `contour ablate`: "sweep" and "ablate", the text (or bytes) of the study's
+    file; "table", the bytes of OUT/results.csv, and "scheduler",
     a `--scheduler` address, each with the sweep STUDY. To `contour benchmark`:
-    "benchmark", the text of the suite file; to `contour tune`: "tune", its --budget.
+    "benchmark", the text of the suite file; to `contour tune`: "tune", its --budget. To
+    `contour identify log.csv --scenario thesis_ch3 --fit B1`: "identify", (the log's
+    text,) or (the log's text, the --columns map's text).
     """
 
     description: str
@@ -73,6 +79,24 @@ def _suite(description, text, expected):
     return BadInput(description, "benchmark", text, expected)
 
 
+def _log(description, text, expected, columns=None):
+    return BadInput(
+        description, "identify", (text,) if columns is None else (text, columns), expected
+    )
+
+
+# The project's log.csv header (diagrams/export.py), as `contour identify` reads it.
+_HEAD = (
+    "t [s],q1 [rad],q2 [rad],tau.base [N·m],tau.elbow [N·m],F_measured.x [N],F_measured.y [N]\n"
+)
+_ROW = "0,0,0,0,0,0,0\n"
+_MAP = "- {name: t, column: time, unit: h}\n- {name: q1, column: enc, unit: rad}\n"
+
+
+def _urdf(description, old, new, expected):
+    return BadInput(description, "urdf", (old, new), expected, "planar3_line")
+
+
 # The sweep of the "table" and "scheduler" rows: fine itself, one short run.
 STUDY = "scenario: thesis_ch3\ngrid: {duration: [0.01]}\n"
 _GRID = "grid: {duration: [1]}\n"
@@ -97,6 +121,69 @@ BAD_INPUTS = [
     _set("negative torque capacity", "arm.tau2_max=-40", "arm.tau2_max = -40.0: must be > 0"),
     _set("NaN mass", "arm.m1=.nan", "arm.m1 = nan: must be a finite number"),
     _set("infinite centre of mass", "arm.lc2=.inf", "arm.lc2 = inf: must be a finite number"),
+    # A URDF arm (docs/model.md §17): the URDF's edit on planar3_line, or the fields.
+    _urdf(
+        "a revolute axis out of the arm's plane (not a planar arm)",
+        '<axis xyz="0 0 1"/>',
+        '<axis xyz="1 0 0"/>',
+        "arm.path = 'arm.urdf': must be a planar serial arm (joint 'joint1': a revolute axis "
+        "must be ±z, got [1.0, 0.0, 0.0])",
+    ),
+    _urdf(
+        "a prismatic joint along z (not a planar arm)",
+        '<joint name="joint3" type="continuous">',
+        '<joint name="joint3" type="prismatic">',
+        "joint 'joint3': a prismatic axis must lie in x-y, got [0.0, 0.0, 1.0]",
+    ),
+    _urdf(
+        "a joint without an effort limit",
+        '<limit effort="50.0"/>',
+        "",
+        "joint 'joint2' has no effort limit (add <limit effort=...>; the motor would be "
+        "unbounded)",
+    ),
+    _urdf(
+        "a link of negative mass",
+        '<mass value="3.5"/>',
+        '<mass value="-3.5"/>',
+        "link 'link2': mass -3.5 kg, must be > 0 (Drake refuses it)",
+    ),
+    _urdf(
+        "a link inertia that is not physical",
+        '<inertia ixx="0.025"',
+        '<inertia ixx="-1"',
+        "link 'link2': inertia's principal moments [-1.0, 0.025, 0.025] kg·m², must be >= 0",
+    ),
+    _urdf(
+        "a URDF that does not parse",
+        "</robot>",
+        "",
+        "arm.path = 'arm.urdf': must be a planar serial arm (the file does not parse as XML",
+    ),
+    _set(
+        "a missing URDF file",
+        "arm.path=no_such_arm.urdf",
+        "arm.path = 'no_such_arm.urdf': must be a planar serial arm (no such file",
+        "planar3_line",
+    ),
+    _set(
+        "a missing tool frame",
+        "arm.tool_frame=wrist",
+        "arm.tool_frame = 'wrist': must be a frame of planar_3link.urdf",
+        "planar3_line",
+    ),
+    _set(
+        "a posture of the wrong length",
+        "arm.posture=[0.2, -1.2]",
+        "arm.posture = [0.2, -1.2]: must be 3 numbers, one per joint, or []",
+        "planar3_line",
+    ),
+    _set(
+        "Coulomb joint friction on a URDF arm",
+        "friction=!CoulombFrictionParameters {}",
+        "friction = '!CoulombFrictionParameters': must be !NoFriction {} with arm !UrdfArm",
+        "planar3_line",
+    ),
     # The plant.
     _set(
         "negative plant step",
@@ -298,6 +385,23 @@ BAD_INPUTS = [
         "a tuner field on constant gains",
         "feedforward.learning_rate=0.1",
         "feedforward.learning_rate: unknown key; feedforward has: k_V, k_F",
+    ),
+    # The loop around the controller (docs/model.md §21).
+    _set(
+        "negative computation delay",
+        "loop.delay_samples=-1",
+        "loop.delay_samples = -1: must be in [0, 100] samples",
+    ),
+    _set("too few encoder counts", "loop.encoder_counts=2", "loop.encoder_counts = 2: must be 0"),
+    _set(
+        "velocity cut-off above the Nyquist frequency",
+        "loop.velocity_cutoff=400",
+        "loop.velocity_cutoff = 400.0: must be <= 1/(2·controller.period) = 250 Hz",
+    ),
+    _set(
+        "force sensor period not a whole number of controller periods",
+        "loop.force_sensor_period=0.003",
+        "loop.force_sensor_period = 0.003: must be 0 or a whole multiple of controller.period",
     ),
     # The start pose.
     _set(
@@ -565,6 +669,16 @@ BAD_INPUTS = [
         "scenario: thesis_ch3\nvariants: {Stiff: [], stiff: []}\n" + _GRID,
         f"sweep.yaml: variants: 'Stiff' and 'stiff' {_CASE}",
     ),
+    _sweep(
+        "a sweep controller that no controller file nor the registry has",
+        "scenario: thesis_ch3\ncontrollers: [hybird]\n" + _GRID,
+        "sweep.yaml: controllers: unknown hybird; known:",
+    ),
+    _sweep(
+        "a sweep slice naming a field the grid does not sweep",
+        "scenario: thesis_ch3\nslices: [[wall.k_b_wall]]\n" + _GRID,
+        "sweep.yaml: slices[0]: ['wall.k_b_wall']: not fields of `grid`",
+    ),
     _ablate(
         "an ablation variant that climbs out of --out",
         "scenario: thesis_ch3\nvariants: {'../x': []}\n",
@@ -609,7 +723,8 @@ BAD_INPUTS = [
         "a benchmark suite of 4·10⁹ runs",
         "cases: {line: {scenario: thesis_ch3}}\ncontrollers: [hybrid_fuzzy]\nvariations:\n"
         + "".join(f"  v{i}: {{{', '.join(f'o{j}: []' for j in range(40))}}}\n" for i in range(6)),
-        "suite.yaml: 4096000000 runs (1 cases × 40 × 40 × 40 × 40 × 40 × 40 × 1 controllers); "
+        "suite.yaml: 4096000000 runs (1 cases × 40 × 40 × 40 × 40 × 40 × 40 × 1 controllers × "
+        "1 seeds); "
         "a study holds at most 100000",
     ),
     BadInput(
@@ -635,6 +750,33 @@ BAD_INPUTS = [
         "cases: {line: {scenario: thesis_ch9}}\ncontrollers: [hybrid_fuzzy]\n",
         "suite.yaml: cases.line: unknown scenario 'thesis_ch9'",
     ),
+    # A measured log to `contour identify` (docs/model.md §20.1).
+    _log(
+        "a log without a column",
+        _HEAD.replace(",q2 [rad]", "") + "0,0,0,0,0,0\n",
+        "log.csv: no column 'q2 [rad]' (signal q2)",
+    ),
+    _log(
+        "a log's column in a unit it does not know",
+        "time,enc\n0,0\n",
+        "log.csv: column 'time': unit 'h' is not known for t; known: s, ms",
+        _MAP,
+    ),
+    _log(
+        "a log whose time goes back",
+        _HEAD + _ROW + "0.002,0,0,0,0,0,0\n0.001,0,0,0,0,0,0\n",
+        "log.csv: column 't [s]', row 3: time 0.001 s does not increase (row 2: 0.002 s)",
+    ),
+    _log(
+        "a NaN in a log",
+        _HEAD + _ROW + "0.002,nan,0,0,0,0,0\n",
+        "log.csv: column 'q1 [rad]', row 2: nan (NaN or infinite)",
+    ),
+    _log(
+        "a log too short for the fit",
+        _HEAD + _ROW + "0.002,0,0,0,0,0,0\n",
+        "log.csv: 2 rows; the fit needs at least 63",
+    ),
 ]
 
 
@@ -659,8 +801,8 @@ class Outcome:
         )
 
 
-RUN_KINDS = ("set", "yaml", "file", "name")
-KINDS = (*RUN_KINDS, "sweep", "ablate", "table", "scheduler", "benchmark", "tune")
+RUN_KINDS = ("set", "yaml", "file", "name", "urdf")
+KINDS = (*RUN_KINDS, "sweep", "ablate", "table", "scheduler", "benchmark", "tune", "identify")
 
 
 def _write(path: Path, content: str | bytes) -> str:
@@ -677,6 +819,10 @@ def _run_arguments(bad: BadInput, folder: Path) -> tuple[str, list[str]]:
         return bad.scenario, list(bad.value)
     if bad.kind == "yaml":
         return _write(folder / "scenario.yaml", bad.value), []
+    if bad.kind == "urdf":
+        old, new = bad.value
+        urdf = _write(folder / "arm.urdf", PLANAR_3LINK_URDF.read_text().replace(old, new, 1))
+        return bad.scenario, [f"arm.path={urdf}"]
     return bad.value, []  # "file", "name"
 
 
@@ -699,6 +845,8 @@ def _command(bad: BadInput, folder: Path) -> tuple[list[str], Callable[[], objec
         return ["benchmark", suite, "--out", out], lambda: load_suite(suite)
     if bad.kind == "tune":
         return ["tune", "--budget", bad.value, "--out", out], lambda: check_budget(int(bad.value))
+    if bad.kind == "identify":
+        return _identify_command(bad, folder, out)
     sweep = _write(folder / "sweep.yaml", bad.value if bad.kind == "sweep" else STUDY)
     argv = ["sweep", sweep, "--workers", "1", "--out", out]
     if bad.kind == "sweep":
@@ -709,6 +857,20 @@ def _command(bad: BadInput, folder: Path) -> tuple[list[str], Callable[[], objec
     table.parent.mkdir()
     table.write_bytes(bad.value)
     return argv, lambda: read_results(table, warn=False)
+
+
+def _identify_command(bad: BadInput, folder: Path, out: str):
+    """`contour identify` of the log (and column map) of `bad`; the check reads the log
+    and forms the fit of B1 on thesis_ch3, as the command does."""
+    log = _write(folder / "log.csv", bad.value[0])
+    argv = ["identify", log, "--scenario", "thesis_ch3", "--fit", "B1", "--out", out]
+    columns = _write(folder / "columns.yaml", bad.value[1]) if len(bad.value) > 1 else None
+    maps = idf.read_column_map(columns) if columns else None
+
+    def check():
+        idf.regressions(idf.read_measured_log(log, maps), load_scenario("thesis_ch3"), ["B1"])
+
+    return [*argv, *(["--columns", columns] if columns else [])], check
 
 
 def try_bad_input(bad: BadInput, main) -> Outcome:
@@ -724,7 +886,7 @@ def try_bad_input(bad: BadInput, main) -> Outcome:
         argv, check = _command(bad, folder)
         try:
             check()
-        except ScenarioError:
+        except (ScenarioError, idf.LogError):
             pass
         except Exception:  # what the catalogue is there to find
             return Outcome(bad, None, traceback.format_exc())
@@ -759,6 +921,13 @@ def _shown_input(bad: BadInput) -> str:
         return f"`contour run {bad.scenario} {sets}`"
     if bad.kind == "yaml":
         return f"`contour run scenario.yaml`, the file `{_shown_text(bad.value)}`"
+    if bad.kind == "urdf":
+        old, new = bad.value
+        edit = f"`{old}` → `{new}`" if new else f"`{old}` removed"
+        return (
+            f"`contour run {bad.scenario} --set arm.path=arm.urdf`, arm.urdf the shipped "
+            f"urdf/{PLANAR_3LINK_URDF.name} with its first {edit}"
+        )
     if bad.kind == "sweep":
         return f"`contour sweep sweep.yaml`, the file `{_shown_text(bad.value)}`"
     if bad.kind == "ablate":
@@ -774,6 +943,12 @@ def _shown_input(bad: BadInput) -> str:
         return f"`contour benchmark suite.yaml`, the file `{_shown_text(bad.value)}`"
     if bad.kind == "tune":
         return f"`contour tune --budget {bad.value}`"
+    if bad.kind == "identify":
+        command = "`contour identify log.csv --scenario thesis_ch3 --fit B1"
+        if len(bad.value) > 1:
+            log, columns = (_shown_text(v) for v in bad.value)
+            return f"{command} --columns columns.yaml`, the files `{log}` and `{columns}`"
+        return f"{command}`, the file `{_shown_text(bad.value[0])}`"
     return f"`contour run {bad.value}`"
 
 
@@ -789,10 +964,10 @@ def render_catalogue(outcomes: list[Outcome]) -> str:
         "",
         "Generated by `contour catalogue-errors` from `BAD_INPUTS` in",
         "`diagrams/catalogue.py`; do not edit by hand. Each input is given to the command",
-        "shown (`contour run`, `contour sweep`, `contour ablate`) through the CLI's entry",
-        "point; the message is what it printed on stderr, the exit code what it returned",
-        "(2 = bad input). In files `\\n` marks a line break and `\\xe9` a byte that is not",
-        "UTF-8. A sweep.yaml whose text is not shown is a valid sweep:",
+        "shown (`contour run`, `sweep`, `ablate`, `benchmark`, `tune`, `identify`) through",
+        "the CLI's entry point; the message is what it printed on stderr, the exit code what",
+        "it returned (2 = bad input). In files `\\n` marks a line break and `\\xe9` a byte",
+        "that is not UTF-8. A sweep.yaml whose text is not shown is a valid sweep:",
         f"`{_shown_text(STUDY)}`. What is checked and why is in the",
         "docstring of `diagrams/validation.py`.",
         "",

@@ -361,6 +361,12 @@ def _cmd_sweep(args) -> int:
     return sweep_main(args.file, args.out, **_runner_options(args))
 
 
+def _cmd_study_loop_limits(args) -> int:
+    from contour_tracking.diagrams.studies.loop_limits import main as study_main
+
+    return study_main(args.out_dir, args.doc)
+
+
 def _cmd_benchmark(args) -> int:
     from contour_tracking.diagrams.studies.benchmark import main as benchmark_main
 
@@ -370,7 +376,7 @@ def _cmd_benchmark(args) -> int:
 def _cmd_tune(args) -> int:
     from contour_tracking.diagrams.studies.tuning import main as tuning_main
 
-    return tuning_main(args.out, args.budget, **_runner_options(args))
+    return tuning_main(args.out, args.budget, args.suite, **_runner_options(args))
 
 
 def _cmd_stability(args) -> int:
@@ -386,7 +392,17 @@ def _cmd_stability(args) -> int:
             f"--at {args.at}: must be in (0, {scenario.duration:g}] s (the duration)"
         )
     start = load_scenario(args.scenario, [*args.set, *args.start_set]) if args.start_set else None
-    analysis = analyse(scenario, at, method=args.method, start=start, friction=args.friction)
+    try:
+        analysis = analyse(
+            scenario,
+            at,
+            method=args.method,
+            start=start,
+            friction=args.friction,
+            zero=tuple(args.start_zero),
+        )
+    except ValueError as error:
+        raise CommandError(f"--start-zero {' '.join(args.start_zero)}: {error}") from None
     out = Path(args.out or f"out/stability/{Path(args.scenario).stem}")
     out.mkdir(parents=True, exist_ok=True)
     text = json.dumps({"scenario": args.scenario, "set": args.set, **analysis.as_dict()}, indent=1)
@@ -411,8 +427,24 @@ def _cmd_stability_map(args) -> int:
             args.start_set,
             args.set,
             args.friction,
+            args.name,
+            args.start_zero,
             **_runner_options(args),
         )
+    except MapError as error:
+        raise CommandError(str(error)) from None
+
+
+def _cmd_stability_adaptation(args) -> int:
+    from contour_tracking.diagrams.studies.stability_map import MapError, adaptation_main
+
+    scenario = load_scenario(args.scenario, args.set)
+    if not 0.0 < args.at <= scenario.duration:
+        raise CommandError(
+            f"--at {args.at}: must be in (0, {scenario.duration:g}] s (the duration)"
+        )
+    try:
+        return adaptation_main(args.scenario, args.out, args.at, args.start_set, args.set)
     except MapError as error:
         raise CommandError(str(error)) from None
 
@@ -428,8 +460,8 @@ def _cmd_identify(args) -> int:
             (out / "identify.md").write_text(identify.summary(rows), encoding="utf-8")
             print(identify.summary(rows), end="")
             return 0
-        if not args.log or not args.fit or not args.scenario:
-            raise CommandError("identify: give LOG, --scenario and --fit (or --self-test)")
+        if not args.log or not args.fit:
+            raise CommandError("identify: give LOG and --fit (or --self-test)")
         warnings = identify.identify(
             args.log, args.scenario, args.fit, out, args.columns, args.validate
         )
@@ -570,6 +602,12 @@ def build_parser() -> argparse.ArgumentParser:
     sweep.add_argument("file", help="a sweep YAML file (e.g. sweeps/fuzzy_advantage.yaml)")
     _add_runner_flags(sweep, "output folder (default: out/<file stem>)")
     sweep.set_defaults(handler=_cmd_sweep)
+    limits = command(
+        "study-loop-limits", "docs/sweep_loop_limits.md from the loop-limits sweep's folder"
+    )
+    limits.add_argument("out_dir", help="the folder of `contour sweep sweeps/loop_limits.yaml`")
+    limits.add_argument("--doc", help="the note to write (default: docs/sweep_loop_limits.md)")
+    limits.set_defaults(handler=_cmd_study_loop_limits)
     benchmark = command(
         "benchmark", "every controller on every case of a suite, and a leaderboard"
     )
@@ -577,7 +615,10 @@ def build_parser() -> argparse.ArgumentParser:
     _add_runner_flags(benchmark, "output folder (default: out/benchmark/<file stem>)")
     benchmark.set_defaults(handler=_cmd_benchmark)
     tune = command("tune", "choose the benchmark controllers' gains, one procedure for all")
-    tune.add_argument("--budget", type=int, default=24, help="runs per tunable controller")
+    tune.add_argument(
+        "suite", nargs="?", help="a suite file naming tuning.train and tuning.test suites"
+    )
+    tune.add_argument("--budget", type=int, default=24, help="trials per tunable controller")
     _add_runner_flags(tune, "folder for the tuning's table (default: out/tuning)")
     tune.set_defaults(handler=_cmd_tune)
     stab = command("stability", "eigenvalues of the sampled loop at an operating point")
@@ -597,6 +638,13 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="KEY=VALUE",
         help="overrides of the run whose state is the operating point's first "
         "guess, e.g. controller.k_Df=0 (default: none, the scenario's own run)",
+    )
+    stab.add_argument(
+        "--start-zero",
+        action="append",
+        default=[],
+        metavar="NAME",
+        help="a state (name ending, e.g. memory.d_F) set to 0 in the first guess (default: none)",
     )
     stab.add_argument(
         "--method",
@@ -638,7 +686,20 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="KEY=VALUE",
         help="as for `contour stability` (default: none)",
     )
+    smap.add_argument(
+        "--start-zero",
+        action="append",
+        default=[],
+        metavar="NAME",
+        help="where the start run finds no rest point, a second guess: the own state "
+        "with this state (name ending, e.g. memory.d_F) set to 0 (default: none)",
+    )
     smap.add_argument("--at", type=float, default=8.0, help="operating time [s], at rest")
+    smap.add_argument(
+        "--name",
+        default="stability_map",
+        help="the map's files: OUT/NAME.md, NAME.png, NAME/ (default: stability_map)",
+    )
     _add_runner_flags(smap, "folder for stability.md, the map and its table (default: out)")
     smap.add_argument(
         "--friction",
@@ -648,12 +709,36 @@ def build_parser() -> argparse.ArgumentParser:
         "(at rest the stick region) (default: slip)",
     )
     smap.set_defaults(handler=_cmd_stability_map)
+    adapt = command("stability-adaptation", "the tuner's adaptation time scale against the loop's")
+    adapt.add_argument("scenario", help="a scenario with the fuzzy tuner (e.g. thesis_ch4)")
+    adapt.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override one field (default: none)",
+    )
+    adapt.add_argument(
+        "--start-set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="as for `contour stability` (default: none)",
+    )
+    adapt.add_argument(
+        "--at", type=float, default=8.0, help="operating time [s], at rest (default: 8)"
+    )
+    adapt.add_argument(
+        "--out", help="folder for stability_adaptation.md and stability.md (default: out)"
+    )
+    adapt.set_defaults(handler=_cmd_stability_adaptation)
 
     ident = command("identify", "fit friction, damping and the wall's k, k_b to a measured log")
     ident.add_argument("log", nargs="?", help="log.npz, log.csv, or a CSV with --columns")
     ident.add_argument(
         "--scenario",
-        help="the arm, wall and v_s the log was taken with (default: none; required with LOG)",
+        help="the arm, wall and v_s the log was taken with (default: LOG's run folder's "
+        "scenario.yaml, when LOG is a run folder's log.npz)",
     )
     ident.add_argument(
         "--fit",

@@ -5,6 +5,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from contour_tracking.diagrams.loop import velocity_estimate_error
+from contour_tracking.systems.scara_arm import ArmParameters
+
+# The motors' capacities [N·m] where a caller gives none: the thesis arm's (Table 3.1.1).
+THESIS_TORQUE_LIMITS = (ArmParameters().tau1_max, ArmParameters().tau2_max)
+
 # The first-contact bouncing ends at the landing that begins the first contact lasting at
 # least SETTLED_CONTACT (the thesis runs bounce 4 times, each contact 14-30 ms long; the
 # contact after the last landing holds for the rest of the run).
@@ -155,15 +161,21 @@ def _stats(values: np.ndarray) -> dict[str, float]:
     }
 
 
-def torque_saturation(logs: dict[str, np.ndarray]) -> list[float]:
-    """Per joint, the fraction of samples whose command the motors clamp (tau ≠ tau_cmd)."""
+def torque_saturation(logs: dict[str, np.ndarray], limits=THESIS_TORQUE_LIMITS) -> list[float]:
+    """Per joint, the fraction of samples whose command |tau_cmd (+ tau_ff)| exceeds the
+    motors' capacity `limits` [N·m]: what the motors clamp. Not tau ≠ tau_cmd,
+    which a computation delay or an actuator's lag makes differ too (docs/model.md §21)."""
     if not logs["t"].size:
-        return [0.0, 0.0]
-    return np.mean(logs["tau"] != logs["tau_cmd"], axis=0).tolist()
+        return [0.0] * logs["tau_cmd"].shape[1]
+    command = logs["tau_cmd"] + logs["tau_ff"] if "tau_ff" in logs else logs["tau_cmd"]
+    return np.mean(np.abs(command) > np.asarray(limits), axis=0).tolist()
 
 
 def compute_metrics(
-    logs: dict[str, np.ndarray], window_start: float | None = None, diverged: bool = False
+    logs: dict[str, np.ndarray],
+    window_start: float | None = None,
+    diverged: bool = False,
+    torque_limits=THESIS_TORQUE_LIMITS,
 ) -> dict:
     """Contact events, the run's status, and the errors over [window_start, end of log]:
     the keys docs/model.md §14 lists, in its order.
@@ -173,8 +185,10 @@ def compute_metrics(
     [N]; tangential_position_error is e_s = s_ref − s [m] (y_ref − y on the thesis
     wall). Over an empty window every statistic is None and statistics_note says why
     (None when there are statistics). torque_saturation: per joint, the fraction of
-    samples the motors clamp. With an estimated frame, normal_angle_error [deg]: from
-    the contour's normal at the tip to the controller's n̂, over the window.
+    samples whose command exceeds `torque_limits` (the motors' capacities,
+    SimulationResult.torque_limits; the thesis arm's by default). With an estimated
+    frame, normal_angle_error [deg]: from the contour's normal at the tip to the
+    controller's n̂, over the window.
     """
     t = logs["t"]
     contact = contact_events(logs)
@@ -193,9 +207,11 @@ def compute_metrics(
         "statistics_note": statistics_note(
             contact, window_start, int(np.count_nonzero(window)), diverged
         ),
-        "torque_saturation": torque_saturation(logs),
+        "torque_saturation": torque_saturation(logs, torque_limits),
     }
     metrics.update(torque_effort(logs, window))
+    if "qdot_measured" in logs:  # the controller's q̇ estimate, whole run, per joint
+        metrics["velocity_estimate_error_rms"] = velocity_estimate_error(logs)
     if "normal_angle_error" in logs:
         angle = logs["normal_angle_error"][window]
         largest = float(np.abs(angle).max()) if angle.size else None

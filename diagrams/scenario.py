@@ -31,6 +31,7 @@ from contour_tracking.systems.force_sensor import ForceSensorParameters
 from contour_tracking.systems.guarded_approach import NoApproach
 from contour_tracking.systems.hybrid_controller import HybridControllerParameters
 from contour_tracking.systems.joint_friction import CoulombFrictionParameters
+from contour_tracking.systems.loop import LoopParameters
 from contour_tracking.systems.planar_arm import UrdfArm
 from contour_tracking.systems.references import ReferenceParameters
 from contour_tracking.systems.scara_arm import ArmParameters
@@ -97,6 +98,9 @@ class Scenario:
     start: StartPose = field(default_factory=StartPose)
     # The force sensor between the wall and the controller (ideal by default).
     sensor: ForceSensorParameters = field(default_factory=ForceSensorParameters)
+    # The loop around the controller: delay, actuator, encoders, velocity estimate,
+    # sensor rate (systems/loop.py); ideal by default.
+    loop: LoopParameters = field(default_factory=LoopParameters)
     duration: float = 10.0  # s, simulated time
     # Drake's integrator settings.
     simulator: SimulatorConfig = field(default_factory=SimulatorConfig)

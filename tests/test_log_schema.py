@@ -33,14 +33,15 @@ def fuzzy_logs():
         "duration=0.2",
         "controller.frame=!EstimatedFrame {}",
         "approach=!GuardedApproach {}",
+        "loop.velocity_cutoff=100",  # the measured state's signals
     ]
     return simulate(load_scenario("thesis_ch4", overrides)).logs
 
 
 def test_a_fuzzy_run_logs_every_signal_of_the_schema(fuzzy_logs):
     # The hybrid controller with the fuzzy tuner and an estimated frame, behind a guarded
-    # approach, has every optional port but a torque feedforward's (tau_ff:
-    # tests/test_feedforward_peers.py).
+    # approach, with the loop's velocity estimate (the measured state's signals), has
+    # every optional port but a torque feedforward's (tau_ff: test_feedforward_peers.py).
     assert set(fuzzy_logs) == set(SIGNALS) - {"tau_ff"}
     rows = fuzzy_logs["t"].size
     for signal in LOG_SIGNALS:

@@ -58,12 +58,14 @@ def test_the_catalogue_covers_every_kind_of_bad_input():
         "yaml",
         "file",
         "name",
+        "urdf",
         "sweep",
         "ablate",
         "table",
         "scheduler",
         "benchmark",
         "tune",
+        "identify",
     }
     assert kinds == set(catalogue.KINDS) and len(BAD_INPUTS) >= 100
     assert len({bad.description for bad in BAD_INPUTS}) == len(BAD_INPUTS)
