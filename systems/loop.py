@@ -54,9 +54,9 @@ class LoopParameters(Checked):
     own instant (eq. 21.5).
     """
 
-    delay_samples: int = 0  # samples, d
+    delay_samples: int = 0  # [samples] d, the computation delay
     actuator_bandwidth: float = 0.0  # Hz, f_c; 0 = the motors apply the command at once
-    encoder_counts: int = 0  # counts/rev, N; 0 = the exact angle
+    encoder_counts: int = 0  # [counts/rev] N; 0 = the exact angle
     velocity_cutoff: float = 0.0  # Hz, f_v; 0 = the exact joint velocity
     force_sensor_period: float = 0.0  # s, P; 0 = read at every controller sample
 
