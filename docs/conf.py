@@ -50,6 +50,7 @@ nb_execution_in_temp = True  # the tutorials write their files in a temporary fo
 nb_execution_timeout = 300
 nb_execution_raise_on_error = True
 nb_execution_show_tb = True
+nb_render_markdown_format = "myst"  # a cell's Markdown output may hold tables
 
 autosummary_generate = True
 autodoc_typehints = "none"
