@@ -9,6 +9,7 @@ reference's tables are generated here, at every build, by docs/generate_referenc
 the tutorials (docs/tutorials/*.md, MyST notebooks) are executed by myst-nb.
 """
 
+import os
 import re
 import sys
 from pathlib import Path
@@ -17,6 +18,11 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
 import generate_reference  # noqa: E402 (docs/, on the path above)
+
+# The tutorials run in a temporary folder and read the checkout's files (the
+# identification experiment, the committed stability map) from here; CI installs the
+# package itself, not in editable mode, so they cannot find them from the package.
+os.environ["CONTOUR_DOCS"] = str(HERE)
 
 project = "contour-tracking"
 author = "the contour-tracking authors"
