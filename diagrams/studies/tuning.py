@@ -352,5 +352,8 @@ def main(out_dir: str | None = None, budget: int = BUDGET, suite: str | None = N
     for name, value in train.items():
         held = f", test {test[name]:.4f}" if name in test else ""
         print(f"{name}: train {value:.4f}{held}")
-    print(f"wrote {written} and {out / GENERALISATION}")
+    print(
+        f"wrote {written} and {out / GENERALISATION}; to ship these gains: cp {written} "
+        f"{CONTROLLER_FILE}"
+    )
     return 0
