@@ -16,6 +16,7 @@ from contour_tracking.diagrams.studies.claims import all_claims
 DOCS = Path(__file__).resolve().parent.parent / "docs" / "reproduction"
 # Measured on this machine, not the model: they differ from run to run.
 NOT_THE_MODEL = {"wall_clock_time", "real_time_factor", "provenance", "complete", "files"}
+PROVENANCE = {"controller"}  # which controller ran: the folder's, not compute_metrics'
 ROW = {"row"}  # compute_metrics' numbers again, flat (diagrams.metrics.ROW)
 
 
@@ -39,7 +40,8 @@ def _leaves(value, path=""):
 def test_metrics_equal_the_recorded_ones(runs, name):
     recorded = json.loads((DOCS / name / "metrics.json").read_text())
     ours = compute_metrics(runs[name])
-    for key in NOT_THE_MODEL | ROW | {"diverged", "interrupted", "simulated_time"}:
+    assert recorded["controller"]["name"] == "hybrid"  # the scenario's, rebuildable
+    for key in NOT_THE_MODEL | ROW | PROVENANCE | {"diverged", "interrupted", "simulated_time"}:
         recorded.pop(key, None)
     assert set(recorded) == set(ours)
     for (path, want), (_, got) in zip(_leaves(recorded), _leaves(ours), strict=True):
