@@ -102,6 +102,18 @@ TOLERANCES = {
         absolute=2 * SAMPLE * 1.001,
     ),
     "impact_peak_force": _PEAK,
+    "settling_time": Tolerance(
+        "one sample either way, and 2 % of the time: F_N enters the ±5 % band dated to a "
+        "sample, and where it grazes the band's edge the hold of 0.2 s starts a little "
+        "earlier or later",
+        absolute=SAMPLE * 1.001,
+        relative=0.02,
+    ),
+    "contact_normal_speed": Tolerance(
+        "1 %: the peak of |ṗ·n| over the impact window, sampled as the impact peak is",
+        relative=0.01,
+    ),
+    "statistics_note": _EXACT,
     **{
         f"{q}.{s}": _FORCE
         for q in ("normal_force", "normal_force_error")
@@ -144,7 +156,9 @@ def quantities(result) -> dict:
     chattering settling times, Γ of U_PID over the window (eq. 4.1, per term), and the
     tuner's Γ path and final gains where it runs."""
     logs = result.logs
-    metrics = compute_metrics(logs, diverged=result.diverged is not None)
+    metrics = compute_metrics(
+        logs, diverged=result.diverged is not None, torque_limits=result.torque_limits
+    )
     flat = {}
     for key, value in metrics.items():
         if isinstance(value, dict):

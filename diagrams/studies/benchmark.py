@@ -356,7 +356,12 @@ def judged_on_window(result, steady_from: float) -> dict:
     lift-offs, settling) from first contact, the errors and effort over [steady_from,
     end], and whether it had settled by steady_from (SETTLED)."""
     diverged = result.diverged is not None
-    metrics = compute_metrics(result.logs, window_start=steady_from, diverged=diverged)
+    metrics = compute_metrics(
+        result.logs,
+        window_start=steady_from,
+        diverged=diverged,
+        torque_limits=result.torque_limits,
+    )
     return {
         **result_row(result, metrics),
         **metrics_row(metrics, EFFORT_ROW),

@@ -72,7 +72,14 @@ def map_row(scenario, start, at: float, friction: str = "slip", zero=()) -> dict
     from contour_tracking.diagrams.stability import analyse
 
     result = simulate(scenario)
-    row = judged_row(result, compute_metrics(result.logs, diverged=result.diverged is not None))
+    row = judged_row(
+        result,
+        compute_metrics(
+            result.logs,
+            diverged=result.diverged is not None,
+            torque_limits=result.torque_limits,
+        ),
+    )
     analysis = analyse(scenario, at, start=start, friction=friction)
     first = ""
     if analysis.problems and zero:  # the second guess: the own state, `zero` set to 0
