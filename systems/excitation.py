@@ -45,10 +45,10 @@ class JointExcitationParameters(Checked):
 
     period: float = 0.002  # s, sampling period T
     kp: list[float] = field(default_factory=lambda: [1500.0, 60.0])  # N·m/rad, (base, elbow)
-    kd: list[float] = field(default_factory=lambda: [80.0, 3.0])  # N·m·s/rad
+    kd: list[float] = field(default_factory=lambda: [80.0, 3.0])  # N·m·s/rad, (base, elbow)
     free_tip: list[float] = field(default_factory=lambda: [0.25, 0.30])  # m, multi-sine centre
     amplitudes: list[float] = field(default_factory=lambda: [0.2, 0.4])  # rad, per joint
-    frequencies: list[float] = field(default_factory=lambda: [0.3, 0.7, 1.3, 2.1])  # Hz
+    frequencies: list[float] = field(default_factory=lambda: [0.3, 0.7, 1.3, 2.1])  # Hz, sines
     move_time: float = 1.0  # s, each quintic move, and the press's ramp
     free_time: float = 6.0  # s, the multi-sine
     press_force: float = 40.0  # N, mean normal force of the press

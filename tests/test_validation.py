@@ -2,6 +2,8 @@
 
 import functools
 import pickle
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -10,7 +12,6 @@ from contour_tracking.diagrams import catalogue
 from contour_tracking.diagrams.catalogue import (
     BAD_INPUTS,
     BadInput,
-    render_catalogue,
     try_bad_input,
 )
 from contour_tracking.diagrams.cli import main
@@ -94,8 +95,12 @@ def test_the_studies_inputs_are_tried_through_their_own_commands():
     assert any(b.kind == "yaml" and isinstance(b.value, bytes) for b in BAD_INPUTS)
 
 
-def test_docs_catalogue_is_up_to_date():
-    fresh = render_catalogue([outcome(i) for i in range(len(BAD_INPUTS))])
+def test_docs_catalogue_is_up_to_date(tmp_path):
+    # In a process of its own, as the command writes it: a plug-in another test loaded
+    # here (the identification's excitation) would add its name to the known lists.
+    command = [sys.executable, "-m", "contour_tracking.diagrams.cli", "catalogue-errors"]
+    subprocess.run([*command, "--out", str(tmp_path)], check=True, capture_output=True)
+    fresh = (tmp_path / CATALOGUE.name).read_text()
     assert CATALOGUE.read_text() == fresh, "regenerate with `contour catalogue-errors`"
 
 
