@@ -21,13 +21,16 @@ def test_a_run_below_the_progress_floor_stops_with_its_logs_and_names_the_stiff_
     monkeypatch.setattr(build, "WATCH_TIME", 0.4)
     monkeypatch.setattr(build, "WATCH_INTERVAL", 0.1)
     out = tmp_path / "run"
-    code = main(["run", "thesis_ch3", "--no-figures", "--out", str(out)])
+    # A run long enough to outlast WATCH_TIME on the fastest machine (60 s simulated
+    # takes seconds), so the watchdog, not the run's end, decides.
+    args = ["thesis_ch3", "--set", "duration=60", "--no-figures", "--out", str(out)]
+    code = main(["run", *args])
     err = capsys.readouterr().err
     assert code == EXIT_DIVERGED, err
     assert "simulation too slow at t = " in err and "below the floor of 1e+06" in err
     assert "the stiffest field is friction.Fc2 = 0.2" in err  # the elbow's Coulomb slope
     logs = read_log(out / "log.npz")
-    assert 0 < logs["t"][-1] < 10.0  # stopped early, what it simulated kept
+    assert 0 < logs["t"][-1] < 60.0  # stopped early, what it simulated kept
     assert json.loads((out / "metrics.json").read_text())["complete"] is False
 
 
