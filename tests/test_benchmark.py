@@ -138,6 +138,19 @@ def test_an_unknown_controller_is_named(tmp_path):
         benchmark.load_suite(suite)
 
 
+def test_each_registered_feedforward_enters_on_the_hybrid_controller():
+    from contour_tracking.diagrams.scenario import load_scenario
+    from contour_tracking.systems.choices import FEEDFORWARD
+
+    known = benchmark.known_controllers()
+    for choice in FEEDFORWARD:
+        scenario = load_scenario("circle_convex", known[f"hybrid_{choice.name}"])
+        assert isinstance(scenario.feedforward, choice.parameters), choice.name
+        assert type(scenario.controller).__name__ == "HybridControllerParameters"
+    # The controller file's entry of the same name wins: the thesis's constant gains.
+    assert known["hybrid_constant"] == benchmark.load_controllers()["hybrid_constant"]
+
+
 def test_the_shipped_controller_file_holds_every_tuning_entry():
     shipped = benchmark.load_controllers()
     assert list(shipped) == [t.name for t in tuning.tunables()]

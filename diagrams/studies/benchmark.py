@@ -63,7 +63,7 @@ from contour_tracking.diagrams.studies.runner import (
     run_jobs,
 )
 from contour_tracking.diagrams.typed_yaml import typed_from_file
-from contour_tracking.systems.choices import CONTROLLERS
+from contour_tracking.systems.choices import CONTROLLERS, FEEDFORWARD, HYBRID
 
 CONTROLLER_FILE = Path(__file__).resolve().parent.parent / "controllers.yaml"
 STEADY_LABEL = "steady_from [s]"
@@ -237,8 +237,19 @@ def choice_overrides(choice) -> tuple[str, ...]:
 
 def registered_controllers() -> dict[str, list[str]]:
     """Every registered controller (plug-ins included) by its registry name, at its
-    default gains; a controller file's entry of the same name (tuned gains) wins."""
-    return {choice.name: list(choice_overrides(choice)) for choice in CONTROLLERS}
+    default gains, and the hybrid controller (Table 3.2.2's gains) with each registered
+    feedforward as hybrid_<feedforward> at that one's defaults: the feedforward axis. A
+    controller file's entry of the same name (tuned gains) wins."""
+    return {
+        **{choice.name: list(choice_overrides(choice)) for choice in CONTROLLERS},
+        **{
+            f"hybrid_{choice.name}": [
+                f"controller=!{HYBRID.tag} {{}}",
+                f"feedforward=!{choice.tag} {{}}",
+            ]
+            for choice in FEEDFORWARD
+        },
+    }
 
 
 def known_controllers(path: str | Path = CONTROLLER_FILE) -> dict[str, list[str]]:

@@ -35,18 +35,29 @@ FRICTION_MODEL_SCALES = (0.5, 1.5)  # the friction model off by 50 %, both ways
 METRICS = ("force", "tangential", "gamma_tau")  # what the shares compare, lower is better
 
 
-def peers() -> list[tuple[str, str]]:
-    """(label, feedforward override) of every registered feedforward choice at its
-    defaults, plus the friction model 50 % off both ways; the fuzzy tuner first."""
+def peers(controllers: dict[str, list[str]] | None = None) -> list[tuple[str, list[str]]]:
+    """(label, overrides) of every registered feedforward choice, the fuzzy tuner first:
+    each at the gains `contour tune` found for it (its `hybrid_<name>_tuned` entry of
+    diagrams/controllers.yaml, labelled "(tuned)") where it has one, else at its
+    defaults; the fuzzy tuner also at its thesis parameters, and the friction model also
+    50 % off both ways (its parameters are the model's, nothing to tune)."""
+    from contour_tracking.diagrams.studies.benchmark import load_controllers
+
+    tuned = load_controllers() if controllers is None else controllers
     found = []
     for choice in FEEDFORWARD:
-        found.append((choice.name, f"feedforward=!{choice.tag} {{}}"))
+        defaults = [f"feedforward=!{choice.tag} {{}}"]
+        entry = tuned.get(f"hybrid_{choice.name}_tuned")
+        if entry is None or choice.name == "fuzzy":
+            found.append((choice.name, defaults))
+        if entry is not None:
+            found.append((f"{choice.name} (tuned)", list(entry)))
         if choice.name == "friction_model":
             found += [
-                (f"friction_model ×{s:g}", f"feedforward=!{choice.tag} {{scale: {s}}}")
+                (f"friction_model ×{s:g}", [f"feedforward=!{choice.tag} {{scale: {s}}}"])
                 for s in FRICTION_MODEL_SCALES
             ]
-    found.sort(key=lambda peer: peer[0] != "fuzzy")
+    found.sort(key=lambda peer: not peer[0].startswith("fuzzy"))  # the fuzzy tuner first
     return found
 
 
@@ -119,7 +130,8 @@ def run_passes(out_dir, passes: int = PASSES, **options) -> dict[str, list]:
     """The repeated task with every peer; label → per-pass [force, e_s]."""
     labelled = peers()
     jobs = [
-        job({"feedforward": label}, (SCENARIO, [*_repeated(passes), ov])) for label, ov in labelled
+        job({"feedforward": label}, (SCENARIO, [*_repeated(passes), *ov]))
+        for label, ov in labelled
     ]
     outcome = run_jobs(jobs, out_dir, worker=pass_row, columns=("passes",), **options)
     outcome.require_no_failures()
@@ -134,24 +146,29 @@ def sampled(settings: list[dict], count: int | None) -> list[dict]:
     return [settings[math.floor(i * step)] for i in range(count)]
 
 
-def run_settings(settings: list[dict], out_dir, **options) -> list[list]:
-    """Every peer at every setting; per setting, per peer, window_errors."""
+def setting_specs(setting: dict, labelled: list[tuple[str, list[str]]]) -> list[tuple]:
+    """(scenario, overrides) of each peer at one setting: the peer's overrides first, so
+    that a tuned entry's `controller=!... {}` does not undo the setting's cut-off."""
     from contour_tracking.diagrams.studies.calibration import overrides
 
+    return [(SCENARIO, [*ov, *overrides(setting)]) for _, ov in labelled]
+
+
+def run_settings(settings: list[dict], out_dir, **options) -> list[list]:
+    """Every peer at every setting; per setting, per peer, window_errors."""
     labelled = peers()
-    jobs = [job(s, *((SCENARIO, [*overrides(s), ov]) for _, ov in labelled)) for s in settings]
+    jobs = [job(s, *setting_specs(s, labelled)) for s in settings]
     outcome = run_jobs(jobs, out_dir, worker=setting_row, columns=("errors",), **options)
     outcome.require_no_failures()
     return [row["errors"] for row in outcome.rows]
 
 
-def shares(results: list[list]) -> dict[str, list[list[float | None]]]:
+def shares(results: list[list], labels: list[str]) -> dict[str, list[list[float | None]]]:
     """peer label → per window rule, per metric: the share of settings in which the
-    fuzzy tuner (index 0) has the strictly lower value; a setting where either has no
+    fuzzy tuner (labels[0]) has the strictly lower value; a setting where either has no
     window counts against the fuzzy tuner."""
-    labelled = peers()
     found = {}
-    for p, (label, _) in enumerate(labelled[1:], start=1):
+    for p, label in enumerate(labels[1:], start=1):
         per_rule = []
         for r in range(len(results[0][0])):
             row = []
@@ -273,7 +290,7 @@ def main(
     record = json.loads(Path(calibration or DEFAULT_CALIBRATION).read_text())
     chosen = sampled(admissible_settings(record), settings)
     results = run_settings(chosen, out / "tuner_peers" / "settings", **options)
-    found = shares(results)
+    found = shares(results, [label for label, _ in peers()])
     markdown, figure = out / "tuner_peers.md", out / "tuner_peers_passes.png"
     rows = len(per_pass) + len(results)
     with after_the_runs(
@@ -284,8 +301,13 @@ def main(
         text = (
             "# The fuzzy tuner against its peers\n\n"
             "Generated by `contour study-peers` (diagrams/studies/tuner_peers.py); the "
-            "peers' laws are in docs/model.md §16. Each peer runs at its registry defaults "
-            "(not re-tuned here; `contour tune` tunes each over its declared gains).\n\n"
+            "peers' laws are in docs/model.md §16. Each peer that declares gains runs at the "
+            "gains `contour tune` found for it (diagrams/controllers.yaml, the same "
+            'procedure and budget as the controllers: "(tuned)"); the fuzzy tuner also '
+            "at its thesis parameters, against which the shares are counted; the others "
+            "at their defaults (the friction model's parameters are the model's; the "
+            "iterative learning learns between passes, which a one-pass tuning run "
+            "cannot see).\n\n"
             f"## The repeated task\n\n{SCENARIO}, the 5 cm move done {passes} times back "
             "and forth (0.5 s at rest between passes). RMS force error and RMS e_s over "
             "each pass's cruise at constant speed.\n\n"
