@@ -472,6 +472,61 @@ BAD_INPUTS = [
         "simulator.target_realtime_rate=-1",
         "simulator.target_realtime_rate = -1.0: must be >= 0",
     ),
+    # Accepted once, and validation itself never ended (it walks the move at 1 mm steps and
+    # integrates a graph wall's s from its origin) or a traceback: astronomical values.
+    _set(
+        "a move of 10³⁰ m",
+        "references.distance=1e30",
+        "references.distance = 1e+30: must be <= 10 m",
+    ),
+    _set(
+        "a sine wall offset 10³⁰ m",
+        "wall.contour.offset=1e30",
+        "wall.contour.offset = 1e+30: must be in [-2, 2] m",
+        "sine_wall",
+    ),
+    _set(
+        "a sine wall offset −10³⁰ m",
+        "wall.contour.offset=-1e30",
+        "wall.contour.offset = -1e+30: must be in [-2, 2] m",
+        "sine_wall",
+    ),
+    _set(
+        "a graph wall's origin 10³⁰ m away",
+        "wall.contour.origin=[0.5, 1e30]",
+        "wall.contour.origin = [0.5, 1e+30]: must be two numbers in [-2, 2] m",
+        "sine_wall",
+    ),
+    _set(
+        "a polynomial wall whose s at the start is −5.6·10²⁷ m",
+        "wall.contour=!PolynomialWall {coefficients: [0, 0, 1e30]}",
+        "start.tip = [0.47, 0.35]: must be within 10 m along the contour of its s = 0",
+    ),
+    _set(
+        "a controller period of 10³⁰ s",
+        "controller.period=1e30",
+        "controller.period = 1e+30: must be <= 1 s",
+    ),
+    _set(
+        "a force sensor period of 10³⁰⁸ s",
+        "loop.force_sensor_period=1e308",
+        "loop.force_sensor_period = 1e+308: must be <= 1 s",
+    ),
+    _set(
+        "references starting at 10³⁰ s",
+        "references.start_time=1e30",
+        "references.start_time = 1e+30: must be in [-1e+06, 1e+06] s",
+    ),
+    _set(
+        "a dwell of 10³⁰ s",
+        "references.dwell=1e30",
+        "references.dwell = 1e+30: must be <= 1000000 s",
+    ),
+    _set(
+        "a force step at 10³⁰ s",
+        "references.force_profile=!ForceStep {time: 1e30}",
+        "references.force_profile.time = 1e+30: must be in [-1e+06, 1e+06] s",
+    ),
     # Accepted once, and a run that crawls: a contour or contact too stiff for the step.
     _set(
         "a sine wall of 1 µm wavelength",

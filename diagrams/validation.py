@@ -21,10 +21,13 @@ It walks the scenario's fields (dataclasses, the union choices made, lists):
    (WallParameters); Coulomb friction ≥ 0, its smoothing scale > 0; the PID gains ≥ 0, the
    period and the low-pass cut-off > 0, torque limits None or two values > 0
    (HybridControllerParameters); the force reference ≥ 0, the speed > 0, ramp times ≥ 0
-   (0: a jump to the speed) and the ramps within `distance`, a force profile's values ≥ 0,
+   (0: a jump to the speed) and the ramps within `distance`, `distance` at most 10 m, the
+   start, dwell and a profile's times within ±10⁶ s, a force profile's values ≥ 0,
    durations and frequencies > 0, a sine's amplitude ≤ normal_force (ReferenceParameters);
-   the tuner's corners small < big, λ and rule strengths ≥ 0, forgetting
-   factor in [0, 1], two initial gains, k_V's error input position or velocity
+   a graph wall's origin and a sine's offset within ±2 m, s being integrated from there
+   (SineWall, PolynomialWall); the force sensor's period at most 1 s (LoopParameters);
+   the tuner's corners small < big, λ and rule strengths ≥ 0, forgetting factor in
+   [0, 1], two initial gains, k_V's error input position or velocity
    (FuzzyTunerParameters). Each refuses NaN and ±inf.
 2. The fields that are no system's, here: the plant step ≥ 0, the start tip an (x, y)
    pair, elbow_sign ±1, duration > 0; Drake's SimulatorConfig: accuracy and max step
@@ -33,9 +36,10 @@ It walks the scenario's fields (dataclasses, the union choices made, lists):
    must be finite.
 3. Across fields, each once the fields it reads are in range: the start tip within the
    arm's reach, |l1 − l2| ≤ r ≤ l1 + l2, within START_DISTANCE of the wall, and on the
-   free side of the wall or contour; the move along the contour inside the reach too
-   (penetration < 0); feedforward gains only for a controller that takes them; with a
-   discrete plant, the controller's period a whole
+   free side of the wall or contour, its s within MAX_START_ARC of the contour's s = 0;
+   the move along the contour inside the reach too (penetration < 0); the controller's
+   period in [MIN_CONTROLLER_PERIOD, MAX_CONTROLLER_PERIOD]; feedforward gains only for a
+   controller that takes them; with a discrete plant, the controller's period a whole
    multiple of its step (to 1e-9 relative), since a sample between plant steps reads a
    state up to one step old; duration (the end time of the run) after
    simulator.start_time.
@@ -90,6 +94,7 @@ MIN_MAX_STEP = 1e-5  # s: a 10 s run of at least 10⁶ steps (the thesis runs ta
 MIN_ACCURACY = 1e-10  # the tight reference runs use 1e-8 (diagrams/accuracy.py)
 MIN_REALTIME_RATE = 0.1  # a rate below it: a 10 s run paced to over 100 s of wall time
 MIN_CONTROLLER_PERIOD = 1e-4  # s: 10⁵ Python updates a simulated second (the thesis: 500)
+MAX_CONTROLLER_PERIOD = 1.0  # s: a force loop sampled less than once a second is no loop
 
 
 def _simulator_errors(path: str, config) -> list[ParameterError]:
@@ -126,10 +131,13 @@ def _start_time_errors(path: str, start_time: float) -> list[ParameterError]:
 
 
 def _controller_period_errors(scenario) -> list[ParameterError]:
-    """A sampling period the Python controller can keep up with (any controller)."""
+    """A sampling period the Python controller can keep up with, and a loop's (any
+    controller)."""
     period = scenario.controller.period
     note = " (each sample is a Python update; a shorter period makes a run take hours)"
-    return at_least("controller.period", period, MIN_CONTROLLER_PERIOD, "s", note)
+    return at_least("controller.period", period, MIN_CONTROLLER_PERIOD, "s", note) or at_most(
+        "controller.period", period, MAX_CONTROLLER_PERIOD, "s", " (a force loop's sample period)"
+    )
 
 
 # The fields that are not a system's parameters (diagrams/scenario.py's own and Drake's
@@ -162,6 +170,9 @@ def _field_errors(obj, path: str) -> list[ParameterError]:
 
 
 START_DISTANCE = 0.1  # m, how far off the wall a run may start (the thesis's: 3 cm)
+# m, the start's s at most: a graph wall steep between its origin and the start (x = 10³⁰·y²)
+# puts s astronomically far, and inverting s(v) from there integrates panels all the way.
+MAX_START_ARC = 10.0
 
 
 def _start_errors(scenario) -> list[ParameterError]:
@@ -185,16 +196,21 @@ def _start_errors(scenario) -> list[ParameterError]:
         note = f" from the base (it is {math.hypot(x, y):.4f} m)"
         return [ParameterError("start.tip", start.tip, reach, note=note)]
     try:
-        depth = scenario.wall.geometry().frame(x, y).penetration
+        frame = scenario.wall.geometry().frame(x, y)
     except ZeroDivisionError:  # a circle's centre: every direction is its normal
         note = " (the wall's normal is undefined there)"
         return [ParameterError("start.tip", start.tip, "away from the circle's centre", note=note)]
+    depth = frame.penetration
     if depth >= 0.0:
         where = f" (it is {100 * depth:.3g} cm inside)" if depth > 0 else " (it is on the wall)"
         return [ParameterError("start.tip", start.tip, "on the free side of the wall", note=where)]
     if -depth > START_DISTANCE:
         allowed = f"within {START_DISTANCE:g} m of the wall"
         note = f" (it is {-depth:.3g} m away; the tool approaches along the wall's normal)"
+        return [ParameterError("start.tip", start.tip, allowed, note=note)]
+    if abs(frame.s) > MAX_START_ARC:
+        allowed = f"within {MAX_START_ARC:g} m along the contour of its s = 0"
+        note = f" (its s is {frame.s:.3g} m; the move's points are integrated from s = 0)"
         return [ParameterError("start.tip", start.tip, allowed, note=note)]
     return []
 
@@ -350,6 +366,7 @@ def _friction_errors(scenario) -> list[ParameterError]:
 # Checks across fields, each with the fields it reads: it runs only when they are in range.
 _URDF_ARM = ("arm.path", "arm.tool_frame", "arm.posture")  # a UrdfArm's, for its chain
 _ACROSS = [
+    (("controller.period",), _controller_period_errors),  # first: the curvature reads it
     (("wall", "start", "references", "controller.period"), _curvature_errors),
     (("arm.l1", "arm.l2", *_URDF_ARM, "start", "wall.line", "wall.contour"), _start_errors),
     (
@@ -358,7 +375,6 @@ _ACROSS = [
     ),
     (("feedforward", "controller"), _feedforward_errors),
     (("arm", "friction"), _friction_errors),
-    (("controller.period",), _controller_period_errors),
     (("controller.period", "plant.time_step"), _plant_step_errors),
     (("arm", "start", "wall", "friction", "references"), _stiffness_errors),
     (("wall", "start", "references", "arm"), _wrap_errors),

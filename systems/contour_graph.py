@@ -48,6 +48,7 @@ from contour_tracking.systems.parameter_checks import (
     at_least,
     finite,
     pair,
+    within,
 )
 
 _NODES, _WEIGHTS = (a.tolist() for a in np.polynomial.legendre.leggauss(12))
@@ -183,11 +184,20 @@ class GraphWallGeometry(ContourGeometry):
         return self.frame_on_wall(MATH, 0.0, self._v_at(s))
 
 
+# m: how far from the arm's base a graph wall's origin (each coordinate) and a sine's
+# offset may lie; the arms here reach under 0.8 m. s is integrated on panels from the
+# origin (v = 0) to the tip's foot, a table that grows with the distance (at 10³⁰ m it
+# never ends): at 2 m and the shortest wavelength, 1 mm, about 4·10⁴ panels.
+MAX_ORIGIN = 2.0
+FROM_ORIGIN = " (s is integrated on panels from the wall's origin; farther, their table crawls)"
+
+
 def _frame_errors(wall, path: str) -> list[ParameterError]:
-    return [
-        *pair(f"{path}.origin", wall.origin, "(x, y) in m"),
-        *finite(f"{path}.angle", wall.angle),
-    ]
+    placed = pair(f"{path}.origin", wall.origin, "(x, y) in m")
+    if not placed and max(map(abs, wall.origin)) > MAX_ORIGIN:
+        allowed = f"two numbers in [-{MAX_ORIGIN:g}, {MAX_ORIGIN:g}]"
+        placed = [ParameterError(f"{path}.origin", wall.origin, allowed, "m", FROM_ORIGIN)]
+    return [*placed, *finite(f"{path}.angle", wall.angle)]
 
 
 # s is integrated on panels of wavelength/16 from the wall's origin: below 1 mm, more
@@ -213,7 +223,7 @@ class SineWall(Checked):
             *finite(f"{path}.amplitude", self.amplitude),
             *at_least(f"{path}.wavelength", self.wavelength, MIN_WAVELENGTH, "m", PANELS),
             *finite(f"{path}.phase", self.phase),
-            *finite(f"{path}.offset", self.offset),
+            *within(f"{path}.offset", self.offset, -MAX_ORIGIN, MAX_ORIGIN, " m" + FROM_ORIGIN),
             *_frame_errors(self, path),
         ]
 

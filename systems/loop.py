@@ -26,6 +26,7 @@ from pydrake.systems.primitives import (
 from contour_tracking.systems.parameter_checks import (
     Checked,
     ParameterError,
+    at_most,
     non_negative,
     within,
 )
@@ -34,6 +35,8 @@ from contour_tracking.systems.wall_contact import law_system
 MAX_DELAY_SAMPLES = 100  # a delay of 100 samples (0.2 s at the thesis's 2 ms) is no loop
 MAX_ACTUATOR_BANDWIDTH = 1e4  # Hz: a faster lag only makes the integrator's steps tiny
 MIN_ENCODER_COUNTS, MAX_ENCODER_COUNTS = 4, 2**32  # counts/rev
+MAX_FORCE_SENSOR_PERIOD = 1.0  # s
+SLOWEST_SENSOR = " (a force sensor read less than once a second is no force loop)"
 
 
 @dataclass
@@ -101,12 +104,10 @@ class LoopParameters(Checked):
         errors += non_negative(
             f"{path}.velocity_cutoff", self.velocity_cutoff, "Hz", " (0 = the exact q̇)"
         )
+        period_path, period = f"{path}.force_sensor_period", self.force_sensor_period
         errors += non_negative(
-            f"{path}.force_sensor_period",
-            self.force_sensor_period,
-            "s",
-            " (0 = read at every controller sample)",
-        )
+            period_path, period, "s", " (0 = read at every controller sample)"
+        ) or at_most(period_path, period, MAX_FORCE_SENSOR_PERIOD, "s", SLOWEST_SENSOR)
         return errors
 
     def period_errors(self, path: str, period: float) -> list[ParameterError]:

@@ -33,13 +33,21 @@ from contour_tracking.systems.parameter_checks import (
     Checked,
     ParameterError,
     at_least,
-    finite,
+    at_most,
     non_negative,
     positive,
     within,
 )
 
 PUSH = " (the wall can only push)"
+# m: the longest move. Validation walks it at 1 mm steps against the arm's reach
+# (diagrams/validation.py); 10 m is over 7 times the thesis arm's reach diameter, 1.36 m.
+MAX_DISTANCE = 10.0
+LONGEST_MOVE = " (a move along the contour inside the arm's reach)"
+# s: the latest start, step or ramp and the longest ramp or dwell. A run is at most 250 000 samples
+# (diagrams/validation.py), 2.5·10⁵ s at the longest controller period, 1 s; at 10³⁰ s
+# the trajectory's knots round onto each other.
+MAX_TIME = 1e6
 
 
 @dataclass
@@ -51,7 +59,7 @@ class ForceStep(Checked):
 
     def errors(self, path: str) -> list[ParameterError]:
         return [
-            *finite(f"{path}.time", self.time),
+            *within(f"{path}.time", self.time, -MAX_TIME, MAX_TIME, " s"),
             *non_negative(f"{path}.value", self.value, "N", PUSH),
         ]
 
@@ -66,8 +74,11 @@ class ForceRamp(Checked):
 
     def errors(self, path: str) -> list[ParameterError]:
         return [
-            *finite(f"{path}.start", self.start),
-            *positive(f"{path}.duration", self.duration, "s"),
+            *within(f"{path}.start", self.start, -MAX_TIME, MAX_TIME, " s"),
+            *(
+                positive(f"{path}.duration", self.duration, "s")
+                or at_most(f"{path}.duration", self.duration, MAX_TIME, "s")
+            ),
             *non_negative(f"{path}.value", self.value, "N", PUSH),
         ]
 
@@ -86,7 +97,7 @@ class ForceSine(Checked):
         return [
             *non_negative(f"{path}.amplitude", self.amplitude, "N"),
             *positive(f"{path}.frequency", self.frequency, "Hz"),
-            *finite(f"{path}.start", self.start),
+            *within(f"{path}.start", self.start, -MAX_TIME, MAX_TIME, " s"),
         ]
 
 
@@ -117,10 +128,16 @@ class ReferenceParameters(Checked):
             *positive(f"{path}.cruise_speed", self.cruise_speed, "m/s"),
             *non_negative(f"{path}.accel_time", self.accel_time, "s"),
             *non_negative(f"{path}.decel_time", self.decel_time, "s"),
-            *positive(f"{path}.distance", self.distance, "m"),
-            *finite(f"{path}.start_time", self.start_time),
+            *(
+                positive(f"{path}.distance", self.distance, "m")
+                or at_most(f"{path}.distance", self.distance, MAX_DISTANCE, "m", LONGEST_MOVE)
+            ),
+            *within(f"{path}.start_time", self.start_time, -MAX_TIME, MAX_TIME, " s"),
             *within(f"{path}.passes", self.passes, 1, 1000, " passes"),
-            *non_negative(f"{path}.dwell", self.dwell, "s"),
+            *(
+                non_negative(f"{path}.dwell", self.dwell, "s")
+                or at_most(f"{path}.dwell", self.dwell, MAX_TIME, "s")
+            ),
         ]
         if not errors:  # the ramps' distance below needs every field in range
             speed, accel, decel = self.cruise_speed, self.accel_time, self.decel_time
