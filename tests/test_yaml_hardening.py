@@ -32,13 +32,14 @@ CASES = {  # file text → the message's problem
 
 @pytest.mark.parametrize("name", CASES)
 def test_an_odd_scenario_file_gets_one_clear_error(tmp_path, name):
+    """Fast in this process's CPU time, which a loaded machine's other work does not add to."""
     text, problem = CASES[name]
     path = tmp_path / "scenario.yaml"
     path.write_text(text)
-    start = time.perf_counter()
+    start = time.process_time()
     with pytest.raises(ScenarioError) as raised:
         load_scenario(str(path))
-    assert time.perf_counter() - start < 2.0  # fails fast, nothing expanded
+    assert time.process_time() - start < 2.0  # fails fast, nothing expanded
     message = str(raised.value)
     assert message.startswith(str(path)) and problem in message and "\n" not in message
 
