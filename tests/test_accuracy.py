@@ -80,6 +80,7 @@ def test_a_fixed_step_scheme_is_compared_with_a_tight_error_controlled_run():
     assert "F_N_rms" in comparison["failures"]
 
 
+@pytest.mark.slow  # 1.7–3.5 s each, 25 cases: 75 s of the file's 93 s alone
 @pytest.mark.parametrize("name", list(CASES))
 def test_each_shipped_case_reports_every_number_as_a_tight_run_does(name):
     # Every number within its tolerance (diagrams/accuracy.py, each with its reason), a
@@ -90,6 +91,7 @@ def test_each_shipped_case_reports_every_number_as_a_tight_run_does(name):
     assert comparison["quantities"]["status"]["ours"] == "ok"
 
 
+@pytest.mark.slow  # 2.7 s: both chapters' runs at the tight accuracy
 def test_the_nine_claims_keep_their_verdicts_and_margins_at_a_tight_accuracy():
     scenarios = [load_scenario(name) for name in CHAPTERS]
     ours, reference = claims_row(*scenarios), claims_row(*(tight(s) for s in scenarios))
