@@ -13,7 +13,7 @@
 #
 #     contour benchmark benchmarks/suites/feedforward.yaml    # → out/benchmark/feedforward/
 #
-# Results: docs/benchmark/feedforward/leaderboard.md.
+# Results: docs/benchmark_feedforward/leaderboard.md.
 cases:
   line: {scenario: thesis_ch3}          # the thesis wall x = 0.5 m
   disc: {scenario: circle_convex}       # R = 0.1 m, convex
