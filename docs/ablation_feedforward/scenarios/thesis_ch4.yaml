@@ -27,6 +27,7 @@ wall:
   k_b_wall: 200.0
   friction_coefficient: 0.0
   friction_velocity_scale: 0.001
+  law: {}
 friction:
   Fc1: 2.0
   Fc2: 0.2
@@ -49,6 +50,8 @@ references:
   decel_time: 1.0
   distance: 0.05
   start_time: 0.0
+  passes: 1
+  dwell: 0.5
   force_profile: null
 feedforward: !FuzzyTunerParameters
   learning_rate: 0.0001
@@ -71,8 +74,8 @@ feedforward: !FuzzyTunerParameters
     dK_BS: 10.0
     dK_BB: 3.0
   initial_gains: [1.0, 1.0]
-  period: 0.002
   chattering: {}
+approach: {}
 start:
   tip: [0.47, 0.35]
   elbow_sign: -1
@@ -81,6 +84,12 @@ sensor:
   seed: 0
   bias: [0.0, 0.0]
   time_constant: 0.0
+loop:
+  delay_samples: 0
+  actuator_bandwidth: 0.0
+  encoder_counts: 0
+  velocity_cutoff: 0.0
+  force_sensor_period: 0.0
 duration: 10.0
 simulator:
   integration_scheme: runge_kutta3
@@ -90,3 +99,4 @@ simulator:
   start_time: 0.0
   target_realtime_rate: 0.0
   publish_every_time_step: false
+plugins: []
