@@ -72,6 +72,7 @@ from contour_tracking.systems.planar_arm import (
 from contour_tracking.systems.port_layout import with_named_ports
 from contour_tracking.systems.references import ContactReferences
 from contour_tracking.systems.scara_arm import AddScaraArm
+from contour_tracking.systems.torque_replay import TorqueReplay
 from contour_tracking.systems.wall_contact import WallContact, sensed_normal_force
 
 # The log is taken at the controller's period (2 ms in the thesis), so that row k is the
@@ -314,6 +315,74 @@ def _add_sensed_normal(builder: DiagramBuilder, scenario: Scenario, state, force
     return normal.get_output_port()
 
 
+def _add_arm_and_wall(builder: DiagramBuilder, scenario: Scenario):
+    """The arm (_add_plant) and the wall, named "wall", on the arm's state, its
+    contact torque on the arm's applied_generalized_force; (plant, wall)."""
+    plant, chain, arm = _add_plant(builder, scenario), arm_chain(scenario), scenario.arm
+    wall = builder.AddNamedSystem(
+        "wall",
+        WallContact(l1=arm.l1, l2=arm.l2, params=scenario.wall)
+        if chain is None
+        else WallContact(params=scenario.wall, chain=chain),
+    )
+    builder.Connect(plant.GetOutputPort("state"), wall.GetInputPort("arm_state"))
+    # The −J_Mᵀ F_e term of eq. 3.1.1, moved to the right-hand side.
+    builder.Connect(
+        wall.GetOutputPort("contact_joint_torque"), plant.GetInputPort("applied_generalized_force")
+    )
+    return plant, wall
+
+
+def replay_torque(scenario: Scenario, t, tau, held: bool, starts: dict) -> dict[str, np.ndarray]:
+    """The open loop of the output-error fit (docs/model.md §20.5): the scenario's arm,
+    its wall and force sensor (with the scenario's noise: set noise_std = 0 for the
+    model's output), driven by the torque samples τ [N·m] (N, n) at the times t [s]
+    (TorqueReplay, held or linear), no controller. `starts`: row → (q, q̇, F_measured)
+    at that row, each a segment's initial state (the sensor's lag, if any, starts at
+    F_measured); row 0 among them. Returns q (N, n) and F_measured (N, 2) at every row
+    (a DivergenceError if the integrator gives up or crawls)."""
+    t = np.asarray(t, dtype=float)
+    builder = DiagramBuilder()
+    plant, wall = _add_arm_and_wall(builder, scenario)
+    period = float(np.median(np.diff(t)))
+    source = builder.AddNamedSystem("torque", TorqueReplay(t, tau, period, held))
+    builder.Connect(source.get_output_port(), plant.GetInputPort("actuation"))
+    force_measured = _add_sensor(builder, scenario, wall.GetOutputPort("tool_tip_force"))
+    diagram = builder.Build()
+    simulator = Simulator(diagram)
+    ApplySimulatorConfig(scenario.simulator, simulator)
+    context = simulator.get_mutable_context()
+    arm = plant.GetMyMutableContextFromRoot(context)
+    lag = diagram.GetSubsystemByName("sensor") if scenario.sensor.time_constant > 0 else None
+    lag = lag and lag.GetSubsystemByName("lag")
+    hold = source.GetSubsystemByName("hold") if held else None
+    force_context = force_measured.get_system().GetMyContextFromRoot(context)
+    state = plant.GetOutputPort("state")
+    q = np.empty((t.size, state.size() // 2))
+    F = np.empty((t.size, 2))
+    try:
+        with _Watchdog(context):
+            for k in range(t.size):
+                if k in starts:
+                    q0, v0, F0 = starts[k]
+                    context.SetTime(t[k])
+                    plant.SetPositions(arm, q0)
+                    plant.SetVelocities(arm, v0)
+                    if lag is not None:
+                        lag.GetMyMutableContextFromRoot(context).SetContinuousState(F0)
+                    if hold is not None:
+                        hold.GetMyMutableContextFromRoot(context).SetDiscreteState(tau[k])
+                    simulator.Initialize()
+                else:
+                    simulator.AdvanceTo(t[k])
+                q[k] = state.Eval(arm)[: q.shape[1]]
+                F[k] = force_measured.Eval(force_context)
+    except (_CrawlingError, RuntimeError) as error:
+        at = context.get_time()
+        raise DivergenceError(f"replay diverged at t = {at:.4f} s: {error}", at) from None
+    return {"q": q, "F_measured": F}
+
+
 def arm_chain(scenario: Scenario) -> PlanarChain | None:
     """The UrdfArm's kinematic chain; None for the SCARA (its closed form)."""
     return load_arm(scenario.arm).chain if isinstance(scenario.arm, UrdfArm) else None
@@ -353,22 +422,9 @@ def build_diagram(scenario: Scenario, controller=None) -> BuiltDiagram:
     a System, or a factory called with the scenario, that keeps the contract of
     systems/controller_contract.py."""
     builder = DiagramBuilder()
-    arm = scenario.arm
-    plant = _add_plant(builder, scenario)
+    plant, wall = _add_arm_and_wall(builder, scenario)
     surface = scenario.wall.geometry()
-    chain = arm_chain(scenario)
-    wall = builder.AddNamedSystem(
-        "wall",
-        WallContact(l1=arm.l1, l2=arm.l2, params=scenario.wall)
-        if chain is None
-        else WallContact(params=scenario.wall, chain=chain),
-    )
     state = plant.GetOutputPort("state")
-    builder.Connect(state, wall.GetInputPort("arm_state"))
-    # The −J_Mᵀ F_e term of eq. 3.1.1, moved to the right-hand side.
-    builder.Connect(
-        wall.GetOutputPort("contact_joint_torque"), plant.GetInputPort("applied_generalized_force")
-    )
 
     x0, y0 = tip_positions(scenario, start_positions(scenario))
     references = builder.AddNamedSystem(

@@ -115,6 +115,15 @@ class AnalyticScaraArm(LeafSystem):
         x.SetAtIndex(0, float(q[0]))
         x.SetAtIndex(1, float(q[1]))
 
+    def SetVelocities(self, context, v) -> None:
+        """Sets the joint velocities (q̇1, q̇2) [rad/s] in this system's `context`, as
+        `MultibodyPlant.SetVelocities` (angles kept)."""
+        if len(v) != 2:
+            raise ValueError(f"SetVelocities: expected 2 joint velocities, got {len(v)}")
+        x = context.get_mutable_continuous_state_vector()
+        x.SetAtIndex(2, float(v[0]))
+        x.SetAtIndex(3, float(v[1]))
+
     def DoCalcTimeDerivatives(self, context, derivatives):
         # Runs at every integrator stage: scalars and `math` only; tolist() hands over
         # Python floats, on which arithmetic is faster than on numpy scalars.
