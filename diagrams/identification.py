@@ -10,6 +10,7 @@ component F_N. Every problem with it is a LogError, one line naming the column o
 
 import csv
 import math
+import re
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -321,34 +322,128 @@ ILL_CONDITIONED = 1e3  # the scaled regressor's condition number above which we 
 SLOW = 20.0
 
 
-def parse_fit(text: str) -> list[str]:
-    """`Fc1,B1,k_wall` (or scenario paths, `friction.Fc1`) → the parameter names."""
-    paths = {path: name for name, (path, _, _) in PARAMETERS.items()}
-    names = []
+# Fitted by output error (docs/model.md §20.5), entering the model nonlinearly: the
+# field's name → (scenario path, unit, group). The bounds are the field's validation
+# range (validation_range), or the user's `NAME=LO:HI` within it.
+OUTPUT_ERROR = {
+    "v_s": ("friction.velocity_scale", "rad/s", "joint friction"),
+    "tau_s": ("sensor.time_constant", "s", "force sensor"),
+    "n_hc": ("wall.law.exponent", "–", "Hunt–Crossley wall"),
+    "k_hc": ("wall.law.stiffness", "N/mⁿ", "Hunt–Crossley wall"),
+    "alpha_hc": ("wall.law.damping", "s/m", "Hunt–Crossley wall"),
+}
+FIELDS = PARAMETERS | OUTPUT_ERROR
+FORMS = ("open", "closed")  # --output-error: the logged τ replayed, or the loop closed
+
+
+def fit_percent(y: np.ndarray, y_hat: np.ndarray) -> float:
+    """100·(1 − ‖y − ŷ‖/‖y − ȳ‖), the normalised-RMS fit: 100 exact, 0 no better than
+    the mean."""
+    return 100.0 * (1.0 - np.linalg.norm(y - y_hat) / np.linalg.norm(y - y.mean()))
+
+
+def parse_fit(text: str) -> dict[str, tuple[float, float] | None]:
+    """`Fc1,B1,v_s=1e-4:1e-2` (or scenario paths, `friction.Fc1`) → each parameter's
+    name and the bounds given with it (output error only; None: none given)."""
+    paths = {path: name for name, (path, _, _) in FIELDS.items()}
+    fit = {}
     for item in (s.strip() for s in text.split(",")):
-        name = paths.get(item, item)
-        if name not in PARAMETERS:
-            raise LogError(f"--fit {item!r}: not fittable; fittable: {', '.join(PARAMETERS)}")
-        names.append(name)
-    if len(set(names)) != len(names):
-        raise LogError(f"--fit {text!r}: a parameter named twice")
-    return names
+        field_name, _, bounds = item.partition("=")
+        name = paths.get(field_name, field_name)
+        if name not in FIELDS:
+            raise LogError(f"--fit {item!r}: not fittable; fittable: {', '.join(FIELDS)}")
+        if name in fit:
+            raise LogError(f"--fit {text!r}: a parameter named twice")
+        fit[name] = _bounds(item, name, bounds) if bounds else None
+    return fit
+
+
+def _bounds(item: str, name: str, text: str) -> tuple[float, float]:
+    if name not in OUTPUT_ERROR:
+        raise LogError(f"--fit {item!r}: bounds are for output error ({', '.join(OUTPUT_ERROR)})")
+    try:
+        lo, hi = (float(v) for v in text.split(":"))
+    except ValueError:
+        raise LogError(f"--fit {item!r}: bounds must be LO:HI, two numbers") from None
+    if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+        raise LogError(f"--fit {item!r}: bounds must be finite with LO < HI")
+    return lo, hi
+
+
+def _owner(scenario, name: str):
+    """(the dataclass holding `name`'s field, its path, the field); a LogError when the
+    scenario's choice has no such field (a SpringDamper wall has no exponent)."""
+    *head, leaf = FIELDS[name][0].split(".")
+    obj = scenario
+    for part in head:
+        obj = getattr(obj, part)
+    if not hasattr(obj, leaf):
+        raise LogError(
+            f"--fit {name}: the scenario's {'.'.join(head)} is !{type(obj).__name__}, "
+            f"which has no {leaf}"
+        )
+    return obj, ".".join(head), leaf
+
+
+def validation_range(scenario, name: str) -> tuple[float, float, list[str]]:
+    """The field's range as its dataclass checks it (systems/parameter_checks.py): its
+    errors() at ∓1e300 read back ("> 0", ">= 0", "<= b", "in [a, b]"): (lo, hi, the
+    allowed texts). An open end is ±inf."""
+    owner, head, leaf = _owner(scenario, name)
+    lo, hi, allowed = -math.inf, math.inf, []
+    for probe in (-1e300, 1e300):
+        for error in replace(owner, **{leaf: probe}).errors(head):
+            if error.path != f"{head}.{leaf}" or error.allowed in allowed:
+                continue
+            allowed.append(error.allowed)
+            inside = re.fullmatch(r"in \[(\S+), (\S+)\]", error.allowed)
+            side = re.fullmatch(r"(>=?|<=) (\S+)", error.allowed)
+            if inside:
+                lo, hi = float(inside[1]), float(inside[2])
+            elif side and side[1] == "<=":
+                hi = float(side[2])
+            elif side:
+                lo = float(side[2])
+    return lo, hi, allowed
+
+
+def output_error_bounds(scenario, name: str, given) -> tuple[float, float]:
+    """The bounds of `name`'s fit: `given` (LO, HI) if each end passes the field's own
+    check, else its validation range if both ends are finite; a LogError otherwise."""
+    owner, head, leaf = _owner(scenario, name)
+    lo, hi, allowed = validation_range(scenario, name)
+    unit = OUTPUT_ERROR[name][1]
+    rule = f"{head}.{leaf} must be {' and '.join(allowed) or 'finite'} {unit}"
+    if given is None:
+        if math.isinf(lo) or math.isinf(hi):
+            raise LogError(
+                f"--fit {name}: output error needs bounds, and {rule} (open-ended): give "
+                f"{name}=LO:HI"
+            )
+        return lo, hi
+    for end in given:
+        if replace(owner, **{leaf: end}).errors(head):
+            raise LogError(f"--fit {name}={given[0]:g}:{given[1]:g}: {end:g} is outside; {rule}")
+    return given
 
 
 def scenario_value(scenario, name: str) -> float:
     obj = scenario
-    for part in PARAMETERS[name][0].split("."):
+    for part in FIELDS[name][0].split("."):
         obj = getattr(obj, part)
     return float(obj)
 
 
+def _replaced(obj, path: list[str], value):
+    head, *rest = path
+    return replace(obj, **{head: _replaced(getattr(obj, head), rest, value) if rest else value})
+
+
 def with_values(scenario, values: dict[str, float]):
     """A copy of `scenario` with the parameters of `values` set."""
-    parts = {}
     for name, value in values.items():
-        head, leaf = PARAMETERS[name][0].split(".")
-        parts.setdefault(head, {})[leaf] = float(value)
-    return replace(scenario, **{h: replace(getattr(scenario, h), **v) for h, v in parts.items()})
+        scenario = _replaced(scenario, FIELDS[name][0].split("."), float(value))
+    return scenario
 
 
 @dataclass
@@ -375,13 +470,16 @@ class Regression:
         return self.Phi @ self.estimate + self.fixed
 
     @property
+    def estimator(self) -> str:
+        covariance = "Newey–West" if self.pointwise is None else "the filter's covariance"
+        return f"equation error, {covariance}"
+
+    @property
     def measured(self) -> np.ndarray:
         return self.y + self.fixed
 
     def fit_percent(self) -> float:
-        """100·(1 − ‖y − ŷ‖/‖y − ȳ‖), the normalised-RMS fit."""
-        y = self.measured
-        return 100.0 * (1.0 - np.linalg.norm(y - self.prediction) / np.linalg.norm(y - y.mean()))
+        return fit_percent(self.measured, self.prediction)
 
 
 def hac_covariance(Phi: np.ndarray, residuals: np.ndarray, lags: int) -> np.ndarray:
@@ -539,7 +637,7 @@ def wall_regression(s: Signals, scenario, fit: list[str], source: str) -> Regres
     return regression
 
 
-def regressions(log: MeasuredLog, scenario, fit: list[str], source: str = "log") -> list:
+def regressions(log: MeasuredLog, scenario, fit, source: str = "log") -> list:
     """The unsolved Regression of every group with a parameter in `fit` (the rest held
     at the scenario's values)."""
     s = signals(log, scenario, source)
@@ -556,8 +654,8 @@ def regressions(log: MeasuredLog, scenario, fit: list[str], source: str = "log")
     return out
 
 
-def fit_log(log: MeasuredLog, scenario, fit: list[str], source: str = "log") -> list[Regression]:
-    """Every group with a parameter in `fit`, solved."""
+def fit_log(log: MeasuredLog, scenario, fit, source: str = "log") -> list[Regression]:
+    """Every group with an equation-error parameter in `fit`, solved."""
     return [solve(r) for r in regressions(log, scenario, fit, source)]
 
 
@@ -568,3 +666,148 @@ def evaluated(log: MeasuredLog, scenario, names: list[str], source: str = "log")
     for r in out:
         r.estimate = np.array([scenario_value(scenario, n) for n in r.names])
     return out
+
+
+# Output error (docs/model.md §20.5).
+SEGMENT = 1.0  # s: the open-loop replay restarts from the log's filtered state this often
+DIFF_STEP = 1e-3  # the Jacobian's finite-difference step, relative to each parameter
+OUTPUTS = ("q1", "q2", "F_N")  # the signals compared
+
+
+def normal_force(scenario, q: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """F·n [N], n the contour's outward normal at the tip of q (the force on the tool)."""
+    arm = scenario.arm
+    (x, y), _ = tool_tip_position_and_jacobian(q[:, 0], q[:, 1], arm.l1, arm.l2)
+    nx, ny = scenario.wall.geometry().frame(x, y).normal
+    return F[:, 0] * nx + F[:, 1] * ny
+
+
+def measured_outputs(log: MeasuredLog, scenario) -> np.ndarray:
+    """q1, q2, F_N of the log, (N, 3): F_N from F at the logged tip, or as logged."""
+    F_N = normal_force(scenario, log.q, log.F) if log.F is not None else log.F_N
+    if F_N is None:
+        F_N = np.zeros(log.t.size)
+    return np.column_stack([log.q, F_N])
+
+
+def model_scenario(scenario, log: MeasuredLog, form: str):
+    """The scenario whose outputs are the model's: no sensor noise, and in the closed
+    form a run as long as the log (which starts at the scenario's t = 0)."""
+    model = replace(scenario, sensor=replace(scenario.sensor, noise_std=0.0))
+    return replace(model, duration=float(log.t[-1])) if form == "closed" else model
+
+
+def segment_starts(log: MeasuredLog, scenario, s: Signals) -> dict:
+    """Row → (q, q̇, F_measured − bias) every SEGMENT seconds, from the filter (§20.2)."""
+    every = max(int(round(SEGMENT / s.smooth.dt)), 1)
+    F = s.smooth(log.F) if log.F is not None else s.smooth(s.F)
+    F = F - np.asarray(scenario.sensor.bias)
+    return {k: (s.q[k], s.v[k], F[k]) for k in range(0, log.t.size, every)}
+
+
+def simulated_outputs(log: MeasuredLog, model, form: str, starts=None) -> dict:
+    """The model's q (N, 2), F_measured (N, 2), τ (N, 2), F_N (N,) at the log's rows:
+    the log's τ replayed open-loop in segments from `starts` (segment_starts), or the
+    closed loop simulated from the scenario's start (τ then the loop's own)."""
+    from contour_tracking.diagrams.build import replay_torque, simulate
+
+    if form == "open":
+        out = replay_torque(model, log.t, log.tau, log.held, starts) | {"tau": log.tau}
+    else:
+        result = simulate(model)
+        if result.diverged is not None:
+            raise LogError(f"output error: the closed loop {result.diverged}")
+        L = result.logs
+        out = {
+            key: np.column_stack([np.interp(log.t, L["t"], c) for c in L[key].T])
+            for key in ("q", "F_measured", "tau")
+        }
+    return out | {"F_N": normal_force(model, out["q"], out["F_measured"])}
+
+
+@dataclass
+class OutputErrorFit:
+    """The output-error fit of `names`: estimate, covariance (JᵀJ)⁻¹s² and what the
+    residuals were normalised by."""
+
+    names: list[str]
+    form: str
+    estimate: np.ndarray
+    covariance: np.ndarray
+    scales: np.ndarray  # σ of each of OUTPUTS' residuals, the second pass's weights
+    condition: float  # of the column-scaled Jacobian
+    evaluations: int  # simulations, the Jacobian's included
+    warnings: list[str] = field(default_factory=list)
+
+    @property
+    def group(self) -> str:
+        return ", ".join(dict.fromkeys(OUTPUT_ERROR[n][2] for n in self.names))
+
+    @property
+    def estimator(self) -> str:
+        return f"output error, {self.form} loop, Jacobian"
+
+
+def fit_output_error(
+    log: MeasuredLog, scenario, fit: dict, form: str = "open", source: str = "log"
+) -> OutputErrorFit:
+    """scipy's least_squares on the model's q1, q2, F_N against the log's, each residual
+    divided by a scale: first its signal's standard deviation, then (a second solve
+    from the first's optimum) the RMS of its residual there, so each signal counts by
+    its own noise; bounds from output_error_bounds, the parameters scaled by their
+    starting value; covariance (JᵀJ)⁻¹·s² at the optimum (docs/model.md §20.5)."""
+    from scipy.optimize import least_squares
+
+    if form not in FORMS:
+        raise LogError(f"--output-error {form!r}: must be one of {', '.join(FORMS)}")
+    names = [n for n in fit if n in OUTPUT_ERROR]
+    bounds = np.array([output_error_bounds(scenario, n, fit[n]) for n in names])
+    start = np.array([scenario_value(scenario, n) for n in names])
+    start = np.clip(start, bounds[:, 0], bounds[:, 1])
+    reference = np.where(start > 0, start, bounds.mean(axis=1))
+    model = model_scenario(scenario, log, form)
+    s = signals(log, scenario, source)
+    starts = segment_starts(log, scenario, s) if form == "open" else None
+    y = measured_outputs(log, scenario)
+    evaluations = 0
+
+    def outputs(x):
+        nonlocal evaluations
+        evaluations += 1
+        values = dict(zip(names, x * reference, strict=True))
+        out = simulated_outputs(log, with_values(model, values), form, starts)
+        return np.column_stack([out["q"], out["F_N"]])
+
+    def residuals(x, scales):
+        return ((outputs(x) - y) / scales).ravel(order="F")
+
+    x = start / reference
+    lower, upper = bounds[:, 0] / reference, bounds[:, 1] / reference
+    scales = np.maximum(np.std(y, axis=0), 1e-12)
+    for _ in range(2):
+        result = least_squares(
+            residuals, x, bounds=(lower, upper), diff_step=DIFF_STEP, args=(scales,)
+        )
+        x = result.x
+        rms = np.sqrt(np.mean(result.fun.reshape(len(OUTPUTS), -1) ** 2, axis=1))
+        scales = np.maximum(scales * rms, 1e-9 * np.std(y, axis=0) + 1e-15)
+    J, m = result.jac, result.fun.size
+    s2 = result.fun @ result.fun / (m - len(names))
+    covariance = np.linalg.pinv(J.T @ J) * s2 * np.outer(reference, reference)
+    norms = np.linalg.norm(J, axis=0)
+    fitted = OutputErrorFit(
+        names,
+        form,
+        x * reference,
+        covariance,
+        scales,
+        float(np.linalg.cond(J / np.where(norms > 0, norms, 1.0))),
+        evaluations,
+    )
+    for n, value, (lo, hi) in zip(names, fitted.estimate, bounds, strict=True):
+        if np.isclose(value, lo, rtol=1e-6) or np.isclose(value, hi, rtol=1e-6):
+            fitted.warnings.append(f"{n} = {value:.6g} is at its bound [{lo:g}, {hi:g}]")
+    if np.any(norms == 0):
+        dead = [n for n, v in zip(names, norms, strict=True) if v == 0]
+        fitted.warnings.append(f"output error: {', '.join(dead)} do not move the outputs")
+    return fitted
