@@ -339,8 +339,8 @@ def replay_torque(scenario: Scenario, t, tau, held: bool, starts: dict) -> dict[
     model's output), driven by the torque samples τ [N·m] (N, n) at the times t [s]
     (TorqueReplay, held or linear), no controller. `starts`: row → (q, q̇, F_measured)
     at that row, each a segment's initial state (the sensor's lag, if any, starts at
-    F_measured); row 0 among them. Returns q (N, n) and F_measured (N, 2) at every row
-    (a DivergenceError if the integrator gives up or crawls)."""
+    F_measured). Returns q (N, n) and F_measured (N, 2) at every row, NaN before the
+    first start (a DivergenceError if the integrator gives up or crawls)."""
     t = np.asarray(t, dtype=float)
     builder = DiagramBuilder()
     plant, wall = _add_arm_and_wall(builder, scenario)
@@ -358,11 +358,11 @@ def replay_torque(scenario: Scenario, t, tau, held: bool, starts: dict) -> dict[
     hold = source.GetSubsystemByName("hold") if held else None
     force_context = force_measured.get_system().GetMyContextFromRoot(context)
     state = plant.GetOutputPort("state")
-    q = np.empty((t.size, state.size() // 2))
-    F = np.empty((t.size, 2))
+    q = np.full((t.size, state.size() // 2), np.nan)
+    F = np.full((t.size, 2), np.nan)
     try:
         with _Watchdog(context):
-            for k in range(t.size):
+            for k in range(min(starts), t.size):
                 if k in starts:
                     q0, v0, F0 = starts[k]
                     context.SetTime(t[k])

@@ -469,7 +469,7 @@ def _cmd_identify(args) -> int:
         if not args.log or not args.fit:
             raise CommandError("identify: give LOG and --fit (or --self-test)")
         warnings = identify.identify(
-            args.log, args.scenario, args.fit, out, args.columns, args.validate
+            args.log, args.scenario, args.fit, out, args.columns, args.validate, args.output_error
         )
     except LogError as error:
         raise CommandError(str(error)) from None
@@ -761,12 +761,21 @@ def build_parser() -> argparse.ArgumentParser:
     )
     ident.add_argument(
         "--fit",
-        help="parameters, e.g. Fc1,Fc2,B1,B2,k_wall,k_b_wall (default: none; required with LOG)",
+        help="parameters, e.g. Fc1,Fc2,B1,B2,k_wall,k_b_wall,v_s=1e-4:1e-2 (default: none; "
+        "required with LOG)",
     )
     ident.add_argument(
         "--columns",
         help="a column map YAML for a foreign CSV, docs/model.md §20.1 (default: none, the "
         "project's own log)",
+    )
+    ident.add_argument(
+        "--output-error",
+        default="open",
+        metavar="FORM",
+        help="how the output-error fields (v_s, tau_s, n_hc, k_hc, alpha_hc; each with "
+        "NAME=LO:HI where its range is open-ended) are simulated: open, the log's τ "
+        "replayed, or closed, the scenario's controller in the loop (default: open)",
     )
     ident.add_argument("--validate", help="a second log: the fit shown on it (default: none)")
     ident.add_argument(

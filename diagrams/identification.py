@@ -337,8 +337,10 @@ FORMS = ("open", "closed")  # --output-error: the logged τ replayed, or the loo
 
 
 def fit_percent(y: np.ndarray, y_hat: np.ndarray) -> float:
-    """100·(1 − ‖y − ŷ‖/‖y − ȳ‖), the normalised-RMS fit: 100 exact, 0 no better than
-    the mean."""
+    """100·(1 − ‖y − ŷ‖/‖y − ȳ‖), the normalised-RMS fit over the rows with a finite
+    ŷ: 100 exact, 0 no better than the mean."""
+    kept = np.isfinite(y_hat)  # rows the model covers (an open replay's first start on)
+    y, y_hat = y[kept], y_hat[kept]
     return 100.0 * (1.0 - np.linalg.norm(y - y_hat) / np.linalg.norm(y - y.mean()))
 
 
@@ -659,15 +661,6 @@ def fit_log(log: MeasuredLog, scenario, fit, source: str = "log") -> list[Regres
     return [solve(r) for r in regressions(log, scenario, fit, source)]
 
 
-def evaluated(log: MeasuredLog, scenario, names: list[str], source: str = "log") -> list:
-    """The regressions of `names` on `log` with the scenario's values as the estimate:
-    the fit of a model identified elsewhere (a validation log)."""
-    out = regressions(log, scenario, names, source)
-    for r in out:
-        r.estimate = np.array([scenario_value(scenario, n) for n in r.names])
-    return out
-
-
 # Output error (docs/model.md §20.5).
 SEGMENT = 1.0  # s: the open-loop replay restarts from the log's filtered state this often
 DIFF_STEP = 1e-3  # the Jacobian's finite-difference step, relative to each parameter
@@ -697,9 +690,11 @@ def model_scenario(scenario, log: MeasuredLog, form: str):
     return replace(model, duration=float(log.t[-1])) if form == "closed" else model
 
 
-def segment_starts(log: MeasuredLog, scenario, s: Signals) -> dict:
-    """Row → (q, q̇, F_measured − bias) every SEGMENT seconds, from the filter (§20.2)."""
-    every = max(int(round(SEGMENT / s.smooth.dt)), 1)
+def segment_starts(log: MeasuredLog, scenario, s: Signals, segment=SEGMENT) -> dict:
+    """Row → (q, q̇, F_measured − bias) every `segment` seconds from row 0 (None: one
+    segment), from the filter (§20.2). Its q̇'s error is the replay's: at the edge of a
+    log at rest ~3e-3 rad/s (a one-sided fit)."""
+    every = log.t.size if segment is None else max(int(round(segment / s.smooth.dt)), 1)
     F = s.smooth(log.F) if log.F is not None else s.smooth(s.F)
     F = F - np.asarray(scenario.sensor.bias)
     return {k: (s.q[k], s.v[k], F[k]) for k in range(0, log.t.size, every)}
@@ -749,13 +744,14 @@ class OutputErrorFit:
 
 
 def fit_output_error(
-    log: MeasuredLog, scenario, fit: dict, form: str = "open", source: str = "log"
+    log: MeasuredLog, scenario, fit: dict, form: str = "open", source: str = "log", segment=SEGMENT
 ) -> OutputErrorFit:
     """scipy's least_squares on the model's q1, q2, F_N against the log's, each residual
     divided by a scale: first its signal's standard deviation, then (a second solve
     from the first's optimum) the RMS of its residual there, so each signal counts by
     its own noise; bounds from output_error_bounds, the parameters scaled by their
-    starting value; covariance (JᵀJ)⁻¹·s² at the optimum (docs/model.md §20.5)."""
+    starting value; covariance (JᵀJ)⁻¹·s² at the optimum (docs/model.md §20.5). The
+    open form restarts every `segment` s (segment_starts)."""
     from scipy.optimize import least_squares
 
     if form not in FORMS:
@@ -767,8 +763,10 @@ def fit_output_error(
     reference = np.where(start > 0, start, bounds.mean(axis=1))
     model = model_scenario(scenario, log, form)
     s = signals(log, scenario, source)
-    starts = segment_starts(log, scenario, s) if form == "open" else None
+    starts = segment_starts(log, scenario, s, segment) if form == "open" else None
     y = measured_outputs(log, scenario)
+    rows = slice(min(starts) if starts else 0, None)  # the rows the model covers
+    y = y[rows]
     evaluations = 0
 
     def outputs(x):
@@ -776,7 +774,7 @@ def fit_output_error(
         evaluations += 1
         values = dict(zip(names, x * reference, strict=True))
         out = simulated_outputs(log, with_values(model, values), form, starts)
-        return np.column_stack([out["q"], out["F_N"]])
+        return np.column_stack([out["q"], out["F_N"]])[rows]
 
     def residuals(x, scales):
         return ((outputs(x) - y) / scales).ravel(order="F")

@@ -153,3 +153,84 @@ def test_a_log_outside_a_run_folder_needs_its_scenario(tmp_path):
     path = _csv(tmp_path, HEAD + "0,0,0,0,0,0,0\n")
     with pytest.raises(idf.LogError, match="give --scenario"):
         identify(path, None, "B1", tmp_path / "out")
+
+
+# A short free-motion excitation: 0.3 s to the free pose, 1.2 s of multi-sine (the
+# joints reverse several times, where tanh(q̇/v_s) matters), no contact.
+SHORT = ["duration=1.6", "controller.move_time=0.3", "controller.free_time=1.2"]
+V_S = 1.3e-3  # the truth, against the scenario's 1e-3
+
+
+def _short_log(overrides=(), encoder=False):
+    from contour_tracking.diagrams.build import simulate
+    from contour_tracking.diagrams.studies.identify import quantised
+
+    truth = load_scenario(
+        "identification/excitation.yaml", [*SHORT, f"friction.velocity_scale={V_S}", *overrides]
+    )
+    L = simulate(truth).logs
+    q = quantised(L["q"]) if encoder else L["q"]
+    return idf.MeasuredLog(L["t"], q, L["tau"], F=L["F_measured"])
+
+
+def test_output_error_recovers_v_s_from_a_noise_free_log():
+    """The log's τ replayed open-loop, restarted every second from the filter's state:
+    v_s back to 1 % (measured 0.6 %: the filter's q̇ at the restarts, not the
+    optimiser, is what is left; from the exact initial state the replay matches the
+    log to 3e-14 rad)."""
+    guess = load_scenario("identification/excitation.yaml", SHORT)
+    fitted = idf.fit_output_error(_short_log(), guess, idf.parse_fit("v_s=2e-4:5e-3"), "open")
+    assert fitted.names == ["v_s"]
+    assert fitted.estimate[0] == pytest.approx(V_S, rel=1e-2)
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="open-loop restarts from the filtered, quantised state bias v_s by -13 % "
+    "against a stated sigma of 1.9 % (issue 31: unfinished)",
+)
+def test_output_error_interval_against_the_spread_over_encoder_draws():
+    """Four encoder zero offsets of 2¹⁸-count encoders on the same run: each 95 %
+    interval covers the truth, and the spread of the estimates is within a factor 3
+    of the mean stated σ (four draws pin a spread only to about ±40 %)."""
+    guess = load_scenario("identification/excitation.yaml", SHORT)
+    base = _short_log()
+    rng = np.random.default_rng(5)
+    step = 2 * math.pi / 2**18
+    estimates, sds = [], []
+    from contour_tracking.diagrams.studies.identify import quantised
+
+    for _ in range(4):
+        zero = rng.uniform(0.0, step, 2)
+        log = idf.MeasuredLog(base.t, quantised(base.q + zero) - zero, base.tau, F=base.F)
+        fitted = idf.fit_output_error(log, guess, idf.parse_fit("v_s=2e-4:5e-3"), "open")
+        estimates.append(fitted.estimate[0])
+        sds.append(math.sqrt(fitted.covariance[0, 0]))
+        assert abs(estimates[-1] - V_S) <= idf.Z95 * sds[-1], (estimates[-1], sds[-1])
+    ratio = np.std(estimates, ddof=1) / np.mean(sds)
+    assert 1 / 3 < ratio < 3, ratio
+
+
+def test_output_error_bounds_come_from_the_validation_range():
+    hunt = load_scenario("thesis_ch3", ["wall.law=!HuntCrossley {}"])
+    assert idf.output_error_bounds(hunt, "n_hc", None) == (1.0, 3.0)  # docs/model.md §18.4
+    assert idf.validation_range(hunt, "alpha_hc")[:2] == (0.0, math.inf)
+
+
+@pytest.mark.parametrize(
+    ("argv", "expected"),
+    [
+        (["--fit", "v_s"], "--fit v_s: output error needs bounds, and friction.velocity_scale"),
+        (["--fit", "v_s=0:1e-2"], "--fit v_s=0:0.01: 0 is outside"),
+        (["--fit", "B1=0:1"], "--fit 'B1=0:1': bounds are for output error"),
+        (["--fit", "n_hc"], "the scenario's wall.law is !SpringDamper, which has no exponent"),
+        (["--fit", "B1", "--output-error", "half"], "--output-error 'half': must be one of"),
+    ],
+)
+def test_bad_output_error_inputs_get_one_line(tmp_path, capsys, argv, expected):
+    from contour_tracking.diagrams.cli import main
+
+    path = _csv(tmp_path, HEAD + "0,0,0,0,0,0,0\n")
+    code = main(["identify", str(path), "--scenario", "thesis_ch3", *argv, "--out", str(tmp_path)])
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and "\n" not in err and expected in err, err

@@ -1,8 +1,8 @@
 """`contour identify`: a log's fit into identified.yaml, identify.md and identify.png, and
 the self-test over seeds through the runner (docs/model.md §20).
 
-    contour identify LOG --scenario SCENARIO --fit Fc1,B1,... [--columns MAP.yaml]
-                         [--validate LOG2] [--out DIR]
+    contour identify LOG --scenario SCENARIO --fit Fc1,B1,v_s=LO:HI,... [--columns MAP.yaml]
+                         [--output-error open|closed] [--validate LOG2] [--out DIR]
     contour identify --self-test SCENARIO [--seeds 20] [--out DIR]
 
 SCENARIO gives the arm, the wall's contour and v_s the log was taken with; the fitted
@@ -35,36 +35,68 @@ def quantised(q: np.ndarray, counts: int = ENCODER_COUNTS) -> np.ndarray:
 
 
 def _table(regressions, truth: dict | None) -> str:
-    rows = ["| parameter | estimate | 95 % interval | true | unit | group, condition number |"]
-    rows.append("|---|---|---|---|---|---|")
+    rows = [
+        "| parameter | estimate | 95 % interval | true | unit | group, condition number "
+        "| estimator |"
+    ]
+    rows.append("|---|---|---|---|---|---|---|")
     for r in regressions:
         for name, value, var in zip(r.names, r.estimate, np.diag(r.covariance), strict=True):
             half = idf.Z95 * math.sqrt(var)
             true = f"{truth[name]:.6g}" if truth else "—"
-            unit = idf.PARAMETERS[name][1]
+            unit = idf.FIELDS[name][1]
             rows.append(
                 f"| {name} | {value:.6g} | [{value - half:.6g}, {value + half:.6g}] | {true} "
-                f"| {unit} | {r.group}, {r.condition:.3g} |"
+                f"| {unit} | {r.group}, {r.condition:.3g} | {r.estimator} |"
             )
     return "\n".join(rows)
 
 
-def _figure(regressions, path: Path, title: str) -> None:
+OVERLAY = ("q1", "q2", "F_N", "tau1", "tau2")
+UNITS = {"q1": "rad", "q2": "rad", "F_N": "N", "tau1": "N·m", "tau2": "N·m"}
+
+
+def overlay(log, identified, form: str, source: str) -> dict:
+    """Measured and simulated q1, q2, F_N, τ1, τ2 of the identified model on `log`:
+    name → (measured, simulated). Open form: the log's τ replayed (simulated_outputs),
+    and as τ the identified model's inverse dynamics along the log's filtered q
+    (eq. 3.1.1: M q̈ + C q̇ + F_c·tanh(q̇/v_s) + B q̇ − J_MᵀF). Closed: the loop's own."""
+    s = idf.signals(log, identified, source)
+    model = idf.model_scenario(identified, log, form)
+    starts = idf.segment_starts(log, identified, s) if form == "open" else None
+    out = idf.simulated_outputs(log, model, form, starts)
+    tau = out["tau"]
+    if form == "open":
+        arm, friction = identified.arm, identified.friction
+        rigid = idf.ArmDynamics(arm).terms(s.q, s.v, s.a)
+        JtF = np.column_stack([s.J[0][j] * s.F[:, 0] + s.J[1][j] * s.F[:, 1] for j in (0, 1)])
+        Fc = np.array([getattr(friction, "Fc1", 0.0), getattr(friction, "Fc2", 0.0)])
+        v_s = getattr(friction, "velocity_scale", 1.0)
+        tau = rigid + Fc * np.tanh(s.v / v_s) + np.array([arm.B1, arm.B2]) * s.v - JtF
+    y = idf.measured_outputs(log, identified)
+    return {
+        "q1": (y[:, 0], out["q"][:, 0]),
+        "q2": (y[:, 1], out["q"][:, 1]),
+        "F_N": (y[:, 2], out["F_N"]),
+        "tau1": (log.tau[:, 0], tau[:, 0]),
+        "tau2": (log.tau[:, 1], tau[:, 1]),
+    }
+
+
+def _figure(t, signals: dict, path: Path, title: str) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(len(regressions), 1, figsize=(8, 2.4 * len(regressions)))
-    for ax, r in zip(np.atleast_1d(axes), regressions, strict=True):
-        ax.plot(r.measured, lw=0.8, label="measured")
-        ax.plot(r.prediction, lw=0.8, label="model")
-        unit = "N" if r.group == "wall" else "N·m"
-        what = "F_N" if r.group == "wall" else "τ + JᵀF − Mq̈ − Cq̇"
-        ax.set_ylabel(f"{r.group}\n{what} [{unit}]")
-        ax.set_title(f"fit {r.fit_percent():.1f} %", fontsize=9, loc="right")
+    fig, axes = plt.subplots(len(signals), 1, figsize=(8, 1.9 * len(signals)), sharex=True)
+    for ax, (name, (y, y_hat)) in zip(axes, signals.items(), strict=True):
+        ax.plot(t, y, lw=0.8, label="measured")
+        ax.plot(t, y_hat, lw=0.8, label="simulated")
+        ax.set_ylabel(f"{name} [{UNITS[name]}]")
+        ax.set_title(f"fit {idf.fit_percent(y, y_hat):.1f} %", fontsize=9, loc="right")
         ax.legend(fontsize=7, loc="upper left")
-    np.atleast_1d(axes)[-1].set_xlabel("row used (smoothed)")
+    axes[-1].set_xlabel("t [s]")
     fig.suptitle(title, fontsize=10)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
@@ -78,9 +110,18 @@ def run_folder_scenario(log_path) -> str | None:
     return str(beside) if path.name == "log.npz" and beside.is_file() else None
 
 
-def identify(log_path, scenario_name, fit, out, columns=None, validate=None) -> list[str]:
-    """Fits the log; writes OUT/identified.yaml, identify.md, identify.png; returns the
-    warnings. `scenario_name` None: the run folder's (run_folder_scenario)."""
+def identify(
+    log_path, scenario_name, fit, out, columns=None, validate=None, output_error="open"
+) -> list[str]:
+    """Fits the log: equation error for the linear parameters, then output error in the
+    `output_error` form for the nonlinear ones, those held at the first's estimates;
+    writes OUT/identified.yaml, identify.md, identify.png (the overlay on `validate`, or
+    on the log); returns the warnings. `scenario_name` None: the run folder's
+    (run_folder_scenario)."""
+    if output_error not in idf.FORMS:
+        raise idf.LogError(
+            f"--output-error {output_error!r}: must be one of {', '.join(idf.FORMS)}"
+        )
     scenario_name = scenario_name or run_folder_scenario(log_path)
     if scenario_name is None:
         raise idf.LogError(
@@ -88,35 +129,49 @@ def identify(log_path, scenario_name, fit, out, columns=None, validate=None) -> 
         )
     scenario = load_scenario(scenario_name)
     names = idf.parse_fit(fit)
+    for name in names:
+        if name in idf.OUTPUT_ERROR:
+            idf.output_error_bounds(scenario, name, names[name])
     column_map = idf.read_column_map(columns) if columns else None
     log = idf.read_measured_log(log_path, column_map)
-    regressions = idf.fit_log(log, scenario, names, str(log_path))
-    values = {n: e for r in regressions for n, e in zip(r.names, r.estimate, strict=True)}
+    fits = idf.fit_log(log, scenario, names, str(log_path))
+    values = {n: e for r in fits for n, e in zip(r.names, r.estimate, strict=True)}
     identified = idf.with_values(scenario, values)
+    if any(n in idf.OUTPUT_ERROR for n in names):
+        nonlinear = idf.fit_output_error(log, identified, names, output_error, str(log_path))
+        fits.append(nonlinear)
+        identified = idf.with_values(
+            identified, dict(zip(nonlinear.names, nonlinear.estimate, strict=True))
+        )
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     atomic_write_text(out / "identified.yaml", scenario_to_yaml(identified))
-    shown, where = regressions, str(log_path)
+    shown, where = log, str(log_path)
     if validate:
-        check = idf.read_measured_log(validate, column_map)
-        shown, where = idf.evaluated(check, identified, names, str(validate)), validate
-    warnings = [w for r in regressions for w in r.warnings]
+        shown, where = idf.read_measured_log(validate, column_map), validate
+    signals = overlay(shown, identified, output_error, where)
+    warnings = [w for r in fits for w in r.warnings]
+    fit_text = ", ".join(f"{n} {idf.fit_percent(*signals[n]):.1f} %" for n in OVERLAY)
     text = [
         f"# Identification of {log_path}",
         "",
-        "Equation error, least squares (docs/model.md §20); 95 % intervals from "
-        "the residuals: Newey–West for the joints, the filter's covariance for the wall.",
+        "Each group's estimator is in the table's last column (docs/model.md §20): "
+        "equation error, least squares, its 95 % interval from the residuals "
+        "(Newey–West for the joints, the filter's covariance for the wall); output error, "
+        "scipy's least_squares on q1, q2, F_N simulated against the log, its interval "
+        "from the Jacobian at the optimum, (JᵀJ)⁻¹s².",
         "",
-        _table(regressions, None),
+        _table(fits, None),
         "",
-        f"Fit on {where}: "
-        + ", ".join(f"{r.group} {r.fit_percent():.1f} %" for r in shown)
-        + " (normalised RMS, identify.png).",
+        f"Fit on {where}, the identified model simulated {output_error}-loop "
+        f"(100·(1 − ‖y − ŷ‖/‖y − ȳ‖)): {fit_text}. Overlay: identify.png.",
+        "",
+        "![measured against simulated](identify.png)",
         "",
         *(f"- warning: {w}" for w in warnings),
     ]
     atomic_write_text(out / "identify.md", "\n".join(text) + "\n")
-    _figure(shown, out / "identify.png", f"{where}: measured against the identified model")
+    _figure(shown.t, signals, out / "identify.png", f"{where}: measured against the model")
     return warnings
 
 
