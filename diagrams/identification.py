@@ -692,8 +692,8 @@ def model_scenario(scenario, log: MeasuredLog, form: str):
 
 def segment_starts(log: MeasuredLog, scenario, s: Signals, segment=SEGMENT) -> dict:
     """Row → (q, q̇, F_measured − bias) every `segment` seconds from row 0 (None: one
-    segment), from the filter (§20.2). Its q̇'s error is the replay's: at the edge of a
-    log at rest ~3e-3 rad/s (a one-sided fit)."""
+    segment), from the filter (docs/model.md §20.2). Its q̇'s error is the replay's: at
+    the edge of a log at rest ~3e-3 rad/s (a one-sided fit)."""
     every = log.t.size if segment is None else max(int(round(segment / s.smooth.dt)), 1)
     F = s.smooth(log.F) if log.F is not None else s.smooth(s.F)
     F = F - np.asarray(scenario.sensor.bias)
