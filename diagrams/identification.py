@@ -664,6 +664,7 @@ def fit_log(log: MeasuredLog, scenario, fit, source: str = "log") -> list[Regres
 # Output error (docs/model.md §20.5).
 SEGMENT = 1.0  # s: the open-loop replay restarts from the log's filtered state this often
 DIFF_STEP = 1e-3  # the Jacobian's finite-difference step, relative to each parameter
+NUISANCE_STEP = (1e-6, 1e-5)  # rad, rad/s: the steps of a segment's initial q and q̇
 OUTPUTS = ("q1", "q2", "F_N")  # the signals compared
 
 
@@ -691,13 +692,15 @@ def model_scenario(scenario, log: MeasuredLog, form: str):
 
 
 def segment_starts(log: MeasuredLog, scenario, s: Signals, segment=SEGMENT) -> dict:
-    """Row → (q, q̇, F_measured − bias) every `segment` seconds from row 0 (None: one
-    segment), from the filter (docs/model.md §20.2). Its q̇'s error is the replay's: at
-    the edge of a log at rest ~3e-3 rad/s (a one-sided fit)."""
+    """Row → (q, q̇, F_measured − bias) every `segment` seconds (None: one segment),
+    from the filter (docs/model.md §20.2), the first half a window in, where its fit is
+    centred: at the edge its one-sided q̇ was off by up to 1e-2 rad/s on a log at rest.
+    fit_output_error corrects each segment's q and q̇ from these."""
     every = log.t.size if segment is None else max(int(round(segment / s.smooth.dt)), 1)
     F = s.smooth(log.F) if log.F is not None else s.smooth(s.F)
     F = F - np.asarray(scenario.sensor.bias)
-    return {k: (s.q[k], s.v[k], F[k]) for k in range(0, log.t.size, every)}
+    first = s.smooth.samples // 2
+    return {k: (s.q[k], s.v[k], F[k]) for k in range(first, log.t.size, every)}
 
 
 def simulated_outputs(log: MeasuredLog, model, form: str, starts=None) -> dict:
@@ -729,7 +732,7 @@ class OutputErrorFit:
     form: str
     estimate: np.ndarray
     covariance: np.ndarray
-    scales: np.ndarray  # σ of each of OUTPUTS' residuals, the second pass's weights
+    scales: np.ndarray  # each of OUTPUTS' noise σ, its residual's weight
     condition: float  # of the column-scaled Jacobian
     evaluations: int  # simulations, the Jacobian's included
     warnings: list[str] = field(default_factory=list)
@@ -751,52 +754,88 @@ def fit_output_error(
     from the first's optimum) the RMS of its residual there, so each signal counts by
     its own noise; bounds from output_error_bounds, the parameters scaled by their
     starting value; covariance (JᵀJ)⁻¹·s² at the optimum (docs/model.md §20.5). The
-    open form restarts every `segment` s (segment_starts)."""
+    open form restarts every `segment` s (segment_starts), each segment's initial q and
+    q̇ corrected by nuisance parameters fitted alongside, not reported."""
     from scipy.optimize import least_squares
 
     if form not in FORMS:
         raise LogError(f"--output-error {form!r}: must be one of {', '.join(FORMS)}")
     names = [n for n in fit if n in OUTPUT_ERROR]
+    p = len(names)
     bounds = np.array([output_error_bounds(scenario, n, fit[n]) for n in names])
     start = np.array([scenario_value(scenario, n) for n in names])
     start = np.clip(start, bounds[:, 0], bounds[:, 1])
     reference = np.where(start > 0, start, bounds.mean(axis=1))
     model = model_scenario(scenario, log, form)
     s = signals(log, scenario, source)
-    starts = segment_starts(log, scenario, s, segment) if form == "open" else None
-    y = measured_outputs(log, scenario)
-    rows = slice(min(starts) if starts else 0, None)  # the rows the model covers
-    y = y[rows]
+    starts = segment_starts(log, scenario, s, segment) if form == "open" else {}
+    keys = sorted(starts)
+    joints = log.q.shape[1]
+    width = 2 * joints if starts else 0  # a segment's nuisance: δq(0), δq̇(0)
+    first = keys[0] if keys else 0  # the rows the model covers: from here on
+    y = measured_outputs(log, scenario)[first:]
+    # Each residual's segment (ravelled column by column, as `residuals`).
+    segment_of = np.tile(np.searchsorted(keys, np.arange(first, log.t.size), "right") - 1, 3)
     evaluations = 0
 
-    def outputs(x):
+    def simulated(x):
         nonlocal evaluations
         evaluations += 1
-        values = dict(zip(names, x * reference, strict=True))
-        out = simulated_outputs(log, with_values(model, values), form, starts)
-        return np.column_stack([out["q"], out["F_N"]])[rows]
+        values = dict(zip(names, x[:p] * reference, strict=True))
+        shifts = x[p:].reshape(len(keys), width)
+        shifted = {
+            k: (q + d[:joints], v + d[joints:], F)
+            for (k, (q, v, F)), d in zip(((k, starts[k]) for k in keys), shifts, strict=True)
+        }
+        out = simulated_outputs(log, with_values(model, values), form, shifted)
+        return np.column_stack([out["q"], out["F_N"]])[first:]
+
+    last = {}  # least_squares asks for the residuals, then the Jacobian, at one x
 
     def residuals(x, scales):
-        return ((outputs(x) - y) / scales).ravel(order="F")
+        if last.get("x") is None or not np.array_equal(last["x"], x):
+            last.update(x=x.copy(), out=simulated(x))
+        return ((last["out"] - y) / scales).ravel(order="F")
 
-    x = start / reference
-    lower, upper = bounds[:, 0] / reference, bounds[:, 1] / reference
-    scales = np.maximum(np.std(y, axis=0), 1e-12)
-    for _ in range(2):
-        result = least_squares(
-            residuals, x, bounds=(lower, upper), diff_step=DIFF_STEP, args=(scales,)
-        )
-        x = result.x
-        rms = np.sqrt(np.mean(result.fun.reshape(len(OUTPUTS), -1) ** 2, axis=1))
-        scales = np.maximum(scales * rms, 1e-9 * np.std(y, axis=0) + 1e-15)
-    J, m = result.jac, result.fun.size
-    s2 = result.fun @ result.fun / (m - len(names))
-    covariance = np.linalg.pinv(J.T @ J) * s2 * np.outer(reference, reference)
+    def jacobian(x, scales):
+        """Forward differences: a column per parameter, and one simulation per nuisance
+        kind for every segment at once (a segment's start moves only its own rows)."""
+        f = residuals(x, scales)
+        J = np.zeros((f.size, x.size))
+        for i in range(p):
+            h = DIFF_STEP * max(1.0, abs(x[i]))
+            h = -h if x[i] + h > upper[i] else h
+            moved = x.copy()
+            moved[i] += h
+            J[:, i] = (((simulated(moved) - y) / scales).ravel(order="F") - f) / h
+        for j in range(width):
+            h = NUISANCE_STEP[j // joints]
+            moved = x.copy()
+            moved[p + j :: width] += h
+            column = (((simulated(moved) - y) / scales).ravel(order="F") - f) / h
+            J[np.arange(f.size), p + segment_of * width + j] = column
+        return J
+
+    x = np.concatenate([start / reference, np.zeros(len(keys) * width)])
+    nuisance = np.full(len(keys) * width, np.inf)
+    lower = np.concatenate([bounds[:, 0] / reference, -nuisance])
+    upper = np.concatenate([bounds[:, 1] / reference, nuisance])
+    # Each output's noise σ: the RMS of the log less its filtered self (docs/model.md
+    # §20.2), so each residual counts by its own noise; an output with none (a
+    # free-motion log's F_N) kept at a floor and out of s².
+    y_all = measured_outputs(log, scenario)
+    noise = np.std(y_all - s.smooth(y_all), axis=0)
+    scales = np.maximum(noise, 1e-9 * np.std(y, axis=0) + 1e-15)
+    result = least_squares(residuals, x, jacobian, bounds=(lower, upper), args=(scales,))
+    x, J = result.x, result.jac
+    m = np.count_nonzero(np.repeat(noise > 0, y.shape[0]))
+    s2 = result.fun @ result.fun / (m - x.size)
+    covariance = np.linalg.pinv(J.T @ J)[:p, :p] * s2 * np.outer(reference, reference)
     norms = np.linalg.norm(J, axis=0)
     fitted = OutputErrorFit(
         names,
         form,
-        x * reference,
+        x[:p] * reference,
         covariance,
         scales,
         float(np.linalg.cond(J / np.where(norms > 0, norms, 1.0))),
@@ -805,7 +844,7 @@ def fit_output_error(
     for n, value, (lo, hi) in zip(names, fitted.estimate, bounds, strict=True):
         if np.isclose(value, lo, rtol=1e-6) or np.isclose(value, hi, rtol=1e-6):
             fitted.warnings.append(f"{n} = {value:.6g} is at its bound [{lo:g}, {hi:g}]")
-    if np.any(norms == 0):
-        dead = [n for n, v in zip(names, norms, strict=True) if v == 0]
+    if np.any(norms[:p] == 0):
+        dead = [n for n, v in zip(names, norms[:p], strict=True) if v == 0]
         fitted.warnings.append(f"output error: {', '.join(dead)} do not move the outputs")
     return fitted

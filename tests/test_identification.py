@@ -174,32 +174,26 @@ def _short_log(overrides=(), encoder=False):
 
 
 def test_output_error_recovers_v_s_from_a_noise_free_log():
-    """The log's τ replayed open-loop, restarted every second from the filter's state:
-    v_s back to 1 % (measured 0.6 %: the filter's q̇ at the restarts, not the
-    optimiser, is what is left; from the exact initial state the replay matches the
-    log to 3e-14 rad)."""
+    """The log's τ replayed open-loop, restarted every second, each segment's initial
+    q and q̇ fitted alongside: v_s back to 1e-6 (measured 1e-10; from the filter's
+    states alone it was 0.6 % off)."""
     guess = load_scenario("identification/excitation.yaml", SHORT)
     fitted = idf.fit_output_error(_short_log(), guess, idf.parse_fit("v_s=2e-4:5e-3"), "open")
     assert fitted.names == ["v_s"]
-    assert fitted.estimate[0] == pytest.approx(V_S, rel=1e-2)
+    assert fitted.estimate[0] == pytest.approx(V_S, rel=1e-6)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="open-loop restarts from the filtered, quantised state bias v_s by -13 % "
-    "against a stated sigma of 1.9 % (issue 31: unfinished)",
-)
 def test_output_error_interval_against_the_spread_over_encoder_draws():
     """Four encoder zero offsets of 2¹⁸-count encoders on the same run: each 95 %
     interval covers the truth, and the spread of the estimates is within a factor 3
     of the mean stated σ (four draws pin a spread only to about ±40 %)."""
+    from contour_tracking.diagrams.studies.identify import quantised
+
     guess = load_scenario("identification/excitation.yaml", SHORT)
     base = _short_log()
     rng = np.random.default_rng(5)
     step = 2 * math.pi / 2**18
     estimates, sds = [], []
-    from contour_tracking.diagrams.studies.identify import quantised
-
     for _ in range(4):
         zero = rng.uniform(0.0, step, 2)
         log = idf.MeasuredLog(base.t, quantised(base.q + zero) - zero, base.tau, F=base.F)
