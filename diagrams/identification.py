@@ -750,10 +750,8 @@ def fit_output_error(
     log: MeasuredLog, scenario, fit: dict, form: str = "open", source: str = "log", segment=SEGMENT
 ) -> OutputErrorFit:
     """scipy's least_squares on the model's q1, q2, F_N against the log's, each residual
-    divided by a scale: first its signal's standard deviation, then (a second solve
-    from the first's optimum) the RMS of its residual there, so each signal counts by
-    its own noise; bounds from output_error_bounds, the parameters scaled by their
-    starting value; covariance (JᵀJ)⁻¹·s² at the optimum (docs/model.md §20.5). The
+    divided by its output's noise σ; bounds from output_error_bounds, the parameters
+    scaled by their starting value; covariance (JᵀJ)⁻¹·s² at the optimum (docs/model.md §20.5). The
     open form restarts every `segment` s (segment_starts), each segment's initial q and
     q̇ corrected by nuisance parameters fitted alongside, not reported."""
     from scipy.optimize import least_squares
