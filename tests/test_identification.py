@@ -205,6 +205,31 @@ def test_output_error_interval_against_the_spread_over_encoder_draws():
     assert 1 / 3 < ratio < 3, ratio
 
 
+def test_output_error_closed_loop_recovers_v_s_from_the_scenarios_own_log():
+    """The loop closed with the scenario's controller from its start, on the noise-free
+    log that scenario made with the true v_s: v_s back to 1e-6 (measured 1e-11)."""
+    guess = load_scenario("identification/excitation.yaml", SHORT)
+    fitted = idf.fit_output_error(_short_log(), guess, idf.parse_fit("v_s=2e-4:5e-3"), "closed")
+    assert fitted.form == "closed"
+    assert fitted.estimate[0] == pytest.approx(V_S, rel=1e-6)
+
+
+def test_output_error_recovers_the_sensor_lag_in_contact():
+    """A 1 s log (0.3 s moves, 0.1 s of multi-sine), on the wall from 0.65 s, the
+    sensor's lag 3 ms against the guess's 2 ms: the replay from one start, q and q̇
+    fitted alongside, brings τ_s back to 1e-6 (measured 1e-10) from F_N."""
+    from contour_tracking.diagrams.build import simulate
+
+    short = ["duration=1.0", "controller.move_time=0.3", "controller.free_time=0.1"]
+    truth = load_scenario("identification/excitation.yaml", [*short, "sensor.time_constant=3e-3"])
+    L = simulate(truth).logs
+    assert np.count_nonzero(L["F_N"] > 0) > 100  # in contact for the lag to show
+    log = idf.MeasuredLog(L["t"], L["q"], L["tau"], F=L["F_measured"])
+    guess = load_scenario("identification/excitation.yaml", [*short, "sensor.time_constant=2e-3"])
+    fitted = idf.fit_output_error(log, guess, idf.parse_fit("tau_s=5e-4:1e-2"), "open")
+    assert fitted.estimate[0] == pytest.approx(3e-3, rel=1e-6)
+
+
 def test_output_error_bounds_come_from_the_validation_range():
     hunt = load_scenario("thesis_ch3", ["wall.law=!HuntCrossley {}"])
     assert idf.output_error_bounds(hunt, "n_hc", None) == (1.0, 3.0)  # docs/model.md §18.4
