@@ -47,8 +47,8 @@ class BadInput:
     file; "table", the bytes of OUT/results.csv, and "scheduler",
     a `--scheduler` address, each with the sweep STUDY. To `contour benchmark`:
     "benchmark", the text of the suite file; to `contour tune`: "tune", its --budget. To
-    `contour identify log.csv --scenario thesis_ch3 --fit B1`: "identify", (the log's
-    text,) or (the log's text, the --columns map's text).
+    `contour identify log.csv --scenario thesis_ch3` with `arguments`: "identify", (the
+    log's text,) or (the log's text, the --columns map's text).
     """
 
     description: str
@@ -56,6 +56,7 @@ class BadInput:
     value: str | bytes | tuple[str, ...]
     expected: str
     scenario: str = "thesis_ch3"
+    arguments: tuple[str, ...] = ("--fit", "B1")  # identify's, after --scenario
 
 
 def _set(description, overrides, expected, scenario="thesis_ch3"):
@@ -85,11 +86,17 @@ def _log(description, text, expected, columns=None):
     )
 
 
+def _fit(description, arguments, expected):
+    """`contour identify` of a good log (_LONG) with bad --fit or --output-error."""
+    return BadInput(description, "identify", (_LONG,), expected, arguments=tuple(arguments))
+
+
 # The project's log.csv header (diagrams/export.py), as `contour identify` reads it.
 _HEAD = (
     "t [s],q1 [rad],q2 [rad],tau.base [N·m],tau.elbow [N·m],F_measured.x [N],F_measured.y [N]\n"
 )
 _ROW = "0,0,0,0,0,0,0\n"
+_LONG = _HEAD + "".join(f"{0.002 * k:g},0,0,0,0,0,0\n" for k in range(100))  # 0.2 s
 _MAP = "- {name: t, column: time, unit: h}\n- {name: q1, column: enc, unit: rad}\n"
 
 
@@ -777,6 +784,42 @@ BAD_INPUTS = [
         _HEAD + _ROW + "0.002,0,0,0,0,0,0\n",
         "log.csv: 2 rows; the fit needs at least 63",
     ),
+    # Its output-error options (docs/model.md §20.5).
+    _fit(
+        "an output-error field with an open-ended range and no bounds",
+        ["--fit", "v_s"],
+        "--fit v_s: output error needs bounds, and friction.velocity_scale must be > 0 rad/s",
+    ),
+    _fit(
+        "output-error bounds outside the field's range",
+        ["--fit", "v_s=0:1e-2"],
+        "--fit v_s=0:0.01: 0 is outside; friction.velocity_scale must be > 0 rad/s",
+    ),
+    _fit(
+        "output-error bounds that are not two numbers",
+        ["--fit", "v_s=1e-3"],
+        "--fit 'v_s=1e-3': bounds must be LO:HI, two numbers",
+    ),
+    _fit(
+        "output-error bounds with LO above HI",
+        ["--fit", "tau_s=1e-2:1e-3"],
+        "--fit 'tau_s=1e-2:1e-3': bounds must be finite with LO < HI",
+    ),
+    _fit(
+        "bounds on an equation-error parameter",
+        ["--fit", "B1=0:1"],
+        "--fit 'B1=0:1': bounds are for output error (v_s, tau_s, n_hc, k_hc, alpha_hc)",
+    ),
+    _fit(
+        "a Hunt–Crossley field on a spring-damper wall",
+        ["--fit", "n_hc"],
+        "--fit n_hc: the scenario's wall.law is !SpringDamper, which has no exponent",
+    ),
+    _fit(
+        "an unknown output-error form",
+        ["--fit", "v_s=1e-4:1e-2", "--output-error", "half"],
+        "--output-error 'half': must be one of open, closed",
+    ),
 ]
 
 
@@ -863,12 +906,15 @@ def _identify_command(bad: BadInput, folder: Path, out: str):
     """`contour identify` of the log (and column map) of `bad`; the check reads the log
     and forms the fit of B1 on thesis_ch3, as the command does."""
     log = _write(folder / "log.csv", bad.value[0])
-    argv = ["identify", log, "--scenario", "thesis_ch3", "--fit", "B1", "--out", out]
+    argv = ["identify", log, "--scenario", "thesis_ch3", *bad.arguments, "--out", out]
     columns = _write(folder / "columns.yaml", bad.value[1]) if len(bad.value) > 1 else None
     maps = idf.read_column_map(columns) if columns else None
+    given = dict(zip(bad.arguments[::2], bad.arguments[1::2], strict=True))
 
     def check():
-        idf.regressions(idf.read_measured_log(log, maps), load_scenario("thesis_ch3"), ["B1"])
+        scenario = load_scenario("thesis_ch3")
+        fit = idf.checked_fit(scenario, given["--fit"], given.get("--output-error", "open"))
+        idf.regressions(idf.read_measured_log(log, maps), scenario, fit)
 
     return [*argv, *(["--columns", columns] if columns else [])], check
 
@@ -944,10 +990,12 @@ def _shown_input(bad: BadInput) -> str:
     if bad.kind == "tune":
         return f"`contour tune --budget {bad.value}`"
     if bad.kind == "identify":
-        command = "`contour identify log.csv --scenario thesis_ch3 --fit B1"
+        command = f"`contour identify log.csv --scenario thesis_ch3 {shlex.join(bad.arguments)}"
         if len(bad.value) > 1:
             log, columns = (_shown_text(v) for v in bad.value)
             return f"{command} --columns columns.yaml`, the files `{log}` and `{columns}`"
+        if bad.value[0] == _LONG:
+            return f"{command}`, log.csv a good log (its header, 100 rows of zeros 2 ms apart)"
         return f"{command}`, the file `{_shown_text(bad.value[0])}`"
     return f"`contour run {bad.value}`"
 

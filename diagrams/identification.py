@@ -360,6 +360,23 @@ def parse_fit(text: str) -> dict[str, tuple[float, float] | None]:
     return fit
 
 
+def check_form(form: str) -> None:
+    if form not in FORMS:
+        raise LogError(f"--output-error {form!r}: must be one of {', '.join(FORMS)}")
+
+
+def checked_fit(scenario, text: str, form: str) -> dict[str, tuple[float, float] | None]:
+    """parse_fit of `text`, the --output-error form and each output-error field's
+    bounds on `scenario` (output_error_bounds) checked: every error of --fit and
+    --output-error before the log is read."""
+    check_form(form)
+    fit = parse_fit(text)
+    for name, given in fit.items():
+        if name in OUTPUT_ERROR:
+            output_error_bounds(scenario, name, given)
+    return fit
+
+
 def _bounds(item: str, name: str, text: str) -> tuple[float, float]:
     if name not in OUTPUT_ERROR:
         raise LogError(f"--fit {item!r}: bounds are for output error ({', '.join(OUTPUT_ERROR)})")
@@ -756,8 +773,7 @@ def fit_output_error(
     q̇ corrected by nuisance parameters fitted alongside, not reported."""
     from scipy.optimize import least_squares
 
-    if form not in FORMS:
-        raise LogError(f"--output-error {form!r}: must be one of {', '.join(FORMS)}")
+    check_form(form)
     names = [n for n in fit if n in OUTPUT_ERROR]
     p = len(names)
     bounds = np.array([output_error_bounds(scenario, n, fit[n]) for n in names])

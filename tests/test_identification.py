@@ -234,22 +234,3 @@ def test_output_error_bounds_come_from_the_validation_range():
     hunt = load_scenario("thesis_ch3", ["wall.law=!HuntCrossley {}"])
     assert idf.output_error_bounds(hunt, "n_hc", None) == (1.0, 3.0)  # docs/model.md §18.4
     assert idf.validation_range(hunt, "alpha_hc")[:2] == (0.0, math.inf)
-
-
-@pytest.mark.parametrize(
-    ("argv", "expected"),
-    [
-        (["--fit", "v_s"], "--fit v_s: output error needs bounds, and friction.velocity_scale"),
-        (["--fit", "v_s=0:1e-2"], "--fit v_s=0:0.01: 0 is outside"),
-        (["--fit", "B1=0:1"], "--fit 'B1=0:1': bounds are for output error"),
-        (["--fit", "n_hc"], "the scenario's wall.law is !SpringDamper, which has no exponent"),
-        (["--fit", "B1", "--output-error", "half"], "--output-error 'half': must be one of"),
-    ],
-)
-def test_bad_output_error_inputs_get_one_line(tmp_path, capsys, argv, expected):
-    from contour_tracking.diagrams.cli import main
-
-    path = _csv(tmp_path, HEAD + "0,0,0,0,0,0,0\n")
-    code = main(["identify", str(path), "--scenario", "thesis_ch3", *argv, "--out", str(tmp_path)])
-    err = capsys.readouterr().err.strip()
-    assert code == 2 and "\n" not in err and expected in err, err

@@ -118,20 +118,14 @@ def identify(
     writes OUT/identified.yaml, identify.md, identify.png (the overlay on `validate`, or
     on the log); returns the warnings. `scenario_name` None: the run folder's
     (run_folder_scenario)."""
-    if output_error not in idf.FORMS:
-        raise idf.LogError(
-            f"--output-error {output_error!r}: must be one of {', '.join(idf.FORMS)}"
-        )
+    idf.check_form(output_error)
     scenario_name = scenario_name or run_folder_scenario(log_path)
     if scenario_name is None:
         raise idf.LogError(
             f"{log_path}: not a run folder's log.npz with its scenario.yaml; give --scenario"
         )
     scenario = load_scenario(scenario_name)
-    names = idf.parse_fit(fit)
-    for name in names:
-        if name in idf.OUTPUT_ERROR:
-            idf.output_error_bounds(scenario, name, names[name])
+    names = idf.checked_fit(scenario, fit, output_error)
     column_map = idf.read_column_map(columns) if columns else None
     log = idf.read_measured_log(log_path, column_map)
     fits = idf.fit_log(log, scenario, names, str(log_path))
