@@ -752,6 +752,7 @@ class OutputErrorFit:
     scales: np.ndarray  # each of OUTPUTS' noise σ, its residual's weight
     condition: float  # of the column-scaled Jacobian
     evaluations: int  # simulations, the Jacobian's included
+    starts: dict  # the open form's segment starts as fitted (segment_starts'); {} closed
     warnings: list[str] = field(default_factory=list)
 
     @property
@@ -792,16 +793,19 @@ def fit_output_error(
     segment_of = np.tile(np.searchsorted(keys, np.arange(first, log.t.size), "right") - 1, 3)
     evaluations = 0
 
+    def shifted(x) -> dict:
+        """The segments' starts corrected by the nuisance in x."""
+        shifts = x[p:].reshape(len(keys), width)
+        return {
+            k: (q + d[:joints], v + d[joints:], F)
+            for (k, (q, v, F)), d in zip(((k, starts[k]) for k in keys), shifts, strict=True)
+        }
+
     def simulated(x):
         nonlocal evaluations
         evaluations += 1
         values = dict(zip(names, x[:p] * reference, strict=True))
-        shifts = x[p:].reshape(len(keys), width)
-        shifted = {
-            k: (q + d[:joints], v + d[joints:], F)
-            for (k, (q, v, F)), d in zip(((k, starts[k]) for k in keys), shifts, strict=True)
-        }
-        out = simulated_outputs(log, with_values(model, values), form, shifted)
+        out = simulated_outputs(log, with_values(model, values), form, shifted(x))
         return np.column_stack([out["q"], out["F_N"]])[first:]
 
     last = {}  # least_squares asks for the residuals, then the Jacobian, at one x
@@ -854,6 +858,7 @@ def fit_output_error(
         scales,
         float(np.linalg.cond(J / np.where(norms > 0, norms, 1.0))),
         evaluations,
+        shifted(x),
     )
     for n, value, (lo, hi) in zip(names, fitted.estimate, bounds, strict=True):
         if np.isclose(value, lo, rtol=1e-6) or np.isclose(value, hi, rtol=1e-6):

@@ -56,14 +56,16 @@ OVERLAY = ("q1", "q2", "F_N", "tau1", "tau2")
 UNITS = {"q1": "rad", "q2": "rad", "F_N": "N", "tau1": "N·m", "tau2": "N·m"}
 
 
-def overlay(log, identified, form: str, source: str) -> dict:
+def overlay(log, identified, form: str, source: str, starts=None) -> dict:
     """Measured and simulated q1, q2, F_N, τ1, τ2 of the identified model on `log`:
-    name → (measured, simulated). Open form: the log's τ replayed (simulated_outputs),
+    name → (measured, simulated). Open form: the log's τ replayed (simulated_outputs)
+    from `starts` (the fit's, on its own log; None: segment_starts'),
     and as τ the identified model's inverse dynamics along the log's filtered q
     (eq. 3.1.1: M q̈ + C q̇ + F_c·tanh(q̇/v_s) + B q̇ − J_MᵀF). Closed: the loop's own."""
     s = idf.signals(log, identified, source)
     model = idf.model_scenario(identified, log, form)
-    starts = idf.segment_starts(log, identified, s) if form == "open" else None
+    if form == "open" and starts is None:
+        starts = idf.segment_starts(log, identified, s)
     out = idf.simulated_outputs(log, model, form, starts)
     tau = out["tau"]
     if form == "open":
@@ -83,6 +85,12 @@ def overlay(log, identified, form: str, source: str) -> dict:
     }
 
 
+def _fit_text(y, y_hat) -> str:
+    """fit_percent as text; "—" for a signal that does not vary (no fit to state)."""
+    fit = idf.fit_percent(y, y_hat)
+    return f"{fit:.1f} %" if np.isfinite(fit) else "— (constant)"
+
+
 def _figure(t, signals: dict, path: Path, title: str) -> None:
     import matplotlib
 
@@ -94,7 +102,7 @@ def _figure(t, signals: dict, path: Path, title: str) -> None:
         ax.plot(t, y, lw=0.8, label="measured")
         ax.plot(t, y_hat, lw=0.8, label="simulated")
         ax.set_ylabel(f"{name} [{UNITS[name]}]")
-        ax.set_title(f"fit {idf.fit_percent(y, y_hat):.1f} %", fontsize=9, loc="right")
+        ax.set_title(f"fit {_fit_text(y, y_hat)}", fontsize=9, loc="right")
         ax.legend(fontsize=7, loc="upper left")
     axes[-1].set_xlabel("t [s]")
     fig.suptitle(title, fontsize=10)
@@ -131,8 +139,10 @@ def identify(
     fits = idf.fit_log(log, scenario, names, str(log_path))
     values = {n: e for r in fits for n, e in zip(r.names, r.estimate, strict=True)}
     identified = idf.with_values(scenario, values)
+    starts = None  # the overlay's: the fitted ones on the fit's own log
     if any(n in idf.OUTPUT_ERROR for n in names):
         nonlinear = idf.fit_output_error(log, identified, names, output_error, str(log_path))
+        starts = nonlinear.starts if output_error == "open" and not validate else None
         fits.append(nonlinear)
         identified = idf.with_values(
             identified, dict(zip(nonlinear.names, nonlinear.estimate, strict=True))
@@ -143,9 +153,9 @@ def identify(
     shown, where = log, str(log_path)
     if validate:
         shown, where = idf.read_measured_log(validate, column_map), validate
-    signals = overlay(shown, identified, output_error, where)
+    signals = overlay(shown, identified, output_error, where, starts)
     warnings = [w for r in fits for w in r.warnings]
-    fit_text = ", ".join(f"{n} {idf.fit_percent(*signals[n]):.1f} %" for n in OVERLAY)
+    fit_text = ", ".join(f"{n} {_fit_text(*signals[n])}" for n in OVERLAY)
     text = [
         f"# Identification of {log_path}",
         "",
