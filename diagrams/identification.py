@@ -753,6 +753,7 @@ class OutputErrorFit:
     condition: float  # of the column-scaled Jacobian
     evaluations: int  # simulations, the Jacobian's included
     starts: dict  # the open form's segment starts as fitted (segment_starts'); {} closed
+    carried: list[str]  # the held parameters whose covariance is in `covariance`
     warnings: list[str] = field(default_factory=list)
 
     @property
@@ -761,17 +762,26 @@ class OutputErrorFit:
 
     @property
     def estimator(self) -> str:
-        return f"output error, {self.form} loop, Jacobian"
+        carried = f", with {', '.join(self.carried)}'s covariance" if self.carried else ""
+        return f"output error, {self.form} loop, Jacobian{carried}"
 
 
 def fit_output_error(
-    log: MeasuredLog, scenario, fit: dict, form: str = "open", source: str = "log", segment=SEGMENT
+    log: MeasuredLog,
+    scenario,
+    fit: dict,
+    form: str = "open",
+    source: str = "log",
+    segment=SEGMENT,
+    held: list[Regression] = (),
 ) -> OutputErrorFit:
     """scipy's least_squares on the model's q1, q2, F_N against the log's, each residual
     divided by its output's noise σ; bounds from output_error_bounds, the parameters
     scaled by their starting value; covariance (JᵀJ)⁻¹·s² at the optimum (docs/model.md §20.5). The
     open form restarts every `segment` s (segment_starts), each segment's initial q and
-    q̇ corrected by nuisance parameters fitted alongside, not reported."""
+    q̇ corrected by nuisance parameters fitted alongside, not reported. `held`: the
+    equation-error fits whose estimates the scenario holds; their covariance is carried
+    into the output error's through the optimum's sensitivity to them."""
     from scipy.optimize import least_squares
 
     check_form(form)
@@ -801,10 +811,10 @@ def fit_output_error(
             for (k, (q, v, F)), d in zip(((k, starts[k]) for k in keys), shifts, strict=True)
         }
 
-    def simulated(x):
+    def simulated(x, moved_held=None):
         nonlocal evaluations
         evaluations += 1
-        values = dict(zip(names, x[:p] * reference, strict=True))
+        values = dict(zip(names, x[:p] * reference, strict=True)) | (moved_held or {})
         out = simulated_outputs(log, with_values(model, values), form, shifted(x))
         return np.column_stack([out["q"], out["F_N"]])[first:]
 
@@ -848,7 +858,25 @@ def fit_output_error(
     x, J = result.x, result.jac
     m = np.count_nonzero(np.repeat(noise > 0, y.shape[0]))
     s2 = result.fun @ result.fun / (m - x.size)
-    covariance = np.linalg.pinv(J.T @ J)[:p, :p] * s2 * np.outer(reference, reference)
+    inverse = np.linalg.pinv(J.T @ J)
+    covariance = inverse[:p, :p] * s2 * np.outer(reference, reference)
+    if held:
+        # x̂ moves with the held θ by dx̂/dθ = −(JᵀJ)⁻¹Jᵀ ∂r/∂θ (the optimum's
+        # condition Jᵀr = 0): cov += G Σ_θ Gᵀ, Σ_θ block-diagonal over the groups.
+        theta = [(n, e) for r in held for n, e in zip(r.names, r.estimate, strict=True)]
+        f = residuals(x, scales)
+        dr = np.zeros((f.size, len(theta)))
+        for i, (n, value) in enumerate(theta):
+            h = DIFF_STEP * abs(value) if value != 0 else DIFF_STEP
+            moved = ((simulated(x, {n: value + h}) - y) / scales).ravel(order="F")
+            dr[:, i] = (moved - f) / h
+        G = -(inverse @ J.T @ dr)[:p] * reference[:, None]
+        sigma = np.zeros((len(theta), len(theta)))
+        i = 0
+        for r in held:
+            sigma[i : i + len(r.names), i : i + len(r.names)] = r.covariance
+            i += len(r.names)
+        covariance = covariance + G @ sigma @ G.T
     norms = np.linalg.norm(J, axis=0)
     fitted = OutputErrorFit(
         names,
@@ -859,6 +887,7 @@ def fit_output_error(
         float(np.linalg.cond(J / np.where(norms > 0, norms, 1.0))),
         evaluations,
         shifted(x),
+        [n for r in held for n in r.names],
     )
     for n, value, (lo, hi) in zip(names, fitted.estimate, bounds, strict=True):
         if np.isclose(value, lo, rtol=1e-6) or np.isclose(value, hi, rtol=1e-6):

@@ -205,6 +205,20 @@ def test_output_error_interval_against_the_spread_over_encoder_draws():
     assert 1 / 3 < ratio < 3, ratio
 
 
+def test_output_error_interval_carries_the_equation_error_estimates_it_holds():
+    """B1 by equation error (0.03 % off noise-free, the filter's bias), then v_s by
+    output error with B1 held there: v_s moves 15 times B1's relative error (0.4 %), so
+    its interval covers the truth only with B1's covariance carried into it (alone σ
+    was 0.15 %)."""
+    log, guess = _short_log(), load_scenario("identification/excitation.yaml", SHORT)
+    fit = idf.parse_fit("B1,v_s=2e-4:5e-3")
+    held = idf.fit_log(log, guess, fit)
+    identified = idf.with_values(guess, {"B1": held[0].estimate[0]})
+    fitted = idf.fit_output_error(log, identified, fit, "open", held=held)
+    assert fitted.carried == ["B1"]
+    assert abs(fitted.estimate[0] - V_S) <= idf.Z95 * math.sqrt(fitted.covariance[0, 0])
+
+
 def test_output_error_closed_loop_recovers_v_s_from_the_scenarios_own_log():
     """The loop closed with the scenario's controller from its start, on the noise-free
     log that scenario made with the true v_s: v_s back to 1e-6 (measured 1e-11)."""

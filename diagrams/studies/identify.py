@@ -141,7 +141,9 @@ def identify(
     identified = idf.with_values(scenario, values)
     starts = None  # the overlay's: the fitted ones on the fit's own log
     if any(n in idf.OUTPUT_ERROR for n in names):
-        nonlinear = idf.fit_output_error(log, identified, names, output_error, str(log_path))
+        nonlinear = idf.fit_output_error(
+            log, identified, names, output_error, str(log_path), held=fits
+        )
         starts = nonlinear.starts if output_error == "open" and not validate else None
         fits.append(nonlinear)
         identified = idf.with_values(
@@ -163,7 +165,8 @@ def identify(
         "equation error, least squares, its 95 % interval from the residuals "
         "(Newey–West for the joints, the filter's covariance for the wall); output error, "
         "scipy's least_squares on q1, q2, F_N simulated against the log, its interval "
-        "from the Jacobian at the optimum, (JᵀJ)⁻¹s².",
+        "from the Jacobian at the optimum, (JᵀJ)⁻¹s², with the covariance of the "
+        "equation-error estimates it holds carried in.",
         "",
         _table(fits, None),
         "",
