@@ -777,11 +777,13 @@ def fit_output_error(
 ) -> OutputErrorFit:
     """scipy's least_squares on the model's q1, q2, F_N against the log's, each residual
     divided by its output's noise σ; bounds from output_error_bounds, the parameters
-    scaled by their starting value; covariance (JᵀJ)⁻¹·s² at the optimum (docs/model.md §20.5). The
-    open form restarts every `segment` s (segment_starts), each segment's initial q and
-    q̇ corrected by nuisance parameters fitted alongside, not reported. `held`: the
+    scaled by their starting value; covariance (JᵀJ)⁻¹·s² at the optimum (docs/model.md
+    §20.5). The open form restarts every `segment` s (segment_starts), each segment's
+    initial q and q̇ corrected by nuisance parameters fitted alongside, not reported.
+    `held`: the
     equation-error fits whose estimates the scenario holds; their covariance is carried
     into the output error's through the optimum's sensitivity to them."""
+    from scipy.linalg import block_diag
     from scipy.optimize import least_squares
 
     check_form(form)
@@ -871,12 +873,7 @@ def fit_output_error(
             moved = ((simulated(x, {n: value + h}) - y) / scales).ravel(order="F")
             dr[:, i] = (moved - f) / h
         G = -(inverse @ J.T @ dr)[:p] * reference[:, None]
-        sigma = np.zeros((len(theta), len(theta)))
-        i = 0
-        for r in held:
-            sigma[i : i + len(r.names), i : i + len(r.names)] = r.covariance
-            i += len(r.names)
-        covariance = covariance + G @ sigma @ G.T
+        covariance = covariance + G @ block_diag(*(r.covariance for r in held)) @ G.T
     norms = np.linalg.norm(J, axis=0)
     fitted = OutputErrorFit(
         names,
