@@ -10,6 +10,7 @@ component F_N. Every problem with it is a LogError, one line naming the column o
 
 import csv
 import math
+import re
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -321,34 +322,147 @@ ILL_CONDITIONED = 1e3  # the scaled regressor's condition number above which we 
 SLOW = 20.0
 
 
-def parse_fit(text: str) -> list[str]:
-    """`Fc1,B1,k_wall` (or scenario paths, `friction.Fc1`) → the parameter names."""
-    paths = {path: name for name, (path, _, _) in PARAMETERS.items()}
-    names = []
+# Fitted by output error (docs/model.md §20.5), entering the model nonlinearly: the
+# field's name → (scenario path, unit, group). The bounds are the field's validation
+# range (validation_range), or the user's `NAME=LO:HI` within it.
+OUTPUT_ERROR = {
+    "v_s": ("friction.velocity_scale", "rad/s", "joint friction"),
+    "tau_s": ("sensor.time_constant", "s", "force sensor"),
+    "n_hc": ("wall.law.exponent", "–", "Hunt–Crossley wall"),
+    "k_hc": ("wall.law.stiffness", "N/mⁿ", "Hunt–Crossley wall"),
+    "alpha_hc": ("wall.law.damping", "s/m", "Hunt–Crossley wall"),
+}
+FIELDS = PARAMETERS | OUTPUT_ERROR
+FORMS = ("open", "closed")  # --output-error: the logged τ replayed, or the loop closed
+
+
+def fit_percent(y: np.ndarray, y_hat: np.ndarray) -> float:
+    """100·(1 − ‖y − ŷ‖/‖y − ȳ‖), the normalised-RMS fit over the rows with a finite
+    ŷ: 100 exact, 0 no better than the mean."""
+    kept = np.isfinite(y_hat)  # rows the model covers (an open replay's first start on)
+    y, y_hat = y[kept], y_hat[kept]
+    return 100.0 * (1.0 - np.linalg.norm(y - y_hat) / np.linalg.norm(y - y.mean()))
+
+
+def parse_fit(text: str) -> dict[str, tuple[float, float] | None]:
+    """`Fc1,B1,v_s=1e-4:1e-2` (or scenario paths, `friction.Fc1`) → each parameter's
+    name and the bounds given with it (output error only; None: none given)."""
+    paths = {path: name for name, (path, _, _) in FIELDS.items()}
+    fit = {}
     for item in (s.strip() for s in text.split(",")):
-        name = paths.get(item, item)
-        if name not in PARAMETERS:
-            raise LogError(f"--fit {item!r}: not fittable; fittable: {', '.join(PARAMETERS)}")
-        names.append(name)
-    if len(set(names)) != len(names):
-        raise LogError(f"--fit {text!r}: a parameter named twice")
-    return names
+        field_name, _, bounds = item.partition("=")
+        name = paths.get(field_name, field_name)
+        if name not in FIELDS:
+            raise LogError(f"--fit {item!r}: not fittable; fittable: {', '.join(FIELDS)}")
+        if name in fit:
+            raise LogError(f"--fit {text!r}: a parameter named twice")
+        fit[name] = _bounds(item, name, bounds) if bounds else None
+    return fit
+
+
+def check_form(form: str) -> None:
+    if form not in FORMS:
+        raise LogError(f"--output-error {form!r}: must be one of {', '.join(FORMS)}")
+
+
+def checked_fit(scenario, text: str, form: str) -> dict[str, tuple[float, float] | None]:
+    """parse_fit of `text`, the --output-error form and each output-error field's
+    bounds on `scenario` (output_error_bounds) checked: every error of --fit and
+    --output-error before the log is read."""
+    check_form(form)
+    fit = parse_fit(text)
+    for name, given in fit.items():
+        if name in OUTPUT_ERROR:
+            output_error_bounds(scenario, name, given)
+    return fit
+
+
+def _bounds(item: str, name: str, text: str) -> tuple[float, float]:
+    if name not in OUTPUT_ERROR:
+        raise LogError(f"--fit {item!r}: bounds are for output error ({', '.join(OUTPUT_ERROR)})")
+    try:
+        lo, hi = (float(v) for v in text.split(":"))
+    except ValueError:
+        raise LogError(f"--fit {item!r}: bounds must be LO:HI, two numbers") from None
+    if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
+        raise LogError(f"--fit {item!r}: bounds must be finite with LO < HI")
+    return lo, hi
+
+
+def _owner(scenario, name: str):
+    """(the dataclass holding `name`'s field, its path, the field); a LogError when the
+    scenario's choice has no such field (a SpringDamper wall has no exponent)."""
+    *head, leaf = FIELDS[name][0].split(".")
+    obj = scenario
+    for part in head:
+        obj = getattr(obj, part)
+    if not hasattr(obj, leaf):
+        raise LogError(
+            f"--fit {name}: the scenario's {'.'.join(head)} is !{type(obj).__name__}, "
+            f"which has no {leaf}"
+        )
+    return obj, ".".join(head), leaf
+
+
+def validation_range(scenario, name: str) -> tuple[float, float, list[str]]:
+    """The field's range as its dataclass checks it (systems/parameter_checks.py): its
+    errors() at ∓1e300 read back ("> 0", ">= 0", "<= b", "in [a, b]"): (lo, hi, the
+    allowed texts). An open end is ±inf."""
+    owner, head, leaf = _owner(scenario, name)
+    lo, hi, allowed = -math.inf, math.inf, []
+    for probe in (-1e300, 1e300):
+        for error in replace(owner, **{leaf: probe}).errors(head):
+            if error.path != f"{head}.{leaf}" or error.allowed in allowed:
+                continue
+            allowed.append(error.allowed)
+            inside = re.fullmatch(r"in \[(\S+), (\S+)\]", error.allowed)
+            side = re.fullmatch(r"(>=?|<=) (\S+)", error.allowed)
+            if inside:
+                lo, hi = float(inside[1]), float(inside[2])
+            elif side and side[1] == "<=":
+                hi = float(side[2])
+            elif side:
+                lo = float(side[2])
+    return lo, hi, allowed
+
+
+def output_error_bounds(scenario, name: str, given) -> tuple[float, float]:
+    """The bounds of `name`'s fit: `given` (LO, HI) if each end passes the field's own
+    check, else its validation range if both ends are finite; a LogError otherwise."""
+    owner, head, leaf = _owner(scenario, name)
+    lo, hi, allowed = validation_range(scenario, name)
+    unit = OUTPUT_ERROR[name][1]
+    rule = f"{head}.{leaf} must be {' and '.join(allowed) or 'finite'} {unit}"
+    if given is None:
+        if math.isinf(lo) or math.isinf(hi):
+            raise LogError(
+                f"--fit {name}: output error needs bounds, and {rule} (open-ended): give "
+                f"{name}=LO:HI"
+            )
+        return lo, hi
+    for end in given:
+        if replace(owner, **{leaf: end}).errors(head):
+            raise LogError(f"--fit {name}={given[0]:g}:{given[1]:g}: {end:g} is outside; {rule}")
+    return given
 
 
 def scenario_value(scenario, name: str) -> float:
     obj = scenario
-    for part in PARAMETERS[name][0].split("."):
+    for part in FIELDS[name][0].split("."):
         obj = getattr(obj, part)
     return float(obj)
 
 
+def _replaced(obj, path: list[str], value):
+    head, *rest = path
+    return replace(obj, **{head: _replaced(getattr(obj, head), rest, value) if rest else value})
+
+
 def with_values(scenario, values: dict[str, float]):
     """A copy of `scenario` with the parameters of `values` set."""
-    parts = {}
     for name, value in values.items():
-        head, leaf = PARAMETERS[name][0].split(".")
-        parts.setdefault(head, {})[leaf] = float(value)
-    return replace(scenario, **{h: replace(getattr(scenario, h), **v) for h, v in parts.items()})
+        scenario = _replaced(scenario, FIELDS[name][0].split("."), float(value))
+    return scenario
 
 
 @dataclass
@@ -375,13 +489,16 @@ class Regression:
         return self.Phi @ self.estimate + self.fixed
 
     @property
+    def estimator(self) -> str:
+        covariance = "Newey–West" if self.pointwise is None else "the filter's covariance"
+        return f"equation error, {covariance}"
+
+    @property
     def measured(self) -> np.ndarray:
         return self.y + self.fixed
 
     def fit_percent(self) -> float:
-        """100·(1 − ‖y − ŷ‖/‖y − ȳ‖), the normalised-RMS fit."""
-        y = self.measured
-        return 100.0 * (1.0 - np.linalg.norm(y - self.prediction) / np.linalg.norm(y - y.mean()))
+        return fit_percent(self.measured, self.prediction)
 
 
 def hac_covariance(Phi: np.ndarray, residuals: np.ndarray, lags: int) -> np.ndarray:
@@ -539,7 +656,7 @@ def wall_regression(s: Signals, scenario, fit: list[str], source: str) -> Regres
     return regression
 
 
-def regressions(log: MeasuredLog, scenario, fit: list[str], source: str = "log") -> list:
+def regressions(log: MeasuredLog, scenario, fit, source: str = "log") -> list:
     """The unsolved Regression of every group with a parameter in `fit` (the rest held
     at the scenario's values)."""
     s = signals(log, scenario, source)
@@ -556,15 +673,223 @@ def regressions(log: MeasuredLog, scenario, fit: list[str], source: str = "log")
     return out
 
 
-def fit_log(log: MeasuredLog, scenario, fit: list[str], source: str = "log") -> list[Regression]:
-    """Every group with a parameter in `fit`, solved."""
+def fit_log(log: MeasuredLog, scenario, fit, source: str = "log") -> list[Regression]:
+    """Every group with an equation-error parameter in `fit`, solved."""
     return [solve(r) for r in regressions(log, scenario, fit, source)]
 
 
-def evaluated(log: MeasuredLog, scenario, names: list[str], source: str = "log") -> list:
-    """The regressions of `names` on `log` with the scenario's values as the estimate:
-    the fit of a model identified elsewhere (a validation log)."""
-    out = regressions(log, scenario, names, source)
-    for r in out:
-        r.estimate = np.array([scenario_value(scenario, n) for n in r.names])
-    return out
+# Output error (docs/model.md §20.5).
+SEGMENT = 1.0  # s: the open-loop replay restarts from the log's filtered state this often
+DIFF_STEP = 1e-3  # the Jacobian's finite-difference step, relative to each parameter
+NUISANCE_STEP = (1e-6, 1e-5)  # rad, rad/s: the steps of a segment's initial q and q̇
+OUTPUTS = ("q1", "q2", "F_N")  # the signals compared
+
+
+def normal_force(scenario, q: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """F·n [N], n the contour's outward normal at the tip of q (the force on the tool)."""
+    arm = scenario.arm
+    (x, y), _ = tool_tip_position_and_jacobian(q[:, 0], q[:, 1], arm.l1, arm.l2)
+    nx, ny = scenario.wall.geometry().frame(x, y).normal
+    return F[:, 0] * nx + F[:, 1] * ny
+
+
+def measured_outputs(log: MeasuredLog, scenario) -> np.ndarray:
+    """q1, q2, F_N of the log, (N, 3): F_N from F at the logged tip, or as logged."""
+    F_N = normal_force(scenario, log.q, log.F) if log.F is not None else log.F_N
+    if F_N is None:
+        F_N = np.zeros(log.t.size)
+    return np.column_stack([log.q, F_N])
+
+
+def model_scenario(scenario, log: MeasuredLog, form: str):
+    """The scenario whose outputs are the model's: no sensor noise, and in the closed
+    form a run as long as the log (which starts at the scenario's t = 0)."""
+    model = replace(scenario, sensor=replace(scenario.sensor, noise_std=0.0))
+    return replace(model, duration=float(log.t[-1])) if form == "closed" else model
+
+
+def segment_starts(log: MeasuredLog, scenario, s: Signals, segment=SEGMENT) -> dict:
+    """Row → (q, q̇, F_measured − bias) every `segment` seconds (None: one segment),
+    from the filter (docs/model.md §20.2), the first half a window in, where its fit is
+    centred: at the edge its one-sided q̇ was off by up to 1e-2 rad/s on a log at rest.
+    fit_output_error corrects each segment's q and q̇ from these."""
+    every = log.t.size if segment is None else max(int(round(segment / s.smooth.dt)), 1)
+    F = s.smooth(log.F) if log.F is not None else s.smooth(s.F)
+    F = F - np.asarray(scenario.sensor.bias)
+    first = s.smooth.samples // 2
+    return {k: (s.q[k], s.v[k], F[k]) for k in range(first, log.t.size, every)}
+
+
+def simulated_outputs(log: MeasuredLog, model, form: str, starts=None) -> dict:
+    """The model's q (N, 2), F_measured (N, 2), τ (N, 2), F_N (N,) at the log's rows:
+    the log's τ replayed open-loop in segments from `starts` (segment_starts), or the
+    closed loop simulated from the scenario's start (τ then the loop's own)."""
+    from contour_tracking.diagrams.build import replay_torque, simulate
+
+    if form == "open":
+        out = replay_torque(model, log.t, log.tau, log.held, starts) | {"tau": log.tau}
+    else:
+        result = simulate(model)
+        if result.diverged is not None:
+            raise LogError(f"output error: the closed loop {result.diverged}")
+        L = result.logs
+        out = {
+            key: np.column_stack([np.interp(log.t, L["t"], c) for c in L[key].T])
+            for key in ("q", "F_measured", "tau")
+        }
+    return out | {"F_N": normal_force(model, out["q"], out["F_measured"])}
+
+
+@dataclass
+class OutputErrorFit:
+    """The output-error fit of `names`: estimate, covariance (JᵀJ)⁻¹s² and what the
+    residuals were normalised by."""
+
+    names: list[str]
+    form: str
+    estimate: np.ndarray
+    covariance: np.ndarray
+    scales: np.ndarray  # each of OUTPUTS' noise σ, its residual's weight
+    condition: float  # of the column-scaled Jacobian
+    evaluations: int  # simulations, the Jacobian's included
+    starts: dict  # the open form's segment starts as fitted (segment_starts'); {} closed
+    carried: list[str]  # the held parameters whose covariance is in `covariance`
+    warnings: list[str] = field(default_factory=list)
+
+    @property
+    def group(self) -> str:
+        return ", ".join(dict.fromkeys(OUTPUT_ERROR[n][2] for n in self.names))
+
+    @property
+    def estimator(self) -> str:
+        carried = f", with {', '.join(self.carried)}'s covariance" if self.carried else ""
+        return f"output error, {self.form} loop, Jacobian{carried}"
+
+
+def fit_output_error(
+    log: MeasuredLog,
+    scenario,
+    fit: dict,
+    form: str = "open",
+    source: str = "log",
+    segment=SEGMENT,
+    held: list[Regression] = (),
+) -> OutputErrorFit:
+    """scipy's least_squares on the model's q1, q2, F_N against the log's, each residual
+    divided by its output's noise σ; bounds from output_error_bounds, the parameters
+    scaled by their starting value; covariance (JᵀJ)⁻¹·s² at the optimum (docs/model.md
+    §20.5). The open form restarts every `segment` s (segment_starts), each segment's
+    initial q and q̇ corrected by nuisance parameters fitted alongside, not reported.
+    `held`: the
+    equation-error fits whose estimates the scenario holds; their covariance is carried
+    into the output error's through the optimum's sensitivity to them."""
+    from scipy.linalg import block_diag
+    from scipy.optimize import least_squares
+
+    check_form(form)
+    names = [n for n in fit if n in OUTPUT_ERROR]
+    p = len(names)
+    bounds = np.array([output_error_bounds(scenario, n, fit[n]) for n in names])
+    start = np.array([scenario_value(scenario, n) for n in names])
+    start = np.clip(start, bounds[:, 0], bounds[:, 1])
+    reference = np.where(start > 0, start, bounds.mean(axis=1))
+    model = model_scenario(scenario, log, form)
+    s = signals(log, scenario, source)
+    starts = segment_starts(log, scenario, s, segment) if form == "open" else {}
+    keys = sorted(starts)
+    joints = log.q.shape[1]
+    width = 2 * joints if starts else 0  # a segment's nuisance: δq(0), δq̇(0)
+    first = keys[0] if keys else 0  # the rows the model covers: from here on
+    y = measured_outputs(log, scenario)[first:]
+    # Each residual's segment (ravelled column by column, as `residuals`).
+    segment_of = np.tile(np.searchsorted(keys, np.arange(first, log.t.size), "right") - 1, 3)
+    evaluations = 0
+
+    def shifted(x) -> dict:
+        """The segments' starts corrected by the nuisance in x."""
+        shifts = x[p:].reshape(len(keys), width)
+        return {
+            k: (q + d[:joints], v + d[joints:], F)
+            for (k, (q, v, F)), d in zip(((k, starts[k]) for k in keys), shifts, strict=True)
+        }
+
+    def simulated(x, moved_held=None):
+        nonlocal evaluations
+        evaluations += 1
+        values = dict(zip(names, x[:p] * reference, strict=True)) | (moved_held or {})
+        out = simulated_outputs(log, with_values(model, values), form, shifted(x))
+        return np.column_stack([out["q"], out["F_N"]])[first:]
+
+    last = {}  # least_squares asks for the residuals, then the Jacobian, at one x
+
+    def residuals(x, scales):
+        if last.get("x") is None or not np.array_equal(last["x"], x):
+            last.update(x=x.copy(), out=simulated(x))
+        return ((last["out"] - y) / scales).ravel(order="F")
+
+    def jacobian(x, scales):
+        """Forward differences: a column per parameter, and one simulation per nuisance
+        kind for every segment at once (a segment's start moves only its own rows)."""
+        f = residuals(x, scales)
+        J = np.zeros((f.size, x.size))
+        for i in range(p):
+            h = DIFF_STEP * max(1.0, abs(x[i]))
+            h = -h if x[i] + h > upper[i] else h
+            moved = x.copy()
+            moved[i] += h
+            J[:, i] = (((simulated(moved) - y) / scales).ravel(order="F") - f) / h
+        for j in range(width):
+            h = NUISANCE_STEP[j // joints]
+            moved = x.copy()
+            moved[p + j :: width] += h
+            column = (((simulated(moved) - y) / scales).ravel(order="F") - f) / h
+            J[np.arange(f.size), p + segment_of * width + j] = column
+        return J
+
+    x = np.concatenate([start / reference, np.zeros(len(keys) * width)])
+    nuisance = np.full(len(keys) * width, np.inf)
+    lower = np.concatenate([bounds[:, 0] / reference, -nuisance])
+    upper = np.concatenate([bounds[:, 1] / reference, nuisance])
+    # Each output's noise σ: the RMS of the log less its filtered self (docs/model.md
+    # §20.2), so each residual counts by its own noise; an output with none (a
+    # free-motion log's F_N) kept at a floor and out of s².
+    y_all = measured_outputs(log, scenario)
+    noise = np.std(y_all - s.smooth(y_all), axis=0)
+    scales = np.maximum(noise, 1e-9 * np.std(y, axis=0) + 1e-15)
+    result = least_squares(residuals, x, jacobian, bounds=(lower, upper), args=(scales,))
+    x, J = result.x, result.jac
+    m = np.count_nonzero(np.repeat(noise > 0, y.shape[0]))
+    s2 = result.fun @ result.fun / (m - x.size)
+    inverse = np.linalg.pinv(J.T @ J)
+    covariance = inverse[:p, :p] * s2 * np.outer(reference, reference)
+    if held:
+        # x̂ moves with the held θ by dx̂/dθ = −(JᵀJ)⁻¹Jᵀ ∂r/∂θ (the optimum's
+        # condition Jᵀr = 0): cov += G Σ_θ Gᵀ, Σ_θ block-diagonal over the groups.
+        theta = [(n, e) for r in held for n, e in zip(r.names, r.estimate, strict=True)]
+        f = residuals(x, scales)
+        dr = np.zeros((f.size, len(theta)))
+        for i, (n, value) in enumerate(theta):
+            h = DIFF_STEP * abs(value) if value != 0 else DIFF_STEP
+            moved = ((simulated(x, {n: value + h}) - y) / scales).ravel(order="F")
+            dr[:, i] = (moved - f) / h
+        G = -(inverse @ J.T @ dr)[:p] * reference[:, None]
+        covariance = covariance + G @ block_diag(*(r.covariance for r in held)) @ G.T
+    norms = np.linalg.norm(J, axis=0)
+    fitted = OutputErrorFit(
+        names,
+        form,
+        x[:p] * reference,
+        covariance,
+        scales,
+        float(np.linalg.cond(J / np.where(norms > 0, norms, 1.0))),
+        evaluations,
+        shifted(x),
+        [n for r in held for n in r.names],
+    )
+    for n, value, (lo, hi) in zip(names, fitted.estimate, bounds, strict=True):
+        if np.isclose(value, lo, rtol=1e-6) or np.isclose(value, hi, rtol=1e-6):
+            fitted.warnings.append(f"{n} = {value:.6g} is at its bound [{lo:g}, {hi:g}]")
+    if np.any(norms[:p] == 0):
+        dead = [n for n, v in zip(names, norms[:p], strict=True) if v == 0]
+        fitted.warnings.append(f"output error: {', '.join(dead)} do not move the outputs")
+    return fitted

@@ -153,3 +153,98 @@ def test_a_log_outside_a_run_folder_needs_its_scenario(tmp_path):
     path = _csv(tmp_path, HEAD + "0,0,0,0,0,0,0\n")
     with pytest.raises(idf.LogError, match="give --scenario"):
         identify(path, None, "B1", tmp_path / "out")
+
+
+# A short free-motion excitation: 0.3 s to the free pose, 1.2 s of multi-sine (the
+# joints reverse several times, where tanh(q̇/v_s) matters), no contact.
+SHORT = ["duration=1.6", "controller.move_time=0.3", "controller.free_time=1.2"]
+V_S = 1.3e-3  # the truth, against the scenario's 1e-3
+
+
+def _short_log(overrides=(), encoder=False):
+    from contour_tracking.diagrams.build import simulate
+    from contour_tracking.diagrams.studies.identify import quantised
+
+    truth = load_scenario(
+        "identification/excitation.yaml", [*SHORT, f"friction.velocity_scale={V_S}", *overrides]
+    )
+    L = simulate(truth).logs
+    q = quantised(L["q"]) if encoder else L["q"]
+    return idf.MeasuredLog(L["t"], q, L["tau"], F=L["F_measured"])
+
+
+def test_output_error_recovers_v_s_from_a_noise_free_log():
+    """The log's τ replayed open-loop, restarted every second, each segment's initial
+    q and q̇ fitted alongside: v_s back to 1e-6 (measured 1e-10; from the filter's
+    states alone it was 0.6 % off)."""
+    guess = load_scenario("identification/excitation.yaml", SHORT)
+    fitted = idf.fit_output_error(_short_log(), guess, idf.parse_fit("v_s=2e-4:5e-3"), "open")
+    assert fitted.names == ["v_s"]
+    assert fitted.estimate[0] == pytest.approx(V_S, rel=1e-6)
+
+
+def test_output_error_interval_against_the_spread_over_encoder_draws():
+    """Four encoder zero offsets of 2¹⁸-count encoders on the same run: each 95 %
+    interval covers the truth, and the spread of the estimates is within a factor 3
+    of the mean stated σ (four draws pin a spread only to about ±40 %)."""
+    from contour_tracking.diagrams.studies.identify import quantised
+
+    guess = load_scenario("identification/excitation.yaml", SHORT)
+    base = _short_log()
+    rng = np.random.default_rng(5)
+    step = 2 * math.pi / 2**18
+    estimates, sds = [], []
+    for _ in range(4):
+        zero = rng.uniform(0.0, step, 2)
+        log = idf.MeasuredLog(base.t, quantised(base.q + zero) - zero, base.tau, F=base.F)
+        fitted = idf.fit_output_error(log, guess, idf.parse_fit("v_s=2e-4:5e-3"), "open")
+        estimates.append(fitted.estimate[0])
+        sds.append(math.sqrt(fitted.covariance[0, 0]))
+        assert abs(estimates[-1] - V_S) <= idf.Z95 * sds[-1], (estimates[-1], sds[-1])
+    ratio = np.std(estimates, ddof=1) / np.mean(sds)
+    assert 1 / 3 < ratio < 3, ratio
+
+
+def test_output_error_interval_carries_the_equation_error_estimates_it_holds():
+    """B1 by equation error (0.03 % off noise-free, the filter's bias), then v_s by
+    output error with B1 held there: v_s moves 15 times B1's relative error (0.4 %), so
+    its interval covers the truth only with B1's covariance carried into it (alone σ
+    was 0.15 %)."""
+    log, guess = _short_log(), load_scenario("identification/excitation.yaml", SHORT)
+    fit = idf.parse_fit("B1,v_s=2e-4:5e-3")
+    held = idf.fit_log(log, guess, fit)
+    identified = idf.with_values(guess, {"B1": held[0].estimate[0]})
+    fitted = idf.fit_output_error(log, identified, fit, "open", held=held)
+    assert fitted.carried == ["B1"]
+    assert abs(fitted.estimate[0] - V_S) <= idf.Z95 * math.sqrt(fitted.covariance[0, 0])
+
+
+def test_output_error_closed_loop_recovers_v_s_from_the_scenarios_own_log():
+    """The loop closed with the scenario's controller from its start, on the noise-free
+    log that scenario made with the true v_s: v_s back to 1e-6 (measured 1e-11)."""
+    guess = load_scenario("identification/excitation.yaml", SHORT)
+    fitted = idf.fit_output_error(_short_log(), guess, idf.parse_fit("v_s=2e-4:5e-3"), "closed")
+    assert fitted.form == "closed"
+    assert fitted.estimate[0] == pytest.approx(V_S, rel=1e-6)
+
+
+def test_output_error_recovers_the_sensor_lag_in_contact():
+    """A 1 s log (0.3 s moves, 0.1 s of multi-sine), on the wall from 0.65 s, the
+    sensor's lag 3 ms against the guess's 2 ms: the replay from one start, q and q̇
+    fitted alongside, brings τ_s back to 1e-6 (measured 1e-10) from F_N."""
+    from contour_tracking.diagrams.build import simulate
+
+    short = ["duration=1.0", "controller.move_time=0.3", "controller.free_time=0.1"]
+    truth = load_scenario("identification/excitation.yaml", [*short, "sensor.time_constant=3e-3"])
+    L = simulate(truth).logs
+    assert np.count_nonzero(L["F_N"] > 0) > 100  # in contact for the lag to show
+    log = idf.MeasuredLog(L["t"], L["q"], L["tau"], F=L["F_measured"])
+    guess = load_scenario("identification/excitation.yaml", [*short, "sensor.time_constant=2e-3"])
+    fitted = idf.fit_output_error(log, guess, idf.parse_fit("tau_s=5e-4:1e-2"), "open")
+    assert fitted.estimate[0] == pytest.approx(3e-3, rel=1e-6)
+
+
+def test_output_error_bounds_come_from_the_validation_range():
+    hunt = load_scenario("thesis_ch3", ["wall.law=!HuntCrossley {}"])
+    assert idf.output_error_bounds(hunt, "n_hc", None) == (1.0, 3.0)  # docs/model.md §18.4
+    assert idf.validation_range(hunt, "alpha_hc")[:2] == (0.0, math.inf)
