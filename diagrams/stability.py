@@ -239,9 +239,25 @@ def with_errors(found: list[Mode], coarse: np.ndarray) -> list[Mode]:
 
 
 def on_the_circle(found: list[Mode]) -> list[Mode]:
-    """The modes whose |z| is within its FD error of 1: their side of the unit circle,
-    hence the verdict, is below what the finite differences resolve."""
+    """The modes whose |z| is within its FD error of 1: their side of the unit circle
+    is below what the finite differences resolve."""
     return [m for m in found if abs(abs(m.z) - 1.0) <= m.error]
+
+
+def clearly_outside(found: list[Mode]) -> list[Mode]:
+    """The modes whose |z| − 1 exceeds its FD error: outside the unit circle whatever
+    the finite differences' error."""
+    return [m for m in found if abs(m.z) - 1.0 > m.error]
+
+
+def verdict_of(found: list[Mode]) -> str:
+    """The verdict rule (docs/model.md §19): unstable when some mode is clearly outside
+    the unit circle (even if another is within its error of it), stable only when every
+    mode is clearly inside, undetermined when none is clearly outside and one is within
+    its error of the circle."""
+    if clearly_outside(found):
+        return "unstable"
+    return "undetermined" if on_the_circle(found) else "stable"
 
 
 def mode_shape(vector, x0, names, top: int = 6) -> list[dict]:
@@ -295,14 +311,26 @@ class Analysis:
 
     @property
     def verdict(self) -> str:
-        if self.problems:
-            return "undetermined"
-        return "stable" if self.spectral_radius < 1.0 else "unstable"
+        """undetermined without an operating point, else the modes' (verdict_of)."""
+        return "undetermined" if self.problems else verdict_of(self.modes)
+
+    @property
+    def reasons(self) -> list[str]:
+        """Why the verdict is what it is where it is not plain: the problems, and the
+        modes within their FD error of the unit circle."""
+        close = [
+            f"|z| = {abs(m.z):.8f} is within its FD error {m.error:.1g} of the unit circle"
+            for m in on_the_circle(self.modes)
+        ]
+        if close and clearly_outside(self.modes):
+            close.append(f"another mode is clearly outside (ρ = {self.spectral_radius:.6f})")
+        return self.problems + close
 
     def as_dict(self) -> dict:
         return {
             "verdict": self.verdict,
             "problems": self.problems,
+            "reasons": self.reasons,
             "notes": self.notes,
             "time [s]": self.time,
             "phase": self.phase,
@@ -483,12 +511,6 @@ def analyse(
             "continuum of rest points (e.g. the position along the wall, which the "
             "velocity loop's ∫e_V does not fix), neither growing nor decaying"
         )
-    close = on_the_circle(all_modes)
-    if close:
-        problems.append(
-            f"|z| = {abs(close[0].z):.8f} is within its FD error {close[0].error:.1g} of "
-            "the unit circle"
-        )
     kept_names = [n for n, k in zip(phi.names, keep, strict=True) if k]
     shape = mode_shape(vectors[:, 0], phi.x0[keep], kept_names) if all_modes else []
     if phase == "rest" and has_friction and friction == "stick":
@@ -557,6 +579,7 @@ def summary(analysis: Analysis) -> str:
         f"spectral radius {analysis.spectral_radius:.6f}: {analysis.verdict}",
     ]
     lines += [f"  not judged: {p}" for p in analysis.problems]
+    lines += [f"  {r}" for r in analysis.reasons[len(analysis.problems) :]]
     for m in analysis.modes[:6]:
         what = "deadbeat" if m.frequency is None else f"{m.frequency:.4g} Hz, ζ = {m.damping:.3f}"
         lines.append(f"  |z| = {abs(m.z):.6f} ± {m.error:.1g}  {what}")

@@ -131,6 +131,55 @@ def test_a_mode_within_its_fd_error_of_the_unit_circle_is_not_judged(radius, exp
     assert [m in on_the_circle(found) for m in found] == expected
 
 
+def _mode(radius: float, error: float, angle: float = 0.0):
+    from contour_tracking.diagrams.stability import Mode
+
+    return Mode(radius * np.exp(1j * angle), None, None, error)
+
+
+@pytest.mark.parametrize(
+    "found, expected",
+    [
+        # the wall × period map's 1e6 N/m, 4 ms point: 4.008 ± 0.04 beside 0.898 ± 0.3
+        ([_mode(4.008, 0.04, np.pi), _mode(0.898, 0.3)], "unstable"),
+        # outside by 2e-7 with an error of 1e-7, beside a mode on the circle
+        ([_mode(1.0 - 1e-9, 1e-7), _mode(1.0 + 2e-7, 1e-7, 1.0)], "unstable"),
+        ([_mode(1.0 + 1e-3, 1e-2), _mode(0.5, 1e-7)], "undetermined"),  # outside, within error
+        ([_mode(0.9998, 1e-7), _mode(1.0 - 5e-8, 1e-7, 2.0)], "undetermined"),
+        ([_mode(0.9998, 1e-7), _mode(0.985, 1e-3, np.pi)], "stable"),
+        ([_mode(1.0 - 2e-7, 1e-7)], "stable"),  # inside by twice its error
+        ([], "stable"),  # every state deadbeat or left out: nothing can grow
+    ],
+)
+def test_the_verdict_rule_on_hand_made_modes(found, expected):
+    """docs/model.md §19: unstable when a mode is outside by more than its FD error
+    whatever the others, stable only when every mode is inside by more than its error."""
+    from contour_tracking.diagrams.stability import verdict_of
+
+    assert verdict_of(found) == expected
+
+
+def test_no_operating_point_is_undetermined_even_with_a_mode_outside():
+    from contour_tracking.diagrams.stability import Analysis
+
+    analysis = Analysis(
+        **dict.fromkeys(("time", "normal_force", "residual"), 0.0),
+        **dict.fromkeys(("phase", "method", "friction"), ""),
+        **dict.fromkeys(("names", "neutral", "shape", "constants", "frozen", "notes"), []),
+        x0=np.zeros(0),
+        J=np.zeros((0, 0)),
+        modes=[_mode(1.5, 1e-7, np.pi), _mode(1.0, 1e-7)],
+        problems=["out of contact at t = 8 s"],
+    )
+    assert analysis.verdict == "undetermined"
+    assert analysis.reasons[0] == "out of contact at t = 8 s"
+    assert (
+        "within its FD error" in analysis.reasons[1] and "clearly outside" in analysis.reasons[2]
+    )
+    analysis.problems = []
+    assert analysis.verdict == "unstable"
+
+
 def test_the_map_predicts_the_simulated_verdict_on_both_sides_of_the_band_edge(tmp_path):
     """The derivative cut-off map at 6 and 7 Hz, the two grid points either side of the
     simulated band edge: the sliding linearisation must predict each verdict (stable,

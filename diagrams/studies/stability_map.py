@@ -97,9 +97,9 @@ def map_row(scenario, start, at: float, friction: str = "slip", zero=()) -> dict
         "dominant [Hz]": None if dominant is None else dominant.frequency,
         "dominant_states": " ".join(c["state"] for c in analysis.shape[:3]),
         "flip_abs": max(flips, default=None),
-        "why_not": first + ("; ".join(analysis.problems) or "a rest point")
+        "why_not": first + ("; ".join(analysis.reasons) or "a rest point")
         if first
-        else "; ".join(analysis.problems),
+        else "; ".join(analysis.reasons),
     }
 
 
@@ -339,8 +339,10 @@ def main(
             f"diagrams.metrics.stability) and linearised at rest at t = {at:g} s over one "
             "controller period (*predicted*: the spectral radius ρ of the one-period map's "
             "Jacobian ± its finite-difference error, docs/model.md §19), with the joint "
-            f"friction {FRICTION_TEXT[friction]}; *undetermined* when no operating point "
-            "could be judged or ρ is within its error of 1. The results: "
+            f"friction {FRICTION_TEXT[friction]}; *unstable* when some mode's |z| − 1 "
+            "exceeds its error, *stable* when every mode is inside by more than its "
+            "error, *undetermined* when no operating point could be judged or, none "
+            "being clearly outside, a mode is within its error of 1. The results: "
             f"{folder.name}/{RESULTS}.\n\n"
             f"### Agreement: {agree} of {len(rows)} agree, {len(rows) - agree - open_} "
             f"disagree, {open_} undetermined\n\n"
@@ -435,8 +437,8 @@ def adaptation_text(scenario: str, overrides, at: float, start) -> str:
             )
             + ".\n"
         )
-    if analysis.problems:
-        lines.append(f"\nNo verdict for the frozen loop: {'; '.join(analysis.problems)}.\n")
+    if analysis.verdict == "undetermined":
+        lines.append(f"\nNo verdict for the frozen loop: {'; '.join(analysis.reasons)}.\n")
     return "".join(lines)
 
 
