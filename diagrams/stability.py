@@ -318,10 +318,12 @@ class Analysis:
     def reasons(self) -> list[str]:
         """Why the verdict is what it is where it is not plain: the problems, and the
         modes within their FD error of the unit circle."""
-        close = [
-            f"|z| = {abs(m.z):.8f} is within its FD error {m.error:.1g} of the unit circle"
-            for m in on_the_circle(self.modes)
-        ]
+        close = list(  # a complex pair once
+            dict.fromkeys(
+                f"|z| = {abs(m.z):.8f} is within its FD error {m.error:.1g} of the unit circle"
+                for m in on_the_circle(self.modes)
+            )
+        )
         if close and clearly_outside(self.modes):
             close.append(f"another mode is clearly outside (ρ = {self.spectral_radius:.6f})")
         return self.problems + close
@@ -401,12 +403,14 @@ def analyse(
     scenario, at: float, method: str = "auto", start=None, friction: str = "slip", zero=()
 ) -> Analysis:
     """The loop of `scenario` linearised over one period at t_k ≈ `at`. The operating
-    point is the simulated state there (of `start`, another scenario with the same
-    states, when given: a stable neighbour whose state is the first guess); at rest it is
-    refined to Φ's fixed point by Newton steps. `friction`: "slip" linearises the joints
-    sliding (the Coulomb friction's slope 0), "stick" at the operating speed's tanh
-    slope (at rest the stiff stick region). See `linearised`. `zero`: name endings of
-    states set to 0 in the first guess (e.g. the derivative memory d_F, d_V)."""
+    point is the simulated state there (with `start`, another scenario, when given: a
+    stable neighbour whose values of the states both have, by name, are the first
+    guess, e.g. a run without the computation delay, the delay line's states then the
+    own run's); at rest it is refined to Φ's fixed point by Newton steps. `friction`:
+    "slip" linearises the joints sliding (the Coulomb friction's slope 0), "stick" at
+    the operating speed's tanh slope (at rest the stiff stick region). See
+    `linearised`. `zero`: name endings of states set to 0 in the first guess (e.g. the
+    derivative memory d_F, d_V)."""
     from contour_tracking.diagrams.build import build_diagram
 
     notes = []
@@ -421,11 +425,24 @@ def analyse(
     scenario = linearised(scenario, friction)
     built = build_diagram(scenario)
     context = operating_context(scenario, at, built)
-    if start is not None:
+    if start is not None:  # its values of the states it shares by name
         start = linearised(start, friction)
-        guess = get_state(operating_context(start, at, build_diagram(start)))
-        if guess.size != get_state(context).size:
-            raise ValueError("the start scenario's states are not the scenario's")
+        start_built = build_diagram(start)
+        theirs = dict(
+            zip(
+                [e.name for e in state_entries(start_built.diagram)],
+                get_state(operating_context(start, at, start_built)),
+                strict=True,
+            )
+        )
+        guess = get_state(context)
+        shared = [
+            (i, e.name) for i, e in enumerate(state_entries(built.diagram)) if e.name in theirs
+        ]
+        if not shared:
+            raise ValueError("the start scenario shares no state with the scenario")
+        for i, name in shared:
+            guess[i] = theirs[name]
         set_state(context, guess)
     if zero:  # states set to 0 in the first guess, e.g. the derivative's memory
         guess = get_state(context)

@@ -213,3 +213,56 @@ def test_the_index_lists_every_section(tmp_path):
     text = write_index(tmp_path).read_text()
     assert "- [Map: B](b_map.md)\n- [Tuner](a.md)" in text
     assert text.index("body B") < text.index("body T") and "not a section" not in text
+
+
+def test_the_boundary_is_between_neighbours_predicted_stable_and_unstable():
+    """On a hand-made 4 × 3 grid, the rows one step along one field from a row
+    predicted the other way are near the boundary; a diagonal neighbour is √(1 + ¼)
+    steps from the crossing, and an undetermined row makes no boundary."""
+    from contour_tracking.diagrams.studies.stability_map import near_boundary
+
+    verdicts = ["s s u", "s u u", "s ? u", "? s s"]
+    rows = [
+        {"a": a, "b": b, "predicted": {"s": "stable", "u": "unstable", "?": "undetermined"}[v]}
+        for a, line in zip((1, 2, 5, 10), verdicts, strict=True)
+        for b, v in zip((0.1, 0.2, 0.3), line.split(), strict=True)
+    ]
+    assert near_boundary(rows, ["a", "b"]) == [
+        *(False, True, True),
+        *(True, True, False),
+        *(False, False, True),
+        *(False, False, True),
+    ]  # the undetermined corner (10, 0.1) too: no opposite neighbour
+
+
+# The shipped maps' rows without an operating point (no rest point, or the contact left):
+# the linearisation gives no verdict there (docs/stability.md), whatever the distance.
+NO_OPERATING_POINT = {"stability_map": [("20",), ("50",)]}
+
+
+@pytest.mark.parametrize("name", ["stability_map", "stability_wall_period"])
+def test_each_shipped_map_agrees_with_simulation_away_from_its_boundary(name):
+    """Issue 30: the map agrees with simulation at every grid point more than one grid
+    step from the predicted boundary, read from the shipped docs/NAME/results.csv;
+    the only exceptions are the rows listed without an operating point."""
+    from pathlib import Path
+
+    from contour_tracking.diagrams.studies.results_table import (
+        RESULTS,
+        decoded,
+        labels_of,
+        read_results,
+    )
+    from contour_tracking.diagrams.studies.stability_map import near_boundary
+
+    head, text, _ = read_results(Path(__file__).parents[1] / "docs" / name / RESULTS)
+    fields = labels_of(head)
+    rows = [decoded(r, fields) for r in text]
+    assert len(rows) > 1 and len(fields) in (1, 2)
+    excused = NO_OPERATING_POINT.get(name, [])
+    for row, near in zip(rows, near_boundary(rows, fields), strict=True):
+        key = tuple(row[f] for f in fields)
+        if key in excused:
+            assert row["predicted"] == "undetermined" and "no fixed point" in row["why_not"]
+        elif not near:
+            assert row["predicted"] == ("stable" if row["stable"] else "unstable"), key
