@@ -435,6 +435,7 @@ def _cmd_stability_map(args) -> int:
             args.friction,
             args.name,
             args.start_zero,
+            args.at_s,
             **_runner_options(args),
         )
     except MapError as error:
@@ -714,6 +715,13 @@ def build_parser() -> argparse.ArgumentParser:
         "with this state (name ending, e.g. memory.d_F) set to 0 (default: none)",
     )
     smap.add_argument("--at", type=float, default=8.0, help="operating time [s], at rest")
+    smap.add_argument(
+        "--at-s",
+        type=float,
+        metavar="S",
+        help="instead of --at: sliding, at the first sample at which each run's tip "
+        "reaches arc length S [m], judged by the frozen-time Jacobian (default: none)",
+    )
     smap.add_argument(
         "--name",
         default="stability_map",

@@ -400,7 +400,13 @@ def linearised(scenario, friction: str):
 
 
 def analyse(
-    scenario, at: float, method: str = "auto", start=None, friction: str = "slip", zero=()
+    scenario,
+    at: float,
+    method: str = "auto",
+    start=None,
+    friction: str = "slip",
+    zero=(),
+    frozen_time: bool = False,
 ) -> Analysis:
     """The loop of `scenario` linearised over one period at t_k ≈ `at`. The operating
     point is the simulated state there (with `start`, another scenario, when given: a
@@ -410,7 +416,9 @@ def analyse(
     "slip" linearises the joints sliding (the Coulomb friction's slope 0), "stick" at
     the operating speed's tanh slope (at rest the stiff stick region). See
     `linearised`. `zero`: name endings of states set to 0 in the first guess (e.g. the
-    derivative memory d_F, d_V)."""
+    derivative memory d_F, d_V). `frozen_time`: a sliding point that is no steady
+    slide (on an arc) is judged by its frozen-time Jacobian, with a note saying so,
+    instead of not at all (docs/model.md §19)."""
     from contour_tracking.diagrams.build import build_diagram
 
     notes = []
@@ -500,10 +508,18 @@ def analyse(
         first, second = _scaled(x1 - x, x), _scaled(x2 - 2 * x1 + x, x)
         residual = second / first if first > 0 else 0.0
         if residual > STEADY_RATIO:
-            problems.append(
+            unsteady = (
                 f"not a steady slide at t = {phi.base.get_time():g} s: the state's second "
-                f"difference is {residual:.2g} of its first (> {STEADY_RATIO}): not periodic"
+                f"difference is {residual:.2g} of its first (> {STEADY_RATIO})"
             )
+            if frozen_time:
+                notes.append(
+                    f"{unsteady}: no fixed point or periodic orbit, so the verdict is the "
+                    "frozen-time Jacobian's, an indicator only (a time-varying loop can "
+                    "diverge with every frozen ρ < 1)"
+                )
+            else:
+                problems.append(f"{unsteady}: not periodic")
     normal_force = force(phi.base)
     if normal_force <= 0.0:
         problems.append(

@@ -27,6 +27,7 @@ from contour_tracking.diagrams.studies.runner import (
 )
 
 PREDICTED = (
+    "at [s]",
     "predicted",
     "spectral_radius",
     "fd_error",
@@ -42,12 +43,18 @@ COLUMNS = (*SIMULATION_ROW, *(c.name for c in STABILITY_ROW), *PREDICTED)
 FRICTION_TEXT = {
     "slip": "linearised sliding (Coulomb slope 0: the cruise's, and that of an "
     "oscillation much larger than the friction's velocity scale)",
-    "stick": "linearised at rest (its tanh's stiff stick slope)",
+    "stick": "linearised at the operating speed (its tanh's slope there; at rest the "
+    "stiff stick slope)",
 }
 
 
 class MapError(ValueError):
     """A --vary that cannot be used: one line naming it."""
+
+
+def _verdict(row) -> str:
+    """The simulated verdict of a row."""
+    return "stable" if row["stable"] else "unstable"
 
 
 def parse_vary(text: str) -> tuple[str, list[float]]:
@@ -65,8 +72,10 @@ def parse_vary(text: str) -> tuple[str, list[float]]:
     return field, numbers
 
 
-def map_row(scenario, start, at: float, friction: str = "slip", zero=()) -> dict:
-    """One grid point, in the worker: the simulated verdict and the predicted one."""
+def map_row(scenario, start, at: float, friction: str = "slip", zero=(), at_s=None) -> dict:
+    """One grid point, in the worker: the simulated verdict and the predicted one; with
+    `at_s` [m] the operating point slides: the first sample at which the simulated
+    tip's arc length reaches at_s, judged by its frozen-time Jacobian."""
     from contour_tracking.diagrams.build import simulate
     from contour_tracking.diagrams.metrics import compute_metrics
     from contour_tracking.diagrams.stability import analyse
@@ -80,7 +89,17 @@ def map_row(scenario, start, at: float, friction: str = "slip", zero=()) -> dict
             torque_limits=result.torque_limits,
         ),
     )
-    analysis = analyse(scenario, at, start=start, friction=friction)
+    if at_s is not None:
+        reached = np.flatnonzero(result.logs["s"] >= at_s)
+        if not reached.size:
+            return {
+                **row,
+                **dict.fromkeys(PREDICTED),
+                "predicted": "undetermined",
+                "why_not": f"the tip never reaches s = {at_s:g} m",
+            }
+        at = float(result.logs["t"][reached[0]])
+    analysis = analyse(scenario, at, start=start, friction=friction, frozen_time=at_s is not None)
     first = ""
     if analysis.problems and zero:  # the second guess: the own state, `zero` set to 0
         first = f"from the start run: {'; '.join(analysis.problems)} | from the own state "
@@ -90,6 +109,7 @@ def map_row(scenario, start, at: float, friction: str = "slip", zero=()) -> dict
     flips = [abs(m.z) for m in analysis.modes if m.z.real < 0.0 and m.z.imag == 0.0]
     return {
         **row,
+        "at [s]": analysis.time,
         "predicted": analysis.verdict,
         "spectral_radius": analysis.spectral_radius,
         "fd_error": None if dominant is None else dominant.error,
@@ -107,13 +127,22 @@ def counts(rows: list[dict]) -> dict[str, int]:
     """(predicted, simulated) pairs counted."""
     out = {}
     for r in rows:
-        key = f"predicted {r['predicted']}, simulated {'stable' if r['stable'] else 'unstable'}"
+        key = f"predicted {r['predicted']}, simulated {_verdict(r)}"
         out[key] = out.get(key, 0) + 1
     return out
 
 
 def run_map(
-    scenario, varies, out, at, start=(), overrides=(), friction="slip", zero=(), **options
+    scenario,
+    varies,
+    out,
+    at,
+    start=(),
+    overrides=(),
+    friction="slip",
+    zero=(),
+    at_s=None,
+    **options,
 ) -> list[dict]:
     fields = [f for f, _ in varies]
     grid = np.array(np.meshgrid(*[v for _, v in varies], indexing="ij")).reshape(len(varies), -1).T
@@ -125,7 +154,7 @@ def run_map(
                 {f: f"{v:g}" for f, v in zip(fields, point, strict=True)},
                 (scenario, sets),
                 (scenario, [*sets, *start]),
-                args=(at, friction, tuple(zero)),
+                args=(at, friction, tuple(zero), at_s),
             )
         )
     outcome = run_jobs(jobs, out, worker=map_row, columns=COLUMNS, **options)
@@ -141,9 +170,14 @@ def _figure(rows, fields, path: Path) -> None:
     FigureCanvasAgg(fig)
     ax = fig.subplots()
     x = [float(r[fields[0]]) for r in rows]
-    if len(fields) > 1:  # predicted above, simulated below each point (log scale)
+    logs = [min(float(r[f]) for r in rows) > 0.0 for f in fields]  # log axes unless ≤ 0
+    if len(fields) > 1:  # predicted above, simulated below each point
         y = [float(r[fields[1]]) for r in rows]
-        above, below = [v * 1.04 for v in y], [v / 1.04 for v in y]
+        if logs[1]:
+            above, below = [v * 1.04 for v in y], [v / 1.04 for v in y]
+        else:
+            gap = 0.02 * (max(y) - min(y) or 1.0)
+            above, below = [v + gap for v in y], [v - gap for v in y]
     else:
         above, below = [0.15] * len(rows), [-0.15] * len(rows)
     style = {"stable": ("o", "tab:green"), "unstable": ("X", "tab:red")}
@@ -158,15 +192,15 @@ def _figure(rows, fields, path: Path) -> None:
             s=60,
             alpha=0.5,
         )
-    ax.set_xscale("log")
+    ax.set_xscale("log" if logs[0] else "linear")
     ax.set_xlabel(fields[0])
     if len(fields) > 1:
-        ax.set_yscale("log")
+        ax.set_yscale("log" if logs[1] else "linear")
         ax.set_ylabel(f"{fields[1]} (upper: predicted, lower: simulated)")
     else:
         ax.set_yticks([0.15, -0.15], ["predicted", "simulated"])
         ax.set_ylim(-0.6, 0.6)
-    agree = sum(r["predicted"] == ("stable" if r["stable"] else "unstable") for r in rows)
+    agree = sum(r["predicted"] == _verdict(r) for r in rows)
     ax.set_title(
         f"green ○ stable, red × unstable, grey □ undetermined; agree {agree}/{len(rows)}",
         fontsize=9,
@@ -176,22 +210,26 @@ def _figure(rows, fields, path: Path) -> None:
     fig.savefig(path, dpi=110)
 
 
-def _table(rows, fields) -> str:
+def _table(rows, fields, sliding: bool = False) -> str:
     head = (
         "| "
         + " | ".join(fields)
+        + (" | t [s]" if sliding else "")
         + " | simulated | F_N std last 2 s [N] | predicted | ρ | dominant [Hz] "
         + "| dominant mode's states | flip mode's \\|z\\| |\n"
     )
-    head += "|---" * (len(fields) + 7) + "|\n"
+    head += "|---" * (len(fields) + 7 + sliding) + "|\n"
     lines = []
     for r in rows:
-        freq, flip = r["dominant [Hz]"], r["flip_abs"]
+        freq, flip, rho = r["dominant [Hz]"], r["flip_abs"], r["spectral_radius"]
         lines.append(
             "| "
             + " | ".join(str(r[f]) for f in fields)
+            + ((" | —" if r["at [s]"] is None else f" | {r['at [s]']:.3f}") if sliding else "")
             + f" | {'stable' if r['stable'] else '**unstable**'} | {r['F_N_std_last_2s [N]']:.3f}"
-            + f" | {r['predicted']} | {r['spectral_radius']:.5f} ± {r['fd_error'] or 0:.1g} | "
+            + f" | {r['predicted']} | "
+            + ("—" if rho is None else f"{rho:.5f} ± {r['fd_error'] or 0:.1g}")
+            + " | "
             + ("—" if freq is None else f"{freq:.3g}")
             + f" | {r['dominant_states']} | "
             + ("—" if flip is None else f"{flip:.4f}")
@@ -235,7 +273,7 @@ def far_counts(rows, fields) -> tuple[int, int, int, int]:
     """Among the rows more than one grid step from the predicted boundary (the issue's
     criterion): (rows, agree, disagree, undetermined)."""
     far = [r for r, n in zip(rows, near_boundary(rows, fields), strict=True) if not n]
-    agree = sum(r["predicted"] == ("stable" if r["stable"] else "unstable") for r in far)
+    agree = sum(r["predicted"] == _verdict(r) for r in far)
     open_ = sum(r["predicted"] == "undetermined" for r in far)
     return len(far), agree, len(far) - agree - open_, open_
 
@@ -287,6 +325,86 @@ def _derivative_reason(scenario, overrides, fields, rows) -> str:
     )
 
 
+def _point(scenario, overrides, fields, row):
+    """The grid point's scenario."""
+    from contour_tracking.diagrams.scenario import load_scenario
+
+    return load_scenario(scenario, [*overrides, *(f"{f}={row[f]}" for f in fields)])
+
+
+def _delay_margins(scenario, overrides, fields, rows) -> str:
+    """For a grid over loop.delay_samples: at each point the phase margins' prediction
+    of the real-loop study (diagrams/studies/loop_limits.py, docs/sweep_loop_limits.md)
+    beside the linearised map's and the simulation's."""
+    from contour_tracking.diagrams.studies.loop_limits import (
+        largest_stable_scale,
+        predicted_unstable,
+    )
+
+    if "loop.delay_samples" not in fields:
+        return ""
+    lines = [
+        "\n### Against the phase margins of the real-loop study\n\n",
+        "The loop-limits study (docs/sweep_loop_limits.md) predicts a break from the "
+        "continuous loops' phase margins under the delay e^{−sτ}, τ = (d + ½)·T: the "
+        "normal force loop and the tangential motion loop. At the same points:\n\n",
+        "| " + " | ".join(fields) + " | simulated | linearised (this map) | margins: the "
+        "first loop with φ_m ≤ 0 |\n",
+        "|---" * (len(fields) + 3) + "|\n",
+    ]
+    agree = 0
+    for r in rows:
+        point = _point(scenario, overrides, fields, r)
+        loop = predicted_unstable(point, point.loop.delay_samples, point.loop.actuator_bandwidth)
+        agree += (loop is None) == r["stable"]
+        lines.append(
+            "| "
+            + " | ".join(str(r[f]) for f in fields)
+            + f" | {_verdict(r)} | {r['predicted']} | {loop or 'none (stable)'} |\n"
+        )
+    base = _point(scenario, overrides, fields, rows[0])
+    delays = sorted({int(float(r["loop.delay_samples"])) for r in rows} - {0})
+    scales = ", ".join(
+        f"d = {d}: {largest_stable_scale(base, ('k_Pf',), 'normal', d) * base.controller.k_Pf:.3g}"
+        for d in delays
+    )
+    lines.append(
+        f"\nThe margins agree with the simulation at {agree} of {len(rows)} points. Their "
+        "largest k_Pf keeping the normal force loop's phase margin positive (k_Df = "
+        f"{base.controller.k_Df:g} as it is): {scales}; the tangential loop's margin "
+        "does not depend on k_Pf.\n"
+    )
+    return "".join(lines)
+
+
+def _fillet_lag(scenario, overrides, fields, rows) -> str:
+    """For a grid on an estimated frame: the first-order filter's lag v·κ·τ behind a
+    normal turning at v·κ (docs/sweep_frame_limits.md) at each point."""
+    point = _point(scenario, overrides, fields, rows[0])
+    frame, contour = point.controller.frame, point.wall.contour
+    if not hasattr(frame, "cutoff") or not hasattr(contour, "fillet_radius"):
+        return ""
+    lines = [
+        "\n### The estimate's lag on the fillet\n\n",
+        "A first-order low-pass that follows a normal turning at ω = v·κ lags it by ω·τ, "
+        "τ = 1/(2π f_c), once the turn has lasted a few τ (docs/sweep_frame_limits.md):\n\n",
+        "| " + " | ".join(fields) + " | v·κ [rad/s] | τ [ms] | v·κ·τ [°] | "
+        "simulated | predicted |\n",
+        "|---" * (len(fields) + 5) + "|\n",
+    ]
+    for r in rows:
+        point = _point(scenario, overrides, fields, r)
+        v, radius = point.references.cruise_speed, point.wall.contour.fillet_radius
+        tau = 1.0 / (2.0 * np.pi * point.controller.frame.cutoff)
+        lines.append(
+            "| "
+            + " | ".join(str(r[f]) for f in fields)
+            + f" | {v / radius:.3g} | {tau * 1e3:.3g} | {np.degrees(v / radius * tau):.3g} "
+            f"| {_verdict(r)} | {r['predicted']} |\n"
+        )
+    return "".join(lines)
+
+
 SECTION = "<!-- stability section: {} -->\n"  # the first line of a section file
 INDEX = "stability.md"
 
@@ -328,6 +446,7 @@ def main(
     friction: str = "slip",
     name: str = "stability_map",
     zero=(),
+    at_s=None,
     **options,
 ) -> int:
     from contour_tracking.diagrams.outputs import atomic_write, atomic_write_text
@@ -337,17 +456,27 @@ def main(
             f"--name {name!r}: expected a plain file name other than "
             "stability and stability_adaptation, e.g. stability_wall_period"
         )
+    if at_s is not None and not 0.0 <= at_s < float("inf"):
+        raise MapError(f"--at-s {at_s}: expected an arc length in [0, inf) m")
     parsed = [parse_vary(v) for v in varies]
     fields = [f for f, _ in parsed]
     out = Path(out_dir or "out")
     folder = out / name
     rows = run_map(
-        scenario, parsed, folder, at, list(start), list(overrides), friction, zero, **options
+        scenario, parsed, folder, at, list(start), list(overrides), friction, zero, at_s, **options
+    )
+    where = (
+        f"linearised at rest at t = {at:g} s over one controller period"
+        if at_s is None
+        else "linearised sliding, at the first sample at which its simulated tip reaches "
+        f"s = {at_s:g} m (column t), over one controller period by the frozen-time "
+        "Jacobian (docs/model.md §19: a point sliding on an arc is no fixed point of "
+        "the one-period map, so its ρ is an indicator, not a proof)"
     )
     markdown, picture = out / f"{name}.md", out / f"{name}.png"
     with after_the_runs(folder / RESULTS, len(rows), [markdown, picture, out / INDEX]) as kept:
         tally = "\n".join(f"- {k}: {v}" for k, v in sorted(counts(rows).items()))
-        agree = sum(r["predicted"] == ("stable" if r["stable"] else "unstable") for r in rows)
+        agree = sum(r["predicted"] == _verdict(r) for r in rows)
         open_ = sum(r["predicted"] == "undetermined" for r in rows)
         far = far_counts(rows, fields)
         text = (
@@ -357,11 +486,12 @@ def main(
             + "".join(f" --set {s}" for s in overrides)
             + "".join(f" --start-set {s}" for s in start)
             + "".join(f" --start-zero {z}" for z in zero)
-            + f" --at {at:g} --friction {friction} --name {name}`. Each grid point is "
+            + (f" --at {at:g}" if at_s is None else f" --at-s {at_s:g}")
+            + f" --friction {friction} --name {name}`. Each grid point is "
             "simulated (*simulated*: the derivative study's criterion, "
-            f"diagrams.metrics.stability) and linearised at rest at t = {at:g} s over one "
-            "controller period (*predicted*: the spectral radius ρ of the one-period map's "
-            "Jacobian ± its finite-difference error, docs/model.md §19), with the joint "
+            f"diagrams.metrics.stability) and {where} (*predicted*: the spectral radius "
+            "ρ of the one-period map's Jacobian ± its finite-difference error, "
+            "docs/model.md §19), with the joint "
             f"friction {FRICTION_TEXT[friction]}; *unstable* when some mode's |z| − 1 "
             "exceeds its error, *stable* when every mode is inside by more than its "
             "error, *undetermined* when no operating point could be judged or, none "
@@ -374,9 +504,11 @@ def main(
             f"unstable prediction one step apart along one field): {far[0]} rows, {far[1]} "
             f"agree, {far[2]} disagree, {far[3]} undetermined."
             + "\n\n### Grid\n\n"
-            + _table(rows, fields)
+            + _table(rows, fields, at_s is not None)
             + f"\n![map]({picture.name})\n"
             + _derivative_reason(scenario, overrides, fields, rows)
+            + _delay_margins(scenario, overrides, fields, rows)
+            + _fillet_lag(scenario, overrides, fields, rows)
         )
         kept.done(atomic_write_text(markdown, text))
         kept.done(atomic_write(picture, lambda tmp: _figure(rows, fields, tmp)))
