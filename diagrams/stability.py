@@ -23,6 +23,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator, Simulator_
 from pydrake.systems.framework import Diagram
+from pydrake.systems.primitives import DiscreteTimeDelay
 
 SUBSTEPS = 100  # fixed integration steps per controller period in Φ
 SCHEME = "runge_kutta3"  # explicit; T/100 keeps the friction's stick slope inside its region
@@ -411,8 +412,9 @@ def analyse(
     """The loop of `scenario` linearised over one period at t_k ≈ `at`. The operating
     point is the simulated state there (with `start`, another scenario, when given: a
     stable neighbour whose values of the states both have, by name, are the first
-    guess, e.g. a run without the computation delay, the delay line's states then the
-    own run's); at rest it is refined to Φ's fixed point by Newton steps. `friction`:
+    guess, e.g. a run without the computation delay, whose line then holds its input
+    there, as at rest); at rest it is refined to Φ's fixed point by Newton steps.
+    `friction`:
     "slip" linearises the joints sliding (the Coulomb friction's slope 0), "stick" at
     the operating speed's tanh slope (at rest the stiff stick region). See
     `linearised`. `zero`: name endings of states set to 0 in the first guess (e.g. the
@@ -452,6 +454,12 @@ def analyse(
         for i, name in shared:
             guess[i] = theirs[name]
         set_state(context, guess)
+        for leaf in _leaves(built.diagram):  # a delay line it lacks holds its input, as at rest
+            if isinstance(leaf, DiscreteTimeDelay) and f"{_path(leaf)}.x[0]" not in theirs:
+                own = leaf.GetMyMutableContextFromRoot(context)
+                held = leaf.get_input_port().Eval(own)
+                line = own.get_mutable_discrete_state(0)
+                line.SetFromVector(np.tile(held, line.size() // held.size))
     if zero:  # states set to 0 in the first guess, e.g. the derivative's memory
         guess = get_state(context)
         named = [i for i, e in enumerate(state_entries(built.diagram)) if e.name.endswith(zero)]
@@ -474,7 +482,7 @@ def analyse(
             wall.GetOutputPort("normal_contact_force").Eval(wall.GetMyContextFromRoot(ctx))[0]
         )
 
-    left = []
+    left = []  # a perturbed period out of contact, about the latest point's Jacobian
 
     def check():
         if force(phi.end_context) <= 0.0:
@@ -495,6 +503,7 @@ def analyse(
             full[phi.free] = x
             set_state(context, full)
             phi = PeriodMap(diagram, context, built.period, FROZEN)
+            left.clear()  # the earlier guesses' periods are not this point's
             J, used = jacobian(phi, method, check)
         if residual >= FIXED_POINT_TOL:
             problems.append(

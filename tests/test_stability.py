@@ -209,10 +209,12 @@ def test_the_index_lists_every_section(tmp_path):
 
     (tmp_path / "b_map.md").write_text(SECTION.format("map") + "## Map: B\n\nbody B\n")
     (tmp_path / "a.md").write_text(SECTION.format("adaptation") + "## Tuner\n\nbody T\n")
+    (tmp_path / "0_note.md").write_text(SECTION.format("note") + "## Where\n\nbody N\n")
     (tmp_path / "other.md").write_text("# not a section\n")
     text = write_index(tmp_path).read_text()
-    assert "- [Map: B](b_map.md)\n- [Tuner](a.md)" in text
-    assert text.index("body B") < text.index("body T") and "not a section" not in text
+    assert "- [Map: B](b_map.md)\n- [Tuner](a.md)\n- [Where](0_note.md)" in text
+    assert text.index("body B") < text.index("body T") < text.index("body N")
+    assert "not a section" not in text
 
 
 def test_the_boundary_is_between_neighbours_predicted_stable_and_unstable():

@@ -407,28 +407,31 @@ def _fillet_lag(scenario, overrides, fields, rows) -> str:
 
 SECTION = "<!-- stability section: {} -->\n"  # the first line of a section file
 INDEX = "stability.md"
+KINDS = ("map", "adaptation", "note")  # the sections' order in INDEX
 
 
 def write_index(out: Path) -> Path:
     """OUT/stability.md: every section file in OUT (maps by name, then the adaptation
-    loop), each under its own heading, with a list of them first."""
+    loop, then written notes on them: a file whose first line is SECTION of "note"),
+    each under its own heading, with a list of them first."""
     from contour_tracking.diagrams.outputs import atomic_write_text
 
     found = {}
     for path in sorted(out.glob("*.md")):
         text = path.read_text(encoding="utf-8")
-        for kind in ("map", "adaptation"):
+        for kind in KINDS:
             if text.startswith(SECTION.format(kind)):
                 found.setdefault(kind, []).append((path, text[len(SECTION.format(kind)) :]))
-    sections = found.get("map", []) + found.get("adaptation", [])
+    sections = [section for kind in KINDS for section in found.get(kind, [])]
     listing = "\n".join(
         f"- [{text.splitlines()[0].lstrip('# ')}]({path.name})" for path, text in sections
     )
     text = (
         "# Stability of the sampled loop\n\n"
         "Generated from the section files beside it (`contour stability-map ... --name "
-        "NAME` writes NAME.md, `contour stability-adaptation` stability_adaptation.md; "
-        "diagrams/studies/stability_map.py); the linearisation is docs/model.md §19.\n\n"
+        "NAME` writes NAME.md, `contour stability-adaptation` stability_adaptation.md, "
+        "a note is written by hand; diagrams/studies/stability_map.py); the "
+        "linearisation is docs/model.md §19.\n\n"
         + listing
         + "\n\n"
         + "\n".join(body for _, body in sections)
