@@ -422,6 +422,7 @@ def analyse(
     slide (on an arc) is judged by its frozen-time Jacobian, with a note saying so,
     instead of not at all (docs/model.md §19)."""
     from contour_tracking.diagrams.build import build_diagram
+    from contour_tracking.systems.planar_arm import motor_limits
 
     notes = []
     if scenario.sensor.noise_std > 0.0:
@@ -529,6 +530,18 @@ def analyse(
                 )
             else:
                 problems.append(f"{unsteady}: not periodic")
+    controller = diagram.GetSubsystemByName("controller")
+    command = controller.GetOutputPort("joint_torque_command").Eval(
+        controller.GetMyContextFromRoot(phi.base)
+    )
+    limits = np.asarray(motor_limits(scenario.arm), dtype=float)
+    if np.any(np.abs(command) >= limits):
+        values, bounds = (", ".join(f"{v:.4g}" for v in c) for c in (command, limits))
+        problems.append(
+            f"the torque command ({values}) N·m at t = {phi.base.get_time():g} s is at the "
+            f"motors' limits (±({bounds})): the clamp holds the torque and opens the loop "
+            "there, no operating point of it"
+        )
     normal_force = force(phi.base)
     if normal_force <= 0.0:
         problems.append(
