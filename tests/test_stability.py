@@ -80,6 +80,9 @@ def test_bad_inputs_are_one_line_and_exit_2(capsys):
     assert "--at 99.0: must be in (0, 10] s" in capsys.readouterr().err
     assert main(["stability-map", "thesis_ch3", "--vary", "x=a", "--out", "/tmp/none"]) == 2
     assert "--vary x=a: expected FIELD=V1,V2,..." in capsys.readouterr().err
+    args = ["stability-map", "thesis_ch3", "--vary", "x=1", "--at-s", "-1", "--out", "/tmp/none"]
+    assert main(args) == 2
+    assert capsys.readouterr().err == "error: --at-s -1.0: expected an arc length in [0, inf) m\n"
 
 
 def test_memory_states_are_named_from_the_controllers_layout():
@@ -237,16 +240,21 @@ def test_the_boundary_is_between_neighbours_predicted_stable_and_unstable():
     ]  # the undetermined corner (10, 0.1) too: no opposite neighbour
 
 
-# The shipped maps' rows without an operating point (no rest point, or the contact left):
-# the linearisation gives no verdict there (docs/stability.md), whatever the distance.
+# The shipped maps' rows without an operating point (no rest point in contact, or one
+# with the torque at the motors' clamp): the linearisation gives no verdict there
+# (docs/stability.md), whatever the distance.
 NO_OPERATING_POINT = {"stability_map": [("20",), ("50",)]}
 
 
-@pytest.mark.parametrize("name", ["stability_map", "stability_wall_period"])
+@pytest.mark.parametrize(
+    "name", ["stability_map", "stability_wall_period", "stability_delay_gain"]
+)
 def test_each_shipped_map_agrees_with_simulation_away_from_its_boundary(name):
     """Issue 30: the map agrees with simulation at every grid point more than one grid
     step from the predicted boundary, read from the shipped docs/NAME/results.csv;
-    the only exceptions are the rows listed without an operating point."""
+    the only exceptions are the rows listed without an operating point. Not held: the
+    fillet map (stability_fillet_estimate), whose sliding points are judged by a
+    frozen-time Jacobian, an indicator that docs/stability.md shows failing there."""
     from pathlib import Path
 
     from contour_tracking.diagrams.studies.results_table import (
@@ -265,6 +273,7 @@ def test_each_shipped_map_agrees_with_simulation_away_from_its_boundary(name):
     for row, near in zip(rows, near_boundary(rows, fields), strict=True):
         key = tuple(row[f] for f in fields)
         if key in excused:
-            assert row["predicted"] == "undetermined" and "no fixed point" in row["why_not"]
+            assert row["predicted"] == "undetermined", key
+            assert "within its FD error" not in row["why_not"], key  # not the FD's fault
         elif not near:
             assert row["predicted"] == ("stable" if row["stable"] else "unstable"), key

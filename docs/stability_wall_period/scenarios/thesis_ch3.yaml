@@ -65,11 +65,17 @@ sensor:
   seed: 0
   bias: [0.0, 0.0]
   time_constant: 0.0
+loop:
+  delay_samples: 0
+  actuator_bandwidth: 0.0
+  encoder_counts: 0
+  velocity_cutoff: 0.0
+  force_sensor_period: 0.0
 duration: 10.0
 simulator:
   integration_scheme: runge_kutta3
   max_step_size: 0.1
-  accuracy: 0.0001
+  accuracy: 3.0e-07
   use_error_control: true
   start_time: 0.0
   target_realtime_rate: 0.0
