@@ -23,6 +23,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from pydrake.systems.analysis import ResetIntegratorFromFlags, Simulator, Simulator_
 from pydrake.systems.framework import Diagram
+from pydrake.systems.primitives import DiscreteTimeDelay
 
 SUBSTEPS = 100  # fixed integration steps per controller period in Φ
 SCHEME = "runge_kutta3"  # explicit; T/100 keeps the friction's stick slope inside its region
@@ -239,9 +240,25 @@ def with_errors(found: list[Mode], coarse: np.ndarray) -> list[Mode]:
 
 
 def on_the_circle(found: list[Mode]) -> list[Mode]:
-    """The modes whose |z| is within its FD error of 1: their side of the unit circle,
-    hence the verdict, is below what the finite differences resolve."""
+    """The modes whose |z| is within its FD error of 1: their side of the unit circle
+    is below what the finite differences resolve."""
     return [m for m in found if abs(abs(m.z) - 1.0) <= m.error]
+
+
+def clearly_outside(found: list[Mode]) -> list[Mode]:
+    """The modes whose |z| − 1 exceeds its FD error: outside the unit circle whatever
+    the finite differences' error."""
+    return [m for m in found if abs(m.z) - 1.0 > m.error]
+
+
+def verdict_of(found: list[Mode]) -> str:
+    """The verdict rule (docs/model.md §19): unstable when some mode is clearly outside
+    the unit circle (even if another is within its error of it), stable only when every
+    mode is clearly inside, undetermined when none is clearly outside and one is within
+    its error of the circle."""
+    if clearly_outside(found):
+        return "unstable"
+    return "undetermined" if on_the_circle(found) else "stable"
 
 
 def mode_shape(vector, x0, names, top: int = 6) -> list[dict]:
@@ -295,14 +312,28 @@ class Analysis:
 
     @property
     def verdict(self) -> str:
-        if self.problems:
-            return "undetermined"
-        return "stable" if self.spectral_radius < 1.0 else "unstable"
+        """undetermined without an operating point, else the modes' (verdict_of)."""
+        return "undetermined" if self.problems else verdict_of(self.modes)
+
+    @property
+    def reasons(self) -> list[str]:
+        """Why the verdict is what it is where it is not plain: the problems, and the
+        modes within their FD error of the unit circle."""
+        close = list(  # a complex pair once
+            dict.fromkeys(
+                f"|z| = {abs(m.z):.8f} is within its FD error {m.error:.1g} of the unit circle"
+                for m in on_the_circle(self.modes)
+            )
+        )
+        if close and clearly_outside(self.modes):
+            close.append(f"another mode is clearly outside (ρ = {self.spectral_radius:.6f})")
+        return self.problems + close
 
     def as_dict(self) -> dict:
         return {
             "verdict": self.verdict,
             "problems": self.problems,
+            "reasons": self.reasons,
             "notes": self.notes,
             "time [s]": self.time,
             "phase": self.phase,
@@ -370,16 +401,28 @@ def linearised(scenario, friction: str):
 
 
 def analyse(
-    scenario, at: float, method: str = "auto", start=None, friction: str = "slip", zero=()
+    scenario,
+    at: float,
+    method: str = "auto",
+    start=None,
+    friction: str = "slip",
+    zero=(),
+    frozen_time: bool = False,
 ) -> Analysis:
     """The loop of `scenario` linearised over one period at t_k ≈ `at`. The operating
-    point is the simulated state there (of `start`, another scenario with the same
-    states, when given: a stable neighbour whose state is the first guess); at rest it is
-    refined to Φ's fixed point by Newton steps. `friction`: "slip" linearises the joints
-    sliding (the Coulomb friction's slope 0), "stick" at the operating speed's tanh
-    slope (at rest the stiff stick region). See `linearised`. `zero`: name endings of
-    states set to 0 in the first guess (e.g. the derivative memory d_F, d_V)."""
+    point is the simulated state there (with `start`, another scenario, when given: a
+    stable neighbour whose values of the states both have, by name, are the first
+    guess, e.g. a run without the computation delay, whose line then holds its input
+    there, as at rest); at rest it is refined to Φ's fixed point by Newton steps.
+    `friction`:
+    "slip" linearises the joints sliding (the Coulomb friction's slope 0), "stick" at
+    the operating speed's tanh slope (at rest the stiff stick region). See
+    `linearised`. `zero`: name endings of states set to 0 in the first guess (e.g. the
+    derivative memory d_F, d_V). `frozen_time`: a sliding point that is no steady
+    slide (on an arc) is judged by its frozen-time Jacobian, with a note saying so,
+    instead of not at all (docs/model.md §19)."""
     from contour_tracking.diagrams.build import build_diagram
+    from contour_tracking.systems.planar_arm import motor_limits
 
     notes = []
     if scenario.sensor.noise_std > 0.0:
@@ -393,12 +436,31 @@ def analyse(
     scenario = linearised(scenario, friction)
     built = build_diagram(scenario)
     context = operating_context(scenario, at, built)
-    if start is not None:
+    if start is not None:  # its values of the states it shares by name
         start = linearised(start, friction)
-        guess = get_state(operating_context(start, at, build_diagram(start)))
-        if guess.size != get_state(context).size:
-            raise ValueError("the start scenario's states are not the scenario's")
+        start_built = build_diagram(start)
+        theirs = dict(
+            zip(
+                [e.name for e in state_entries(start_built.diagram)],
+                get_state(operating_context(start, at, start_built)),
+                strict=True,
+            )
+        )
+        guess = get_state(context)
+        shared = [
+            (i, e.name) for i, e in enumerate(state_entries(built.diagram)) if e.name in theirs
+        ]
+        if not shared:
+            raise ValueError("the start scenario shares no state with the scenario")
+        for i, name in shared:
+            guess[i] = theirs[name]
         set_state(context, guess)
+        for leaf in _leaves(built.diagram):  # a delay line it lacks holds its input, as at rest
+            if isinstance(leaf, DiscreteTimeDelay) and f"{_path(leaf)}.x[0]" not in theirs:
+                own = leaf.GetMyMutableContextFromRoot(context)
+                held = leaf.get_input_port().Eval(own)
+                line = own.get_mutable_discrete_state(0)
+                line.SetFromVector(np.tile(held, line.size() // held.size))
     if zero:  # states set to 0 in the first guess, e.g. the derivative's memory
         guess = get_state(context)
         named = [i for i, e in enumerate(state_entries(built.diagram)) if e.name.endswith(zero)]
@@ -421,7 +483,7 @@ def analyse(
             wall.GetOutputPort("normal_contact_force").Eval(wall.GetMyContextFromRoot(ctx))[0]
         )
 
-    left = []
+    left = []  # a perturbed period out of contact, about the latest point's Jacobian
 
     def check():
         if force(phi.end_context) <= 0.0:
@@ -442,6 +504,7 @@ def analyse(
             full[phi.free] = x
             set_state(context, full)
             phi = PeriodMap(diagram, context, built.period, FROZEN)
+            left.clear()  # the earlier guesses' periods are not this point's
             J, used = jacobian(phi, method, check)
         if residual >= FIXED_POINT_TOL:
             problems.append(
@@ -455,10 +518,30 @@ def analyse(
         first, second = _scaled(x1 - x, x), _scaled(x2 - 2 * x1 + x, x)
         residual = second / first if first > 0 else 0.0
         if residual > STEADY_RATIO:
-            problems.append(
+            unsteady = (
                 f"not a steady slide at t = {phi.base.get_time():g} s: the state's second "
-                f"difference is {residual:.2g} of its first (> {STEADY_RATIO}): not periodic"
+                f"difference is {residual:.2g} of its first (> {STEADY_RATIO})"
             )
+            if frozen_time:
+                notes.append(
+                    f"{unsteady}: no fixed point or periodic orbit, so the verdict is the "
+                    "frozen-time Jacobian's, an indicator only (a time-varying loop can "
+                    "diverge with every frozen ρ < 1)"
+                )
+            else:
+                problems.append(f"{unsteady}: not periodic")
+    controller = diagram.GetSubsystemByName("controller")
+    command = controller.GetOutputPort("joint_torque_command").Eval(
+        controller.GetMyContextFromRoot(phi.base)
+    )
+    limits = np.asarray(motor_limits(scenario.arm), dtype=float)
+    if np.any(np.abs(command) >= limits):
+        values, bounds = (", ".join(f"{v:.4g}" for v in c) for c in (command, limits))
+        problems.append(
+            f"the torque command ({values}) N·m at t = {phi.base.get_time():g} s is at the "
+            f"motors' limits (±({bounds})): the clamp holds the torque and opens the loop "
+            "there, no operating point of it"
+        )
     normal_force = force(phi.base)
     if normal_force <= 0.0:
         problems.append(
@@ -482,12 +565,6 @@ def analyse(
             f"{len(neutral_modes)} neutral mode(s), z = 1 within the FD error: a "
             "continuum of rest points (e.g. the position along the wall, which the "
             "velocity loop's ∫e_V does not fix), neither growing nor decaying"
-        )
-    close = on_the_circle(all_modes)
-    if close:
-        problems.append(
-            f"|z| = {abs(close[0].z):.8f} is within its FD error {close[0].error:.1g} of "
-            "the unit circle"
         )
     kept_names = [n for n, k in zip(phi.names, keep, strict=True) if k]
     shape = mode_shape(vectors[:, 0], phi.x0[keep], kept_names) if all_modes else []
@@ -557,6 +634,7 @@ def summary(analysis: Analysis) -> str:
         f"spectral radius {analysis.spectral_radius:.6f}: {analysis.verdict}",
     ]
     lines += [f"  not judged: {p}" for p in analysis.problems]
+    lines += [f"  {r}" for r in analysis.reasons[len(analysis.problems) :]]
     for m in analysis.modes[:6]:
         what = "deadbeat" if m.frequency is None else f"{m.frequency:.4g} Hz, ζ = {m.damping:.3f}"
         lines.append(f"  |z| = {abs(m.z):.6f} ± {m.error:.1g}  {what}")

@@ -80,6 +80,9 @@ def test_bad_inputs_are_one_line_and_exit_2(capsys):
     assert "--at 99.0: must be in (0, 10] s" in capsys.readouterr().err
     assert main(["stability-map", "thesis_ch3", "--vary", "x=a", "--out", "/tmp/none"]) == 2
     assert "--vary x=a: expected FIELD=V1,V2,..." in capsys.readouterr().err
+    args = ["stability-map", "thesis_ch3", "--vary", "x=1", "--at-s", "-1", "--out", "/tmp/none"]
+    assert main(args) == 2
+    assert capsys.readouterr().err == "error: --at-s -1.0: expected an arc length in [0, inf) m\n"
 
 
 def test_memory_states_are_named_from_the_controllers_layout():
@@ -131,6 +134,55 @@ def test_a_mode_within_its_fd_error_of_the_unit_circle_is_not_judged(radius, exp
     assert [m in on_the_circle(found) for m in found] == expected
 
 
+def _mode(radius: float, error: float, angle: float = 0.0):
+    from contour_tracking.diagrams.stability import Mode
+
+    return Mode(radius * np.exp(1j * angle), None, None, error)
+
+
+@pytest.mark.parametrize(
+    "found, expected",
+    [
+        # the wall × period map's 1e6 N/m, 4 ms point: 4.008 ± 0.04 beside 0.898 ± 0.3
+        ([_mode(4.008, 0.04, np.pi), _mode(0.898, 0.3)], "unstable"),
+        # outside by 2e-7 with an error of 1e-7, beside a mode on the circle
+        ([_mode(1.0 - 1e-9, 1e-7), _mode(1.0 + 2e-7, 1e-7, 1.0)], "unstable"),
+        ([_mode(1.0 + 1e-3, 1e-2), _mode(0.5, 1e-7)], "undetermined"),  # outside, within error
+        ([_mode(0.9998, 1e-7), _mode(1.0 - 5e-8, 1e-7, 2.0)], "undetermined"),
+        ([_mode(0.9998, 1e-7), _mode(0.985, 1e-3, np.pi)], "stable"),
+        ([_mode(1.0 - 2e-7, 1e-7)], "stable"),  # inside by twice its error
+        ([], "stable"),  # every state deadbeat or left out: nothing can grow
+    ],
+)
+def test_the_verdict_rule_on_hand_made_modes(found, expected):
+    """docs/model.md §19: unstable when a mode is outside by more than its FD error
+    whatever the others, stable only when every mode is inside by more than its error."""
+    from contour_tracking.diagrams.stability import verdict_of
+
+    assert verdict_of(found) == expected
+
+
+def test_no_operating_point_is_undetermined_even_with_a_mode_outside():
+    from contour_tracking.diagrams.stability import Analysis
+
+    analysis = Analysis(
+        **dict.fromkeys(("time", "normal_force", "residual"), 0.0),
+        **dict.fromkeys(("phase", "method", "friction"), ""),
+        **dict.fromkeys(("names", "neutral", "shape", "constants", "frozen", "notes"), []),
+        x0=np.zeros(0),
+        J=np.zeros((0, 0)),
+        modes=[_mode(1.5, 1e-7, np.pi), _mode(1.0, 1e-7)],
+        problems=["out of contact at t = 8 s"],
+    )
+    assert analysis.verdict == "undetermined"
+    assert analysis.reasons[0] == "out of contact at t = 8 s"
+    assert (
+        "within its FD error" in analysis.reasons[1] and "clearly outside" in analysis.reasons[2]
+    )
+    analysis.problems = []
+    assert analysis.verdict == "unstable"
+
+
 def test_the_map_predicts_the_simulated_verdict_on_both_sides_of_the_band_edge(tmp_path):
     """The derivative cut-off map at 6 and 7 Hz, the two grid points either side of the
     simulated band edge: the sliding linearisation must predict each verdict (stable,
@@ -160,7 +212,68 @@ def test_the_index_lists_every_section(tmp_path):
 
     (tmp_path / "b_map.md").write_text(SECTION.format("map") + "## Map: B\n\nbody B\n")
     (tmp_path / "a.md").write_text(SECTION.format("adaptation") + "## Tuner\n\nbody T\n")
+    (tmp_path / "0_note.md").write_text(SECTION.format("note") + "## Where\n\nbody N\n")
     (tmp_path / "other.md").write_text("# not a section\n")
     text = write_index(tmp_path).read_text()
-    assert "- [Map: B](b_map.md)\n- [Tuner](a.md)" in text
-    assert text.index("body B") < text.index("body T") and "not a section" not in text
+    assert "- [Map: B](b_map.md)\n- [Tuner](a.md)\n- [Where](0_note.md)" in text
+    assert text.index("body B") < text.index("body T") < text.index("body N")
+    assert "not a section" not in text
+
+
+def test_the_boundary_is_between_neighbours_predicted_stable_and_unstable():
+    """On a hand-made 4 × 3 grid, the rows one step along one field from a row
+    predicted the other way are near the boundary; a diagonal neighbour is √(1 + ¼)
+    steps from the crossing, and an undetermined row makes no boundary."""
+    from contour_tracking.diagrams.studies.stability_map import near_boundary
+
+    verdicts = ["s s u", "s u u", "s ? u", "? s s"]
+    rows = [
+        {"a": a, "b": b, "predicted": {"s": "stable", "u": "unstable", "?": "undetermined"}[v]}
+        for a, line in zip((1, 2, 5, 10), verdicts, strict=True)
+        for b, v in zip((0.1, 0.2, 0.3), line.split(), strict=True)
+    ]
+    assert near_boundary(rows, ["a", "b"]) == [
+        *(False, True, True),
+        *(True, True, False),
+        *(False, False, True),
+        *(False, False, True),
+    ]  # the undetermined corner (10, 0.1) too: no opposite neighbour
+
+
+# The shipped maps' rows without an operating point (no rest point in contact, or one
+# with the torque at the motors' clamp): the linearisation gives no verdict there
+# (docs/stability.md), whatever the distance.
+NO_OPERATING_POINT = {"stability_map": [("20",), ("50",)]}
+
+
+@pytest.mark.parametrize(
+    "name", ["stability_map", "stability_wall_period", "stability_delay_gain"]
+)
+def test_each_shipped_map_agrees_with_simulation_away_from_its_boundary(name):
+    """Issue 30: the map agrees with simulation at every grid point more than one grid
+    step from the predicted boundary, read from the shipped docs/NAME/results.csv;
+    the only exceptions are the rows listed without an operating point. Not held: the
+    fillet map (stability_fillet_estimate), whose sliding points are judged by a
+    frozen-time Jacobian, an indicator that docs/stability.md shows failing there."""
+    from pathlib import Path
+
+    from contour_tracking.diagrams.studies.results_table import (
+        RESULTS,
+        decoded,
+        labels_of,
+        read_results,
+    )
+    from contour_tracking.diagrams.studies.stability_map import near_boundary
+
+    head, text, _ = read_results(Path(__file__).parents[1] / "docs" / name / RESULTS)
+    fields = labels_of(head)
+    rows = [decoded(r, fields) for r in text]
+    assert len(rows) > 1 and len(fields) in (1, 2)
+    excused = NO_OPERATING_POINT.get(name, [])
+    for row, near in zip(rows, near_boundary(rows, fields), strict=True):
+        key = tuple(row[f] for f in fields)
+        if key in excused:
+            assert row["predicted"] == "undetermined", key
+            assert "within its FD error" not in row["why_not"], key  # not the FD's fault
+        elif not near:
+            assert row["predicted"] == ("stable" if row["stable"] else "unstable"), key
