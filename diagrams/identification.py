@@ -850,9 +850,9 @@ def fit_output_error(
     nuisance = np.full(len(keys) * width, np.inf)
     lower = np.concatenate([bounds[:, 0] / reference, -nuisance])
     upper = np.concatenate([bounds[:, 1] / reference, nuisance])
-    # Each output's noise σ: the RMS of the log less its filtered self (docs/model.md
-    # §20.2), so each residual counts by its own noise; an output with none (a
-    # free-motion log's F_N) kept at a floor and out of s².
+    # Each output's noise σ: the RMS of the log less its filtered self
+    # (docs/model.md §20.2), so each residual counts by its own noise; an output with
+    # none (a free-motion log's F_N) kept at a floor and out of s².
     y_all = measured_outputs(log, scenario)
     noise = np.std(y_all - s.smooth(y_all), axis=0)
     scales = np.maximum(noise, 1e-9 * np.std(y, axis=0) + 1e-15)
