@@ -1,9 +1,15 @@
 # The default contour-tracking benchmark (issues 14, 29): every controller of
 # diagrams/controllers.yaml on three contours, the disc also with the task frame
-# estimated, each under three frictions × two force references × two sensors; the noisy
-# sensor's cases run 5 noise seeds. (24 + 24 × 5) combinations × 7 controllers = 1008
-# runs of 10 s. Every case is judged on one window, the same for every controller: the
-# transient from first contact, the steady metrics from steady_from (2 s) to the end.
+# estimated, each under two frictions and two sensors; the noisy sensor's cases run 5
+# noise seeds. 4 contours × 2 frictions × (1 + 5 seeds) = 48 combinations × 7
+# controllers = 336 runs of 10 s. Every case is judged on one window, the same for every
+# controller: the transient from first contact, the steady metrics from steady_from
+# (2 s) to the end. Sized to run in under 10 minutes on 2 cores at the default accuracy
+# (measured: see docs/results/performance.md): the noisy sensor's runs cost
+# 2-4 times an ideal one (the torque's chattering shortens the integrator's steps), and
+# the earlier 1008-run form (also frictionless, and a sine force reference) took 25 min;
+# benchmarks/suites/full.yaml has every axis. The force axis keeps its one option so
+# that the cases keep the names they have there.
 #
 #     contour benchmark benchmarks/suites/default.yaml    # → out/benchmark/default/
 #
@@ -17,12 +23,10 @@ cases:
     overrides: ["controller.frame=!EstimatedFrame {}"]
 variations:
   friction:
-    frictionless: ["friction=!NoFriction {}"]
     joints: []                          # the calibrated Coulomb friction (Fc1 2, Fc2 0.2 N·m)
     joints_contact: ["wall.friction_coefficient=0.2"]
   force:
     constant: []                        # 10 N
-    sine: ["references.force_profile=!ForceSine {amplitude: 2.0, frequency: 0.5, start: 3.0}"]
   sensor:
     ideal: []
     noisy: ["sensor.noise_std=0.5"]
@@ -39,11 +43,9 @@ titles:
   disc: convex disc (R = 0.1 m)
   fillet: convex corner (2 cm fillet)
   disc_estimated: convex disc, frame estimated from the force
-  frictionless: no friction
   joints: joint friction
   joints_contact: joint + contact friction (μ 0.2)
   constant: constant 10 N
-  sine: 10 N + 2 N sine
   ideal: ideal sensor
   noisy: noisy sensor (σ 0.5 N)
 tuning:                                 # contour tune benchmarks/suites/default.yaml

@@ -1,15 +1,15 @@
 # The benchmark's feedforward axis (issue 28, docs/model.md §16): the thesis's hybrid
 # controller (Table 3.2.2's gains) with each feedforward choice of the registry, on the
-# three contours of the default suite, under three frictions and two sensors; the noisy
-# sensor's cases run 5 noise seeds. (9 + 9 × 5) combinations × 8 feedforwards = 432 runs
-# of 10 s. The fuzzy tuner enters at its thesis parameters and re-tuned; every peer that
-# declares gains at those `contour tune` found for it (the *_tuned entries of
-# diagrams/controllers.yaml: the same procedure and budget as the controllers); the
-# friction model at the scenario's true friction (its parameters are the model's: the
-# upper bound no real arm reaches). Not entered: the iterative learning, which learns
-# between passes and in one 10 s pass is its constant gains (docs/tuner_peers.md runs
-# it over repeated passes). A separate suite, not an axis of default.yaml, which would
-# pass its 10 minutes on 2 cores.
+# three contours of the default suite, under its two frictions and two sensors; the
+# noisy sensor's cases run 5 noise seeds. 3 contours × 2 frictions × (1 + 5 seeds) = 36
+# combinations × 8 feedforwards = 288 runs of 10 s. The fuzzy tuner enters at its thesis
+# parameters and re-tuned; every peer that declares gains at those `contour tune` found
+# for it (the *_tuned entries of diagrams/controllers.yaml: the same procedure and
+# budget as the controllers); the friction model at the scenario's true friction (its
+# parameters are the model's: the upper bound no real arm reaches). Not entered: the
+# iterative learning, which learns between passes and in one 10 s pass is its constant
+# gains (docs/tuner_peers.md runs it over repeated passes). A separate suite, not an
+# axis of default.yaml, which would pass its 10 minutes on 2 cores.
 #
 #     contour benchmark benchmarks/suites/feedforward.yaml    # → out/benchmark/feedforward/
 #
@@ -20,7 +20,6 @@ cases:
   fillet: {scenario: corner_fillet}     # a convex corner, 2 cm fillet
 variations:
   friction:
-    frictionless: ["friction=!NoFriction {}"]
     joints: []                          # the calibrated Coulomb friction (Fc1 2, Fc2 0.2 N·m)
     joints_contact: ["wall.friction_coefficient=0.2"]
   sensor:
@@ -38,7 +37,6 @@ titles:
   line: thesis line (x = 0.5 m)
   disc: convex disc (R = 0.1 m)
   fillet: convex corner (2 cm fillet)
-  frictionless: no friction
   joints: joint friction
   joints_contact: joint + contact friction (μ 0.2)
   ideal: ideal sensor
