@@ -5,9 +5,10 @@
 # controllers = 336 runs of 10 s. Every case is judged on one window, the same for every
 # controller: the transient from first contact, the steady metrics from steady_from
 # (2 s) to the end. Sized to run in under 10 minutes on 2 cores at the default accuracy
-# (measured: see docs/results/performance.md): the noisy sensor's runs cost
-# 2-4 times an ideal one (the torque's chattering shortens the integrator's steps), and
-# the earlier 1008-run form (also frictionless, and a sine force reference) took 25 min;
+# (measured: 389 s, docs/results/performance.md): a noisy sensor's run takes 1.1-4.7
+# times an ideal one (median run times of this suite, impedance to the fuzzy hybrid: the
+# force loops' chattering shortens the integrator's steps), and the earlier 1008-run form
+# (also frictionless, and a sine force reference) ran at 40 runs/min, ~25 min;
 # benchmarks/suites/full.yaml has every axis. The force axis keeps its one option so
 # that the cases keep the names they have there.
 #

@@ -422,17 +422,26 @@ class Board:
         )
         return figure
 
+    def captions(self) -> dict[str, str]:
+        """Each figure's file name → its caption: the Pareto figure, then each contour's
+        small multiples of each signal."""
+        figures: dict[str, str] = {PARETO: "force against tangential error, every case"}
+        for contour in self.contours():
+            for word in SIGNALS.values():
+                figures[f"fig_{contour}_{word}.png"] = (
+                    f"{self.suite.titles.get(contour, contour)}: {word}, every variation"
+                )
+        return figures
+
     def outputs(self, out: Path) -> dict[Path, object]:
         """path → write(temporary path): the figures, leaderboard.md, leaderboard.html
         (output_names, in that order)."""
-        figures: dict[str, str] = {PARETO: "force against tangential error, every case"}
+        figures = self.captions()
         made = {PARETO: self.pareto_figure()}
         for contour, cases in self.contours().items():
             for signal, word in SIGNALS.items():
-                name = f"fig_{contour}_{word}.png"
-                made[name] = self.small_multiples(out, contour, cases, signal)
-                figures[name] = (
-                    f"{self.suite.titles.get(contour, contour)}: {word}, every variation"
+                made[f"fig_{contour}_{word}.png"] = self.small_multiples(
+                    out, contour, cases, signal
                 )
         images = {}
         for name, figure in made.items():
