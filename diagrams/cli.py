@@ -187,6 +187,11 @@ def _runner_options(args) -> dict:
     return {"workers": args.workers, "scheduler": scheduler, "retry_failed": args.retry_failed}
 
 
+def _add_overrides(parser, help: str) -> None:
+    """--set KEY=VALUE, repeatable: scenario field overrides."""
+    parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help=help)
+
+
 def _add_runner_flags(parser, out_help: str) -> None:
     """--out, --workers, --scheduler / --dask-local, --retry-failed: every study's."""
     parser.add_argument("--out", help=out_help)
@@ -513,12 +518,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     run = command("run", "simulate a scenario and write its folder")
     run.add_argument("scenario", help="a scenario name (e.g. thesis_ch3) or a YAML file")
-    run.add_argument(
-        "--set",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="override one field, a YAML value in the field's unit as in a scenario file, "
+    _add_overrides(
+        run,
+        "override one field, a YAML value in the field's unit as in a scenario file, "
         "e.g. --set wall.k_wall=2e5 (N/m) or --set duration=5 (s); repeatable (default: "
         "none, the scenario as it is)",
     )
@@ -604,12 +606,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     _add_runner_flags(claims, "folder for the table and JSON (default: out)")
     claims.add_argument("--calibration", help="a calibration.json (default: out/calibration.json)")
-    claims.add_argument(
-        "--set",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="override one field in every run, e.g. --set simulator.accuracy=1e-4; "
+    _add_overrides(
+        claims,
+        "override one field in every run, e.g. --set simulator.accuracy=1e-4; "
         "repeatable (default: none)",
     )
     claims.set_defaults(handler=_cmd_study_claims)
@@ -643,12 +642,9 @@ def build_parser() -> argparse.ArgumentParser:
     tune.set_defaults(handler=_cmd_tune)
     stab = command("stability", "eigenvalues of the sampled loop at an operating point")
     stab.add_argument("scenario", help="a scenario name (e.g. thesis_ch3) or a YAML file")
-    stab.add_argument(
-        "--set",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="override one field, as for `contour run` (default: none)",
+    _add_overrides(
+        stab,
+        "override one field, as for `contour run` (default: none)",
     )
     stab.add_argument("--at", type=float, help="operating time [s] (default: the duration)")
     stab.add_argument(
@@ -692,12 +688,9 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="FIELD=V1,V2,...",
         help="a field and its grid values; at most twice (default: none; required)",
     )
-    smap.add_argument(
-        "--set",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="override one field in every run (default: none)",
+    _add_overrides(
+        smap,
+        "override one field in every run (default: none)",
     )
     smap.add_argument(
         "--start-set",
@@ -738,12 +731,9 @@ def build_parser() -> argparse.ArgumentParser:
     smap.set_defaults(handler=_cmd_stability_map)
     adapt = command("stability-adaptation", "the tuner's adaptation time scale against the loop's")
     adapt.add_argument("scenario", help="a scenario with the fuzzy tuner (e.g. thesis_ch4)")
-    adapt.add_argument(
-        "--set",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="override one field (default: none)",
+    _add_overrides(
+        adapt,
+        "override one field (default: none)",
     )
     adapt.add_argument(
         "--start-set",
